@@ -1,0 +1,1 @@
+//! HSOME: the Hierarchical Self-Organizing Map-based Encoding of Pierris & Dahl.
