@@ -89,12 +89,17 @@ fn cargo(mujoco: &mujoco::Mujoco, root: &Path) -> Command {
 }
 
 fn run(mut command: Command, what: &str) -> Result<ExitStatus> {
-    command.status().with_context(|| format!("could not start {what}"))
+    command
+        .status()
+        .with_context(|| format!("could not start {what}"))
 }
 
 fn exit_code(status: ExitStatus) -> ExitCode {
     use std::os::unix::process::ExitStatusExt;
-    let code = status.code().or_else(|| status.signal().map(|s| 128 + s)).unwrap_or(1);
+    let code = status
+        .code()
+        .or_else(|| status.signal().map(|s| 128 + s))
+        .unwrap_or(1);
     ExitCode::from(u8::try_from(code).unwrap_or(1))
 }
 
@@ -105,7 +110,14 @@ fn test(extra: &[OsString]) -> Result<ExitCode> {
         ("cargo fmt --check", &["fmt", "--all", "--check"]),
         (
             "cargo clippy",
-            &["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"],
+            &[
+                "clippy",
+                "--workspace",
+                "--all-targets",
+                "--",
+                "-D",
+                "warnings",
+            ],
         ),
         ("cargo test", &["test", "--workspace"]),
     ];
@@ -132,7 +144,15 @@ fn hsome(args: &[OsString]) -> Result<ExitCode> {
     let root = workspace_root()?;
     let mujoco = setup()?;
     let mut command = cargo(&mujoco, &root);
-    command.args(["run", "--release", "--package", "hsome-lab", "--bin", "hsome", "--"]);
+    command.args([
+        "run",
+        "--release",
+        "--package",
+        "hsome-lab",
+        "--bin",
+        "hsome",
+        "--",
+    ]);
     command.args(args);
     Ok(exit_code(run(command, "hsome")?))
 }

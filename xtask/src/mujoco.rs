@@ -17,7 +17,8 @@ pub const LINK_DIR_VAR: &str = "MUJOCO_DYNAMIC_LINK_DIR";
 const WHEEL_PLATFORM: &str = "manylinux_2_28_x86_64";
 const WHEEL_PYTHON: &str = "3.11";
 const WHEEL_ABI: &str = "cp311";
-const WHEEL_FILE: &str = "mujoco-3.17.0-cp311-cp311-manylinux_2_27_x86_64.manylinux_2_28_x86_64.whl";
+const WHEEL_FILE: &str =
+    "mujoco-3.17.0-cp311-cp311-manylinux_2_27_x86_64.manylinux_2_28_x86_64.whl";
 const WHEEL_SHA256: &str = "d66928d86a2d1b601bbaa4dc11db50214d17d5301bb8afd84721313b67ff0874";
 const LIBRARY_FILE: &str = "libmujoco.so.3.17.0";
 const LIBRARY_SHA256: &str = "23496b023ee80fb61ab71167e94bc649f9941710fde96b18bb8204fb332523ad";
@@ -68,14 +69,21 @@ fn check_user_library(dir: &Path) -> Result<()> {
          fetch MuJoCo {VERSION} into target/mujoco."
     );
     if !dir.is_absolute() {
-        bail!("{LINK_DIR_VAR}={} is not an absolute path. {advice}", dir.display());
+        bail!(
+            "{LINK_DIR_VAR}={} is not an absolute path. {advice}",
+            dir.display()
+        );
     }
     let lib = dir.join("libmujoco.so");
     if !lib.is_file() {
         bail!(
             "{LINK_DIR_VAR}={} does not contain libmujoco.so{}. {advice}",
             dir.display(),
-            if dir.is_dir() { "" } else { " (the folder does not exist)" }
+            if dir.is_dir() {
+                ""
+            } else {
+                " (the folder does not exist)"
+            }
         );
     }
     if let Ok(real) = lib.canonicalize()
@@ -131,9 +139,28 @@ fn download_wheel(dir: &Path) -> Result<()> {
     fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     eprintln!("xtask: fetching MuJoCo {VERSION} (the `mujoco` wheel) with pip, once");
     let output = Command::new("python3")
-        .args(["-m", "pip", "download", "--no-deps", "--only-binary", ":all:"])
-        .args(["--platform", WHEEL_PLATFORM, "--python-version", WHEEL_PYTHON])
-        .args(["--implementation", "cp", "--abi", WHEEL_ABI, "--quiet", "--dest"])
+        .args([
+            "-m",
+            "pip",
+            "download",
+            "--no-deps",
+            "--only-binary",
+            ":all:",
+        ])
+        .args([
+            "--platform",
+            WHEEL_PLATFORM,
+            "--python-version",
+            WHEEL_PYTHON,
+        ])
+        .args([
+            "--implementation",
+            "cp",
+            "--abi",
+            WHEEL_ABI,
+            "--quiet",
+            "--dest",
+        ])
         .arg(dir)
         .arg(format!("mujoco=={VERSION}"))
         .output();
@@ -147,11 +174,21 @@ fn download_wheel(dir: &Path) -> Result<()> {
         Err(err) => bail!("could not run python3 ({err}). {advice}"),
         Ok(out) if !out.status.success() => {
             let stderr = String::from_utf8_lossy(&out.stderr);
-            let last = stderr.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("");
-            bail!("pip could not download mujoco=={VERSION}: {}. {advice}", last.trim())
+            let last = stderr
+                .lines()
+                .rev()
+                .find(|l| !l.trim().is_empty())
+                .unwrap_or("");
+            bail!(
+                "pip could not download mujoco=={VERSION}: {}. {advice}",
+                last.trim()
+            )
         }
         Ok(_) if !dir.join(WHEEL_FILE).is_file() => {
-            bail!("pip finished but {WHEEL_FILE} is not in {}. {advice}", dir.display())
+            bail!(
+                "pip finished but {WHEEL_FILE} is not in {}. {advice}",
+                dir.display()
+            )
         }
         Ok(_) => Ok(()),
     }
@@ -160,17 +197,24 @@ fn download_wheel(dir: &Path) -> Result<()> {
 /// Unpacks the library, its plugins and headers into a temporary folder, then renames it
 /// into place, so an interrupted unpack never looks like a finished one.
 fn unpack(wheel: &[u8], root: &Path) -> Result<()> {
-    let parent = root.parent().ok_or_else(|| anyhow!("{} has no parent", root.display()))?;
+    let parent = root
+        .parent()
+        .ok_or_else(|| anyhow!("{} has no parent", root.display()))?;
     fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
     let staging = parent.join(format!(".{VERSION}.partial"));
     if staging.exists() {
         fs::remove_dir_all(&staging).with_context(|| format!("removing {}", staging.display()))?;
     }
-    let mut archive = zip::ZipArchive::new(std::io::Cursor::new(wheel)).context("opening the wheel")?;
+    let mut archive =
+        zip::ZipArchive::new(std::io::Cursor::new(wheel)).context("opening the wheel")?;
     for index in 0..archive.len() {
         let mut entry = archive.by_index(index).context("reading the wheel")?;
-        let Some(name) = entry.enclosed_name() else { continue };
-        let Some(target) = destination(&name) else { continue };
+        let Some(name) = entry.enclosed_name() else {
+            continue;
+        };
+        let Some(target) = destination(&name) else {
+            continue;
+        };
         if entry.is_dir() {
             continue;
         }
@@ -179,7 +223,9 @@ fn unpack(wheel: &[u8], root: &Path) -> Result<()> {
             fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         }
         let mut bytes = Vec::with_capacity(usize::try_from(entry.size()).unwrap_or(0));
-        entry.read_to_end(&mut bytes).with_context(|| format!("unpacking {}", name.display()))?;
+        entry
+            .read_to_end(&mut bytes)
+            .with_context(|| format!("unpacking {}", name.display()))?;
         fs::File::create(&target)
             .and_then(|mut f| f.write_all(&bytes))
             .with_context(|| format!("writing {}", target.display()))?;
@@ -215,5 +261,8 @@ fn destination(name: &Path) -> Option<PathBuf> {
 }
 
 fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
