@@ -1,0 +1,351 @@
+//! TOML files that researchers edit (scenarios, hierarchy configurations), with `--set`
+//! overrides, and errors that name the file, the line and column, and the key.
+
+use serde::de::DeserializeOwned;
+use std::fmt;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use toml_edit::{Document, DocumentMut, Item, Table, Value};
+
+/// A `--set key.path=value` override of one scenario key.
+#[derive(Debug, Clone)]
+pub struct Override {
+    pub path: Vec<String>,
+    pub raw: String,
+    value: Value,
+}
+
+impl Override {
+    /// Parses `key.path=value`. The value is read as TOML (`3`, `0.5`, `true`, `[1, 2]`,
+    /// `"text"`); anything that is not valid TOML is taken as a plain string.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let (key, value) = text
+            .split_once('=')
+            .ok_or_else(|| format!("--set {text}: expected key.path=value"))?;
+        let path: Vec<String> = key.trim().split('.').map(|s| s.trim().to_owned()).collect();
+        if path.iter().any(String::is_empty) {
+            return Err(format!(
+                "--set {text}: `{}` is not a key path like a.b.c",
+                key.trim()
+            ));
+        }
+        let value = value.trim();
+        let value = value
+            .parse::<Value>()
+            .unwrap_or_else(|_| Value::from(value.to_owned()));
+        Ok(Self {
+            path,
+            raw: text.to_owned(),
+            value,
+        })
+    }
+
+    pub fn key(&self) -> String {
+        self.path.join(".")
+    }
+}
+
+/// Where a problem is: a file position, or one of the `--set` overrides.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Origin {
+    File { line: usize, column: usize },
+    Override(String),
+    Whole,
+}
+
+/// An error in a configuration file, located as precisely as possible.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ConfigError {
+    pub file: PathBuf,
+    pub origin: Origin,
+    pub key: Option<String>,
+    pub message: String,
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file.display())?;
+        match &self.origin {
+            Origin::File { line, column } => write!(f, ":{line}:{column}")?,
+            Origin::Override(raw) => write!(f, " (in --set {raw})")?,
+            Origin::Whole => {}
+        }
+        if let Some(key) = &self.key {
+            write!(f, ": key `{key}`")?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+/// A parsed TOML file with overrides applied: the text that was deserialised, and a
+/// document that can locate every key in it.
+#[derive(Debug, Clone)]
+pub struct ConfigFile {
+    pub path: PathBuf,
+    /// The file's text with the overrides applied; what a run folder stores as resolved.
+    pub text: String,
+    /// Keeps the spans of every key, which `DocumentMut` drops.
+    doc: Document<String>,
+    overrides: Vec<Override>,
+}
+
+impl ConfigFile {
+    /// Reads and parses `path`, then applies the overrides. Syntax errors carry the line
+    /// and column of the file.
+    pub fn read(path: &Path, overrides: &[Override]) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|err| ConfigError {
+            file: path.to_path_buf(),
+            origin: Origin::Whole,
+            key: None,
+            message: format!("cannot read the file: {err}"),
+        })?;
+        Self::from_text(path, &text, overrides)
+    }
+
+    pub fn from_text(path: &Path, text: &str, overrides: &[Override]) -> Result<Self, ConfigError> {
+        let mut doc: DocumentMut = text.parse().map_err(|err: toml_edit::TomlError| {
+            let (line, column) = err.span().map_or((1, 1), |s| line_column(text, s.start));
+            ConfigError {
+                file: path.to_path_buf(),
+                origin: Origin::File { line, column },
+                key: None,
+                message: format!("invalid TOML: {}", err.message().trim()),
+            }
+        })?;
+        for o in overrides {
+            set(doc.as_table_mut(), &o.path, o.value.clone()).map_err(|message| ConfigError {
+                file: path.to_path_buf(),
+                origin: Origin::Override(o.raw.clone()),
+                key: Some(o.key()),
+                message,
+            })?;
+        }
+        let resolved = if overrides.is_empty() {
+            text.to_owned()
+        } else {
+            doc.to_string()
+        };
+        // Re-parse so spans refer to the resolved text.
+        let doc =
+            Document::parse(resolved.clone()).map_err(|err: toml_edit::TomlError| ConfigError {
+                file: path.to_path_buf(),
+                origin: Origin::Whole,
+                key: None,
+                message: format!("the overrides make invalid TOML: {}", err.message().trim()),
+            })?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            text: resolved,
+            doc,
+            overrides: overrides.to_vec(),
+        })
+    }
+
+    /// Deserialises the whole file into `T` (which should deny unknown fields).
+    pub fn deserialize<T: DeserializeOwned>(&self) -> Result<T, ConfigError> {
+        toml::from_str(&self.text).map_err(|err| {
+            let origin = err
+                .span()
+                .map_or(Origin::Whole, |span| self.origin_of(span));
+            ConfigError {
+                file: self.path.clone(),
+                origin,
+                key: None,
+                message: err.message().trim().to_owned(),
+            }
+        })
+    }
+
+    /// An error about a key that parsed but holds an invalid value.
+    pub fn key_error(&self, key: &str, message: impl Into<String>) -> ConfigError {
+        let path: Vec<&str> = key.split('.').collect();
+        let origin = match self.span_of(&path) {
+            Some(span) => self.origin_of(span),
+            None => Origin::Whole,
+        };
+        ConfigError {
+            file: self.path.clone(),
+            origin,
+            key: Some(key.to_owned()),
+            message: message.into(),
+        }
+    }
+
+    /// The string value of a top-level key, if the file has one.
+    pub fn top_level_str(&self, key: &str) -> Option<&str> {
+        self.doc.as_table().get(key).and_then(Item::as_str)
+    }
+
+    fn origin_of(&self, span: Range<usize>) -> Origin {
+        for o in &self.overrides {
+            let path: Vec<&str> = o.path.iter().map(String::as_str).collect();
+            if let Some(s) = self.span_of(&path)
+                && s.start <= span.start
+                && span.start < s.end.max(s.start + 1)
+            {
+                return Origin::Override(o.raw.clone());
+            }
+        }
+        let (line, column) = line_column(&self.text, span.start);
+        Origin::File { line, column }
+    }
+
+    fn span_of(&self, path: &[&str]) -> Option<Range<usize>> {
+        let (last, parents) = path.split_last()?;
+        let mut table: &dyn toml_edit::TableLike = self.doc.as_table();
+        for key in parents {
+            table = table.get(key)?.as_table_like()?;
+        }
+        let (key, item) = table.get_key_value(last)?;
+        item.span().or_else(|| key.span())
+    }
+}
+
+fn set(table: &mut Table, path: &[String], value: Value) -> Result<(), String> {
+    let Some((last, parents)) = path.split_last() else {
+        return Err("empty key".to_owned());
+    };
+    let mut here: &mut dyn toml_edit::TableLike = table;
+    for key in parents {
+        let entry = here.entry(key).or_insert(Item::Table(Table::new()));
+        here = entry
+            .as_table_like_mut()
+            .ok_or_else(|| format!("`{key}` is a value, not a table"))?;
+    }
+    match here.get_mut(last) {
+        Some(item) if item.is_table_like() => Err(format!("`{last}` is a table, not a value")),
+        Some(item) => {
+            // Keep the original key's decoration (comments) while replacing the value.
+            let decor = item.as_value().map(|v| v.decor().clone());
+            let mut value = value;
+            if let Some(decor) = decor {
+                *value.decor_mut() = decor;
+            }
+            *item = Item::Value(value);
+            Ok(())
+        }
+        None => {
+            here.insert(last, Item::Value(value));
+            Ok(())
+        }
+    }
+}
+
+/// 1-based line and column of a byte offset.
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+/// Resolves a path written in a configuration file: relative to that file's folder.
+pub fn relative_to(file: &Path, path: &str) -> PathBuf {
+    let candidate = Path::new(path);
+    if candidate.is_absolute() {
+        candidate.to_path_buf()
+    } else {
+        file.parent()
+            .unwrap_or_else(|| Path::new("."))
+            .join(candidate)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde::Deserialize;
+
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Demo {
+        taps: u32,
+        #[serde(default)]
+        noise: f64,
+    }
+
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Scenario {
+        seed: u64,
+        demonstrator: Demo,
+    }
+
+    const TEXT: &str = "seed = 7\n\n[demonstrator]\n# two taps\ntaps = 2\n";
+
+    fn read(text: &str, sets: &[&str]) -> Result<Scenario, ConfigError> {
+        let overrides: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+        ConfigFile::from_text(Path::new("s.toml"), text, &overrides)?.deserialize()
+    }
+
+    #[test]
+    fn syntax_error_names_line_and_column() {
+        let err = read("seed = 7\n[demonstrator\ntaps = 2\n", &[]).unwrap_err();
+        assert_eq!(
+            err.origin,
+            Origin::File {
+                line: 2,
+                column: 14
+            },
+            "{err}"
+        );
+        assert!(
+            err.to_string().starts_with("s.toml:2:14: invalid TOML"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn unknown_key_names_its_line() {
+        let err = read("seed = 7\n[demonstrator]\ntaps = 2\ntapz = 3\n", &[]).unwrap_err();
+        assert_eq!(err.origin, Origin::File { line: 4, column: 1 }, "{err}");
+        assert!(err.message.contains("unknown field `tapz`"), "{err}");
+    }
+
+    #[test]
+    fn override_replaces_and_inserts_values() {
+        let s = read(TEXT, &["demonstrator.taps=3", "demonstrator.noise=0.25"]).unwrap();
+        assert_eq!(s.demonstrator.taps, 3);
+        assert_eq!(s.demonstrator.noise, 0.25);
+        assert_eq!(s.seed, 7);
+    }
+
+    #[test]
+    fn bad_override_is_blamed_on_the_override() {
+        let err = read(TEXT, &["demonstrator.taps=many"]).unwrap_err();
+        assert_eq!(
+            err.origin,
+            Origin::Override("demonstrator.taps=many".into()),
+            "{err}"
+        );
+        assert!(
+            err.to_string().contains("--set demonstrator.taps=many"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn key_error_points_at_the_value() {
+        let file = ConfigFile::from_text(Path::new("s.toml"), TEXT, &[]).unwrap();
+        let err = file.key_error("demonstrator.taps", "must be at least 1");
+        assert_eq!(
+            err.to_string(),
+            "s.toml:5:8: key `demonstrator.taps`: must be at least 1"
+        );
+    }
+
+    #[test]
+    fn override_cannot_replace_a_table() {
+        let overrides = [Override::parse("demonstrator=3").unwrap()];
+        let err = ConfigFile::from_text(Path::new("s.toml"), TEXT, &overrides).unwrap_err();
+        assert!(err.message.contains("is a table"), "{err}");
+    }
+
+    #[test]
+    fn malformed_override_text_is_rejected() {
+        assert!(Override::parse("nothing").is_err());
+        assert!(Override::parse("a..b=1").is_err());
+    }
+}

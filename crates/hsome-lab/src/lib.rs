@@ -1,0 +1,3 @@
+//! The paper's experiments on MuJoCo: scenario files, trials, metrics, run folders, reports.
+
+pub mod config_file;
