@@ -1,3 +1,4 @@
 //! The paper's experiments on MuJoCo: scenario files, trials, metrics, run folders, reports.
 
 pub mod config_file;
+pub mod run_folder;
