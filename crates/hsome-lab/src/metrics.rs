@@ -1,0 +1,151 @@
+//! Outcome measures computed from simulated traces: contact episodes (taps), pool coverage,
+//! swimming speed and stuck intervals. Pure functions of the recorded signals.
+
+use std::ops::Range;
+
+/// Contact episodes in a pressure signal: maximal runs of samples above `threshold`, where
+/// runs separated by fewer than `min_gap` samples below it count as one (a finger that
+/// chatters on the skin during one tap is still one tap).
+pub fn contact_episodes(pressure: &[f64], threshold: f64, min_gap: usize) -> Vec<Range<usize>> {
+    let mut episodes: Vec<Range<usize>> = Vec::new();
+    let mut start = None;
+    for (i, &p) in pressure.iter().enumerate() {
+        match (p > threshold, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                push_episode(&mut episodes, s..i, min_gap);
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        push_episode(&mut episodes, s..pressure.len(), min_gap);
+    }
+    episodes
+}
+
+fn push_episode(episodes: &mut Vec<Range<usize>>, episode: Range<usize>, min_gap: usize) {
+    match episodes.last_mut() {
+        Some(last) if episode.start - last.end < min_gap => last.end = episode.end,
+        _ => episodes.push(episode),
+    }
+}
+
+/// An axis-aligned rectangle of the pool floor, in metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Area {
+    pub x: (f64, f64),
+    pub y: (f64, f64),
+}
+
+impl Area {
+    fn cells(&self, cell: f64) -> (usize, usize) {
+        let n = |(lo, hi): (f64, f64)| (((hi - lo) / cell).ceil().max(1.0)) as usize;
+        (n(self.x), n(self.y))
+    }
+}
+
+/// The fraction of the area's `cell`-sized squares that the path visits.
+pub fn coverage(path: &[[f64; 2]], area: Area, cell: f64) -> f64 {
+    let (nx, ny) = area.cells(cell);
+    let mut visited = vec![false; nx * ny];
+    let index = |v: f64, lo: f64, n: usize| (((v - lo) / cell).floor().max(0.0) as usize).min(n - 1);
+    for p in path {
+        let inside = (area.x.0..=area.x.1).contains(&p[0]) && (area.y.0..=area.y.1).contains(&p[1]);
+        if inside {
+            visited[index(p[1], area.y.0, ny) * nx + index(p[0], area.x.0, nx)] = true;
+        }
+    }
+    visited.iter().filter(|&&v| v).count() as f64 / visited.len() as f64
+}
+
+/// Mean speed over consecutive windows of `window` samples: the straight-line distance
+/// between window ends divided by the window's duration. Averaging over windows of about a
+/// second removes the head's side-to-side swing from the forward speed.
+pub fn mean_speed(path: &[[f64; 2]], dt: f64, window: usize) -> f64 {
+    let window = window.max(1);
+    let ends: Vec<&[f64; 2]> = path.iter().step_by(window).collect();
+    if ends.len() < 2 {
+        return 0.0;
+    }
+    let total: f64 = ends.windows(2).map(|w| distance(w[0], w[1])).sum();
+    total / ((ends.len() - 1) as f64 * window as f64 * dt)
+}
+
+/// The longest time (in seconds) that the path stays within `radius` of the point where such
+/// a stretch began. The path is cut into stretches greedily: a stretch ends at the first
+/// sample farther than `radius` from its first sample, and the next stretch starts there.
+pub fn longest_stuck(path: &[[f64; 2]], dt: f64, radius: f64) -> f64 {
+    let mut longest = 0usize;
+    let mut start = 0usize;
+    for (i, p) in path.iter().enumerate() {
+        if distance(p, &path[start]) > radius {
+            longest = longest.max(i - 1 - start);
+            start = i;
+        }
+    }
+    if !path.is_empty() {
+        longest = longest.max(path.len() - 1 - start);
+    }
+    longest as f64 * dt
+}
+
+fn distance(a: &[f64; 2], b: &[f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_separate_presses_are_two_taps() {
+        let p = [0.0, 0.5, 0.9, 0.0, 0.0, 0.0, 0.0, 0.7, 0.6, 0.0];
+        assert_eq!(contact_episodes(&p, 0.1, 2), vec![1..3, 7..9]);
+    }
+
+    #[test]
+    fn chatter_within_one_press_is_one_tap() {
+        let p = [0.0, 0.5, 0.0, 0.6, 0.0, 0.0, 0.0, 0.0];
+        assert_eq!(contact_episodes(&p, 0.1, 3), vec![1..4]);
+        assert_eq!(contact_episodes(&p, 0.1, 1).len(), 2);
+    }
+
+    #[test]
+    fn a_press_still_held_at_the_end_counts() {
+        assert_eq!(contact_episodes(&[0.0, 0.0, 1.0, 1.0], 0.1, 2), vec![2..4]);
+        assert!(contact_episodes(&[0.05; 10], 0.1, 2).is_empty());
+    }
+
+    #[test]
+    fn coverage_counts_visited_cells() {
+        let area = Area { x: (0.0, 2.0), y: (0.0, 1.0) };
+        // 4 x 2 cells of 0.5 m; the path visits two of them.
+        let path = [[0.1, 0.1], [0.2, 0.3], [1.6, 0.9]];
+        assert_eq!(coverage(&path, area, 0.5), 2.0 / 8.0);
+        assert_eq!(coverage(&[[5.0, 5.0]], area, 0.5), 0.0);
+    }
+
+    #[test]
+    fn speed_ignores_side_to_side_swing_within_a_window() {
+        // Forward at 0.2 m/s, swinging 0.05 m sideways with a period of 10 samples.
+        let dt = 0.1;
+        let path: Vec<[f64; 2]> = (0..101)
+            .map(|i| {
+                let t = i as f64 * dt;
+                [0.05 * (2.0 * std::f64::consts::PI * t).sin(), 0.2 * t]
+            })
+            .collect();
+        assert!((mean_speed(&path, dt, 10) - 0.2).abs() < 1e-9);
+    }
+
+    #[test]
+    fn stuck_measures_the_longest_stay_in_place() {
+        let dt = 0.5;
+        let mut path = vec![[0.0, 0.0]; 5]; // 2 s in place
+        path.extend((1..=4).map(|i| [i as f64, 0.0])); // moving
+        path.extend(vec![[4.0, 0.05]; 9]); // 4.5 s in place (joined by the last moving sample)
+        assert_eq!(longest_stuck(&path, dt, 0.2), 4.5);
+    }
+}
