@@ -1,5 +1,6 @@
 //! The paper's experiments on MuJoCo: scenario files, trials, metrics, run folders, reports.
 
 pub mod config_file;
-pub mod run_folder;
 pub mod metrics;
+pub mod plots;
+pub mod run_folder;

@@ -50,7 +50,8 @@ impl Area {
 pub fn coverage(path: &[[f64; 2]], area: Area, cell: f64) -> f64 {
     let (nx, ny) = area.cells(cell);
     let mut visited = vec![false; nx * ny];
-    let index = |v: f64, lo: f64, n: usize| (((v - lo) / cell).floor().max(0.0) as usize).min(n - 1);
+    let index =
+        |v: f64, lo: f64, n: usize| (((v - lo) / cell).floor().max(0.0) as usize).min(n - 1);
     for p in path {
         let inside = (area.x.0..=area.x.1).contains(&p[0]) && (area.y.0..=area.y.1).contains(&p[1]);
         if inside {
@@ -120,7 +121,10 @@ mod tests {
 
     #[test]
     fn coverage_counts_visited_cells() {
-        let area = Area { x: (0.0, 2.0), y: (0.0, 1.0) };
+        let area = Area {
+            x: (0.0, 2.0),
+            y: (0.0, 1.0),
+        };
         // 4 x 2 cells of 0.5 m; the path visits two of them.
         let path = [[0.1, 0.1], [0.2, 0.3], [1.6, 0.9]];
         assert_eq!(coverage(&path, area, 0.5), 2.0 / 8.0);
