@@ -1,1 +1,29 @@
-//! MuJoCo worlds that drive HSOME.
+//! MuJoCo worlds that drive HSOME: the NAO-like tapping pair and the salamander aquarium
+//! (paper Section IV), their sensors, and the salamander's CPG.
+//!
+//! Each world splits like MuJoCo itself: a `*World` holds the read-only `MjModel` and the
+//! resolved names, shared by reference across trials; a `*Trial` holds one `MjData` and is
+//! `Send`, so trials run on rayon workers. Both trials implement [`World`], the interface a
+//! closed loop drives (observe, command, advance, push).
+
+mod error;
+mod mjcf;
+mod names;
+mod physics;
+mod world;
+
+pub mod tapping;
+
+pub use error::SimError;
+pub use physics::{load_mjcf, load_mjcf_str};
+pub use world::World;
+
+use std::path::PathBuf;
+
+/// The repository's `models/` directory (where the committed MJCF files are).
+pub fn models_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join("..")
+        .join("models")
+}

@@ -1,0 +1,156 @@
+//! Loading MJCF and stepping MuJoCo safely: divergence becomes an error value, external pushes
+//! expire on their own.
+
+use std::path::Path;
+
+use mujoco_rs::prelude::{MjData, MjModel, MjtWarning};
+
+use crate::error::SimError;
+
+/// Loads an MJCF file from disk with MuJoCo's own parser.
+pub fn load_mjcf(path: &Path) -> Result<MjModel, SimError> {
+    let load_error = |message: String| SimError::Load {
+        path: path.to_owned(),
+        message,
+    };
+    let text = path
+        .to_str()
+        .ok_or_else(|| load_error("the path is not valid UTF-8".into()))?;
+    // mujoco-rs turns the path into a C string and panics on an interior NUL.
+    if text.contains('\0') {
+        return Err(load_error("the path contains a NUL byte".into()));
+    }
+    MjModel::from_xml(path).map_err(|e| load_error(e.to_string()))
+}
+
+/// Loads MJCF held in memory (a generated world). `label` names it in errors.
+pub fn load_mjcf_str(xml: &str, label: &str) -> Result<MjModel, SimError> {
+    let load_error = |message: String| SimError::Load {
+        path: label.into(),
+        message,
+    };
+    if xml.contains('\0') {
+        return Err(load_error("the MJCF text contains a NUL byte".into()));
+    }
+    MjModel::from_xml_string(xml).map_err(|e| load_error(e.to_string()))
+}
+
+/// An external force (and torque) on one body, world frame at the body's centre of mass,
+/// applied until simulated time `until`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Push {
+    body: usize,
+    wrench: [f64; 6],
+    until: f64,
+}
+
+/// The warnings after which MuJoCo's state is no longer a continuation of the trial. MuJoCo
+/// handles them by resetting `mjData`, so they must be caught by counting, not by looking at
+/// the state afterwards.
+const DIVERGENCE_WARNINGS: [(MjtWarning, &str); 3] = [
+    (
+        MjtWarning::mjWARN_BADQACC,
+        "bad qacc (NaN, Inf or huge acceleration)",
+    ),
+    (
+        MjtWarning::mjWARN_BADQVEL,
+        "bad qvel (NaN, Inf or huge velocity)",
+    ),
+    (
+        MjtWarning::mjWARN_BADQPOS,
+        "bad qpos (NaN, Inf or huge position)",
+    ),
+];
+
+/// One trial's physics state: an `MjData` on a shared model plus pending pushes and a latch
+/// that keeps a diverged trial from being stepped on as if nothing happened.
+#[derive(Debug)]
+pub(crate) struct Physics<'m> {
+    pub data: MjData<&'m MjModel>,
+    pushes: Vec<Push>,
+    diverged: Option<(f64, String)>,
+}
+
+impl<'m> Physics<'m> {
+    pub(crate) fn new(model: &'m MjModel) -> Self {
+        Self {
+            data: MjData::new(model),
+            pushes: Vec::new(),
+            diverged: None,
+        }
+    }
+
+    pub(crate) fn time(&self) -> f64 {
+        self.data.time()
+    }
+
+    fn warning_counts(&self) -> [i32; 3] {
+        let w = self.data.warning();
+        DIVERGENCE_WARNINGS.map(|(kind, _)| w[kind as usize].number)
+    }
+
+    /// Schedules a push that starts now and lasts `duration` seconds of simulated time.
+    pub(crate) fn push(&mut self, body: usize, wrench: [f64; 6], duration: f64) {
+        let until = self.time() + duration;
+        self.pushes.push(Push {
+            body,
+            wrench,
+            until,
+        });
+    }
+
+    fn apply_pushes(&mut self) {
+        let now = self.data.time();
+        let nbody = self.data.xfrc_applied().len();
+        let mut total = vec![[0.0; 6]; nbody];
+        let mut any = false;
+        for p in &self.pushes {
+            // The half-step tolerance keeps a push of k*dt from leaking into step k+1 through
+            // rounding in the accumulated time.
+            if now + 0.5 * self.data.model().ffi().opt.timestep < p.until {
+                for (t, w) in total[p.body].iter_mut().zip(p.wrench) {
+                    *t += w;
+                }
+                any = true;
+            }
+        }
+        let had = !self.pushes.is_empty();
+        self.pushes
+            .retain(|p| now + 0.5 * self.data.model().ffi().opt.timestep < p.until);
+        if any || had {
+            self.data.xfrc_applied_mut().copy_from_slice(&total);
+        }
+    }
+
+    /// Advances `n` physics steps, stopping at the first sign of divergence.
+    pub(crate) fn step(&mut self, n: usize) -> Result<(), SimError> {
+        if let Some((time, reason)) = &self.diverged {
+            return Err(SimError::Diverged {
+                time: *time,
+                reason: format!("{reason} (earlier; the trial cannot continue)"),
+            });
+        }
+        for _ in 0..n {
+            let before = self.warning_counts();
+            let time = self.data.time();
+            self.apply_pushes();
+            self.data.step();
+            let after = self.warning_counts();
+            let reason = DIVERGENCE_WARNINGS
+                .iter()
+                .zip(before.iter().zip(after))
+                .find(|(_, (b, a))| a > *b)
+                .map(|((_, what), _)| (*what).to_owned())
+                .or_else(|| {
+                    let finite = self.data.qpos().iter().all(|v| v.is_finite())
+                        && self.data.qvel().iter().all(|v| v.is_finite());
+                    (!finite).then(|| "non-finite joint state".to_owned())
+                });
+            if let Some(reason) = reason {
+                self.diverged = Some((time, reason.clone()));
+                return Err(SimError::Diverged { time, reason });
+            }
+        }
+        Ok(())
+    }
+}

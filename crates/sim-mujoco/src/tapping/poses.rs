@@ -1,0 +1,54 @@
+//! Named arm configurations for demonstrators and tests. Measured on the default world; see
+//! `docs/worlds.md` for the fingertip positions and contact forces they give.
+
+/// A named configuration of the producer's left arm (order: shoulder pitch, shoulder roll,
+/// elbow yaw, elbow roll, wrist yaw; rad).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum TappingPose {
+    /// Paper Fig. 4's top-left start: forearm raised, hand pulled in.
+    Start,
+    /// Hand drawn back from the receiver's arm, between taps.
+    Retract,
+    /// Fingertip just touching the receiver's upper arm.
+    Contact,
+    /// A target 1 % further along the retract-to-contact line than contact: holding it
+    /// presses the fingertip into the skin with about 5 N. The tap pushes nearly along the
+    /// line from the shoulder to the fingertip, so a few milliradians make newtons.
+    Reach,
+    /// The final rest: arm down next to the producer's left side.
+    Rest,
+}
+
+impl TappingPose {
+    /// All poses, for iteration.
+    pub const ALL: [TappingPose; 5] = [
+        TappingPose::Start,
+        TappingPose::Retract,
+        TappingPose::Contact,
+        TappingPose::Reach,
+        TappingPose::Rest,
+    ];
+
+    /// The joint angles of this pose.
+    pub fn joints(self) -> [f64; 5] {
+        const YAW: f64 = -std::f64::consts::FRAC_PI_2;
+        match self {
+            TappingPose::Start => [1.0, 0.1, YAW, -1.5, 0.0],
+            TappingPose::Retract => [1.1, 0.0, YAW, -1.5, 0.0],
+            TappingPose::Contact => [0.634, 0.0, YAW, -0.721, 0.0],
+            TappingPose::Reach => [0.6293, 0.0, YAW, -0.7132, 0.0],
+            TappingPose::Rest => [1.3, 0.15, YAW, -0.5, 0.0],
+        }
+    }
+
+    /// The pose's name as used in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            TappingPose::Start => "start",
+            TappingPose::Retract => "retract",
+            TappingPose::Contact => "contact",
+            TappingPose::Reach => "reach",
+            TappingPose::Rest => "rest",
+        }
+    }
+}

@@ -1,0 +1,65 @@
+//! The interface a closed loop drives, shared by both worlds.
+
+use crate::error::SimError;
+
+/// One running trial of a world: what a controller (a CPG, a demonstrator, an HSOME recall)
+/// sees and drives, one control period at a time.
+pub trait World {
+    /// Names of the entries of [`World::observe`], in order.
+    fn observation_channels(&self) -> &'static [&'static str];
+    /// Names of the entries [`World::command`] takes, in order.
+    fn action_channels(&self) -> &'static [&'static str];
+    /// The observation the experiments record (see each world for its channels).
+    fn observe(&self) -> Vec<f64>;
+    /// Sets the target joint configuration held during the following control periods.
+    fn command(&mut self, target: &[f64]) -> Result<(), SimError>;
+    /// Steps the physics through one control period.
+    fn advance(&mut self) -> Result<(), SimError>;
+    /// Pushes body `body` with a world-frame force (N) at its centre of mass for `duration`
+    /// seconds of simulated time, starting now.
+    fn push(&mut self, body: &str, force: [f64; 3], duration: f64) -> Result<(), SimError>;
+    /// Simulated time in seconds.
+    fn time(&self) -> f64;
+    /// Length of one [`World::advance`] in seconds.
+    fn control_period(&self) -> f64;
+}
+
+/// Checks a command vector's length and finiteness against the channel names.
+pub(crate) fn check_command(
+    target: &[f64],
+    channels: &[&str],
+    what: &'static str,
+) -> Result<(), SimError> {
+    if target.len() != channels.len() {
+        return Err(SimError::WrongLength {
+            what,
+            expected: channels.len(),
+            got: target.len(),
+        });
+    }
+    if let Some((value, channel)) = target.iter().zip(channels).find(|(v, _)| !v.is_finite()) {
+        return Err(SimError::NotFinite {
+            what,
+            channel: (*channel).to_owned(),
+            value: *value,
+        });
+    }
+    Ok(())
+}
+
+/// Checks a push's parameters.
+pub(crate) fn check_push(force: [f64; 3], duration: f64) -> Result<(), SimError> {
+    if !force.iter().all(|f| f.is_finite()) {
+        return Err(SimError::InvalidParameter {
+            name: "push force",
+            reason: format!("{force:?} is not finite"),
+        });
+    }
+    if !(duration.is_finite() && duration >= 0.0) {
+        return Err(SimError::InvalidParameter {
+            name: "push duration",
+            reason: format!("{duration} s must be finite and >= 0"),
+        });
+    }
+    Ok(())
+}
