@@ -1,6 +1,7 @@
 //! The paper's experiments on MuJoCo: scenario files, trials, metrics, run folders, reports.
 
 pub mod config_file;
+pub mod demo_csv;
 pub mod metrics;
 pub mod plots;
 pub mod run_folder;

@@ -1,0 +1,338 @@
+//! Demonstrations as CSV, the format researchers fill from their own robots:
+//! `demo, step, obs.<name>..., act.<name>..., reward`, one row per sample. The `obs.` and
+//! `act.` prefixes define the channels; values are written in Rust's shortest round-trip
+//! form, so a saved and reloaded set is bit-identical.
+
+use anyhow::{Context, Result, bail};
+use hsome_core::{Demonstration, Sample, TrainingSet};
+use std::path::{Path, PathBuf};
+
+const OBS: &str = "obs.";
+const ACT: &str = "act.";
+
+/// Writes a training set to one CSV file; demonstration `i` gets `demo = i`.
+pub fn write(path: &Path, set: &TrainingSet) -> Result<()> {
+    let mut out =
+        csv::Writer::from_path(path).with_context(|| format!("creating {}", path.display()))?;
+    let mut header = vec!["demo".to_owned(), "step".to_owned()];
+    header.extend(set.observation_names().iter().map(|n| format!("{OBS}{n}")));
+    header.extend(set.action_names().iter().map(|n| format!("{ACT}{n}")));
+    header.push("reward".to_owned());
+    out.write_record(&header)?;
+    for (d, demo) in set.demonstrations().iter().enumerate() {
+        for (t, s) in demo.samples.iter().enumerate() {
+            let mut row = vec![d.to_string(), t.to_string()];
+            row.extend(s.observation.iter().chain(&s.action).map(f64::to_string));
+            row.push(s.reward.to_string());
+            out.write_record(&row)?;
+        }
+    }
+    out.flush()
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}
+
+/// Reads a CSV file, or every `*.csv` file of a folder (in name order), as one training set.
+pub fn read(path: &Path) -> Result<TrainingSet> {
+    let files = csv_files(path)?;
+    let mut names: Option<(Vec<String>, Vec<String>, PathBuf)> = None;
+    let mut demos = Vec::new();
+    for file in &files {
+        let table = read_file(file)?;
+        match &names {
+            None => {
+                names = Some((
+                    table.obs_names.clone(),
+                    table.act_names.clone(),
+                    file.clone(),
+                ))
+            }
+            Some((obs, act, first)) if *obs != table.obs_names || *act != table.act_names => bail!(
+                "{}: its obs./act. columns differ from those of {}",
+                file.display(),
+                first.display()
+            ),
+            Some(_) => {}
+        }
+        demos.extend(table.demos);
+    }
+    let Some((obs, act, _)) = names else {
+        bail!("{}: no CSV files", path.display())
+    };
+    TrainingSet::new(obs, act, demos).with_context(|| format!("{}", path.display()))
+}
+
+/// Reads the `obs.<name>` columns of a CSV in the order of `names`; other columns are ignored.
+pub fn read_observations(path: &Path, names: &[String]) -> Result<Vec<Vec<f64>>> {
+    let mut reader = open(path)?;
+    let header = reader
+        .headers()
+        .with_context(|| format!("{}: reading the header", path.display()))?
+        .clone();
+    let columns: Vec<usize> = names
+        .iter()
+        .map(|n| {
+            let want = format!("{OBS}{n}");
+            header
+                .iter()
+                .position(|h| h.trim() == want)
+                .with_context(|| {
+                    format!(
+                        "{}: missing column `{want}` (the model observes {})",
+                        path.display(),
+                        list(names)
+                    )
+                })
+        })
+        .collect::<Result<_>>()?;
+    let mut rows = Vec::new();
+    for record in reader.records() {
+        let record = record.with_context(|| format!("{}: malformed CSV", path.display()))?;
+        let line = line_of(&record);
+        let row = columns
+            .iter()
+            .map(|&c| number(path, line, &header[c], record.get(c).unwrap_or("")))
+            .collect::<Result<_>>()?;
+        rows.push(row);
+    }
+    if rows.is_empty() {
+        bail!("{}: no observation rows", path.display());
+    }
+    Ok(rows)
+}
+
+struct Table {
+    obs_names: Vec<String>,
+    act_names: Vec<String>,
+    demos: Vec<Demonstration>,
+}
+
+fn read_file(path: &Path) -> Result<Table> {
+    let mut reader = open(path)?;
+    let header = reader
+        .headers()
+        .with_context(|| format!("{}: reading the header", path.display()))?
+        .clone();
+    let find = |name: &str| -> Result<usize> {
+        header
+            .iter()
+            .position(|h| h.trim() == name)
+            .with_context(|| format!("{}: line 1: missing column `{name}`", path.display()))
+    };
+    let demo_col = find("demo")?;
+    let step_col = find("step")?;
+    let reward_col = find("reward")?;
+    let prefixed = |prefix: &str| -> Vec<(usize, String)> {
+        header
+            .iter()
+            .enumerate()
+            .filter_map(|(i, h)| h.trim().strip_prefix(prefix).map(|n| (i, n.to_owned())))
+            .collect()
+    };
+    let obs = prefixed(OBS);
+    let act = prefixed(ACT);
+    if obs.is_empty() {
+        bail!("{}: line 1: no `obs.<name>` column", path.display());
+    }
+    if act.is_empty() {
+        bail!("{}: line 1: no `act.<name>` column", path.display());
+    }
+
+    let mut demos: Vec<(String, Demonstration)> = Vec::new();
+    for record in reader.records() {
+        let record = record.with_context(|| format!("{}: malformed CSV", path.display()))?;
+        let line = line_of(&record);
+        let field = |c: usize| record.get(c).unwrap_or("").trim();
+        let id = field(demo_col).to_owned();
+        if id.is_empty() {
+            bail!("{}: line {line}: column `demo` is empty", path.display());
+        }
+        let step: usize = field(step_col).parse().map_err(|_| {
+            anyhow::anyhow!(
+                "{}: line {line}: column `step`: `{}` is not a step number (0, 1, 2, ...)",
+                path.display(),
+                field(step_col)
+            )
+        })?;
+        let values = |cols: &[(usize, String)]| -> Result<Vec<f64>> {
+            cols.iter()
+                .map(|(c, _)| number(path, line, &header[*c], field(*c)))
+                .collect()
+        };
+        let sample = Sample {
+            observation: values(&obs)?,
+            action: values(&act)?,
+            reward: number(path, line, "reward", field(reward_col))?,
+        };
+        let index = match demos.iter().position(|(d, _)| *d == id) {
+            Some(i) => i,
+            None => {
+                demos.push((id.clone(), Demonstration::default()));
+                demos.len() - 1
+            }
+        };
+        let demo = &mut demos[index].1;
+        if step != demo.len() {
+            bail!(
+                "{}: line {line}: demo `{id}` has step {step} where step {} was expected \
+                 (steps of a demonstration count 0, 1, 2, ... in order)",
+                path.display(),
+                demo.len()
+            );
+        }
+        demo.samples.push(sample);
+    }
+    Ok(Table {
+        obs_names: obs.into_iter().map(|(_, n)| n).collect(),
+        act_names: act.into_iter().map(|(_, n)| n).collect(),
+        demos: demos.into_iter().map(|(_, d)| d).collect(),
+    })
+}
+
+fn open(path: &Path) -> Result<csv::Reader<std::fs::File>> {
+    csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .with_context(|| format!("cannot read {}", path.display()))
+}
+
+fn csv_files(path: &Path) -> Result<Vec<PathBuf>> {
+    if !path.is_dir() {
+        if !path.is_file() {
+            bail!("{}: no such file or folder", path.display());
+        }
+        return Ok(vec![path.to_path_buf()]);
+    }
+    let mut files: Vec<PathBuf> = std::fs::read_dir(path)
+        .with_context(|| format!("listing {}", path.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "csv"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        bail!("{}: the folder holds no .csv file", path.display());
+    }
+    Ok(files)
+}
+
+fn number(path: &Path, line: u64, column: &str, text: &str) -> Result<f64> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(v) => bail!(
+            "{}: line {line}: column `{column}`: {v} is not a finite number",
+            path.display()
+        ),
+        Err(_) => bail!(
+            "{}: line {line}: column `{column}`: `{text}` is not a number",
+            path.display()
+        ),
+    }
+}
+
+fn line_of(record: &csv::StringRecord) -> u64 {
+    record.position().map_or(0, csv::Position::line)
+}
+
+fn list(names: &[String]) -> String {
+    names
+        .iter()
+        .map(|n| format!("`{OBS}{n}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn set() -> TrainingSet {
+        let demo = |o: &[f64], a: &[f64]| {
+            Demonstration::with_final_reward(
+                o.iter().map(|&x| vec![x, x / 3.0]).collect(),
+                a.iter().map(|&x| vec![x]).collect(),
+            )
+            .unwrap()
+        };
+        TrainingSet::new(
+            vec!["x".into(), "third".into()],
+            vec!["dx".into()],
+            vec![
+                demo(&[0.0, 1.0, 2.0], &[1.0, 1.0, 0.0]),
+                demo(&[0.1, 1e-17, -3.5], &[0.5, -0.25, 0.0]),
+            ],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn round_trip_is_exact() {
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("demos.csv");
+        write(&path, &set()).unwrap();
+        assert_eq!(read(&path).unwrap(), set());
+    }
+
+    #[test]
+    fn a_folder_loads_as_one_set() {
+        let tmp = tempfile::tempdir().unwrap();
+        write(&tmp.path().join("a.csv"), &set()).unwrap();
+        write(&tmp.path().join("b.csv"), &set()).unwrap();
+        assert_eq!(read(tmp.path()).unwrap().demonstrations().len(), 4);
+    }
+
+    fn error_of(text: &str) -> String {
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("bad.csv");
+        std::fs::write(&path, text).unwrap();
+        format!("{:#}", read(&path).unwrap_err())
+    }
+
+    #[test]
+    fn missing_column_is_named() {
+        let err = error_of("demo,step,obs.x,act.dx\n0,0,1,1\n");
+        assert!(
+            err.contains("bad.csv: line 1: missing column `reward`"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn non_finite_value_names_line_and_column() {
+        let err = error_of("demo,step,obs.x,act.dx,reward\n0,0,1,1,0\n0,1,NaN,1,1\n");
+        assert!(
+            err.contains("bad.csv: line 3: column `obs.x`: NaN is not a finite number"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn malformed_number_names_line_and_column() {
+        let err = error_of("demo,step,obs.x,act.dx,reward\n0,0,one,1,0\n");
+        assert!(
+            err.contains("line 2: column `obs.x`: `one` is not a number"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn steps_must_count_up() {
+        let err = error_of("demo,step,obs.x,act.dx,reward\n0,0,1,1,0\n0,2,1,1,1\n");
+        assert!(
+            err.contains("line 3: demo `0` has step 2 where step 1 was expected"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn observations_are_read_by_name() {
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("o.csv");
+        std::fs::write(&path, "t,obs.b,obs.a\n0,2,1\n1,4,3\n").unwrap();
+        let rows = read_observations(&path, &["a".into(), "b".into()]).unwrap();
+        assert_eq!(rows, vec![vec![1.0, 2.0], vec![3.0, 4.0]]);
+        let err = read_observations(&path, &["c".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("missing column `obs.c`"), "{err}");
+    }
+}
