@@ -1,0 +1,423 @@
+//! Reproduction (paper III-D, III-E, III-F): the short-term memory of one trial.
+//!
+//! A [`Recall`] borrows an immutable [`Hierarchy`] and owns every buffer a step needs, all
+//! allocated in [`Recall::new`]; [`Recall::step`] does not touch the heap.
+
+use crate::error::HsomeError;
+use crate::hierarchy::Hierarchy;
+use crate::stm::{MAX_STM_CAPACITY, Memory};
+
+/// The weights of Eq. 4: `AP = lambda_im * IM + psi_hm * HM + phi_dr * DR`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SelectionWeights {
+    lambda_im: f64,
+    psi_hm: f64,
+    phi_dr: f64,
+}
+
+impl SelectionWeights {
+    /// Each weight must be finite and >= 0, and they must sum to 1 (within 1e-6).
+    pub fn new(lambda_im: f64, psi_hm: f64, phi_dr: f64) -> Result<SelectionWeights, HsomeError> {
+        for (name, v) in [
+            ("lambda_im", lambda_im),
+            ("psi_hm", psi_hm),
+            ("phi_dr", phi_dr),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(HsomeError::Recall(format!(
+                    "selection weight {name} must be a finite number >= 0, got {v}"
+                )));
+            }
+        }
+        let sum = lambda_im + psi_hm + phi_dr;
+        if (sum - 1.0).abs() > 1e-6 {
+            return Err(HsomeError::Recall(format!(
+                "selection weights must sum to 1, but lambda_im + psi_hm + phi_dr = \
+                 {lambda_im} + {psi_hm} + {phi_dr} = {sum}"
+            )));
+        }
+        Ok(SelectionWeights {
+            lambda_im,
+            psi_hm,
+            phi_dr,
+        })
+    }
+
+    /// Weight of the input match.
+    pub fn lambda_im(&self) -> f64 {
+        self.lambda_im
+    }
+
+    /// Weight of the historical match.
+    pub fn psi_hm(&self) -> f64 {
+        self.psi_hm
+    }
+
+    /// Weight of the expected discounted future reward.
+    pub fn phi_dr(&self) -> f64 {
+        self.phi_dr
+    }
+}
+
+/// Settings of one reproduction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RecallConfig {
+    /// Action-selection weights of Eq. 4.
+    pub weights: SelectionWeights,
+    /// Perturbation-recovery weight `w` in [0, 1]: for every action channel that has an
+    /// observation channel of the same name, the command is
+    /// `(1 - w) * action + w * expected_observation` of the winning node; other channels
+    /// get the action unchanged. 0 disables the blend.
+    pub recovery: f64,
+    /// Endogenous rhythmic mode (paper III-F): the whole STM is reset before every step
+    /// whose counter is a positive multiple of `period`, so each period is primed anew by
+    /// the input. `None` never resets.
+    pub period: Option<usize>,
+}
+
+impl RecallConfig {
+    /// Only the selection weights; no recovery blend, no period.
+    pub fn new(weights: SelectionWeights) -> RecallConfig {
+        RecallConfig {
+            weights,
+            recovery: 0.0,
+            period: None,
+        }
+    }
+
+    fn validate(&self) -> Result<(), HsomeError> {
+        if !(self.recovery.is_finite() && (0.0..=1.0).contains(&self.recovery)) {
+            return Err(HsomeError::Recall(format!(
+                "recovery weight must be in [0, 1], got {}",
+                self.recovery
+            )));
+        }
+        if self.period == Some(0) {
+            return Err(HsomeError::Recall(
+                "period must be at least 1 step (or absent)".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// What one reproduction step decided.
+#[derive(Debug, Clone, Copy)]
+pub struct StepView<'a> {
+    /// Step counter before this step (0 for the first step since creation or reset).
+    pub step: usize,
+    /// Steps since the last STM reset (equals `step` without a period).
+    pub period_step: usize,
+    /// The winning bottom node.
+    pub winner: usize,
+    /// The command to execute: the winner's action after the recovery blend, in data units.
+    pub command: &'a [f64],
+    /// The winner's action, in data units.
+    pub action: &'a [f64],
+    /// The winner's observation (the state it expects), in data units.
+    pub expected_observation: &'a [f64],
+    /// IM of the winner.
+    pub input_match: f64,
+    /// HM of the winner.
+    pub historical_match: f64,
+    /// DR of the winner.
+    pub discounted_reward: f64,
+    /// AP of the winner.
+    pub activation_potential: f64,
+    /// Latest winner of every level after this step (index 0 = bottom); `None` where the
+    /// level has not been activated since the last reset.
+    pub level_winners: &'a [Option<usize>],
+}
+
+/// The short-term memory of one reproduction over a borrowed [`Hierarchy`].
+#[derive(Debug, Clone)]
+pub struct Recall<'h> {
+    h: &'h Hierarchy,
+    cfg: RecallConfig,
+    memory: Memory,
+    step: usize,
+    period_step: usize,
+    scaled_obs: Vec<f64>,
+    distance: Vec<f64>,
+    im: Vec<f64>,
+    hm: Vec<f64>,
+    ap: Vec<f64>,
+    /// `H_l(n)` per sequence level (index l-1), occupied nodes only.
+    h_level: Vec<Vec<f64>>,
+    /// Support from above, `max{H_{l+1}(N) : N predicts n next}`, per level (index l-1).
+    support: Vec<Vec<f64>>,
+    command: Vec<f64>,
+    /// Live windows per level (index l): the last `p_l` winners of level l-1.
+    live: Vec<[u32; MAX_STM_CAPACITY]>,
+}
+
+impl<'h> Recall<'h> {
+    /// A fresh reproduction (empty STM) over `hierarchy`.
+    pub fn new(hierarchy: &'h Hierarchy, cfg: RecallConfig) -> Result<Recall<'h>, HsomeError> {
+        cfg.validate()?;
+        let n0 = hierarchy.level_shape(0).nodes();
+        // Level l's STM only ever holds occupied nodes of level l.
+        let mut sizes = vec![n0];
+        sizes.extend(hierarchy.levels.iter().map(|l| l.used()));
+        let memory = Memory::new(&sizes, hierarchy.d)?;
+        Ok(Recall {
+            h: hierarchy,
+            cfg,
+            memory,
+            step: 0,
+            period_step: 0,
+            scaled_obs: vec![0.0; hierarchy.obs_dim],
+            distance: vec![0.0; n0],
+            im: vec![0.0; n0],
+            hm: vec![0.0; n0],
+            ap: vec![0.0; n0],
+            h_level: hierarchy
+                .levels
+                .iter()
+                .map(|l| vec![0.0; l.used()])
+                .collect(),
+            support: hierarchy
+                .levels
+                .iter()
+                .map(|l| vec![0.0; l.used()])
+                .collect(),
+            command: vec![0.0; hierarchy.act_dim],
+            live: vec![[0; MAX_STM_CAPACITY]; sizes.len()],
+        })
+    }
+
+    /// The hierarchy this reproduction reads.
+    pub fn hierarchy(&self) -> &'h Hierarchy {
+        self.h
+    }
+
+    /// The settings of this reproduction.
+    pub fn config(&self) -> &RecallConfig {
+        &self.cfg
+    }
+
+    /// Forgets the STM and restarts the step counter, as at the start of a reproduction.
+    pub fn reset(&mut self) {
+        self.memory.reset();
+        self.step = 0;
+        self.period_step = 0;
+    }
+
+    /// Steps taken since creation or the last [`Recall::reset`].
+    pub fn steps(&self) -> usize {
+        self.step
+    }
+
+    /// IM of every bottom node at the last step (0 for nodes that are not candidates).
+    pub fn input_match(&self) -> &[f64] {
+        &self.im
+    }
+
+    /// HM of every bottom node at the last step (0 for nodes that are not candidates).
+    pub fn historical_match(&self) -> &[f64] {
+        &self.hm
+    }
+
+    /// DR of every bottom node (constant over a reproduction; 0 for non-candidates).
+    pub fn discounted_reward(&self) -> &'h [f64] {
+        &self.h.dr
+    }
+
+    /// AP of every bottom node at the last step (0 for nodes that are not candidates).
+    pub fn activation_potential(&self) -> &[f64] {
+        &self.ap
+    }
+
+    /// Latest winner of every level (index 0 = bottom), `None` where none since the reset.
+    pub fn level_winners(&self) -> &[Option<usize>] {
+        &self.memory.winners
+    }
+
+    /// One reproduction step: scores every occupied bottom node against `observation` and
+    /// the STM, activates the winner (running the clocks of the levels above) and returns
+    /// what was chosen. `observation` has one finite value per observation channel.
+    pub fn step(&mut self, observation: &[f64]) -> Result<StepView<'_>, HsomeError> {
+        let h = self.h;
+        if observation.len() != h.obs_dim {
+            return Err(HsomeError::Observation {
+                step: self.step,
+                message: format!(
+                    "expected {} values ({}), got {}",
+                    h.obs_dim,
+                    h.observation_names().join(", "),
+                    observation.len()
+                ),
+            });
+        }
+        if let Some(k) = observation.iter().position(|v| !v.is_finite()) {
+            return Err(HsomeError::Observation {
+                step: self.step,
+                message: format!(
+                    "`{}` is not finite ({})",
+                    h.observation_names()[k],
+                    observation[k]
+                ),
+            });
+        }
+        if let Some(p) = self.cfg.period
+            && self.period_step == p
+        {
+            self.memory.reset();
+            self.period_step = 0;
+        }
+        let scaling = &h.parts.scaling;
+        for (k, (s, &o)) in self.scaled_obs.iter_mut().zip(observation).enumerate() {
+            *s = (o - scaling.offset[k]) / scaling.scale[k];
+        }
+        self.input_match_pass();
+        self.historical_match_pass();
+
+        let w = self.cfg.weights;
+        let mut winner = h.occupied[0];
+        let mut best = f64::NEG_INFINITY;
+        for &j in &h.occupied {
+            let ap = w.lambda_im * self.im[j] + w.psi_hm * self.hm[j] + w.phi_dr * h.dr[j];
+            self.ap[j] = ap;
+            if ap > best {
+                best = ap;
+                winner = j;
+            }
+        }
+
+        self.memory
+            .step::<std::convert::Infallible>(winner as u32, |l, window| {
+                Ok(best_match(h, l, window))
+            })
+            .unwrap_or_else(|never| match never {});
+
+        let action = h.node_action(winner);
+        let expected = h.node_observation(winner);
+        let r = self.cfg.recovery;
+        for (k, c) in self.command.iter_mut().enumerate() {
+            *c = match h.act_to_obs[k] {
+                Some(o) if r > 0.0 => (1.0 - r) * action[k] + r * expected[o],
+                _ => action[k],
+            };
+        }
+        let view = StepView {
+            step: self.step,
+            period_step: self.period_step,
+            winner,
+            command: &self.command,
+            action,
+            expected_observation: expected,
+            input_match: self.im[winner],
+            historical_match: self.hm[winner],
+            discounted_reward: h.dr[winner],
+            activation_potential: best,
+            level_winners: &self.memory.winners,
+        };
+        self.step += 1;
+        self.period_step += 1;
+        Ok(view)
+    }
+
+    /// IM: Euclidean distance in scaled observation space, mapped linearly to 1 at the
+    /// nearest and 0 at the farthest candidate (1 for all when all are equally far).
+    fn input_match_pass(&mut self) {
+        let h = self.h;
+        let no = h.obs_dim;
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for &j in &h.occupied {
+            let w = &h.obs_scaled[j * no..(j + 1) * no];
+            let d = crate::som::squared_distance(w, &self.scaled_obs).sqrt();
+            self.distance[j] = d;
+            lo = lo.min(d);
+            hi = hi.max(d);
+        }
+        let range = hi - lo;
+        for &j in &h.occupied {
+            self.im[j] = if range > 0.0 {
+                (hi - self.distance[j]) / range
+            } else {
+                1.0
+            };
+        }
+    }
+
+    /// HM, top-down and temporally realigned (docs/algorithm.md, "Historical match").
+    fn historical_match_pass(&mut self) {
+        let h = self.h;
+        let top = h.levels.len();
+        for l in 1..=top {
+            self.memory.live_window(l, &mut self.live[l]);
+        }
+        for l in (1..=top).rev() {
+            let level = &h.levels[l - 1];
+            let p = self.memory.fill[l];
+            let live = &self.live[l][..p];
+            if l < top {
+                // support[l-1][n] = max H_{l+1}(N) over N whose next element is n.
+                let support = &mut self.support[l - 1];
+                support.fill(0.0);
+                let above = &h.levels[l];
+                let p_above = self.memory.fill[l + 1];
+                for (n_above, &h_above) in self.h_level[l].iter().enumerate() {
+                    let w = above.window(n_above);
+                    if p_above < w.len() {
+                        let c = w[p_above] as usize;
+                        if h_above > support[c] {
+                            support[c] = h_above;
+                        }
+                    }
+                }
+            }
+            for n in 0..level.used() {
+                let m = window_match(live, level.window(n));
+                self.h_level[l - 1][n] = if l == top {
+                    m
+                } else {
+                    0.5 * (m + self.support[l - 1][n])
+                };
+            }
+        }
+        for &j in &h.occupied {
+            self.hm[j] = 0.0;
+        }
+        let level1 = &h.levels[0];
+        let p = self.memory.fill[1];
+        for (n, &h1) in self.h_level[0].iter().enumerate() {
+            let w = level1.window(n);
+            if p < w.len() {
+                let j = w[p] as usize;
+                if h1 > self.hm[j] {
+                    self.hm[j] = h1;
+                }
+            }
+        }
+    }
+}
+
+/// `m_l(n)`: fraction of the `p` live elements equal to the stored window's element at the
+/// same position (1 when `p = 0`: nothing has happened that could contradict the node).
+#[inline]
+fn window_match(live: &[u32], stored: &[u32]) -> f64 {
+    if live.is_empty() {
+        return 1.0;
+    }
+    let same = live.iter().zip(stored).filter(|(a, b)| a == b).count();
+    same as f64 / live.len() as f64
+}
+
+/// The level-`l` node whose stored window has the most elements equal to `window` at the
+/// same positions; ties go to the lowest index. No node is created.
+fn best_match(h: &Hierarchy, l: usize, window: &[u32]) -> u32 {
+    let level = &h.levels[l - 1];
+    let mut best = (0usize, 0u32);
+    for n in 0..level.used() {
+        let same = window
+            .iter()
+            .zip(level.window(n))
+            .filter(|(a, b)| a == b)
+            .count();
+        if same > best.0 {
+            best = (same, n as u32);
+        }
+    }
+    best.1
+}
