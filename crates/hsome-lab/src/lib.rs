@@ -1,7 +1,9 @@
 //! The paper's experiments on MuJoCo: scenario files, trials, metrics, run folders, reports.
 
+pub mod bench;
 pub mod config_file;
 pub mod demo_csv;
 pub mod metrics;
 pub mod plots;
 pub mod run_folder;
+pub mod tools;

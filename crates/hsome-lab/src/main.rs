@@ -1,7 +1,10 @@
 //! `hsome`: run the paper's experiments, train HSOME on recorded demonstrations, replay a
 //! trained hierarchy, and measure speed.
 
-use clap::{Parser, Subcommand};
+use anyhow::Result;
+use clap::{Args, Parser, Subcommand};
+use hsome_lab::{bench, tools};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Debug, Parser)]
@@ -22,20 +25,131 @@ enum Command {
         /// A scenario name from scenarios/ or a path to a scenario TOML file.
         scenario: String,
     },
+    /// Train a hierarchy on demonstrations (CSV: demo, step, obs.*, act.*, reward).
+    Train {
+        /// Hierarchy configuration (TOML), e.g. configs/abstract.toml.
+        #[arg(long)]
+        config: PathBuf,
+        /// A demonstration CSV file, or a folder of them (loaded as one training set).
+        #[arg(long)]
+        demos: PathBuf,
+        /// Where to write the trained hierarchy (JSON).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Replay a trained hierarchy: one reproduction step per row of `obs.<name>` columns.
+    Recall {
+        /// A hierarchy written by `hsome train` (JSON).
+        #[arg(long)]
+        model: PathBuf,
+        /// CSV with one `obs.<name>` column per observation channel of the model.
+        #[arg(long)]
+        observations: PathBuf,
+        /// Selection weights λ,ψ,φ (input match, historical match, discounted reward).
+        #[arg(long, default_value = "0.1,0.9,0")]
+        weights: String,
+        /// Where to write the chosen nodes, commands and IM, HM, DR, AP (CSV).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Measure speed.
+    #[command(subcommand)]
+    Bench(BenchCommand),
+}
+
+#[derive(Debug, Subcommand)]
+enum BenchCommand {
+    /// Bottom-SOM training on random data: the work of MiniSom's `train_random`.
+    Som(SomArgs),
+}
+
+#[derive(Debug, Args)]
+struct SomArgs {
+    /// Lattice size ROWSxCOLS.
+    #[arg(long, default_value = "12x12")]
+    map: String,
+    /// Training steps (one random sample each).
+    #[arg(long, default_value_t = 100_000)]
+    steps: usize,
+    /// Sample dimension.
+    #[arg(long, default_value_t = 30)]
+    dim: usize,
+    /// Number of random samples to draw from.
+    #[arg(long, default_value_t = 1000)]
+    samples: usize,
+    /// gaussian, bubble (MiniSom-style, asymptotic decay) or moore (the paper's schedule).
+    #[arg(long, default_value = "gaussian")]
+    neighbourhood: String,
+    /// Initial neighbourhood width (gaussian, bubble).
+    #[arg(long, default_value_t = 3.0)]
+    sigma: f64,
+    /// Initial learning rate.
+    #[arg(long, default_value_t = 0.5)]
+    lr: f64,
+    /// Seed of the data, the initial weights and the sample draws.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    let result = match cli.command {
-        Command::Experiment { scenario } => Err(anyhow::anyhow!(
-            "`hsome experiment {scenario}`: experiments are not implemented yet"
-        )),
-    };
-    match result {
+    match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("hsome: error: {err:#}");
             ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Experiment { scenario } => {
+            anyhow::bail!("`hsome experiment {scenario}`: experiments are not implemented yet")
+        }
+        Command::Train { config, demos, out } => {
+            let hierarchy = tools::train(&config, &demos, &out)?;
+            println!(
+                "trained a hierarchy of height {} (occupied nodes per level: {:?}); wrote {}",
+                hierarchy.height(),
+                hierarchy.occupied_counts(),
+                out.display()
+            );
+            Ok(())
+        }
+        Command::Recall {
+            model,
+            observations,
+            weights,
+            out,
+        } => {
+            let weights = tools::parse_weights(&weights)?;
+            let steps = tools::recall(&model, &observations, weights, &out)?;
+            println!("replayed {steps} steps; wrote {}", out.display());
+            Ok(())
+        }
+        Command::Bench(BenchCommand::Som(args)) => {
+            let (rows, cols) = bench::parse_map(&args.map)?;
+            let run = bench::SomBench {
+                rows,
+                cols,
+                steps: args.steps,
+                dim: args.dim,
+                samples: args.samples,
+                neighbourhood: args.neighbourhood,
+                sigma: args.sigma,
+                learning_rate: args.lr,
+                seed: args.seed,
+            };
+            let speed = run.run()?;
+            println!(
+                "{:.0} steps/s ({:.3} µs/step; {} steps of a {rows}x{cols} map, dim {}, in {:.3} s)",
+                speed.steps_per_second,
+                1e6 / speed.steps_per_second,
+                run.steps,
+                run.dim,
+                speed.seconds
+            );
+            Ok(())
         }
     }
 }

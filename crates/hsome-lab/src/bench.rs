@@ -1,0 +1,80 @@
+//! `hsome bench`: whole-process speed figures that can be compared with other tools
+//! (e.g. MiniSom's `train_random`). Criterion benchmarks live beside each crate.
+
+use anyhow::{Result, bail};
+use hsome_core::{Decay, Neighbourhood, Schedule, Som};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::time::Instant;
+
+/// What `hsome bench som` trains.
+#[derive(Debug, Clone)]
+pub struct SomBench {
+    pub rows: usize,
+    pub cols: usize,
+    pub steps: usize,
+    pub dim: usize,
+    pub samples: usize,
+    pub neighbourhood: String,
+    pub sigma: f64,
+    pub learning_rate: f64,
+    pub seed: u64,
+}
+
+/// The measured speed of one SOM training run.
+#[derive(Debug, Clone, Copy)]
+pub struct SomSpeed {
+    pub seconds: f64,
+    pub steps_per_second: f64,
+}
+
+/// Parses `12x12`.
+pub fn parse_map(text: &str) -> Result<(usize, usize)> {
+    let parsed = text
+        .split_once(['x', 'X'])
+        .and_then(|(r, c)| Some((r.trim().parse().ok()?, c.trim().parse().ok()?)));
+    match parsed {
+        Some((r, c)) if r > 0 && c > 0 => Ok((r, c)),
+        _ => bail!("--map {text}: expected ROWSxCOLS with both at least 1, e.g. 12x12"),
+    }
+}
+
+impl SomBench {
+    fn schedule(&self) -> Result<Schedule> {
+        // Gaussian and bubble use MiniSom's defaults (asymptotic decay); Moore is the paper's.
+        let (neighbourhood, decay) = match self.neighbourhood.as_str() {
+            "gaussian" => (
+                Neighbourhood::Gaussian { sigma: self.sigma },
+                Decay::Asymptotic,
+            ),
+            "bubble" => (
+                Neighbourhood::Bubble { sigma: self.sigma },
+                Decay::Asymptotic,
+            ),
+            "moore" => (Neighbourhood::Moore, Decay::Linear),
+            other => bail!("--neighbourhood {other}: expected gaussian, bubble or moore"),
+        };
+        Ok(Schedule {
+            learning_rate: self.learning_rate,
+            neighbourhood,
+            decay,
+        })
+    }
+
+    /// Trains a map on uniform random data and times the training alone.
+    pub fn run(&self) -> Result<SomSpeed> {
+        let schedule = self.schedule()?;
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        let data: Vec<f64> = (0..self.samples * self.dim)
+            .map(|_| rng.random::<f64>())
+            .collect();
+        let mut som = Som::new(self.rows, self.cols, self.dim, self.seed)?;
+        let start = Instant::now();
+        som.train_random(&data, self.steps, &schedule, self.seed)?;
+        let seconds = start.elapsed().as_secs_f64();
+        Ok(SomSpeed {
+            seconds,
+            steps_per_second: self.steps as f64 / seconds.max(1e-12),
+        })
+    }
+}
