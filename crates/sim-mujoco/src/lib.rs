@@ -6,12 +6,16 @@
 //! `Send`, so trials run on rayon workers. Both trials implement [`World`], the interface a
 //! closed loop drives (observe, command, advance, push).
 
+pub mod contact;
+pub mod cpg;
+pub mod demonstrator;
 mod error;
 mod mjcf;
 mod names;
 mod physics;
 mod world;
 
+pub mod salamander;
 pub mod tapping;
 
 pub use error::SimError;

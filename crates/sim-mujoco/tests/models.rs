@@ -30,3 +30,11 @@ fn tapping_file_is_up_to_date_and_loads() {
     assert_eq!(world.taxel_grid(), (6, 8));
     assert_eq!(world.substeps(), 10);
 }
+
+#[test]
+fn salamander_file_is_up_to_date_and_loads() {
+    use sim_mujoco::salamander::{self, SalamanderParams};
+    let path = salamander::default_model_path();
+    check_generated(&path, &SalamanderParams::default().mjcf().unwrap());
+    sim_mujoco::load_mjcf(&path).unwrap();
+}

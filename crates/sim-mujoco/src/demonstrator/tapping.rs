@@ -1,0 +1,350 @@
+//! A scripted teacher that guides the producer's arm through taps on the receiver's upper
+//! arm (paper Fig. 4), in the style of kinesthetic teaching: smooth minimum-jerk joint-space
+//! segments between via-points, with human variability (timing, via-points, press depth,
+//! sensor noise) drawn from a seeded generator.
+//!
+//! The physics runs at the world's control rate (50 Hz); the demonstration keeps every
+//! `sample_every`-th period (about 8 Hz), as the paper sub-sampled its recordings. Each sample
+//! is the observation at that time, the action — the teacher's target configuration at the
+//! next sample — and the reward (1.0 on the last sample, 0 elsewhere). Every demonstration is
+//! checked against the touch sensors: it must hold exactly the requested number of
+//! fingertip-on-skin contact episodes and end at the rest pose, or it is refused.
+
+use hsome_core::{Demonstration, Sample};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use serde::{Deserialize, Serialize};
+
+use crate::contact::EpisodeRule;
+use crate::error::SimError;
+use crate::tapping::{TappingPose, TappingTrial, TappingWorld};
+use crate::world::World;
+
+/// How the teacher moves. Times are nominal seconds; each is stretched or shrunk by up to
+/// `timing_jitter` (uniformly) in every demonstration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TapTeacher {
+    /// Number of taps (1, 2, 3, ...).
+    pub taps: usize,
+    /// Keep every n-th control period (50 Hz / 6 = 8.3 Hz, the paper's ~8 Hz).
+    pub sample_every: usize,
+    /// Hold still at the start pose before moving.
+    pub settle: f64,
+    /// Move from the start (or retract) pose onto the skin.
+    pub approach: f64,
+    /// Keep pressing.
+    pub dwell: f64,
+    /// Draw the hand back between taps.
+    pub retract: f64,
+    /// Wait drawn back before the next tap.
+    pub pause: f64,
+    /// Move from the last contact to the rest pose.
+    pub to_rest: f64,
+    /// Hold still at rest at the end.
+    pub hold_rest: f64,
+    /// Relative timing variability, e.g. 0.12 for ±12 %.
+    pub timing_jitter: f64,
+    /// Uniform jitter of the start, retract and rest via-points, rad per joint.
+    pub via_jitter: f64,
+    /// Relative variability of how far past first contact the teacher presses.
+    pub depth_jitter: f64,
+    /// Standard deviation of the recorded joint angles' noise, rad.
+    pub angle_noise: f64,
+    /// Standard deviation of the recorded pressures' noise, N (readings stay >= 0).
+    pub pressure_noise: f64,
+    /// How contact episodes are counted when the recording is checked.
+    pub episodes: EpisodeRule,
+    /// How close (rad, every joint) the arm must end to the rest via-point.
+    pub rest_tolerance: f64,
+}
+
+impl Default for TapTeacher {
+    fn default() -> Self {
+        Self {
+            taps: 2,
+            sample_every: 6,
+            settle: 0.8,
+            approach: 2.2,
+            dwell: 0.6,
+            retract: 1.8,
+            pause: 0.5,
+            to_rest: 2.8,
+            hold_rest: 0.8,
+            timing_jitter: 0.12,
+            via_jitter: 0.03,
+            depth_jitter: 0.3,
+            angle_noise: 0.002,
+            pressure_noise: 0.02,
+            episodes: EpisodeRule::default(),
+            rest_tolerance: 0.05,
+        }
+    }
+}
+
+/// One control period of a recording, at the physics' control rate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TapRecord {
+    /// Simulated time, s.
+    pub time: f64,
+    /// Measured joint angles, rad (noise-free).
+    pub joints: [f64; 5],
+    /// The teacher's target, rad.
+    pub target: [f64; 5],
+    /// Fingertip touch reading, N (noise-free).
+    pub fingertip: f64,
+    /// Total skin reading, N (noise-free).
+    pub skin: f64,
+    /// Fingertip position in the world, m.
+    pub fingertip_position: [f64; 3],
+}
+
+/// A verified demonstration: the ~8 Hz samples HSOME trains on and the full recording.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TapDemonstration {
+    /// The sub-sampled `<observation, action, reward>` samples.
+    pub demonstration: Demonstration,
+    /// Every control period.
+    pub recording: Vec<TapRecord>,
+    /// The contact episodes found in the skin signal, as ranges of `recording`.
+    pub contacts: Vec<std::ops::Range<usize>>,
+    /// Where the teacher left the arm (the rest via-point of this demonstration).
+    pub rest: [f64; 5],
+}
+
+/// A demonstration whose recording did not show what the script asked for.
+fn refused(what: String) -> SimError {
+    SimError::InvalidParameter {
+        name: "tapping demonstration",
+        reason: what,
+    }
+}
+
+impl TapTeacher {
+    fn validate(&self) -> Result<(), SimError> {
+        let bad =
+            |name: &'static str, reason: String| Err(SimError::InvalidParameter { name, reason });
+        if self.taps == 0 {
+            return bad("taps", "a demonstration needs at least one tap".into());
+        }
+        if self.sample_every == 0 {
+            return bad("sample_every", "must be at least 1".into());
+        }
+        let times = [
+            self.settle,
+            self.approach,
+            self.dwell,
+            self.retract,
+            self.pause,
+            self.to_rest,
+            self.hold_rest,
+        ];
+        if times.iter().any(|t| !(t.is_finite() && *t >= 0.0))
+            || self.approach <= 0.0
+            || self.to_rest <= 0.0
+        {
+            return bad(
+                "segment times",
+                format!("must be finite and >= 0 (approach, to_rest > 0), got {times:?}"),
+            );
+        }
+        let fractions = [self.timing_jitter, self.depth_jitter];
+        if fractions.iter().any(|f| !(0.0..1.0).contains(f)) {
+            return bad(
+                "timing_jitter/depth_jitter",
+                format!("must be in [0, 1), got {fractions:?}"),
+            );
+        }
+        let noises = [
+            self.via_jitter,
+            self.angle_noise,
+            self.pressure_noise,
+            self.rest_tolerance,
+        ];
+        if noises.iter().any(|n| !(n.is_finite() && *n >= 0.0)) {
+            return bad(
+                "jitter/noise/tolerance",
+                format!("must be finite and >= 0, got {noises:?}"),
+            );
+        }
+        Ok(())
+    }
+
+    /// Records and verifies one demonstration, its variability drawn from `seed`.
+    pub fn demonstrate(
+        &self,
+        world: &TappingWorld,
+        seed: u64,
+    ) -> Result<TapDemonstration, SimError> {
+        self.validate()?;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let plan = self.plan(&mut rng);
+        let mut trial = world.trial(TappingPose::Start);
+        trial.set_joints(&plan.via[0].1)?;
+        let dt = trial.control_period();
+        let periods = (plan.duration() / dt).ceil() as usize;
+        let mut recording = Vec::with_capacity(periods + 1);
+        recording.push(record(&trial, plan.at(0.0)));
+        for k in 1..=periods {
+            let t = k as f64 * dt;
+            let target = plan.at(t);
+            trial.command(&target)?;
+            trial.advance()?;
+            recording.push(record(&trial, target));
+        }
+        let skin: Vec<f64> = recording.iter().map(|r| r.skin).collect();
+        let contacts = self.episodes.episodes(&skin);
+        if contacts.len() != self.taps {
+            return Err(refused(format!(
+                "seed {seed}: the touch sensors show {} contact episodes, {} were asked for \
+                 (peak skin force {:.3} N)",
+                contacts.len(),
+                self.taps,
+                skin.iter().cloned().fold(0.0, f64::max)
+            )));
+        }
+        let rest = plan.via[plan.via.len() - 1].1;
+        let end = recording[recording.len() - 1].joints;
+        let error = end
+            .iter()
+            .zip(&rest)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        if error > self.rest_tolerance {
+            return Err(refused(format!(
+                "seed {seed}: the arm ended {error:.3} rad from the rest pose (tolerance {})",
+                self.rest_tolerance
+            )));
+        }
+        let demonstration = self.sample(&recording, &mut rng)?;
+        Ok(TapDemonstration {
+            demonstration,
+            recording,
+            contacts,
+            rest,
+        })
+    }
+
+    /// Sub-samples the recording and adds sensor noise to what the robot observes.
+    fn sample(
+        &self,
+        recording: &[TapRecord],
+        rng: &mut ChaCha8Rng,
+    ) -> Result<Demonstration, SimError> {
+        let noise = |sd: f64| {
+            Normal::new(0.0, sd).map_err(|e| SimError::InvalidParameter {
+                name: "noise",
+                reason: e.to_string(),
+            })
+        };
+        let angle = noise(self.angle_noise)?;
+        let pressure = noise(self.pressure_noise)?;
+        let picked: Vec<&TapRecord> = recording.iter().step_by(self.sample_every).collect();
+        let n = picked.len();
+        let samples = picked
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let mut observation: Vec<f64> =
+                    r.joints.iter().map(|q| q + angle.sample(rng)).collect();
+                observation.push((r.fingertip + pressure.sample(rng)).max(0.0));
+                observation.push((r.skin + pressure.sample(rng)).max(0.0));
+                let next = picked.get(i + 1).unwrap_or(r);
+                Sample {
+                    observation,
+                    action: next.target.to_vec(),
+                    reward: if i + 1 == n { 1.0 } else { 0.0 },
+                }
+            })
+            .collect();
+        Ok(Demonstration::new(samples))
+    }
+
+    /// Via-points and segment durations of one demonstration.
+    fn plan(&self, rng: &mut ChaCha8Rng) -> Plan {
+        let mut time =
+            |nominal: f64| nominal * (1.0 + self.timing_jitter * rng.random_range(-1.0..=1.0));
+        let [settle, approach, dwell, retract, pause, to_rest, hold_rest] = [
+            self.settle,
+            self.approach,
+            self.dwell,
+            self.retract,
+            self.pause,
+            self.to_rest,
+            self.hold_rest,
+        ]
+        .map(&mut time);
+        let mut jitter = |pose: TappingPose, amount: f64| {
+            pose.joints()
+                .map(|q| q + amount * rng.random_range(-1.0..=1.0))
+        };
+        let start = jitter(TappingPose::Start, self.via_jitter);
+        let retract_pose = jitter(TappingPose::Retract, self.via_jitter);
+        let rest = jitter(TappingPose::Rest, self.via_jitter);
+        let contact = TappingPose::Contact.joints();
+        let reach = TappingPose::Reach.joints();
+        let mut via = vec![(0.0, start)];
+        let mut t = settle;
+        via.push((t, start));
+        for tap in 0..self.taps {
+            let depth = 1.0 + self.depth_jitter * rng.random_range(-1.0..=1.0);
+            let press: [f64; 5] =
+                std::array::from_fn(|j| contact[j] + depth * (reach[j] - contact[j]));
+            t += approach;
+            via.push((t, press));
+            t += dwell;
+            via.push((t, press));
+            if tap + 1 < self.taps {
+                t += retract;
+                via.push((t, retract_pose));
+                t += pause;
+                via.push((t, retract_pose));
+            }
+        }
+        t += to_rest;
+        via.push((t, rest));
+        t += hold_rest;
+        via.push((t, rest));
+        Plan { via }
+    }
+}
+
+/// Minimum-jerk segments through timed via-points.
+#[derive(Debug, Clone)]
+struct Plan {
+    via: Vec<(f64, [f64; 5])>,
+}
+
+impl Plan {
+    fn duration(&self) -> f64 {
+        self.via.last().map_or(0.0, |v| v.0)
+    }
+
+    fn at(&self, t: f64) -> [f64; 5] {
+        for pair in self.via.windows(2) {
+            let ((t0, a), (t1, b)) = (pair[0], pair[1]);
+            if t <= t1 {
+                let tau = if t1 > t0 {
+                    ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
+                } else {
+                    1.0
+                };
+                let s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+                return std::array::from_fn(|j| a[j] + s * (b[j] - a[j]));
+            }
+        }
+        self.via.last().map_or([0.0; 5], |v| v.1)
+    }
+}
+
+fn record(trial: &TappingTrial<'_>, target: [f64; 5]) -> TapRecord {
+    TapRecord {
+        time: trial.time(),
+        joints: trial.joint_angles(),
+        target,
+        fingertip: trial.fingertip_pressure(),
+        skin: trial.skin_pressure(),
+        fingertip_position: trial.fingertip_position(),
+    }
+}

@@ -1,0 +1,366 @@
+//! The salamander aquarium: the Webots salamander swimming in a walled pool.
+//!
+//! Observation (paper IV-B): the proximity difference right - left of the two eyes (each in
+//! [0, 0.7] m, 0.7 meaning clear) and the swim flag (1 swimming, 0 walking). Action: the 10
+//! joint targets, 6 spine hinges head to tail then 4 limbs (held folded while swimming).
+
+mod model;
+
+use std::path::{Path, PathBuf};
+
+use mujoco_rs::prelude::{MjData, MjModel, MjtObjBase};
+
+pub use model::{
+    EYE_LEFT, EYE_RANGE, EYE_RIGHT, GPS, HEAD, LEG_FOLD, LEG_JOINTS, SPINE_JOINTS, SPINE_LIMIT,
+    SalamanderParams, WALL_PREFIX,
+};
+
+use crate::error::SimError;
+use crate::names::{JointSlot, Names, SensorSlot};
+use crate::physics::{Physics, load_mjcf, load_mjcf_str};
+use crate::world::{World, check_command, check_push};
+
+/// Observation channel names, in [`World::observe`] order.
+pub const OBSERVATION_CHANNELS: [&str; 2] = ["proximity_diff", "swimming"];
+/// Action channel names, in [`World::command`] order.
+pub const ACTION_CHANNELS: [&str; 10] = [
+    "spine_1", "spine_2", "spine_3", "spine_4", "spine_5", "spine_6", "leg_1", "leg_2", "leg_3",
+    "leg_4",
+];
+/// Webots's CONTROL_STEP.
+pub const CONTROL_PERIOD: f64 = 0.032;
+/// Webots switches to swimming when the GPS height drops below this (m) ...
+const SWIM_BELOW: f64 = -0.015;
+/// ... and back to walking when it rises above this.
+const WALK_ABOVE: f64 = -0.003;
+
+/// Where the default aquarium model lives in the repository.
+pub fn default_model_path() -> PathBuf {
+    crate::models_dir()
+        .join("salamander")
+        .join("salamander.xml")
+}
+
+#[derive(Debug)]
+struct Ids {
+    actuators: [usize; 10],
+    joints: [JointSlot; 10],
+    eye_left: SensorSlot,
+    eye_right: SensorSlot,
+    gps: SensorSlot,
+    head: usize,
+    yaw: JointSlot,
+    /// Geom index -> is a pool wall.
+    wall: Vec<bool>,
+    /// Body index -> belongs to the salamander.
+    robot_body: Vec<bool>,
+    start_key: usize,
+}
+
+/// A loaded aquarium: the shared, read-only model. Make one [`SalamanderTrial`] per trial.
+#[derive(Debug)]
+pub struct SalamanderWorld {
+    model: MjModel,
+    ids: Ids,
+    source: PathBuf,
+    substeps: usize,
+}
+
+impl SalamanderWorld {
+    /// Loads an aquarium from an MJCF file (for example [`default_model_path`]).
+    pub fn load(path: &Path) -> Result<Self, SimError> {
+        let model = load_mjcf(path)?;
+        Self::from_model(model, path.to_owned())
+    }
+
+    /// Generates and loads the aquarium for `params` (another pool size, start, gains).
+    pub fn from_params(params: &SalamanderParams) -> Result<Self, SimError> {
+        let xml = params.mjcf()?;
+        let label = format!(
+            "generated salamander aquarium {} x {} m",
+            params.pool_x, params.pool_y
+        );
+        let model = load_mjcf_str(&xml, &label)?;
+        Self::from_model(model, label.into())
+    }
+
+    fn from_model(model: MjModel, source: PathBuf) -> Result<Self, SimError> {
+        let names = Names::new(&model, &source.display().to_string());
+        let mut actuators = [0; 10];
+        let mut joints = [JointSlot {
+            qpos: 0,
+            dof: 0,
+            range: [0.0; 2],
+        }; 10];
+        for (i, n) in ACTION_CHANNELS.iter().enumerate() {
+            actuators[i] = names.actuator(n)?;
+            joints[i] = names.joint(n)?;
+        }
+        let head = names.body(HEAD)?;
+        let ngeom = model.ffi().ngeom as usize;
+        let wall: Vec<bool> = (0..ngeom)
+            .map(|g| {
+                model
+                    .id_to_name(MjtObjBase::mjOBJ_GEOM, g)
+                    .is_some_and(|n| n.starts_with(WALL_PREFIX))
+            })
+            .collect();
+        if !wall.iter().any(|&w| w) {
+            return Err(SimError::MissingName {
+                model: source.display().to_string(),
+                kind: "geom",
+                name: format!("{WALL_PREFIX}*"),
+            });
+        }
+        let nbody = model.ffi().nbody as usize;
+        let robot_body: Vec<bool> = (0..nbody)
+            .map(|b| {
+                let mut b = b;
+                // Walk up to the tree root: the salamander's bodies all descend from the head.
+                while b != 0 && b != head {
+                    b = model.body_parentid()[b] as usize;
+                }
+                b == head
+            })
+            .collect();
+        let start_key = model
+            .name_to_id(MjtObjBase::mjOBJ_KEY, "start")
+            .ok_or_else(|| SimError::MissingName {
+                model: source.display().to_string(),
+                kind: "keyframe",
+                name: "start".into(),
+            })?;
+        let ids = Ids {
+            actuators,
+            joints,
+            eye_left: names.sensor(EYE_LEFT)?,
+            eye_right: names.sensor(EYE_RIGHT)?,
+            gps: names.sensor(GPS)?,
+            head,
+            yaw: names.joint("root_yaw")?,
+            wall,
+            robot_body,
+            start_key,
+        };
+        let dt = model.ffi().opt.timestep;
+        let substeps = (CONTROL_PERIOD / dt).round().max(1.0) as usize;
+        Ok(Self {
+            model,
+            ids,
+            source,
+            substeps,
+        })
+    }
+
+    /// The MuJoCo model, shared by all trials.
+    pub fn model(&self) -> &MjModel {
+        &self.model
+    }
+
+    /// Where the model came from.
+    pub fn source(&self) -> &Path {
+        &self.source
+    }
+
+    /// Physics steps per control period.
+    pub fn substeps(&self) -> usize {
+        self.substeps
+    }
+
+    fn names(&self) -> Names<'_> {
+        Names::new(&self.model, &self.source.display().to_string())
+    }
+
+    /// Starts a trial at the model's "start" keyframe, limbs folded, spine straight.
+    pub fn trial(&self) -> Result<SalamanderTrial<'_>, SimError> {
+        let mut physics = Physics::new(&self.model);
+        physics
+            .data
+            .reset_keyframe(self.ids.start_key)
+            .map_err(|e| SimError::BadModel {
+                model: self.source.display().to_string(),
+                what: format!("keyframe \"start\": {e}"),
+            })?;
+        physics.data.forward();
+        let mut t = SalamanderTrial {
+            world: self,
+            physics,
+            swimming: false,
+        };
+        t.update_mode();
+        Ok(t)
+    }
+}
+
+/// A contact between the salamander and a pool wall.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WallContact {
+    /// The wall geom's name.
+    pub wall: String,
+    /// Contact point, world frame, m.
+    pub position: [f64; 3],
+    /// Normal force, N.
+    pub force: f64,
+}
+
+/// One swimming trial: its own `MjData` on the shared model. `Send`.
+#[derive(Debug)]
+pub struct SalamanderTrial<'w> {
+    world: &'w SalamanderWorld,
+    physics: Physics<'w>,
+    swimming: bool,
+}
+
+impl SalamanderTrial<'_> {
+    fn eye(&self, slot: SensorSlot) -> f64 {
+        let raw = self.physics.data.sensordata()[slot.adr];
+        // MuJoCo reads -1 when the ray hits nothing; Webots's lookup table reads 0.7.
+        if raw < 0.0 {
+            EYE_RANGE
+        } else {
+            raw.clamp(0.0, EYE_RANGE)
+        }
+    }
+
+    /// The two eye readings (left, right), m in [0, 0.7]; 0.7 means nothing within range.
+    pub fn eyes(&self) -> (f64, f64) {
+        (
+            self.eye(self.world.ids.eye_left),
+            self.eye(self.world.ids.eye_right),
+        )
+    }
+
+    /// Right minus left eye reading: the paper's observation and the CPG's spineOffset.
+    pub fn proximity_diff(&self) -> f64 {
+        let (l, r) = self.eyes();
+        r - l
+    }
+
+    /// The head's GPS position, m.
+    pub fn head_position(&self) -> [f64; 3] {
+        let s = self.physics.data.sensordata();
+        let a = self.world.ids.gps.adr;
+        [s[a], s[a + 1], s[a + 2]]
+    }
+
+    /// Heading of the head's +x axis about the vertical, rad (unwrapped).
+    pub fn heading(&self) -> f64 {
+        self.physics.data.qpos()[self.world.ids.yaw.qpos]
+    }
+
+    /// Webots's mode switch on the GPS height: true while swimming.
+    pub fn swimming(&self) -> bool {
+        self.swimming
+    }
+
+    fn update_mode(&mut self) {
+        let z = self.head_position()[2];
+        if self.swimming && z > WALK_ABOVE {
+            self.swimming = false;
+        } else if !self.swimming && z < SWIM_BELOW {
+            self.swimming = true;
+        }
+    }
+
+    /// The 10 joint angles in [`ACTION_CHANNELS`] order, rad.
+    pub fn joint_angles(&self) -> [f64; 10] {
+        let q = self.physics.data.qpos();
+        self.world.ids.joints.map(|j| q[j.qpos])
+    }
+
+    /// Contacts between any part of the salamander and a wall, now.
+    pub fn wall_contacts(&self) -> Vec<WallContact> {
+        let ids = &self.world.ids;
+        let d = &self.physics.data;
+        let m = &self.world.model;
+        let geom_body = m.geom_bodyid();
+        let mut out = Vec::new();
+        for (i, c) in d.contact().iter().enumerate() {
+            let (g1, g2) = (c.geom[0] as usize, c.geom[1] as usize);
+            let wall = if ids.wall[g1] && ids.robot_body[geom_body[g2] as usize] {
+                g1
+            } else if ids.wall[g2] && ids.robot_body[geom_body[g1] as usize] {
+                g2
+            } else {
+                continue;
+            };
+            out.push(WallContact {
+                wall: m
+                    .id_to_name(MjtObjBase::mjOBJ_GEOM, wall)
+                    .unwrap_or("wall")
+                    .to_owned(),
+                position: c.pos,
+                force: d.contact_force(i)[0],
+            });
+        }
+        out
+    }
+
+    /// True while any part of the body touches a wall.
+    pub fn touching_wall(&self) -> bool {
+        !self.wall_contacts().is_empty()
+    }
+
+    /// Read access to MuJoCo's state.
+    pub fn data(&self) -> &MjData<&MjModel> {
+        &self.physics.data
+    }
+
+    /// The head body's index.
+    pub fn head_body(&self) -> usize {
+        self.world.ids.head
+    }
+}
+
+impl World for SalamanderTrial<'_> {
+    fn observation_channels(&self) -> &'static [&'static str] {
+        &OBSERVATION_CHANNELS
+    }
+
+    fn action_channels(&self) -> &'static [&'static str] {
+        &ACTION_CHANNELS
+    }
+
+    fn observe(&self) -> Vec<f64> {
+        vec![self.proximity_diff(), f64::from(u8::from(self.swimming))]
+    }
+
+    /// Targets beyond the joint limits are clamped to them, as Webots's controller does.
+    fn command(&mut self, target: &[f64]) -> Result<(), SimError> {
+        check_command(target, &ACTION_CHANNELS, "salamander command")?;
+        let ctrl = self.physics.data.ctrl_mut();
+        for ((a, j), v) in self
+            .world
+            .ids
+            .actuators
+            .iter()
+            .zip(&self.world.ids.joints)
+            .zip(target)
+        {
+            ctrl[*a] = v.clamp(j.range[0], j.range[1]);
+        }
+        Ok(())
+    }
+
+    fn advance(&mut self) -> Result<(), SimError> {
+        self.physics.step(self.world.substeps)?;
+        self.update_mode();
+        Ok(())
+    }
+
+    fn push(&mut self, body: &str, force: [f64; 3], duration: f64) -> Result<(), SimError> {
+        check_push(force, duration)?;
+        let id = self.world.names().body(body)?;
+        let [fx, fy, fz] = force;
+        self.physics.push(id, [fx, fy, fz, 0.0, 0.0, 0.0], duration);
+        Ok(())
+    }
+
+    fn time(&self) -> f64 {
+        self.physics.time()
+    }
+
+    fn control_period(&self) -> f64 {
+        self.world.substeps as f64 * self.world.model.ffi().opt.timestep
+    }
+}

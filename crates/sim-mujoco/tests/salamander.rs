@@ -1,0 +1,248 @@
+//! The salamander aquarium and its CPG: straight swimming, steering, eyes, walls, and two
+//! minutes of obstacle avoidance in the default pool.
+#![allow(clippy::unwrap_used)]
+
+use std::sync::OnceLock;
+
+use sim_mujoco::cpg::{Cpg, CpgParams, spine_offset};
+use sim_mujoco::salamander::{
+    ACTION_CHANNELS, OBSERVATION_CHANNELS, SalamanderParams, SalamanderTrial, SalamanderWorld,
+    default_model_path,
+};
+use sim_mujoco::{SimError, World};
+
+fn world() -> &'static SalamanderWorld {
+    static W: OnceLock<SalamanderWorld> = OnceLock::new();
+    W.get_or_init(|| SalamanderWorld::load(&default_model_path()).unwrap())
+}
+
+/// Runs the CPG for `secs`; `offset` gives the spine offset from the trial (feedback) or a
+/// constant. Returns (time, head position, heading) after every control step.
+fn swim(
+    t: &mut SalamanderTrial<'_>,
+    secs: f64,
+    mut offset: impl FnMut(&SalamanderTrial<'_>) -> f64,
+) -> Vec<(f64, [f64; 3], f64)> {
+    let mut cpg = Cpg::new(CpgParams::default()).unwrap();
+    let n = (secs / t.control_period()).round() as usize;
+    let mut log = Vec::with_capacity(n);
+    for _ in 0..n {
+        let targets = cpg.step(offset(t));
+        t.command(&targets).unwrap();
+        t.advance().unwrap();
+        log.push((t.time(), t.head_position(), t.heading()));
+    }
+    log
+}
+
+fn planar_distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+#[test]
+fn trials_are_send_and_channels_match() {
+    fn assert_send<T: Send>() {}
+    assert_send::<SalamanderTrial<'static>>();
+    let t = world().trial().unwrap();
+    assert_eq!(t.observation_channels(), &OBSERVATION_CHANNELS);
+    assert_eq!(t.action_channels(), &ACTION_CHANNELS);
+    assert!((t.control_period() - 0.032).abs() < 1e-12);
+    // Starts in the pool centre, submerged, facing +y, eyes clear.
+    assert_eq!(t.observe(), vec![0.0, 1.0]);
+    assert_eq!(t.eyes(), (0.7, 0.7));
+    assert!((t.heading() - std::f64::consts::FRAC_PI_2).abs() < 1e-8);
+}
+
+#[test]
+fn cpg_swims_straight_at_a_steady_speed_and_neutral_depth() {
+    let mut t = world().trial().unwrap();
+    let z0 = t.head_position()[2];
+    let log = swim(&mut t, 25.0, |_| 0.0);
+    // Speed over 5-s windows after a 5-s start-up.
+    let at = |time: f64| log.iter().find(|(s, _, _)| *s >= time - 0.02).unwrap().1;
+    let speeds: Vec<f64> = (1..5)
+        .map(|k| planar_distance(at(5.0 * k as f64), at(5.0 * (k + 1) as f64)) / 5.0)
+        .collect();
+    let mean = speeds.iter().sum::<f64>() / speeds.len() as f64;
+    eprintln!("straight swimming: speeds over 5 s windows {speeds:.4?} m/s, mean {mean:.4}");
+    assert!(mean > 0.1 && mean < 0.5, "{mean}");
+    for s in &speeds {
+        assert!((s - mean).abs() < 0.15 * mean, "unsteady: {speeds:?}");
+    }
+    // Forward is +y (the start heading).
+    assert!(at(25.0)[1] - at(5.0)[1] > 0.9 * 20.0 * mean);
+    let dz = log
+        .iter()
+        .map(|(_, p, _)| (p[2] - z0).abs())
+        .fold(0.0, f64::max);
+    eprintln!("largest depth excursion: {dz:.4} m");
+    assert!(dz < 0.02, "{dz}");
+}
+
+#[test]
+fn positive_spine_offset_turns_right_and_negative_turns_left() {
+    let mut rates = Vec::new();
+    for offset in [0.2, -0.2] {
+        let mut t = world().trial().unwrap();
+        let log = swim(&mut t, 15.0, |_| offset);
+        // Heading change over whole periods after the start-up, so the body's own
+        // undulation averages out (22.3 steps per period; 4 periods = 89 steps).
+        let (a, b) = (&log[62], &log[62 + 4 * 89]);
+        let rate = (b.2 - a.2) / (b.0 - a.0);
+        eprintln!("spine offset {offset}: mean turn rate {rate:.3} rad/s");
+        rates.push(rate);
+    }
+    assert!(rates[0] < -0.1, "{rates:?}");
+    assert!(rates[1] > 0.1, "{rates:?}");
+}
+
+#[test]
+fn eyes_read_clear_far_from_walls_and_less_approaching_one_and_contacts_are_detected() {
+    // Start 1.4 m from the north wall, facing it, and swim without feedback.
+    let params = SalamanderParams {
+        start: [0.0, 4.6],
+        ..SalamanderParams::default()
+    };
+    let w = SalamanderWorld::from_params(&params).unwrap();
+    let mut t = w.trial().unwrap();
+    let mut readings = Vec::new();
+    let mut first_contact = None;
+    let mut cpg = Cpg::new(CpgParams::default()).unwrap();
+    for _ in 0..(14.0 / 0.032) as usize {
+        t.command(&cpg.step(0.0)).unwrap();
+        t.advance().unwrap();
+        let (l, r) = t.eyes();
+        let gap = 6.0 - t.head_position()[1];
+        readings.push((gap, l, r));
+        if let (None, Some(c)) = (&first_contact, t.wall_contacts().first()) {
+            first_contact = Some((t.time(), c.clone()));
+        }
+    }
+    // Clear while the wall is beyond 0.7 * cos(45°) + margin.
+    for &(gap, l, r) in &readings {
+        if gap > 0.8 {
+            assert_eq!((l, r), (0.7, 0.7), "gap {gap}");
+        }
+    }
+    let near: Vec<_> = readings.iter().filter(|(g, _, _)| *g < 0.3).collect();
+    assert!(
+        !near.is_empty(),
+        "never got near the wall: {:?}",
+        readings.last()
+    );
+    // The head swings with the body wave, so near the wall at least one eye sees it (the
+    // other may look along it).
+    for &&(gap, l, r) in &near {
+        assert!(l.min(r) < 0.7, "gap {gap}: {l} {r}");
+    }
+    // Closer means smaller readings (compare 0.45 m and 0.2 m gaps).
+    let reading_at = |g: f64| {
+        readings
+            .iter()
+            .find(|(gap, _, _)| *gap < g)
+            .map(|(_, l, r)| l.min(*r))
+            .unwrap()
+    };
+    eprintln!(
+        "eye minimum at 0.45 m gap {:.3}, at 0.2 m gap {:.3}",
+        reading_at(0.45),
+        reading_at(0.2)
+    );
+    assert!(reading_at(0.2) < reading_at(0.45));
+    let (time, contact) = first_contact.unwrap();
+    eprintln!("first wall contact at {time:.2} s: {contact:?}");
+    assert_eq!(contact.wall, "wall_north");
+}
+
+#[test]
+fn with_feedback_the_cpg_swims_two_minutes_without_getting_stuck() {
+    let mut t = world().trial().unwrap();
+    let mut touching = 0usize;
+    let mut cpg = Cpg::new(CpgParams::default()).unwrap();
+    let steps = (120.0 / 0.032) as usize;
+    let mut log = Vec::with_capacity(steps);
+    let z0 = t.head_position()[2];
+    for _ in 0..steps {
+        let (l, r) = t.eyes();
+        t.command(&cpg.step(spine_offset(l, r))).unwrap();
+        t.advance().unwrap();
+        touching += usize::from(t.touching_wall());
+        log.push(t.head_position());
+    }
+    // Stuck = less than 0.5 m of progress over any 10 s (a free swimmer covers ~1.8 m).
+    let window = (10.0 / 0.032) as usize;
+    let worst = log
+        .windows(window)
+        .step_by(16)
+        .map(|w| planar_distance(w[0], w[window - 1]))
+        .fold(f64::INFINITY, f64::min);
+    let path: f64 = log.windows(2).map(|w| planar_distance(w[0], w[1])).sum();
+    let (xmin, xmax) = log
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p[0]), b.max(p[0])));
+    let (ymin, ymax) = log
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p[1]), b.max(p[1])));
+    let dz = log.iter().map(|p| (p[2] - z0).abs()).fold(0.0, f64::max);
+    eprintln!(
+        "2 min with feedback: path {path:.1} m, worst 10-s progress {worst:.2} m, wall contact in {touching}/{steps} steps, x [{xmin:.2}, {xmax:.2}], y [{ymin:.2}, {ymax:.2}], depth excursion {dz:.3} m"
+    );
+    assert!(worst > 0.5, "stuck: {worst}");
+    assert!(
+        touching * 20 < steps,
+        "touching a wall {touching} of {steps} steps"
+    );
+    // It must have reached a wall region and turned there (the pool is 12 m long).
+    assert!(ymax - ymin > 5.0 || xmax - xmin > 5.0);
+    assert!(dz < 0.03, "{dz}");
+}
+
+#[test]
+fn missing_names_bad_commands_and_divergence_are_errors() {
+    let xml = std::fs::read_to_string(default_model_path()).unwrap();
+    let broken = xml.replace(
+        r#"<rangefinder name="ds_left""#,
+        r#"<rangefinder name="eye_l""#,
+    );
+    assert_ne!(xml, broken);
+    let dir = std::env::temp_dir().join(format!("sim-mujoco-sal-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("salamander-broken.xml");
+    std::fs::write(&path, broken).unwrap();
+    let e = SalamanderWorld::load(&path).unwrap_err();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(e.to_string().contains("ds_left"), "{e}");
+
+    let mut t = world().trial().unwrap();
+    assert!(matches!(
+        t.command(&[0.0; 6]),
+        Err(SimError::WrongLength {
+            expected: 10,
+            got: 6,
+            ..
+        })
+    ));
+    t.push("seg6", [0.0, 0.0, 1e30], 1.0).unwrap();
+    assert!(matches!(t.advance(), Err(SimError::Diverged { .. })));
+
+    let e = SalamanderWorld::from_params(&SalamanderParams {
+        pool_x: 1.0,
+        ..SalamanderParams::default()
+    })
+    .unwrap_err();
+    assert!(e.to_string().contains("pool_x"), "{e}");
+}
+
+#[test]
+fn a_smaller_pool_is_a_parameter() {
+    let w = SalamanderWorld::from_params(&SalamanderParams {
+        pool_x: 3.0,
+        pool_y: 4.0,
+        ..SalamanderParams::default()
+    })
+    .unwrap();
+    let mut t = w.trial().unwrap();
+    // Facing +y from the centre, the north wall is 2 m away: reached within 20 s.
+    let log = swim(&mut t, 20.0, |_| 0.0);
+    assert!(log.iter().any(|(_, p, _)| p[1] > 1.5));
+}
