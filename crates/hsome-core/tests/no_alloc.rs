@@ -1,0 +1,49 @@
+//! `Recall::step` does not allocate: counted by an instrumented global allocator. This file
+//! holds a single test so no other test allocates concurrently.
+#![allow(clippy::unwrap_used)]
+
+mod common;
+use common::*;
+use hsome_core::{Recall, RecallConfig, SelectionWeights};
+use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
+use std::alloc::System;
+
+#[global_allocator]
+static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
+
+#[test]
+fn recall_steps_do_not_allocate() {
+    let obs = [0, 1, 2, 3, 2, 1, 2, 3, 2, 1, 0, 1, 1, 1, 0];
+    let h = train(
+        2,
+        6,
+        vec![
+            demo(0, &actions_through(&obs)),
+            demo(5, &actions_through(&[5, 6, 7, 6])),
+        ],
+    );
+    let w = SelectionWeights::new(0.2, 0.6, 0.2).unwrap();
+    let cfg = RecallConfig {
+        recovery: 0.3,
+        period: Some(11),
+        ..RecallConfig::new(w)
+    };
+    let mut recall = Recall::new(&h, cfg).unwrap();
+    let inputs: Vec<[f64; 1]> = (0..200).map(|t| [((t * 7) % 9) as f64 - 1.0]).collect();
+    let region = Region::new(GLOBAL);
+    let mut checksum = 0usize;
+    for (t, o) in inputs.iter().enumerate() {
+        if t == 100 {
+            recall.reset();
+        }
+        let v = recall.step(o).unwrap();
+        checksum += v.winner + v.level_winners.iter().flatten().sum::<usize>();
+    }
+    let stats = region.change();
+    assert!(checksum > 0);
+    assert_eq!(
+        (stats.allocations, stats.reallocations, stats.deallocations),
+        (0, 0, 0),
+        "recall steps touched the heap"
+    );
+}
