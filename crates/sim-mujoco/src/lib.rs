@@ -16,6 +16,7 @@ mod physics;
 mod world;
 
 pub mod salamander;
+pub mod speed;
 pub mod tapping;
 
 pub use error::SimError;

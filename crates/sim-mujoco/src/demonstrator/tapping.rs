@@ -295,9 +295,11 @@ impl TapTeacher {
             via.push((t, press));
             t += dwell;
             via.push((t, press));
+            // Draw back after every tap; the last retract leads on to the rest pose
+            // (straight from the skin to rest would sweep the hand through the receiver).
+            t += retract;
+            via.push((t, retract_pose));
             if tap + 1 < self.taps {
-                t += retract;
-                via.push((t, retract_pose));
                 t += pause;
                 via.push((t, retract_pose));
             }

@@ -1,0 +1,61 @@
+//! The tapping demonstrator records what it was asked to, as the touch sensors show.
+
+use sim_mujoco::demonstrator::TapTeacher;
+use sim_mujoco::tapping::{TappingWorld, default_model_path};
+
+fn world() -> TappingWorld {
+    TappingWorld::load(&default_model_path()).unwrap()
+}
+
+#[test]
+fn a_double_tap_has_two_contact_episodes_and_ends_at_rest() {
+    let world = world();
+    let teacher = TapTeacher::default();
+    for seed in 0..3 {
+        let demo = teacher.demonstrate(&world, seed).unwrap();
+        assert_eq!(demo.contacts.len(), 2, "seed {seed}");
+        let n = demo.demonstration.len();
+        assert!((90..=115).contains(&n), "seed {seed}: {n} samples, the paper has about 102");
+        let last = demo.recording.last().unwrap();
+        for (q, r) in last.joints.iter().zip(&demo.rest) {
+            assert!((q - r).abs() < 0.05, "seed {seed}: ended at {:?}, rest {:?}", last.joints, demo.rest);
+        }
+        // The paper's reward convention: 1.0 on the last sample only.
+        let rewards: Vec<f64> = demo.demonstration.samples.iter().map(|s| s.reward).collect();
+        assert_eq!(rewards.iter().sum::<f64>(), 1.0);
+        assert_eq!(*rewards.last().unwrap(), 1.0);
+        // The skin is pressed during each episode, not only touched.
+        for c in &demo.contacts {
+            let peak = demo.recording[c.clone()].iter().map(|r| r.skin).fold(0.0, f64::max);
+            assert!(peak > 1.0, "seed {seed}: peak skin force {peak} N");
+        }
+    }
+}
+
+#[test]
+fn a_triple_tap_has_three() {
+    let teacher = TapTeacher { taps: 3, ..TapTeacher::default() };
+    let demo = teacher.demonstrate(&world(), 7).unwrap();
+    assert_eq!(demo.contacts.len(), 3);
+}
+
+#[test]
+fn demonstrations_vary_with_the_seed_and_repeat_with_it() {
+    let world = world();
+    let teacher = TapTeacher::default();
+    let a = teacher.demonstrate(&world, 1).unwrap();
+    let b = teacher.demonstrate(&world, 1).unwrap();
+    let c = teacher.demonstrate(&world, 2).unwrap();
+    assert_eq!(a.demonstration, b.demonstration);
+    assert_ne!(a.demonstration, c.demonstration);
+}
+
+#[test]
+fn the_action_is_the_next_samples_target() {
+    let demo = TapTeacher::default().demonstrate(&world(), 3).unwrap();
+    let every = TapTeacher::default().sample_every;
+    let samples = &demo.demonstration.samples;
+    for (i, s) in samples.iter().enumerate().take(samples.len() - 1) {
+        assert_eq!(s.action, demo.recording[(i + 1) * every].target.to_vec());
+    }
+}
