@@ -60,10 +60,7 @@ pub fn measure_tapping(world: &TappingWorld, sim_seconds: f64) -> Result<SimSpee
 }
 
 /// Times `sim_seconds` of the salamander swimming with the CPG and its eye feedback.
-pub fn measure_salamander(
-    world: &SalamanderWorld,
-    sim_seconds: f64,
-) -> Result<SimSpeed, SimError> {
+pub fn measure_salamander(world: &SalamanderWorld, sim_seconds: f64) -> Result<SimSpeed, SimError> {
     let mut t = world.trial()?;
     let mut cpg = Cpg::new(CpgParams::default())?;
     let periods = (sim_seconds / t.control_period()).round() as usize;
