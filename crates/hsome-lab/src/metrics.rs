@@ -1,36 +1,6 @@
-//! Outcome measures computed from simulated traces: contact episodes (taps), pool coverage,
-//! swimming speed and stuck intervals. Pure functions of the recorded signals.
-
-use std::ops::Range;
-
-/// Contact episodes in a pressure signal: maximal runs of samples above `threshold`, where
-/// runs separated by fewer than `min_gap` samples below it count as one (a finger that
-/// chatters on the skin during one tap is still one tap).
-pub fn contact_episodes(pressure: &[f64], threshold: f64, min_gap: usize) -> Vec<Range<usize>> {
-    let mut episodes: Vec<Range<usize>> = Vec::new();
-    let mut start = None;
-    for (i, &p) in pressure.iter().enumerate() {
-        match (p > threshold, start) {
-            (true, None) => start = Some(i),
-            (false, Some(s)) => {
-                push_episode(&mut episodes, s..i, min_gap);
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    if let Some(s) = start {
-        push_episode(&mut episodes, s..pressure.len(), min_gap);
-    }
-    episodes
-}
-
-fn push_episode(episodes: &mut Vec<Range<usize>>, episode: Range<usize>, min_gap: usize) {
-    match episodes.last_mut() {
-        Some(last) if episode.start - last.end < min_gap => last.end = episode.end,
-        _ => episodes.push(episode),
-    }
-}
+//! Outcome measures of swimming computed from simulated traces: pool coverage, speed and
+//! stuck intervals. Pure functions of the recorded signals. (Taps are counted by
+//! `sim_mujoco::contact::EpisodeRule`, which the demonstrators use too.)
 
 /// An axis-aligned rectangle of the pool floor, in metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -99,25 +69,6 @@ fn distance(a: &[f64; 2], b: &[f64; 2]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn two_separate_presses_are_two_taps() {
-        let p = [0.0, 0.5, 0.9, 0.0, 0.0, 0.0, 0.0, 0.7, 0.6, 0.0];
-        assert_eq!(contact_episodes(&p, 0.1, 2), vec![1..3, 7..9]);
-    }
-
-    #[test]
-    fn chatter_within_one_press_is_one_tap() {
-        let p = [0.0, 0.5, 0.0, 0.6, 0.0, 0.0, 0.0, 0.0];
-        assert_eq!(contact_episodes(&p, 0.1, 3), vec![1..4]);
-        assert_eq!(contact_episodes(&p, 0.1, 1).len(), 2);
-    }
-
-    #[test]
-    fn a_press_still_held_at_the_end_counts() {
-        assert_eq!(contact_episodes(&[0.0, 0.0, 1.0, 1.0], 0.1, 2), vec![2..4]);
-        assert!(contact_episodes(&[0.05; 10], 0.1, 2).is_empty());
-    }
 
     #[test]
     fn coverage_counts_visited_cells() {

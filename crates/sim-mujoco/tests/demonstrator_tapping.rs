@@ -1,4 +1,5 @@
 //! The tapping demonstrator records what it was asked to, as the touch sensors show.
+#![allow(clippy::unwrap_used)]
 
 use sim_mujoco::demonstrator::TapTeacher;
 use sim_mujoco::tapping::{TappingWorld, default_model_path};
@@ -15,18 +16,34 @@ fn a_double_tap_has_two_contact_episodes_and_ends_at_rest() {
         let demo = teacher.demonstrate(&world, seed).unwrap();
         assert_eq!(demo.contacts.len(), 2, "seed {seed}");
         let n = demo.demonstration.len();
-        assert!((90..=115).contains(&n), "seed {seed}: {n} samples, the paper has about 102");
+        assert!(
+            (90..=115).contains(&n),
+            "seed {seed}: {n} samples, the paper has about 102"
+        );
         let last = demo.recording.last().unwrap();
         for (q, r) in last.joints.iter().zip(&demo.rest) {
-            assert!((q - r).abs() < 0.05, "seed {seed}: ended at {:?}, rest {:?}", last.joints, demo.rest);
+            assert!(
+                (q - r).abs() < 0.05,
+                "seed {seed}: ended at {:?}, rest {:?}",
+                last.joints,
+                demo.rest
+            );
         }
         // The paper's reward convention: 1.0 on the last sample only.
-        let rewards: Vec<f64> = demo.demonstration.samples.iter().map(|s| s.reward).collect();
+        let rewards: Vec<f64> = demo
+            .demonstration
+            .samples
+            .iter()
+            .map(|s| s.reward)
+            .collect();
         assert_eq!(rewards.iter().sum::<f64>(), 1.0);
         assert_eq!(*rewards.last().unwrap(), 1.0);
         // The skin is pressed during each episode, not only touched.
         for c in &demo.contacts {
-            let peak = demo.recording[c.clone()].iter().map(|r| r.skin).fold(0.0, f64::max);
+            let peak = demo.recording[c.clone()]
+                .iter()
+                .map(|r| r.skin)
+                .fold(0.0, f64::max);
             assert!(peak > 1.0, "seed {seed}: peak skin force {peak} N");
         }
     }
@@ -34,7 +51,10 @@ fn a_double_tap_has_two_contact_episodes_and_ends_at_rest() {
 
 #[test]
 fn a_triple_tap_has_three() {
-    let teacher = TapTeacher { taps: 3, ..TapTeacher::default() };
+    let teacher = TapTeacher {
+        taps: 3,
+        ..TapTeacher::default()
+    };
     let demo = teacher.demonstrate(&world(), 7).unwrap();
     assert_eq!(demo.contacts.len(), 3);
 }

@@ -65,13 +65,13 @@ impl Default for TapTeacher {
         Self {
             taps: 2,
             sample_every: 6,
-            settle: 0.8,
-            approach: 2.2,
+            settle: 0.6,
+            approach: 2.0,
             dwell: 0.6,
-            retract: 1.8,
-            pause: 0.5,
-            to_rest: 2.8,
-            hold_rest: 0.8,
+            retract: 1.5,
+            pause: 0.4,
+            to_rest: 2.4,
+            hold_rest: 0.6,
             timing_jitter: 0.12,
             via_jitter: 0.03,
             depth_jitter: 0.3,
@@ -304,7 +304,13 @@ impl TapTeacher {
                 via.push((t, retract_pose));
             }
         }
-        t += to_rest;
+        // Lower the arm with the elbow still bent, then open it: opening the elbow first
+        // would swing the hand into the receiver's arm.
+        let mut lowered = rest;
+        lowered[3] = retract_pose[3];
+        t += 0.5 * to_rest;
+        via.push((t, lowered));
+        t += 0.5 * to_rest;
         via.push((t, rest));
         t += hold_rest;
         via.push((t, rest));

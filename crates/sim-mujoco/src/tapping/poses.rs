@@ -15,7 +15,8 @@ pub enum TappingPose {
     /// presses the fingertip into the skin with about 5 N. The tap pushes nearly along the
     /// line from the shoulder to the fingertip, so a few milliradians make newtons.
     Reach,
-    /// The final rest: arm down next to the producer's left side.
+    /// The final rest: arm down next to the producer's left side, abducted enough (shoulder
+    /// roll 0.5) that neither the hand nor the way there touches the receiver's hand.
     Rest,
 }
 
@@ -37,7 +38,7 @@ impl TappingPose {
             TappingPose::Retract => [1.1, 0.0, YAW, -1.5, 0.0],
             TappingPose::Contact => [0.634, 0.0, YAW, -0.721, 0.0],
             TappingPose::Reach => [0.6293, 0.0, YAW, -0.7132, 0.0],
-            TappingPose::Rest => [1.3, 0.15, YAW, -0.5, 0.0],
+            TappingPose::Rest => [1.3, 0.5, YAW, -0.5, 0.0],
         }
     }
 
