@@ -6,6 +6,7 @@
 //! `Send`, so trials run on rayon workers. Both trials implement [`World`], the interface a
 //! closed loop drives (observe, command, advance, push).
 
+pub mod closed_loop;
 pub mod contact;
 pub mod cpg;
 pub mod demonstrator;

@@ -1,0 +1,129 @@
+//! The closed loop that lets HSOME drive a world: observe, ask the recall for the next
+//! bottom node, command its action, and advance the physics — repeated for every decision.
+//! An observer sees every decision and every control period, so experiments can log
+//! whatever they measure without this module knowing about it.
+
+use hsome_core::{HsomeError, Recall, StepView};
+
+use crate::error::SimError;
+use crate::world::World;
+
+/// An external push applied when a given decision is taken (paper: "a human or artificial
+/// push"), to exercise perturbation recovery.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Push {
+    /// The decision (0-based) at which the push starts.
+    pub at_decision: usize,
+    /// The body pushed.
+    pub body: String,
+    /// World-frame force at the body's centre of mass, N.
+    pub force: [f64; 3],
+    /// How long the force acts, s of simulated time.
+    pub duration: f64,
+}
+
+/// How long a reproduction runs and how often it decides.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LoopPlan {
+    /// Most HSOME decisions to take.
+    pub decisions: usize,
+    /// Control periods each decision's command is held for (the demonstrations' sub-sampling
+    /// factor, so decisions come at the rate the hierarchy was trained at).
+    pub hold: usize,
+    /// Pushes during the reproduction.
+    pub pushes: Vec<Push>,
+    /// End the reproduction once a goal node has won: a bottom node that won a rewarded
+    /// demonstration sample (the demonstrations' last samples). The task is then done.
+    pub stop_at_goal: bool,
+    /// Control periods to keep simulating after the goal, holding its command, so the arm
+    /// physically arrives where the goal node sends it.
+    pub settle: usize,
+}
+
+/// How a reproduction ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LoopOutcome {
+    /// Decisions taken.
+    pub decisions: usize,
+    /// The decision at which a goal node won, if one did (with `stop_at_goal`).
+    pub goal: Option<usize>,
+}
+
+/// What a closed loop reports to its observer.
+pub trait LoopObserver<W: World> {
+    /// A decision was taken from `observation`; `world` is still in the observed state.
+    fn decided(&mut self, world: &W, observation: &[f64], step: &StepView<'_>);
+    /// One control period has been simulated.
+    fn advanced(&mut self, world: &W);
+}
+
+/// Why a closed loop stopped early.
+#[derive(Debug, thiserror::Error)]
+pub enum LoopError {
+    /// The world refused a command or the physics diverged.
+    #[error("decision {decision}: {source}")]
+    Sim {
+        /// The decision being executed.
+        decision: usize,
+        /// What the world reported.
+        source: SimError,
+    },
+    /// The recall refused the observation.
+    #[error("decision {decision}: {source}")]
+    Recall {
+        /// The decision being taken.
+        decision: usize,
+        /// What the recall reported.
+        source: HsomeError,
+    },
+}
+
+/// Runs `plan` on `world` under `recall`, reporting to `observer`.
+pub fn reproduce<W: World, O: LoopObserver<W>>(
+    world: &mut W,
+    recall: &mut Recall<'_>,
+    plan: &LoopPlan,
+    observer: &mut O,
+) -> Result<LoopOutcome, LoopError> {
+    let hierarchy = recall.hierarchy();
+    let mut command = vec![0.0; world.action_channels().len()];
+    for decision in 0..plan.decisions {
+        let sim = |source| LoopError::Sim { decision, source };
+        for push in plan.pushes.iter().filter(|p| p.at_decision == decision) {
+            world
+                .push(&push.body, push.force, push.duration)
+                .map_err(sim)?;
+        }
+        let observation = world.observe();
+        let step = recall
+            .step(&observation)
+            .map_err(|source| LoopError::Recall { decision, source })?;
+        observer.decided(world, &observation, &step);
+        if step.command.len() != command.len() {
+            return Err(sim(SimError::WrongLength {
+                what: "HSOME command",
+                expected: command.len(),
+                got: step.command.len(),
+            }));
+        }
+        command.copy_from_slice(step.command);
+        let goal = plan.stop_at_goal && hierarchy.node_reward(step.winner) > 0.0;
+        world.command(&command).map_err(sim)?;
+        let periods = plan.hold.max(1) + if goal { plan.settle } else { 0 };
+        for _ in 0..periods {
+            world.advance().map_err(sim)?;
+            observer.advanced(world);
+        }
+        if goal {
+            return Ok(LoopOutcome {
+                decisions: decision + 1,
+                goal: Some(decision),
+            });
+        }
+    }
+    Ok(LoopOutcome {
+        decisions: plan.decisions,
+        goal: None,
+    })
+}
