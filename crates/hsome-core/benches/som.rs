@@ -18,11 +18,22 @@ fn som_training(c: &mut Criterion) {
     group.sample_size(10);
     group.throughput(Throughput::Elements(STEPS as u64));
     group.bench_function(
-        "train_random 12x12 dim30 gaussian sigma3 lr0.5 100k steps",
+        "train_random f64 12x12 dim30 gaussian sigma3 lr0.5 100k steps",
         |b| {
             b.iter(|| {
-                let mut som = Som::new(12, 12, DIM, 1).unwrap();
+                let mut som: Som<f64> = Som::new(12, 12, DIM, 1).unwrap();
                 som.train_random(&data, STEPS, &schedule, 2).unwrap();
+                som
+            })
+        },
+    );
+    let data32: Vec<f32> = data.iter().map(|&v| v as f32).collect();
+    group.bench_function(
+        "train_random f32 12x12 dim30 gaussian sigma3 lr0.5 100k steps",
+        |b| {
+            b.iter(|| {
+                let mut som: Som<f32> = Som::new(12, 12, DIM, 1).unwrap();
+                som.train_random(&data32, STEPS, &schedule, 2).unwrap();
                 som
             })
         },

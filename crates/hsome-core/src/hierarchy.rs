@@ -168,7 +168,7 @@ impl Hierarchy {
                 rows: b.rows,
                 cols: b.cols,
             },
-            bottom_weights: som.weights().to_vec(),
+            bottom_weights: som.to_node_major(),
             bottom_rewards: rewards,
             levels: levels
                 .iter()

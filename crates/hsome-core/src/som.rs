@@ -126,13 +126,62 @@ impl Schedule {
     }
 }
 
+/// Floating-point type of a map's weights: `f64` (the default, used by the hierarchy) or
+/// `f32` (half the memory traffic and twice the SIMD width for large stand-alone maps).
+pub trait SomFloat:
+    Copy
+    + Default
+    + PartialOrd
+    + std::fmt::Debug
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::AddAssign
+    + Send
+    + Sync
+    + 'static
+{
+    /// Conversion from `f64` (rounding for `f32`).
+    fn from_f64(v: f64) -> Self;
+    /// Conversion to `f64` (exact).
+    fn to_f64(self) -> f64;
+}
+
+impl SomFloat for f64 {
+    #[inline(always)]
+    fn from_f64(v: f64) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self
+    }
+}
+
+impl SomFloat for f32 {
+    #[inline(always)]
+    fn from_f64(v: f64) -> Self {
+        v as f32
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+}
+
 /// A rectangular Kohonen map with `rows * cols` nodes of dimension `dim`.
+///
+/// Weights are stored dimension-major (`k * nodes + node`): one training step then runs, per
+/// dimension, a straight loop over all nodes that updates the weights and accumulates every
+/// node's distance to the next sample, with no per-node reduction; this is what makes the
+/// step vectorise. [`Som::node_weights`] and [`Som::to_node_major`] give the usual view.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Som {
+pub struct Som<F: SomFloat = f64> {
     rows: usize,
     cols: usize,
     dim: usize,
-    weights: Vec<f64>,
+    /// `weights[k * nodes + node]`.
+    weights: Vec<F>,
 }
 
 /// Neighbourhood range below which the paper's Moore schedule shrinks (see [`Neighbourhood::Moore`]).
@@ -146,44 +195,55 @@ fn moore_range(lr: f64) -> usize {
     }
 }
 
-impl Som {
+/// Where a step's update applies: every node with its own gain, or a box with one gain.
+enum Region {
+    All,
+    Box {
+        rows: (usize, usize),
+        cols: (usize, usize),
+    },
+}
+
+impl<F: SomFloat> Som<F> {
     /// A map with weights drawn uniformly from `[0, 1)` by ChaCha8 seeded with `seed`
-    /// (the range the hierarchy scales its data to).
-    pub fn new(rows: usize, cols: usize, dim: usize, seed: u64) -> Result<Som, HsomeError> {
+    /// (the range the hierarchy scales its data to), node by node.
+    pub fn new(rows: usize, cols: usize, dim: usize, seed: u64) -> Result<Som<F>, HsomeError> {
         Self::check_shape(rows, cols, dim)?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let weights = (0..rows * cols * dim)
-            .map(|_| rng.random::<f64>())
+        let node_major: Vec<F> = (0..rows * cols * dim)
+            .map(|_| F::from_f64(rng.random::<f64>()))
             .collect();
-        Ok(Som {
-            rows,
-            cols,
-            dim,
-            weights,
-        })
+        Self::from_weights(rows, cols, dim, node_major)
     }
 
-    /// A map with the given flat row-major weights (`node * dim + k`).
+    /// A map with the given node-major weights (`node * dim + k`).
     pub fn from_weights(
         rows: usize,
         cols: usize,
         dim: usize,
-        weights: Vec<f64>,
-    ) -> Result<Som, HsomeError> {
+        node_major: Vec<F>,
+    ) -> Result<Som<F>, HsomeError> {
         Self::check_shape(rows, cols, dim)?;
-        if weights.len() != rows * cols * dim {
+        let n = rows * cols;
+        if node_major.len() != n * dim {
             return Err(HsomeError::Som(format!(
                 "{rows}x{cols} map of dimension {dim} needs {} weights, got {}",
-                rows * cols * dim,
-                weights.len()
+                n * dim,
+                node_major.len()
             )));
         }
-        if let Some(i) = weights.iter().position(|w| !w.is_finite()) {
+        if let Some(i) = node_major.iter().position(|w| !w.to_f64().is_finite()) {
             return Err(HsomeError::Som(format!(
                 "weight {} of node {} is not finite",
                 i % dim,
                 i / dim
             )));
+        }
+        let mut weights = vec![F::default(); n * dim];
+        for (node, w) in node_major.chunks_exact(dim).enumerate() {
+            for (k, &v) in w.iter().enumerate() {
+                weights[k * n + node] = v;
+            }
         }
         Ok(Som {
             rows,
@@ -233,33 +293,78 @@ impl Som {
         self.dim
     }
 
-    /// All weights, flat and row-major (`node * dim + k`).
-    pub fn weights(&self) -> &[f64] {
-        &self.weights
+    /// Weight `k` of node `node`.
+    pub fn weight(&self, node: usize, k: usize) -> F {
+        self.weights[k * self.len() + node]
     }
 
     /// The weight vector of one node.
-    pub fn node(&self, node: usize) -> &[f64] {
-        &self.weights[node * self.dim..(node + 1) * self.dim]
+    pub fn node_weights(&self, node: usize) -> Vec<F> {
+        (0..self.dim).map(|k| self.weight(node, k)).collect()
+    }
+
+    /// All weights, node-major (`node * dim + k`).
+    pub fn to_node_major(&self) -> Vec<F> {
+        let n = self.len();
+        let mut out = vec![F::default(); n * self.dim];
+        for k in 0..self.dim {
+            for node in 0..n {
+                out[node * self.dim + k] = self.weights[k * n + node];
+            }
+        }
+        out
     }
 
     /// Best-matching unit of `x` by Euclidean distance; ties go to the lowest index.
     ///
     /// # Panics
     /// If `x.len() != self.dim()`.
-    pub fn winner(&self, x: &[f64]) -> usize {
+    pub fn winner(&self, x: &[F]) -> usize {
         assert_eq!(x.len(), self.dim, "sample dimension must match the map");
-        bmu(&self.weights, self.dim, x, None)
+        let mut dist = vec![F::default(); self.len()];
+        self.distances(x, Unweighted, &mut dist);
+        argmin(&dist)
     }
 
     /// Best-matching unit under the weighted distance `sum_k c_k (x_k - w_k)^2`.
     ///
     /// # Panics
     /// If `x` or `c` does not have length `self.dim()`.
-    pub fn winner_weighted(&self, x: &[f64], c: &[f64]) -> usize {
+    pub fn winner_weighted(&self, x: &[F], c: &[F]) -> usize {
         assert_eq!(x.len(), self.dim, "sample dimension must match the map");
         assert_eq!(c.len(), self.dim, "distance weights must match the map");
-        bmu(&self.weights, self.dim, x, Some(c))
+        let mut dist = vec![F::default(); self.len()];
+        self.distances(x, Weighted(c), &mut dist);
+        argmin(&dist)
+    }
+
+    /// `dist[node] = sum_k c_k (w[node][k] - x_k)^2`, in blocks of [`BLOCK`] nodes whose
+    /// sums stay in registers over all dimensions.
+    fn distances<W: DistanceWeights<F>>(&self, x: &[F], c: W, dist: &mut [F]) {
+        let n = self.len();
+        let blocks = n / BLOCK;
+        for b in 0..blocks {
+            let mut acc = [F::default(); BLOCK];
+            for (k, &xk) in x.iter().enumerate() {
+                let ck = c.get(k);
+                let (row, _) = self.weights[k * n..(k + 1) * n].as_chunks::<BLOCK>();
+                let w = &row[b];
+                for i in 0..BLOCK {
+                    let e = w[i] - xk;
+                    acc[i] += c.term(ck, e);
+                }
+            }
+            dist[b * BLOCK..(b + 1) * BLOCK].copy_from_slice(&acc);
+        }
+        for (node, d) in dist.iter_mut().enumerate().skip(blocks * BLOCK) {
+            let mut acc = F::default();
+            for (k, &xk) in x.iter().enumerate() {
+                let ck = c.get(k);
+                let e = self.weights[k * n + node] - xk;
+                acc += c.term(ck, e);
+            }
+            *d = acc;
+        }
     }
 
     /// MiniSom's `train_random`: `steps` times, draw one row of `data` (flat, `n * dim`)
@@ -267,7 +372,7 @@ impl Som {
     /// Eq. 1 to every node with a non-zero neighbourhood value.
     pub fn train_random(
         &mut self,
-        data: &[f64],
+        data: &[F],
         steps: usize,
         schedule: &Schedule,
         seed: u64,
@@ -279,11 +384,11 @@ impl Som {
     /// weights `c` (the update of Eq. 1 still moves every dimension).
     pub fn train_random_weighted(
         &mut self,
-        data: &[f64],
+        data: &[F],
         steps: usize,
         schedule: &Schedule,
         seed: u64,
-        distance_weights: Option<&[f64]>,
+        distance_weights: Option<&[F]>,
     ) -> Result<(), HsomeError> {
         schedule
             .validate("schedule.")
@@ -295,62 +400,113 @@ impl Som {
                 data.len()
             )));
         }
-        if data.iter().any(|v| !v.is_finite()) {
+        if data.iter().any(|v| !v.to_f64().is_finite()) {
             return Err(HsomeError::Som("data contains a non-finite value".into()));
         }
         if let Some(c) = distance_weights
-            && (c.len() != dim || c.iter().any(|w| !w.is_finite() || *w < 0.0))
+            && (c.len() != dim
+                || c.iter()
+                    .any(|w| !(w.to_f64().is_finite() && w.to_f64() >= 0.0)))
         {
             return Err(HsomeError::Som(format!(
                 "distance weights must be {dim} finite values >= 0"
             )));
         }
-        let n_samples = data.len() / dim;
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        // Separable neighbourhood factors, reused every step.
-        let mut hr = vec![0.0; self.rows];
-        let mut hc = vec![0.0; self.cols];
-        for t in 0..steps {
-            let s = rng.random_range(0..n_samples);
-            let x = &data[s * dim..(s + 1) * dim];
-            let win = bmu(&self.weights, dim, x, distance_weights);
-            let f = schedule.decay.factor(t, steps);
-            let lr = schedule.learning_rate * f;
-            self.update(x, win, lr, f, schedule.neighbourhood, &mut hr, &mut hc);
+        match distance_weights {
+            None => self.run(data, steps, schedule, seed, Unweighted),
+            Some(c) => self.run(data, steps, schedule, seed, Weighted(c)),
         }
         Ok(())
     }
 
-    #[allow(clippy::too_many_arguments)]
-    #[inline]
-    fn update(
+    /// The training loop. The best-matching unit of the next sample is found in the same
+    /// pass that updates the weights for the current one: each weight's contribution to the
+    /// distance is taken right after its update. The numbers are exactly those of a search
+    /// after the update.
+    fn run<W: DistanceWeights<F>>(
         &mut self,
-        x: &[f64],
+        data: &[F],
+        steps: usize,
+        schedule: &Schedule,
+        seed: u64,
+        c: W,
+    ) {
+        if steps == 0 {
+            return;
+        }
+        let dim = self.dim;
+        let n = self.len();
+        let n_samples = data.len() / dim;
+        let sample = |s: usize| &data[s * dim..(s + 1) * dim];
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut hr = vec![0.0f64; self.rows];
+        let mut hc = vec![0.0f64; self.cols];
+        let mut gain = vec![F::default(); n];
+        let mut dist = vec![F::default(); n];
+        let mut current = rng.random_range(0..n_samples);
+        self.distances(sample(current), c, &mut dist);
+        let mut win = argmin(&dist);
+        for t in 0..steps {
+            let x = sample(current);
+            // The last step searches its own sample again: a harmless extra pass.
+            let next = if t + 1 < steps {
+                rng.random_range(0..n_samples)
+            } else {
+                current
+            };
+            let f = schedule.decay.factor(t, steps);
+            let lr = schedule.learning_rate * f;
+            let region = self.neighbourhood(win, f, lr, schedule.neighbourhood, &mut hr, &mut hc);
+            if let Region::All = region {
+                for (row, &h) in gain.chunks_exact_mut(self.cols).zip(&hr) {
+                    let g_row = lr * h;
+                    for (g, &hcol) in row.iter_mut().zip(&hc) {
+                        *g = F::from_f64(g_row * hcol);
+                    }
+                }
+            }
+            self.update_and_search(
+                x,
+                F::from_f64(lr),
+                &region,
+                &gain,
+                sample(next),
+                c,
+                &mut dist,
+            );
+            win = argmin(&dist);
+            current = next;
+        }
+    }
+
+    /// Fills the separable neighbourhood factors around `win`, `h(r, c) = hr[r] * hc[c]`, or
+    /// returns the box outside which `h = 0` (Moore and bubble, `h = 1` inside).
+    fn neighbourhood(
+        &self,
         win: usize,
-        lr: f64,
         width_factor: f64,
-        neighbourhood: Neighbourhood,
+        lr: f64,
+        shape: Neighbourhood,
         hr: &mut [f64],
         hc: &mut [f64],
-    ) {
+    ) -> Region {
         let (wr, wc) = (win / self.cols, win % self.cols);
-        match neighbourhood {
-            Neighbourhood::Moore => {
-                let r = moore_range(lr);
-                self.update_box(x, wr, wc, r, r, lr);
-            }
+        let boxed = |reach: usize| Region::Box {
+            rows: (wr.saturating_sub(reach), (wr + reach).min(self.rows - 1)),
+            cols: (wc.saturating_sub(reach), (wc + reach).min(self.cols - 1)),
+        };
+        match shape {
+            Neighbourhood::Moore => boxed(moore_range(lr)),
             Neighbourhood::Bubble { sigma } => {
                 // |d| < sigma on an integer lattice means |d| <= ceil(sigma) - 1; the winner
                 // always stays inside.
                 let s = sigma * width_factor;
-                let reach = if s > 1.0 { s.ceil() as usize - 1 } else { 0 };
-                self.update_box(x, wr, wc, reach, reach, lr);
+                boxed(if s > 1.0 { s.ceil() as usize - 1 } else { 0 })
             }
             Neighbourhood::Gaussian { sigma } => {
                 let s = sigma * width_factor;
                 if s <= 1e-12 {
-                    self.update_box(x, wr, wc, 0, 0, lr);
-                    return;
+                    return boxed(0);
                 }
                 let inv = -1.0 / (2.0 * s * s);
                 for (r, h) in hr.iter_mut().enumerate() {
@@ -361,48 +517,123 @@ impl Som {
                     let d = c as f64 - wc as f64;
                     *h = (d * d * inv).exp();
                 }
-                let dim = self.dim;
-                let cols = self.cols;
-                for (r, &hrow) in hr.iter().enumerate() {
-                    let g_row = lr * hrow;
-                    let row = &mut self.weights[r * cols * dim..(r + 1) * cols * dim];
-                    for (node, &hcol) in row.chunks_exact_mut(dim).zip(hc.iter()) {
-                        let g = g_row * hcol;
-                        if g != 0.0 {
-                            move_towards(node, x, g);
-                        }
-                    }
-                }
+                Region::All
             }
         }
     }
 
-    /// Eq. 1 with `h = 1` on the box of half-extent `(rr, rc)` around `(wr, wc)`.
-    fn update_box(&mut self, x: &[f64], wr: usize, wc: usize, rr: usize, rc: usize, lr: f64) {
-        if lr == 0.0 {
-            return;
-        }
-        let dim = self.dim;
-        let r0 = wr.saturating_sub(rr);
-        let r1 = (wr + rr).min(self.rows - 1);
-        let c0 = wc.saturating_sub(rc);
-        let c1 = (wc + rc).min(self.cols - 1);
-        for r in r0..=r1 {
-            let start = (r * self.cols + c0) * dim;
-            let end = (r * self.cols + c1 + 1) * dim;
-            for node in self.weights[start..end].chunks_exact_mut(dim) {
-                move_towards(node, x, lr);
+    /// Eq. 1 on `region`, then the (weighted) squared distance of every node to `next`.
+    ///
+    /// With a gain for every node the two are fused: per block of [`BLOCK`] nodes and per
+    /// dimension, the weights are updated and their distance terms added at once.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn update_and_search<W: DistanceWeights<F>>(
+        &mut self,
+        x: &[F],
+        lr: F,
+        region: &Region,
+        gain: &[F],
+        next: &[F],
+        c: W,
+        dist: &mut [F],
+    ) {
+        let n = self.len();
+        match region {
+            Region::All => {
+                let blocks = n / BLOCK;
+                let (gains, _) = gain.as_chunks::<BLOCK>();
+                for (b, g) in gains.iter().enumerate() {
+                    let mut acc = [F::default(); BLOCK];
+                    for (k, (&xk, &yk)) in x.iter().zip(next).enumerate() {
+                        let ck = c.get(k);
+                        let (row, _) = self.weights[k * n..(k + 1) * n].as_chunks_mut::<BLOCK>();
+                        let w = &mut row[b];
+                        for i in 0..BLOCK {
+                            w[i] += g[i] * (xk - w[i]);
+                            let e = w[i] - yk;
+                            acc[i] += c.term(ck, e);
+                        }
+                    }
+                    dist[b * BLOCK..(b + 1) * BLOCK].copy_from_slice(&acc);
+                }
+                for node in blocks * BLOCK..n {
+                    let mut acc = F::default();
+                    for (k, (&xk, &yk)) in x.iter().zip(next).enumerate() {
+                        let ck = c.get(k);
+                        let wi = &mut self.weights[k * n + node];
+                        *wi += gain[node] * (xk - *wi);
+                        let e = *wi - yk;
+                        acc += c.term(ck, e);
+                    }
+                    dist[node] = acc;
+                }
+            }
+            Region::Box { rows, cols } => {
+                for (k, &xk) in x.iter().enumerate() {
+                    let wk = &mut self.weights[k * n..(k + 1) * n];
+                    for r in rows.0..=rows.1 {
+                        let start = r * self.cols;
+                        for w in &mut wk[start + cols.0..=start + cols.1] {
+                            *w += lr * (xk - *w);
+                        }
+                    }
+                }
+                self.distances(next, c, dist);
             }
         }
     }
 }
 
-/// `w += g (x - w)`.
-#[inline(always)]
-fn move_towards(w: &mut [f64], x: &[f64], g: f64) {
-    for (wk, &xk) in w.iter_mut().zip(x) {
-        *wk += g * (xk - *wk);
+/// Per-dimension factors of the squared distance, resolved at compile time so the plain
+/// Euclidean case does not multiply by 1.
+trait DistanceWeights<F: SomFloat>: Copy {
+    fn get(&self, k: usize) -> F;
+    fn term(&self, ck: F, e: F) -> F;
+}
+
+#[derive(Clone, Copy)]
+struct Unweighted;
+
+impl<F: SomFloat> DistanceWeights<F> for Unweighted {
+    #[inline(always)]
+    fn get(&self, _k: usize) -> F {
+        F::default()
     }
+    #[inline(always)]
+    fn term(&self, _ck: F, e: F) -> F {
+        e * e
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Weighted<'a, F>(&'a [F]);
+
+impl<F: SomFloat> DistanceWeights<F> for Weighted<'_, F> {
+    #[inline(always)]
+    fn get(&self, k: usize) -> F {
+        self.0[k]
+    }
+    #[inline(always)]
+    fn term(&self, ck: F, e: F) -> F {
+        ck * e * e
+    }
+}
+
+/// Nodes per block of the distance and update loops: enough independent sums to fill the
+/// vector registers, few enough to keep them there.
+const BLOCK: usize = 8;
+
+/// Index of the smallest value (lowest index on ties).
+#[inline]
+fn argmin<F: SomFloat>(values: &[F]) -> usize {
+    let mut best = 0;
+    for (i, &v) in values.iter().enumerate().skip(1) {
+        if v < values[best] {
+            best = i;
+        }
+    }
+    best
 }
 
 /// Squared Euclidean distance with four independent accumulators, so the sum vectorises
@@ -427,46 +658,6 @@ pub(crate) fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
-#[inline(always)]
-fn weighted_squared_distance(a: &[f64], b: &[f64], c: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .zip(c)
-        .map(|((x, y), w)| {
-            let d = x - y;
-            w * d * d
-        })
-        .sum()
-}
-
-/// Index of the node nearest to `x` (lowest index on ties).
-#[inline]
-fn bmu(weights: &[f64], dim: usize, x: &[f64], c: Option<&[f64]>) -> usize {
-    let mut best = 0;
-    let mut best_d = f64::INFINITY;
-    match c {
-        None => {
-            for (i, w) in weights.chunks_exact(dim).enumerate() {
-                let d = squared_distance(w, x);
-                if d < best_d {
-                    best_d = d;
-                    best = i;
-                }
-            }
-        }
-        Some(c) => {
-            for (i, w) in weights.chunks_exact(dim).enumerate() {
-                let d = weighted_squared_distance(w, x, c);
-                if d < best_d {
-                    best_d = d;
-                    best = i;
-                }
-            }
-        }
-    }
-    best
-}
-
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
@@ -488,18 +679,27 @@ mod tests {
         assert_eq!(moore_range(0.19), 0);
     }
 
+    /// One step of Eq. 1 around `win` (what one training step does after the search).
+    fn one_update(som: &mut Som, x: &[f64], win: usize, lr: f64, shape: Neighbourhood) {
+        let mut hr = vec![0.0; som.rows()];
+        let mut hc = vec![0.0; som.cols()];
+        let region = som.neighbourhood(win, 1.0, lr, shape, &mut hr, &mut hc);
+        let gain: Vec<f64> = (0..som.len())
+            .map(|node| lr * hr[node / som.cols()] * hc[node % som.cols()])
+            .collect();
+        let mut dist = vec![0.0; som.len()];
+        som.update_and_search(x, lr, &region, &gain, x, Unweighted, &mut dist);
+    }
+
     #[test]
     fn moore_update_touches_only_the_box() {
         // 7x7 map, all weights 0, one sample at 1: with lr 0.9 (range 3) from the corner
         // winner, nodes within Chebyshev distance 3 move, others stay.
         let mut som = Som::from_weights(7, 7, 1, vec![0.0; 49]).unwrap();
-        som.weights[0] = 0.5; // make node 0 the winner
-        let mut hr = vec![0.0; 7];
-        let mut hc = vec![0.0; 7];
-        som.update(&[1.0], 0, 0.9, 1.0, Neighbourhood::Moore, &mut hr, &mut hc);
+        one_update(&mut som, &[1.0], 0, 0.9, Neighbourhood::Moore);
         for r in 0..7 {
             for c in 0..7 {
-                let w = som.node(r * 7 + c)[0];
+                let w = som.weight(r * 7 + c, 0);
                 if r <= 3 && c <= 3 {
                     assert!(w > 0.8, "({r},{c}) should have moved: {w}");
                 } else {
@@ -512,43 +712,133 @@ mod tests {
     #[test]
     fn gaussian_update_matches_the_separable_formula() {
         let mut som = Som::from_weights(3, 4, 1, vec![0.0; 12]).unwrap();
-        let mut hr = vec![0.0; 3];
-        let mut hc = vec![0.0; 4];
         let sigma = 1.5;
-        som.update(
-            &[1.0],
-            5,
-            0.5,
-            1.0,
-            Neighbourhood::Gaussian { sigma },
-            &mut hr,
-            &mut hc,
-        );
+        one_update(&mut som, &[1.0], 5, 0.5, Neighbourhood::Gaussian { sigma });
         for i in 0..12 {
             let (r, c) = ((i / 4) as f64, (i % 4) as f64);
             let d2 = (r - 1.0).powi(2) + (c - 1.0).powi(2);
             let expected = 0.5 * (-d2 / (2.0 * sigma * sigma)).exp();
-            assert!((som.node(i)[0] - expected).abs() < 1e-12);
+            assert!((som.weight(i, 0) - expected).abs() < 1e-12);
         }
     }
 
     #[test]
     fn training_is_deterministic_and_learns_the_data() {
         let data: Vec<f64> = vec![0.0, 0.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0];
-        let mut a = Som::new(3, 3, 2, 7).unwrap();
-        let mut b = Som::new(3, 3, 2, 7).unwrap();
+        let mut a: Som = Som::new(3, 3, 2, 7).unwrap();
+        let mut b: Som = Som::new(3, 3, 2, 7).unwrap();
         a.train_random(&data, 5000, &Schedule::paper(), 1).unwrap();
         b.train_random(&data, 5000, &Schedule::paper(), 1).unwrap();
         assert_eq!(a, b);
         for x in data.chunks(2) {
-            let w = a.node(a.winner(x));
-            assert!(squared_distance(w, x) < 1e-6, "{x:?} not learned: {w:?}");
+            let w = a.node_weights(a.winner(x));
+            assert!(squared_distance(&w, x) < 1e-6, "{x:?} not learned: {w:?}");
+        }
+    }
+
+    /// The straightforward algorithm: draw, search, update; two passes per step.
+    fn reference_training(
+        som: &mut Som,
+        data: &[f64],
+        steps: usize,
+        schedule: &Schedule,
+        seed: u64,
+    ) {
+        let dim = som.dim();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let (rows, cols) = (som.rows(), som.cols());
+        for t in 0..steps {
+            let s = rng.random_range(0..data.len() / dim);
+            let x = &data[s * dim..(s + 1) * dim];
+            let win = som.winner(x);
+            let (wr, wc) = ((win / cols) as f64, (win % cols) as f64);
+            let f = schedule.decay.factor(t, steps);
+            let lr = schedule.learning_rate * f;
+            for node in 0..rows * cols {
+                let (r, c) = ((node / cols) as f64, (node % cols) as f64);
+                let (dr, dc) = ((r - wr).abs(), (c - wc).abs());
+                let h = match schedule.neighbourhood {
+                    Neighbourhood::Moore => {
+                        let reach = moore_range(lr) as f64;
+                        if dr <= reach && dc <= reach { 1.0 } else { 0.0 }
+                    }
+                    Neighbourhood::Bubble { sigma } => {
+                        let s = sigma * f;
+                        if (dr < s || dr == 0.0) && (dc < s || dc == 0.0) {
+                            1.0
+                        } else {
+                            0.0
+                        }
+                    }
+                    Neighbourhood::Gaussian { sigma } => {
+                        let s = sigma * f;
+                        (-dr * dr / (2.0 * s * s)).exp() * (-dc * dc / (2.0 * s * s)).exp()
+                    }
+                };
+                let g = lr * h;
+                if g != 0.0 {
+                    let n = rows * cols;
+                    for (k, xk) in x.iter().enumerate() {
+                        let w = &mut som.weights[k * n + node];
+                        *w += g * (xk - *w);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn fused_training_equals_the_reference_algorithm() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let data: Vec<f64> = (0..50 * 5).map(|_| rng.random::<f64>()).collect();
+        for schedule in [
+            Schedule::paper(),
+            Schedule::minisom_gaussian(0.5, 2.0),
+            Schedule {
+                learning_rate: 0.7,
+                neighbourhood: Neighbourhood::Bubble { sigma: 2.5 },
+                decay: Decay::Linear,
+            },
+            Schedule {
+                learning_rate: 0.7,
+                neighbourhood: Neighbourhood::Gaussian { sigma: 1.5 },
+                decay: Decay::Exponential {
+                    time_constant: 300.0,
+                },
+            },
+        ] {
+            let mut fast: Som = Som::new(4, 5, 5, 9).unwrap();
+            let mut slow = fast.clone();
+            fast.train_random(&data, 1000, &schedule, 11).unwrap();
+            reference_training(&mut slow, &data, 1000, &schedule, 11);
+            // The same arithmetic per weight; only the Gaussian gain is formed in a different
+            // order, so allow for rounding.
+            let close = fast
+                .to_node_major()
+                .iter()
+                .zip(slow.to_node_major())
+                .all(|(a, b)| (a - b).abs() < 1e-12);
+            assert!(close, "{schedule:?}");
+        }
+    }
+
+    #[test]
+    fn f32_maps_train_like_f64_maps() {
+        let data: Vec<f64> = vec![0.0, 0.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0];
+        let data32: Vec<f32> = data.iter().map(|&v| v as f32).collect();
+        let mut a: Som<f64> = Som::new(3, 3, 2, 7).unwrap();
+        let mut b: Som<f32> = Som::new(3, 3, 2, 7).unwrap();
+        a.train_random(&data, 3000, &Schedule::paper(), 1).unwrap();
+        b.train_random(&data32, 3000, &Schedule::paper(), 1)
+            .unwrap();
+        for (x, y) in a.to_node_major().iter().zip(b.to_node_major()) {
+            assert!((x - y as f64).abs() < 1e-4);
         }
     }
 
     #[test]
     fn bad_training_input_is_an_error() {
-        let mut som = Som::new(2, 2, 3, 0).unwrap();
+        let mut som: Som = Som::new(2, 2, 3, 0).unwrap();
         assert!(
             som.train_random(&[1.0, 2.0], 10, &Schedule::paper(), 0)
                 .is_err()
@@ -559,6 +849,6 @@ mod tests {
         );
         let bad = Schedule::minisom_gaussian(0.5, -1.0);
         assert!(som.train_random(&[0.0; 3], 10, &bad, 0).is_err());
-        assert!(Som::new(0, 3, 1, 0).is_err());
+        assert!(Som::<f64>::new(0, 3, 1, 0).is_err());
     }
 }
