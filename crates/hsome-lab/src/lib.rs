@@ -7,3 +7,5 @@ pub mod metrics;
 pub mod plots;
 pub mod run_folder;
 pub mod tools;
+pub mod experiment;
+pub mod scenario;

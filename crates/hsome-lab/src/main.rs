@@ -3,6 +3,8 @@
 
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
+use hsome_lab::config_file::Override;
+use hsome_lab::experiment::{self, RunOptions, progress::Progress};
 use hsome_lab::{bench, tools};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -21,10 +23,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Run one of the paper's experiments from a scenario file (double-tap, single-tap, swim).
-    Experiment {
-        /// A scenario name from scenarios/ or a path to a scenario TOML file.
-        scenario: String,
-    },
+    Experiment(ExperimentArgs),
     /// Train a hierarchy on demonstrations (CSV: demo, step, obs.*, act.*, reward).
     Train {
         /// Hierarchy configuration (TOML), e.g. configs/abstract.toml.
@@ -55,6 +54,35 @@ enum Command {
     /// Measure speed.
     #[command(subcommand)]
     Bench(BenchCommand),
+}
+
+#[derive(Debug, Args)]
+struct ExperimentArgs {
+    /// A scenario name from scenarios/ (double-tap, single-tap, double-tap-push, swim) or a
+    /// path to a scenario TOML file.
+    #[arg(required_unless_present = "scenario_path")]
+    scenario: Option<String>,
+    /// A scenario file (instead of the positional name).
+    #[arg(long = "scenario", value_name = "PATH", conflicts_with = "scenario")]
+    scenario_path: Option<PathBuf>,
+    /// Number of trials (same as --set trials=N).
+    #[arg(long)]
+    trials: Option<usize>,
+    /// Seed of the run (same as --set seed=S).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// The run folder (must not exist); default runs/<scenario>/<timestamp>.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads for the trials (default: one per core). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Override any scenario key, e.g. --set demonstrator.taps=3 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// No progress bars.
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -103,9 +131,7 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Experiment { scenario } => {
-            anyhow::bail!("`hsome experiment {scenario}`: experiments are not implemented yet")
-        }
+        Command::Experiment(args) => experiment(args),
         Command::Train { config, demos, out } => {
             let hierarchy = tools::train(&config, &demos, &out)?;
             println!(
@@ -152,4 +178,41 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
     }
+}
+
+fn experiment(args: ExperimentArgs) -> Result<()> {
+    let scenario = match (args.scenario, args.scenario_path) {
+        (_, Some(path)) => path.display().to_string(),
+        (Some(name), None) => name,
+        (None, None) => anyhow::bail!("name a scenario, e.g. `hsome experiment double-tap`"),
+    };
+    let mut sets = args.set;
+    if let Some(n) = args.trials {
+        sets.push(format!("trials={n}"));
+    }
+    if let Some(seed) = args.seed {
+        sets.push(format!("seed={seed}"));
+    }
+    let overrides = sets
+        .iter()
+        .map(|s| Override::parse(s).map_err(anyhow::Error::msg))
+        .collect::<Result<Vec<_>>>()?;
+    if args.threads == Some(0) {
+        anyhow::bail!("--threads 0: at least one thread is needed");
+    }
+    let options = RunOptions {
+        scenario,
+        overrides,
+        out: args.out,
+        runs: PathBuf::from("runs"),
+        threads: args.threads,
+        progress: Progress::new(args.quiet),
+    };
+    let finished = experiment::run(&options)?;
+    println!("{}", finished.table);
+    println!("run folder: {}", finished.folder.display());
+    if !finished.criteria_met {
+        println!("the scenario's [criteria] were not met");
+    }
+    Ok(())
 }

@@ -4,6 +4,7 @@
 //! whatever they measure without this module knowing about it.
 
 use hsome_core::{HsomeError, Recall, StepView};
+use std::time::{Duration, Instant};
 
 use crate::error::SimError;
 use crate::world::World;
@@ -42,12 +43,16 @@ pub struct LoopPlan {
 }
 
 /// How a reproduction ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoopOutcome {
     /// Decisions taken.
     pub decisions: usize,
     /// The decision at which a goal node won, if one did (with `stop_at_goal`).
     pub goal: Option<usize>,
+    /// Wall-clock seconds spent in HSOME's decisions (`Recall::step`).
+    pub decide_seconds: f64,
+    /// Wall-clock seconds spent simulating (`World::advance`).
+    pub physics_seconds: f64,
 }
 
 /// What a closed loop reports to its observer.
@@ -87,6 +92,7 @@ pub fn reproduce<W: World, O: LoopObserver<W>>(
     observer: &mut O,
 ) -> Result<LoopOutcome, LoopError> {
     let hierarchy = recall.hierarchy();
+    let (mut decide, mut physics) = (Duration::ZERO, Duration::ZERO);
     let mut command = vec![0.0; world.action_channels().len()];
     for decision in 0..plan.decisions {
         let sim = |source| LoopError::Sim { decision, source };
@@ -96,9 +102,11 @@ pub fn reproduce<W: World, O: LoopObserver<W>>(
                 .map_err(sim)?;
         }
         let observation = world.observe();
+        let started = Instant::now();
         let step = recall
             .step(&observation)
             .map_err(|source| LoopError::Recall { decision, source })?;
+        decide += started.elapsed();
         observer.decided(world, &observation, &step);
         if step.command.len() != command.len() {
             return Err(sim(SimError::WrongLength {
@@ -112,18 +120,24 @@ pub fn reproduce<W: World, O: LoopObserver<W>>(
         world.command(&command).map_err(sim)?;
         let periods = plan.hold.max(1) + if goal { plan.settle } else { 0 };
         for _ in 0..periods {
+            let started = Instant::now();
             world.advance().map_err(sim)?;
+            physics += started.elapsed();
             observer.advanced(world);
         }
         if goal {
             return Ok(LoopOutcome {
                 decisions: decision + 1,
                 goal: Some(decision),
+                decide_seconds: decide.as_secs_f64(),
+                physics_seconds: physics.as_secs_f64(),
             });
         }
     }
     Ok(LoopOutcome {
         decisions: plan.decisions,
         goal: None,
+        decide_seconds: decide.as_secs_f64(),
+        physics_seconds: physics.as_secs_f64(),
     })
 }

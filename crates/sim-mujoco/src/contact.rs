@@ -15,10 +15,14 @@ pub struct EpisodeRule {
 }
 
 impl Default for EpisodeRule {
+    /// 0.05 N, and 12 samples: at the tapping world's 50 Hz, contacts less than 0.24 s apart
+    /// are one tap. A reproduced approach whose quantised commands make the finger stutter
+    /// on the skin (lifting off for a tenth of a second) is one tap to an observer; the
+    /// demonstrated taps are seconds apart.
     fn default() -> Self {
         Self {
             threshold: 0.05,
-            min_gap: 5,
+            min_gap: 12,
         }
     }
 }

@@ -13,6 +13,7 @@ pub mod demonstrator;
 mod error;
 mod mjcf;
 mod names;
+pub mod noise;
 mod physics;
 mod world;
 

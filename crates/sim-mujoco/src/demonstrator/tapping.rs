@@ -122,7 +122,8 @@ fn refused(what: String) -> SimError {
 }
 
 impl TapTeacher {
-    fn validate(&self) -> Result<(), SimError> {
+    /// Checks every parameter; [`TapTeacher::demonstrate`] does so too.
+    pub fn validate(&self) -> Result<(), SimError> {
         let bad =
             |name: &'static str, reason: String| Err(SimError::InvalidParameter { name, reason });
         if self.taps == 0 {
