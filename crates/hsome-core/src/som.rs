@@ -508,14 +508,31 @@ impl<F: SomFloat> Som<F> {
                 if s <= 1e-12 {
                     return boxed(0);
                 }
-                let inv = -1.0 / (2.0 * s * s);
-                for (r, h) in hr.iter_mut().enumerate() {
-                    let d = r as f64 - wr as f64;
-                    *h = (d * d * inv).exp();
-                }
-                for (c, h) in hc.iter_mut().enumerate() {
-                    let d = c as f64 - wc as f64;
-                    *h = (d * d * inv).exp();
+                // exp(-d^2 a) for d = 0, 1, 2, ... by the recurrence
+                // exp(-(d+1)^2 a) = exp(-d^2 a) * exp(-a) * exp(-2a)^d: two exp() calls a
+                // step instead of rows + cols.
+                let a = 1.0 / (2.0 * s * s);
+                let (e1, q) = ((-a).exp(), (-2.0 * a).exp());
+                let (mut value, mut ratio) = (1.0f64, e1);
+                for d in 0..self.rows.max(self.cols) {
+                    if d < hr.len() {
+                        if wr + d < hr.len() {
+                            hr[wr + d] = value;
+                        }
+                        if d <= wr {
+                            hr[wr - d] = value;
+                        }
+                    }
+                    if d < hc.len() {
+                        if wc + d < hc.len() {
+                            hc[wc + d] = value;
+                        }
+                        if d <= wc {
+                            hc[wc - d] = value;
+                        }
+                    }
+                    value *= ratio;
+                    ratio *= q;
                 }
                 Region::All
             }
@@ -622,7 +639,7 @@ impl<F: SomFloat> DistanceWeights<F> for Weighted<'_, F> {
 
 /// Nodes per block of the distance and update loops: enough independent sums to fill the
 /// vector registers, few enough to keep them there.
-const BLOCK: usize = 8;
+const BLOCK: usize = 16;
 
 /// Index of the smallest value (lowest index on ties).
 #[inline]
