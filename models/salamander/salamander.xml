@@ -10,7 +10,11 @@
      ds_left / ds_right). The body collides with the walls and the floor, never with itself. -->
 <mujoco model="salamander-aquarium">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.004" integrator="implicitfast" density="1000" viscosity="0.0009"/>
+  <custom>
+    <!-- Read by SalamanderWorld: each command is held this long (17.86 ms). -->
+    <numeric name="control_period" data="0.017857142857142856"/>
+  </custom>
+  <option timestep="0.004464285714285714" integrator="implicitfast" density="1000" viscosity="0.0009"/>
   <visual>
     <global offwidth="640" offheight="480"/>
     <map zfar="100"/>

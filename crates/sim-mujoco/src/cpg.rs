@@ -3,13 +3,13 @@
 //! `phi -= control_step * f * 2π` every control step, as `salamander.c` does.
 //!
 //! Paper vs Webots: the paper says one period lasts 40 steps; with Webots's 32 ms step and
-//! 1.4 Hz a period is 1 / (1.4 * 0.032) = 22.3 steps. The constants are therefore fields, not
-//! literals: 40 steps per period at 32 ms would be 0.78 Hz.
+//! 1.4 Hz a period is 1 / (1.4 * 0.032) = 22.3 steps. The defaults keep 1.4 Hz and shorten the
+//! step to 1 / (1.4 * 40) s (docs/worlds.md says why); every constant stays a field.
 
 use std::f64::consts::{FRAC_PI_3, PI};
 
 use crate::error::SimError;
-use crate::salamander::{LEG_FOLD, SPINE_LIMIT};
+use crate::salamander::{CONTROL_PERIOD, CPG_FREQUENCY, LEG_FOLD, SPINE_LIMIT};
 
 /// The CPG's constants.
 #[derive(Debug, Clone, PartialEq)]
@@ -20,7 +20,8 @@ pub struct CpgParams {
     pub amplitude: f64,
     /// Phase lag between consecutive joints, rad (Webots 2π/6 = π/3: one body wave).
     pub phase_lag: f64,
-    /// Control step, s (Webots CONTROL_STEP 32 ms).
+    /// Control step, s (default the aquarium's 17.86 ms, so a period is 40 steps; Webots
+    /// CONTROL_STEP is 32 ms).
     pub control_step: f64,
     /// Targets are clamped to ±this, rad (the spine joints' ±65°).
     pub joint_limit: f64,
@@ -31,10 +32,10 @@ pub struct CpgParams {
 impl Default for CpgParams {
     fn default() -> Self {
         Self {
-            frequency: 1.4,
+            frequency: CPG_FREQUENCY,
             amplitude: 1.0,
             phase_lag: FRAC_PI_3,
-            control_step: 0.032,
+            control_step: CONTROL_PERIOD,
             joint_limit: SPINE_LIMIT,
             leg_target: LEG_FOLD,
         }
@@ -90,7 +91,7 @@ impl Cpg {
         self.phase
     }
 
-    /// Control steps per oscillation period (22.3 with the Webots constants).
+    /// Control steps per oscillation period (40 by default; 22.3 with Webots's 32 ms).
     pub fn steps_per_period(&self) -> f64 {
         1.0 / (self.params.frequency * self.params.control_step)
     }

@@ -6,8 +6,8 @@ use std::sync::OnceLock;
 
 use sim_mujoco::cpg::{Cpg, CpgParams, spine_offset};
 use sim_mujoco::salamander::{
-    ACTION_CHANNELS, OBSERVATION_CHANNELS, SalamanderParams, SalamanderTrial, SalamanderWorld,
-    default_model_path,
+    ACTION_CHANNELS, CONTROL_PERIOD, OBSERVATION_CHANNELS, STEPS_PER_PERIOD, SalamanderParams,
+    SalamanderTrial, SalamanderWorld, default_model_path,
 };
 use sim_mujoco::{SimError, World};
 
@@ -46,7 +46,10 @@ fn trials_are_send_and_channels_match() {
     let t = world().trial().unwrap();
     assert_eq!(t.observation_channels(), &OBSERVATION_CHANNELS);
     assert_eq!(t.action_channels(), &ACTION_CHANNELS);
-    assert!((t.control_period() - 0.032).abs() < 1e-12);
+    // One control step is 1/40 of the CPG's 1.4 Hz period, as the paper's 40-step chunks need.
+    assert!((t.control_period() - 1.0 / 56.0).abs() < 1e-12);
+    let cpg = Cpg::new(CpgParams::default()).unwrap();
+    assert!((cpg.steps_per_period() - STEPS_PER_PERIOD as f64).abs() < 1e-9);
     // Starts in the pool centre, submerged, facing +y, eyes clear.
     assert_eq!(t.observe(), vec![0.0, 1.0]);
     assert_eq!(t.eyes(), (0.7, 0.7));
@@ -86,8 +89,8 @@ fn positive_spine_offset_turns_right_and_negative_turns_left() {
         let mut t = world().trial().unwrap();
         let log = swim(&mut t, 15.0, |_| offset);
         // Heading change over whole periods after the start-up, so the body's own
-        // undulation averages out (22.3 steps per period; 4 periods = 89 steps).
-        let (a, b) = (&log[62], &log[62 + 4 * 89]);
+        // undulation averages out (4 periods of 40 steps after a 2-s start-up).
+        let (a, b) = (&log[112], &log[112 + 4 * STEPS_PER_PERIOD]);
         let rate = (b.2 - a.2) / (b.0 - a.0);
         eprintln!("spine offset {offset}: mean turn rate {rate:.3} rad/s");
         rates.push(rate);
@@ -108,7 +111,7 @@ fn eyes_read_clear_far_from_walls_and_less_approaching_one_and_contacts_are_dete
     let mut readings = Vec::new();
     let mut first_contact = None;
     let mut cpg = Cpg::new(CpgParams::default()).unwrap();
-    for _ in 0..(14.0 / 0.032) as usize {
+    for _ in 0..(14.0 / CONTROL_PERIOD) as usize {
         t.command(&cpg.step(0.0)).unwrap();
         t.advance().unwrap();
         let (l, r) = t.eyes();
@@ -159,7 +162,7 @@ fn with_feedback_the_cpg_swims_two_minutes_without_getting_stuck() {
     let mut t = world().trial().unwrap();
     let mut touching = 0usize;
     let mut cpg = Cpg::new(CpgParams::default()).unwrap();
-    let steps = (120.0 / 0.032) as usize;
+    let steps = (120.0 / CONTROL_PERIOD) as usize;
     let mut log = Vec::with_capacity(steps);
     let z0 = t.head_position()[2];
     for _ in 0..steps {
@@ -170,7 +173,7 @@ fn with_feedback_the_cpg_swims_two_minutes_without_getting_stuck() {
         log.push(t.head_position());
     }
     // Stuck = less than 0.5 m of progress over any 10 s (a free swimmer covers ~1.8 m).
-    let window = (10.0 / 0.032) as usize;
+    let window = (10.0 / CONTROL_PERIOD) as usize;
     let worst = log
         .windows(window)
         .step_by(16)
@@ -245,4 +248,51 @@ fn a_smaller_pool_is_a_parameter() {
     // Facing +y from the centre, the north wall is 2 m away: reached within 20 s.
     let log = swim(&mut t, 20.0, |_| 0.0);
     assert!(log.iter().any(|(_, p, _)| p[1] > 1.5));
+}
+
+#[test]
+fn the_control_period_travels_in_the_file_and_must_be_whole_physics_steps() {
+    let w = SalamanderWorld::from_params(&SalamanderParams {
+        timestep: 0.004,
+        control_period: 0.032,
+        ..SalamanderParams::default()
+    })
+    .unwrap();
+    assert_eq!(w.substeps(), 8);
+    assert!((w.trial().unwrap().control_period() - 0.032).abs() < 1e-12);
+    let e = SalamanderWorld::from_params(&SalamanderParams {
+        timestep: 0.004,
+        control_period: 0.017,
+        ..SalamanderParams::default()
+    })
+    .unwrap_err();
+    assert!(e.to_string().contains("control_period"), "{e}");
+    // A file without the numeric cannot say how long a command is held.
+    let xml = std::fs::read_to_string(default_model_path()).unwrap();
+    let stripped = xml.replace(r#"name="control_period""#, r#"name="something_else""#);
+    assert_ne!(xml, stripped);
+    let dir = std::env::temp_dir().join(format!("sim-mujoco-cp-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("no-period.xml");
+    std::fs::write(&path, &stripped).unwrap();
+    let e = SalamanderWorld::load(&path).unwrap_err();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(e.to_string().contains("control_period"), "{e}");
+}
+
+#[test]
+fn place_moves_the_robot_and_refuses_spots_outside_the_pool() {
+    let w = world();
+    assert_eq!(w.pool(), [(-4.0, 4.0), (-6.0, 6.0)]);
+    let mut t = w.trial().unwrap();
+    t.place(1.5, -2.0, 0.3).unwrap();
+    let p = t.head_position();
+    assert!(
+        (p[0] - 1.5).abs() < 1e-9 && (p[1] + 2.0).abs() < 1e-9,
+        "{p:?}"
+    );
+    assert!((t.heading() - 0.3).abs() < 1e-12);
+    assert!(t.swimming());
+    assert!(t.place(3.5, 0.0, 0.0).is_err());
+    assert!(t.place(0.0, f64::NAN, 0.0).is_err());
 }

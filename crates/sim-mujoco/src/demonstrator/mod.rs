@@ -1,5 +1,7 @@
 //! Scripted demonstrators that record the training data of the paper's experiments.
 
+pub mod swimming;
 pub mod tapping;
 
+pub use swimming::{SwimChunk, SwimRecording, SwimStep, SwimTeacher};
 pub use tapping::{TapDemonstration, TapRecord, TapTeacher};

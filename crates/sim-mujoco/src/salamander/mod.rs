@@ -11,7 +11,8 @@ use std::path::{Path, PathBuf};
 use mujoco_rs::prelude::{MjData, MjModel, MjtObjBase};
 
 pub use model::{
-    EYE_LEFT, EYE_RANGE, EYE_RIGHT, GPS, HEAD, LEG_FOLD, LEG_JOINTS, SPINE_JOINTS, SPINE_LIMIT,
+    CONTROL_PERIOD, CONTROL_PERIOD_NUMERIC, CPG_FREQUENCY, DEFAULT_SUBSTEPS, EYE_LEFT, EYE_RANGE,
+    EYE_RIGHT, GPS, HEAD, LEG_FOLD, LEG_JOINTS, SPINE_JOINTS, SPINE_LIMIT, STEPS_PER_PERIOD,
     SalamanderParams, WALL_PREFIX,
 };
 
@@ -27,8 +28,6 @@ pub const ACTION_CHANNELS: [&str; 10] = [
     "spine_1", "spine_2", "spine_3", "spine_4", "spine_5", "spine_6", "leg_1", "leg_2", "leg_3",
     "leg_4",
 ];
-/// Webots's CONTROL_STEP.
-pub const CONTROL_PERIOD: f64 = 0.032;
 /// Webots switches to swimming when the GPS height drops below this (m) ...
 const SWIM_BELOW: f64 = -0.015;
 /// ... and back to walking when it rises above this.
@@ -50,6 +49,10 @@ struct Ids {
     gps: SensorSlot,
     head: usize,
     yaw: JointSlot,
+    root_x: JointSlot,
+    root_y: JointSlot,
+    /// Inner faces of the walls: (x_min, x_max), (y_min, y_max), m.
+    pool: [(f64, f64); 2],
     /// Geom index -> is a pool wall.
     wall: Vec<bool>,
     /// Body index -> belongs to the salamander.
@@ -138,12 +141,22 @@ impl SalamanderWorld {
             gps: names.sensor(GPS)?,
             head,
             yaw: names.joint("root_yaw")?,
+            root_x: names.joint("root_x")?,
+            root_y: names.joint("root_y")?,
+            pool: pool_interior(&model, &wall),
             wall,
             robot_body,
             start_key,
         };
         let dt = model.ffi().opt.timestep;
-        let substeps = (CONTROL_PERIOD / dt).round().max(1.0) as usize;
+        let period = control_period(&model, &source)?;
+        let substeps = model::substeps(period, dt).ok_or_else(|| SimError::BadModel {
+            model: source.display().to_string(),
+            what: format!(
+                "numeric \"{CONTROL_PERIOD_NUMERIC}\" {period} s is not a whole number of {dt} s \
+                 physics steps"
+            ),
+        })?;
         Ok(Self {
             model,
             ids,
@@ -160,6 +173,11 @@ impl SalamanderWorld {
     /// Where the model came from.
     pub fn source(&self) -> &Path {
         &self.source
+    }
+
+    /// The water inside the walls: (x_min, x_max), (y_min, y_max) of the walls' inner faces, m.
+    pub fn pool(&self) -> [(f64, f64); 2] {
+        self.ids.pool
     }
 
     /// Physics steps per control period.
@@ -190,6 +208,45 @@ impl SalamanderWorld {
         t.update_mode();
         Ok(t)
     }
+}
+
+/// The innermost wall faces on each side of the origin. A wall is a box; its thin axis tells
+/// whether it bounds x or y.
+fn pool_interior(model: &MjModel, wall: &[bool]) -> [(f64, f64); 2] {
+    let mut out = [(f64::NEG_INFINITY, f64::INFINITY); 2];
+    for (g, _) in wall.iter().enumerate().filter(|(_, w)| **w) {
+        let (pos, size) = (model.geom_pos()[g], model.geom_size()[g]);
+        let axis = usize::from(size[1] < size[0]);
+        let face = pos[axis] - pos[axis].signum() * size[axis];
+        let (lo, hi) = &mut out[axis];
+        if pos[axis] < 0.0 {
+            *lo = lo.max(face);
+        } else {
+            *hi = hi.min(face);
+        }
+    }
+    out
+}
+
+/// The control period the file declares in its `<numeric name="control_period">`.
+fn control_period(model: &MjModel, source: &Path) -> Result<f64, SimError> {
+    let missing = || SimError::MissingName {
+        model: source.display().to_string(),
+        kind: "numeric",
+        name: CONTROL_PERIOD_NUMERIC.into(),
+    };
+    let id = model
+        .name_to_id(MjtObjBase::mjOBJ_NUMERIC, CONTROL_PERIOD_NUMERIC)
+        .ok_or_else(missing)?;
+    let adr = usize::try_from(model.numeric_adr()[id]).map_err(|_| missing())?;
+    let period = *model.numeric_data().get(adr).ok_or_else(missing)?;
+    if !(period.is_finite() && period > 0.0) {
+        return Err(SimError::BadModel {
+            model: source.display().to_string(),
+            what: format!("numeric \"{CONTROL_PERIOD_NUMERIC}\" {period} s is not a positive time"),
+        });
+    }
+    Ok(period)
 }
 
 /// A contact between the salamander and a pool wall.
@@ -246,6 +303,41 @@ impl SalamanderTrial<'_> {
     /// Heading of the head's +x axis about the vertical, rad (unwrapped).
     pub fn heading(&self) -> f64 {
         self.physics.data.qpos()[self.world.ids.yaw.qpos]
+    }
+
+    /// Moves the robot, at rest with a straight spine, to head position (x, y) facing `yaw`
+    /// (rad, about the vertical), keeping the depth. The whole body must stay `margin` m
+    /// inside the walls (0.9 m fits the 0.82 m body at any heading).
+    pub fn place(&mut self, x: f64, y: f64, yaw: f64) -> Result<(), SimError> {
+        const MARGIN: f64 = 0.9;
+        let [(x0, x1), (y0, y1)] = self.world.ids.pool;
+        let inside =
+            |v: f64, lo: f64, hi: f64| v.is_finite() && v >= lo + MARGIN && v <= hi - MARGIN;
+        if !(inside(x, x0, x1) && inside(y, y0, y1) && yaw.is_finite()) {
+            return Err(SimError::InvalidParameter {
+                name: "salamander placement",
+                reason: format!(
+                    "({x}, {y}) facing {yaw} rad is not {MARGIN} m inside the pool \
+                     x [{x0}, {x1}], y [{y0}, {y1}]"
+                ),
+            });
+        }
+        let ids = &self.world.ids;
+        let body = self.world.model.body_pos()[ids.head];
+        let d = &mut self.physics.data;
+        d.reset_keyframe(ids.start_key)
+            .map_err(|e| SimError::BadModel {
+                model: self.world.source.display().to_string(),
+                what: format!("keyframe \"start\": {e}"),
+            })?;
+        let q = d.qpos_mut();
+        q[ids.root_x.qpos] = x - body[0];
+        q[ids.root_y.qpos] = y - body[1];
+        q[ids.yaw.qpos] = yaw;
+        d.forward();
+        self.swimming = false;
+        self.update_mode();
+        Ok(())
     }
 
     /// Webots's mode switch on the GPS height: true while swimming.

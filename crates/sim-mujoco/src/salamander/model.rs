@@ -30,6 +30,18 @@ pub const EYE_RANGE: f64 = 0.7;
 pub const LEG_FOLD: f64 = -std::f64::consts::FRAC_PI_2;
 /// Prefix of the pool's wall geoms.
 pub const WALL_PREFIX: &str = "wall_";
+/// The paper's demonstration chunk: one CPG period lasts 40 control steps (paper IV-B).
+pub const STEPS_PER_PERIOD: usize = 40;
+/// Webots's CPG frequency, Hz (`salamander.c` FREQUENCY).
+pub const CPG_FREQUENCY: f64 = 1.4;
+/// Default control period, s: 1 / (1.4 Hz * 40) = 17.86 ms, so one period of Webots's 1.4 Hz
+/// CPG is exactly the paper's 40 steps and every 40-step chunk is a whole period (Webots's
+/// own 32 ms gives 22.3 steps; see docs/worlds.md for why the step, not the frequency, moved).
+pub const CONTROL_PERIOD: f64 = 1.0 / (CPG_FREQUENCY * STEPS_PER_PERIOD as f64);
+/// Physics steps per default control period: 4.46 ms, next to Webots's 4 ms basicTimeStep.
+pub const DEFAULT_SUBSTEPS: usize = 4;
+/// Name of the MJCF `<numeric>` that carries the control period, so a loaded file knows it.
+pub const CONTROL_PERIOD_NUMERIC: &str = "control_period";
 
 /// What can be varied in the generated aquarium.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,8 +56,11 @@ pub struct SalamanderParams {
     pub start_yaw: f64,
     /// Depth of the body's mid-plane below the water surface (z = 0), m.
     pub depth: f64,
-    /// Physics timestep, s (Webots's basicTimeStep is 4 ms).
+    /// Physics timestep, s; must divide `control_period` (default a quarter of it, 4.46 ms,
+    /// next to Webots's basicTimeStep of 4 ms).
     pub timestep: f64,
+    /// Control period, s: how long each command is held (default [`CONTROL_PERIOD`]).
+    pub control_period: f64,
     /// Position gain of the spine servos, N·m/rad.
     pub spine_kp: f64,
     /// Velocity gain of the spine servos, N·m·s/rad.
@@ -60,7 +75,8 @@ impl Default for SalamanderParams {
             start: [0.0, 0.0],
             start_yaw: std::f64::consts::FRAC_PI_2,
             depth: 0.1,
-            timestep: 0.004,
+            timestep: CONTROL_PERIOD / DEFAULT_SUBSTEPS as f64,
+            control_period: CONTROL_PERIOD,
             spine_kp: 10.0,
             spine_kv: 0.05,
         }
@@ -144,6 +160,14 @@ const CHAIN: [Piece; 8] = [
     },
 ];
 
+/// Physics steps per control period, if `period` is a whole multiple of `dt` (to 1e-6 of a
+/// step, so decimal round-off in a file does not matter but 17 ms over 4 ms does).
+pub(crate) fn substeps(period: f64, dt: f64) -> Option<usize> {
+    let n = period / dt;
+    let whole = n.round();
+    (n.is_finite() && whole >= 1.0 && (n - whole).abs() < 1e-6).then_some(whole as usize)
+}
+
 impl SalamanderParams {
     fn check(&self) -> Result<(), SimError> {
         let bad = |name, reason: String| Err(SimError::InvalidParameter { name, reason });
@@ -152,6 +176,7 @@ impl SalamanderParams {
             ("pool_y", self.pool_y, 2.0, 200.0),
             ("depth", self.depth, 0.04, POOL_DEPTH - 0.04),
             ("timestep", self.timestep, 1e-4, 0.008),
+            ("control_period", self.control_period, 1e-3, 0.2),
             ("spine_kp", self.spine_kp, 0.01, 1e4),
             ("spine_kv", self.spine_kv, 0.0, 100.0),
             ("start_yaw", self.start_yaw, -10.0, 10.0),
@@ -159,6 +184,15 @@ impl SalamanderParams {
             if !(v.is_finite() && (lo..=hi).contains(&v)) {
                 return bad(name, format!("{v} is not in [{lo}, {hi}]"));
             }
+        }
+        if substeps(self.control_period, self.timestep).is_none() {
+            return bad(
+                "control_period",
+                format!(
+                    "{} s is not a whole number of {} s physics steps",
+                    self.control_period, self.timestep
+                ),
+            );
         }
         // The whole 0.82 m body must start inside the walls.
         let margin = 0.9;
@@ -196,6 +230,10 @@ impl SalamanderParams {
      ds_left / ds_right). The body collides with the walls and the floor, never with itself. -->
 <mujoco model="salamander-aquarium">
   <compiler angle="radian" autolimits="true"/>
+  <custom>
+    <!-- Read by SalamanderWorld: each command is held this long ({per_ms} ms). -->
+    <numeric name="{CONTROL_PERIOD_NUMERIC}" data="{period}"/>
+  </custom>
   <option timestep="{dt}" integrator="implicitfast" density="1000" viscosity="0.0009"/>
   <visual>
     <global offwidth="640" offheight="480"/>
@@ -264,7 +302,10 @@ impl SalamanderParams {
             px = num(self.pool_x),
             py = num(self.pool_y),
             depth_pool = num(POOL_DEPTH),
-            dt = num(self.timestep),
+            // Full precision, so the period is an exact multiple of the timestep once parsed.
+            dt = self.timestep,
+            period = self.control_period,
+            per_ms = num((self.control_period * 1e5).round() / 100.0),
             sx = num(self.start[0]),
             sy = num(self.start[1]),
             lim = vec(&[-SPINE_LIMIT, SPINE_LIMIT]),

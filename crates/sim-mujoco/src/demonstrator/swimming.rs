@@ -1,0 +1,368 @@
+//! The swimming demonstrator of paper IV-B: the Webots CPG with wall-avoidance feedback
+//! (spineOffset = right − left eye) swims long enough to meet the walls from many angles;
+//! every control step logs the observation [proximity difference, swim flag] and the 10-D
+//! command; the log is cut into whole-period chunks that all start at the same CPG phase
+//! ([`SwimTeacher::phase_offset`] says which and why),
+//! sorted by their initial observation, and `count` chunks spread uniformly over the observed
+//! range become the demonstrations.
+//!
+//! One start does not do: a swimmer that first turns one way at a wall tends to keep
+//! circling that way, so it meets walls on one side only and the observations are one-signed.
+//! The teacher therefore swims several times from seeded random placements and headings.
+
+use std::f64::consts::PI;
+
+use hsome_core::Demonstration;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::cpg::{Cpg, CpgParams, spine_offset};
+use crate::error::SimError;
+use crate::salamander::{STEPS_PER_PERIOD, SalamanderWorld};
+use crate::world::World;
+
+/// How far (in steps, over the whole chunk) the chunk length may differ from a whole number
+/// of CPG periods. Chunks are cut at fixed step counts from phase 0, so any mismatch
+/// accumulates chunk after chunk; 1e-6 step per chunk stays below a thousandth of a step
+/// over the longest swims.
+const PERIOD_TOLERANCE: f64 = 1e-6;
+
+/// Placements keep the head this far from the walls, m: the body fits at any heading, with
+/// room to turn before the eyes (0.7 m) see a wall.
+const START_MARGIN: f64 = 1.0;
+
+/// How the teacher swims and cuts its log.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SwimTeacher {
+    /// Control steps per chunk (paper: 40, one full period).
+    pub chunk: usize,
+    /// Chunks kept as demonstrations (paper: 10).
+    pub count: usize,
+    /// Swims, each from its own seeded random placement and heading.
+    pub swims: usize,
+    /// Duration of each swim, s.
+    pub duration: f64,
+    /// Control steps into each CPG period at which chunks begin (0 = phase 0, where Webots's
+    /// CPG starts). The head sways ±0.5 rad about the swimming direction, and the eyes are on
+    /// the head, so the observation that primes a chunk depends on where in the sway it is
+    /// taken. With the default body and CPG the head points 0.48 rad to the right at phase 0
+    /// (right-wall readings dominate: observed range [-0.46, +0.24]) and straight along the
+    /// path 8 steps later (range [-0.36, +0.37]). Default 8, so neither side is favoured.
+    pub phase_offset: usize,
+    /// Whole periods discarded at the start of each swim, while the body gets up to speed
+    /// from rest with a straight spine.
+    pub warmup_periods: usize,
+    /// The oscillator. Its control step must be the world's control period.
+    #[serde(skip)]
+    pub cpg: CpgParams,
+}
+
+impl Default for SwimTeacher {
+    fn default() -> Self {
+        Self {
+            chunk: STEPS_PER_PERIOD,
+            count: 10,
+            swims: 4,
+            duration: 150.0,
+            phase_offset: 8,
+            warmup_periods: 2,
+            cpg: CpgParams::default(),
+        }
+    }
+}
+
+/// One control step of the log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SwimStep {
+    /// Which swim (0-based).
+    pub swim: usize,
+    /// Control step within the swim (0-based).
+    pub step: usize,
+    /// Simulated time at the observation, s.
+    pub time: f64,
+    /// [proximity difference right − left, swim flag], before the command.
+    pub observation: [f64; 2],
+    /// The CPG's 10 targets from that observation (6 spine, 4 limbs).
+    pub command: [f64; 10],
+    /// The measured joint angles at the observation.
+    pub joints: [f64; 10],
+    /// The head's GPS position at the observation, m.
+    pub head: [f64; 3],
+    /// The head's heading at the observation, rad (unwrapped).
+    pub heading: f64,
+    /// The CPG phase the command was computed at, rad (decreasing, unwrapped).
+    pub phase: f64,
+    /// Whether any part of the body touched a wall after the step.
+    pub wall_contact: bool,
+}
+
+/// A chunk of the log kept as a demonstration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SwimChunk {
+    /// Index of its first step in [`SwimRecording::log`].
+    pub first: usize,
+    /// Its initial observation (the proximity difference it was sorted by).
+    pub initial_observation: f64,
+    /// The demonstration: `chunk` samples, reward 1.0 on the last one.
+    pub demonstration: Demonstration,
+}
+
+/// The full recording and the chosen demonstrations.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SwimRecording {
+    /// Every control step of every swim, in order.
+    pub log: Vec<SwimStep>,
+    /// The initial observation of every candidate chunk, sorted ascending.
+    pub candidates: Vec<f64>,
+    /// The chosen chunks, by ascending initial observation.
+    pub chunks: Vec<SwimChunk>,
+    /// The placements the swims started from: (x, y, yaw).
+    pub starts: Vec<(f64, f64, f64)>,
+}
+
+impl SwimRecording {
+    /// The demonstrations alone, in chunk order.
+    pub fn demonstrations(&self) -> Vec<Demonstration> {
+        self.chunks
+            .iter()
+            .map(|c| c.demonstration.clone())
+            .collect()
+    }
+}
+
+fn invalid(name: &'static str, reason: String) -> SimError {
+    SimError::InvalidParameter { name, reason }
+}
+
+impl SwimTeacher {
+    /// Checks the settings against the world: the CPG must run at the world's control period,
+    /// and `chunk` must be a whole number of CPG periods.
+    pub fn check(&self, world: &SalamanderWorld) -> Result<(), SimError> {
+        if self.chunk == 0 || self.count == 0 || self.swims == 0 {
+            return Err(invalid(
+                "swim teacher",
+                format!(
+                    "chunk ({}), count ({}) and swims ({}) must be at least 1",
+                    self.chunk, self.count, self.swims
+                ),
+            ));
+        }
+        if !(self.duration.is_finite() && self.duration > 0.0) {
+            return Err(invalid(
+                "swim duration",
+                format!("{} s must be positive", self.duration),
+            ));
+        }
+        if self.phase_offset >= self.chunk {
+            return Err(invalid(
+                "swim phase_offset",
+                format!(
+                    "{} steps is not within a chunk of {}",
+                    self.phase_offset, self.chunk
+                ),
+            ));
+        }
+        let cpg = Cpg::new(self.cpg.clone())?;
+        let world_period = world.substeps() as f64 * world.model().ffi().opt.timestep;
+        if (self.cpg.control_step - world_period).abs() > 1e-9 * world_period {
+            return Err(invalid(
+                "cpg control_step",
+                format!(
+                    "{} s is not the world's control period {world_period} s",
+                    self.cpg.control_step
+                ),
+            ));
+        }
+        let per_period = cpg.steps_per_period();
+        let periods = (self.chunk as f64 / per_period).round();
+        if periods < 1.0 || (self.chunk as f64 - periods * per_period).abs() > PERIOD_TOLERANCE {
+            return Err(invalid(
+                "swim chunk",
+                format!(
+                    "{} steps is not a whole number of CPG periods: a period is {per_period:.4} \
+                     steps ({} Hz at {} s per step)",
+                    self.chunk, self.cpg.frequency, self.cpg.control_step
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Swims, logs, cuts, sorts and selects. Deterministic for a given world and seed.
+    pub fn demonstrate(
+        &self,
+        world: &SalamanderWorld,
+        seed: u64,
+    ) -> Result<SwimRecording, SimError> {
+        self.check(world)?;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let [(x0, x1), (y0, y1)] = world.pool();
+        if x1 - x0 <= 2.0 * START_MARGIN || y1 - y0 <= 2.0 * START_MARGIN {
+            return Err(invalid(
+                "swim pool",
+                format!("x [{x0}, {x1}], y [{y0}, {y1}] leaves no room to start"),
+            ));
+        }
+        let steps = (self.duration / self.cpg.control_step).round() as usize;
+        let starts: Vec<(f64, f64, f64)> = (0..self.swims)
+            .map(|_| {
+                (
+                    rng.random_range(x0 + START_MARGIN..x1 - START_MARGIN),
+                    rng.random_range(y0 + START_MARGIN..y1 - START_MARGIN),
+                    rng.random_range(-PI..PI),
+                )
+            })
+            .collect();
+        // The swims are independent trials on the shared model: run them side by side and
+        // join them in order, so the result does not depend on the scheduling.
+        let swims: Vec<Result<Vec<SwimStep>, SimError>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = starts
+                .iter()
+                .enumerate()
+                .map(|(swim, &start)| scope.spawn(move || self.swim(world, swim, start, steps)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join().unwrap_or_else(|_| {
+                        Err(invalid("swim", "a swim thread panicked".to_owned()))
+                    })
+                })
+                .collect()
+        });
+        let mut log = Vec::with_capacity(self.swims * steps);
+        // (initial observation, first log index) of every whole chunk after the warm-up.
+        let mut candidates: Vec<(f64, usize)> = Vec::new();
+        for swim in swims {
+            let base = log.len();
+            log.extend(swim?);
+            let skip = self.warmup_periods * self.chunk + self.phase_offset;
+            for start in (skip..steps.saturating_sub(self.chunk - 1)).step_by(self.chunk) {
+                candidates.push((log[base + start].observation[0], base + start));
+            }
+        }
+        if candidates.len() < self.count {
+            return Err(invalid(
+                "swim duration",
+                format!(
+                    "{} whole chunks after the warm-up, fewer than the {} wanted",
+                    candidates.len(),
+                    self.count
+                ),
+            ));
+        }
+        // Stable sort: equal observations keep log order, so the choice is deterministic.
+        candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let chosen = spread(&candidates, self.count);
+        let chunks = chosen
+            .into_iter()
+            .map(|i| {
+                let (initial_observation, first) = candidates[i];
+                let part = &log[first..first + self.chunk];
+                let demonstration = Demonstration::with_final_reward(
+                    part.iter().map(|s| s.observation.to_vec()).collect(),
+                    part.iter().map(|s| s.command.to_vec()).collect(),
+                )
+                .map_err(|e| invalid("swim demonstration", e.to_string()))?;
+                Ok(SwimChunk {
+                    first,
+                    initial_observation,
+                    demonstration,
+                })
+            })
+            .collect::<Result<Vec<_>, SimError>>()?;
+        Ok(SwimRecording {
+            log,
+            candidates: candidates.iter().map(|c| c.0).collect(),
+            chunks,
+            starts,
+        })
+    }
+}
+
+impl SwimTeacher {
+    /// One swim of `steps` control steps from `start` = (x, y, yaw), the CPG from phase 0.
+    fn swim(
+        &self,
+        world: &SalamanderWorld,
+        swim: usize,
+        (x, y, yaw): (f64, f64, f64),
+        steps: usize,
+    ) -> Result<Vec<SwimStep>, SimError> {
+        let mut trial = world.trial()?;
+        trial.place(x, y, yaw)?;
+        let mut cpg = Cpg::new(self.cpg.clone())?;
+        let mut log = Vec::with_capacity(steps);
+        for step in 0..steps {
+            let (left, right) = trial.eyes();
+            let observation = [right - left, f64::from(u8::from(trial.swimming()))];
+            let (time, joints, head, heading) = (
+                trial.time(),
+                trial.joint_angles(),
+                trial.head_position(),
+                trial.heading(),
+            );
+            let command = cpg.step(spine_offset(left, right));
+            trial.command(&command)?;
+            trial.advance()?;
+            log.push(SwimStep {
+                swim,
+                step,
+                time,
+                observation,
+                command,
+                joints,
+                head,
+                heading,
+                phase: cpg.phase(),
+                wall_contact: trial.touching_wall(),
+            });
+        }
+        Ok(log)
+    }
+}
+
+/// Indices into `sorted` (ascending by value) of `count` distinct entries nearest to `count`
+/// evenly spaced values from the smallest to the largest, ascending. `count <= sorted.len()`.
+fn spread(sorted: &[(f64, usize)], count: usize) -> Vec<usize> {
+    let (lo, hi) = (sorted[0].0, sorted[sorted.len() - 1].0);
+    let mut used = vec![false; sorted.len()];
+    let mut out = Vec::with_capacity(count);
+    for k in 0..count {
+        let target = if count == 1 {
+            lo
+        } else {
+            lo + (hi - lo) * k as f64 / (count - 1) as f64
+        };
+        // Nearest unused entry; ties go to the lower index.
+        let best = (0..sorted.len()).filter(|&i| !used[i]).min_by(|&a, &b| {
+            (sorted[a].0 - target)
+                .abs()
+                .total_cmp(&(sorted[b].0 - target).abs())
+        });
+        if let Some(i) = best {
+            used[i] = true;
+            out.push(i);
+        }
+    }
+    out.sort_unstable();
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::spread;
+
+    #[test]
+    fn spread_takes_both_ends_and_evenly_spaced_values_between() {
+        let values = [-0.6, -0.1, 0.0, 0.0, 0.0, 0.0, 0.05, 0.3, 0.59, 0.6];
+        let sorted: Vec<(f64, usize)> = values.iter().map(|&v| (v, 0)).collect();
+        let picked: Vec<f64> = spread(&sorted, 4).iter().map(|&i| values[i]).collect();
+        assert_eq!(picked, vec![-0.6, -0.1, 0.3, 0.6]);
+        // With many equal values, repeated targets take distinct entries.
+        let picked: Vec<usize> = spread(&sorted, 10);
+        assert_eq!(picked, (0..10).collect::<Vec<_>>());
+    }
+}
