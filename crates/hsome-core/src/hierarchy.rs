@@ -458,6 +458,9 @@ impl Hierarchy {
     }
 
     /// The bottom nodes that are reproduction candidates, ascending.
+    ///
+    /// The per-node accessors below take a bottom node index `< level_shape(0).nodes()` and
+    /// panic on a larger one.
     pub fn occupied(&self) -> &[usize] {
         &self.occupied
     }

@@ -149,6 +149,16 @@ pub struct Recall<'h> {
     command: Vec<f64>,
     /// Live windows per level (index l): the last `p_l` winners of level l-1.
     live: Vec<[u32; MAX_STM_CAPACITY]>,
+    last: Option<Last>,
+}
+
+/// What [`Recall::last_step`] needs besides the buffers.
+#[derive(Debug, Clone, Copy)]
+struct Last {
+    step: usize,
+    period_step: usize,
+    winner: usize,
+    activation_potential: f64,
 }
 
 impl<'h> Recall<'h> {
@@ -183,6 +193,7 @@ impl<'h> Recall<'h> {
                 .collect(),
             command: vec![0.0; hierarchy.act_dim],
             live: vec![[0; MAX_STM_CAPACITY]; sizes.len()],
+            last: None,
         })
     }
 
@@ -201,6 +212,7 @@ impl<'h> Recall<'h> {
         self.memory.reset();
         self.step = 0;
         self.period_step = 0;
+        self.last = None;
     }
 
     /// Steps taken since creation or the last [`Recall::reset`].
@@ -299,22 +311,37 @@ impl<'h> Recall<'h> {
                 _ => action[k],
             };
         }
-        let view = StepView {
+        self.last = Some(Last {
             step: self.step,
             period_step: self.period_step,
             winner,
+            activation_potential: best,
+        });
+        self.step += 1;
+        self.period_step += 1;
+        self.last_step()
+            .ok_or_else(|| HsomeError::Recall("no step recorded".into()))
+    }
+
+    /// The view of the latest step again, as a shared borrow (so it can be held while the
+    /// full IM/HM/DR/AP vectors are read); `None` before the first step after a reset.
+    pub fn last_step(&self) -> Option<StepView<'_>> {
+        let last = self.last?;
+        let h = self.h;
+        let winner = last.winner;
+        Some(StepView {
+            step: last.step,
+            period_step: last.period_step,
+            winner,
             command: &self.command,
-            action,
-            expected_observation: expected,
+            action: h.node_action(winner),
+            expected_observation: h.node_observation(winner),
             input_match: self.im[winner],
             historical_match: self.hm[winner],
             discounted_reward: h.dr[winner],
-            activation_potential: best,
+            activation_potential: last.activation_potential,
             level_winners: &self.memory.winners,
-        };
-        self.step += 1;
-        self.period_step += 1;
-        Ok(view)
+        })
     }
 
     /// IM: Euclidean distance in scaled observation space, mapped linearly to 1 at the

@@ -38,6 +38,8 @@ fn recall_steps_do_not_allocate() {
         }
         let v = recall.step(o).unwrap();
         checksum += v.winner + v.level_winners.iter().flatten().sum::<usize>();
+        let again = recall.last_step().unwrap();
+        checksum += again.winner + recall.activation_potential().len();
     }
     let stats = region.change();
     assert!(checksum > 0);
