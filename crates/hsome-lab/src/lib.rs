@@ -3,9 +3,9 @@
 pub mod bench;
 pub mod config_file;
 pub mod demo_csv;
+pub mod experiment;
 pub mod metrics;
 pub mod plots;
 pub mod run_folder;
-pub mod tools;
-pub mod experiment;
 pub mod scenario;
+pub mod tools;

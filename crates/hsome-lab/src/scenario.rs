@@ -161,7 +161,9 @@ pub fn locate(name_or_path: &str) -> Result<PathBuf> {
     let file = format!("{name_or_path}.toml");
     let candidates = [
         PathBuf::from("scenarios").join(&file),
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios").join(&file),
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenarios")
+            .join(&file),
     ];
     match candidates.iter().find(|p| p.is_file()) {
         Some(found) => Ok(found.clone()),
@@ -176,7 +178,10 @@ pub fn locate(name_or_path: &str) -> Result<PathBuf> {
 /// Reads, overrides and checks a scenario file.
 pub fn load(path: &Path, overrides: &[Override]) -> Result<AnyScenario> {
     let file = ConfigFile::read(path, overrides)?;
-    let name = path.file_stem().map_or_else(|| "scenario".to_owned(), |s| s.to_string_lossy().into_owned());
+    let name = path.file_stem().map_or_else(
+        || "scenario".to_owned(),
+        |s| s.to_string_lossy().into_owned(),
+    );
     match file.top_level_str("experiment") {
         Some("tapping") => {
             let scenario: TappingScenario = file.deserialize()?;
@@ -184,22 +189,49 @@ pub fn load(path: &Path, overrides: &[Override]) -> Result<AnyScenario> {
             let hierarchy_path = relative_to(path, &scenario.hierarchy);
             let hierarchy = load_hierarchy_config(&hierarchy_path, &[])
                 .with_context(|| format!("{}: the hierarchy it names", path.display()))?;
-            Ok(AnyScenario::Tapping(Box::new(Loaded { name, file, scenario, hierarchy, hierarchy_path })))
+            Ok(AnyScenario::Tapping(Box::new(Loaded {
+                name,
+                file,
+                scenario,
+                hierarchy,
+                hierarchy_path,
+            })))
         }
-        Some(other) => Err(file.key_error("experiment", format!("`{other}` is not an experiment; expected \"tapping\" or \"swim\"")).into()),
-        None => Err(file.key_error("experiment", "missing: expected experiment = \"tapping\" or \"swim\"").into()),
+        Some(other) => Err(file
+            .key_error(
+                "experiment",
+                format!("`{other}` is not an experiment; expected \"tapping\" or \"swim\""),
+            )
+            .into()),
+        None => Err(file
+            .key_error(
+                "experiment",
+                "missing: expected experiment = \"tapping\" or \"swim\"",
+            )
+            .into()),
     }
 }
 
 /// The selection weights, validated; errors point at `reproduction.weights`.
 pub fn selection_weights(file: &ConfigFile, w: Weights) -> Result<SelectionWeights, ConfigError> {
-    SelectionWeights::new(w.lambda, w.psi, w.phi).map_err(|e| file.key_error("reproduction.weights", e.to_string()))
+    SelectionWeights::new(w.lambda, w.psi, w.phi)
+        .map_err(|e| file.key_error("reproduction.weights", e.to_string()))
 }
 
 fn check_tapping(file: &ConfigFile, s: &TappingScenario) -> Result<(), ConfigError> {
-    let positive = |key: &str, v: usize| if v == 0 { Err(file.key_error(key, "must be at least 1")) } else { Ok(()) };
+    let positive = |key: &str, v: usize| {
+        if v == 0 {
+            Err(file.key_error(key, "must be at least 1"))
+        } else {
+            Ok(())
+        }
+    };
     let non_negative = |key: &str, v: f64| {
-        if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(file.key_error(key, format!("must be a finite number >= 0, got {v}"))) }
+        if v.is_finite() && v >= 0.0 {
+            Ok(())
+        } else {
+            Err(file.key_error(key, format!("must be a finite number >= 0, got {v}")))
+        }
     };
     positive("trials", s.trials)?;
     positive("reproduction.max_decisions", s.reproduction.max_decisions)?;
@@ -208,7 +240,10 @@ fn check_tapping(file: &ConfigFile, s: &TappingScenario) -> Result<(), ConfigErr
     selection_weights(file, s.reproduction.weights)?;
     let r = &s.reproduction;
     if !(0.0..=1.0).contains(&r.recovery) {
-        return Err(file.key_error("reproduction.recovery", format!("must be in [0, 1], got {}", r.recovery)));
+        return Err(file.key_error(
+            "reproduction.recovery",
+            format!("must be in [0, 1], got {}", r.recovery),
+        ));
     }
     non_negative("reproduction.settle", r.settle)?;
     non_negative("reproduction.start_jitter", r.start_jitter)?;
@@ -218,12 +253,19 @@ fn check_tapping(file: &ConfigFile, s: &TappingScenario) -> Result<(), ConfigErr
     if s.criteria.min_success > s.trials {
         return Err(file.key_error(
             "criteria.min_success",
-            format!("{} successes cannot happen in {} trials", s.criteria.min_success, s.trials),
+            format!(
+                "{} successes cannot happen in {} trials",
+                s.criteria.min_success, s.trials
+            ),
         ));
     }
     for p in &r.push {
-        if !(p.duration.is_finite() && p.duration >= 0.0) || p.force.iter().any(|f| !f.is_finite()) {
-            return Err(file.key_error("reproduction.push", "force must be finite and duration >= 0"));
+        if !(p.duration.is_finite() && p.duration >= 0.0) || p.force.iter().any(|f| !f.is_finite())
+        {
+            return Err(file.key_error(
+                "reproduction.push",
+                "force must be finite and duration >= 0",
+            ));
         }
     }
     Ok(())

@@ -49,8 +49,8 @@ pub fn run(options: &RunOptions) -> Result<Finished> {
         pool = pool.num_threads(n);
     }
     let pool = pool.build().context("starting the worker threads")?;
-    let name = match &loaded {
-        AnyScenario::Tapping(t) => t.name.clone(),
+    let (name, world) = match &loaded {
+        AnyScenario::Tapping(t) => (t.name.clone(), tapping::load_world(t)?),
     };
     let folder = match &options.out {
         Some(out) => RunFolder::create(out)?,
@@ -58,18 +58,25 @@ pub fn run(options: &RunOptions) -> Result<Finished> {
     };
     let result = pool.install(|| match &loaded {
         AnyScenario::Tapping(t) => {
-            let run = tapping::run(t, &options.progress)?;
+            let run = tapping::run(t, &world.0, world.1, &options.progress)?;
             tapping_report::write(&folder, t, &run, pool.current_num_threads())
         }
     });
     match result {
         Ok((table, criteria_met)) => {
             let folder = folder.finish()?;
-            Ok(Finished { folder, table, criteria_met })
+            Ok(Finished {
+                folder,
+                table,
+                criteria_met,
+            })
         }
         Err(err) => {
             let left = folder.fail(&err);
-            Err(err.context(format!("the run stopped; its partial results are in {}", left.display())))
+            Err(err.context(format!(
+                "the run stopped; its partial results are in {}",
+                left.display()
+            )))
         }
     }
 }

@@ -12,7 +12,9 @@ use sim_mujoco::World;
 use sim_mujoco::closed_loop::{LoopObserver, LoopOutcome, LoopPlan, reproduce};
 use sim_mujoco::demonstrator::TapDemonstration;
 use sim_mujoco::noise::{ChannelNoise, Noisy};
-use sim_mujoco::tapping::{ACTION_CHANNELS, OBSERVATION_CHANNELS, TappingPose, TappingTrial, TappingWorld};
+use sim_mujoco::tapping::{
+    ACTION_CHANNELS, OBSERVATION_CHANNELS, TappingPose, TappingTrial, TappingWorld,
+};
 use std::time::Instant;
 
 use super::progress::Progress;
@@ -54,8 +56,13 @@ pub enum Outcome {
 }
 
 impl Outcome {
-    pub const ALL: [Outcome; 5] =
-        [Outcome::DoubleTap, Outcome::SingleTap, Outcome::NoContact, Outcome::Other, Outcome::Diverged];
+    pub const ALL: [Outcome; 5] = [
+        Outcome::DoubleTap,
+        Outcome::SingleTap,
+        Outcome::NoContact,
+        Outcome::Other,
+        Outcome::Diverged,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -125,20 +132,36 @@ pub struct Timing {
     pub decisions: usize,
 }
 
-/// Runs every phase of a tapping scenario.
-pub fn run(loaded: &Loaded<TappingScenario>, progress: &Progress) -> Result<TappingRun> {
-    let s = &loaded.scenario;
+/// Loads the scenario's world; a missing or malformed model is an error naming the file.
+pub fn load_world(loaded: &Loaded<TappingScenario>) -> Result<(TappingWorld, f64)> {
     let started = Instant::now();
-    let model = relative_to(&loaded.file.path, &s.world.model);
-    let world = TappingWorld::load(&model)?;
-    let mut timing = Timing { load: started.elapsed().as_secs_f64(), ..Timing::default() };
+    let model = relative_to(&loaded.file.path, &loaded.scenario.world.model);
+    let world = TappingWorld::load(&model)
+        .with_context(|| format!("{}: key `world.model`", loaded.file.path.display()))?;
+    Ok((world, started.elapsed().as_secs_f64()))
+}
+
+/// Runs every phase of a tapping scenario in `world`.
+pub fn run(
+    loaded: &Loaded<TappingScenario>,
+    world: &TappingWorld,
+    load_seconds: f64,
+    progress: &Progress,
+) -> Result<TappingRun> {
+    let s = &loaded.scenario;
+    let mut timing = Timing {
+        load: load_seconds,
+        ..Timing::default()
+    };
 
     let phase = Instant::now();
     let bar = progress.bar("demonstrate", s.trials);
     let demonstrations: Vec<TapDemonstration> = (0..s.trials)
         .into_par_iter()
         .map(|i| {
-            let demo = s.demonstrator.demonstrate(&world, derive(s.seed, Stream::Demonstration, i));
+            let demo = s
+                .demonstrator
+                .demonstrate(world, derive(s.seed, Stream::Demonstration, i));
             bar.inc(1);
             demo.with_context(|| format!("demonstration {i}"))
         })
@@ -160,11 +183,20 @@ pub fn run(loaded: &Loaded<TappingScenario>, progress: &Progress) -> Result<Tapp
         .par_iter()
         .enumerate()
         .map(|(h, members)| {
-            let set = set_of(members.iter().map(|&i| demonstrations[i].demonstration.clone()).collect())?;
+            let set = set_of(
+                members
+                    .iter()
+                    .map(|&i| demonstrations[i].demonstration.clone())
+                    .collect(),
+            )?;
             let mut config = loaded.hierarchy.clone();
             config.bottom.seed = derive(s.seed, Stream::Som, h);
-            let trained = Hierarchy::train(&config, &set)
-                .with_context(|| format!("training the hierarchy of {}", loaded.hierarchy_path.display()));
+            let trained = Hierarchy::train(&config, &set).with_context(|| {
+                format!(
+                    "training the hierarchy of {}",
+                    loaded.hierarchy_path.display()
+                )
+            });
             bar.inc(1);
             trained
         })
@@ -179,7 +211,7 @@ pub fn run(loaded: &Loaded<TappingScenario>, progress: &Progress) -> Result<Tapp
         .into_par_iter()
         .map(|i| {
             let hierarchy = &hierarchies[if s.training == Training::Pooled { 0 } else { i }];
-            let out = reproduce_trial(s, &world, hierarchy, weights, &demonstrations[i], i);
+            let out = reproduce_trial(s, world, hierarchy, weights, &demonstrations[i], i);
             bar.inc(1);
             out
         })
@@ -198,7 +230,13 @@ pub fn run(loaded: &Loaded<TappingScenario>, progress: &Progress) -> Result<Tapp
         traces.push(trace);
         results.push(result);
     }
-    Ok(TappingRun { demonstrations, hierarchies, traces, results, timing })
+    Ok(TappingRun {
+        demonstrations,
+        hierarchies,
+        traces,
+        results,
+        timing,
+    })
 }
 
 fn reproduce_trial(
@@ -211,17 +249,32 @@ fn reproduce_trial(
 ) -> Result<(Vec<TraceRow>, TrialResult, Option<LoopOutcome>)> {
     let r = &s.reproduction;
     let mut rng = ChaCha8Rng::seed_from_u64(derive(s.seed, Stream::Start, trial));
-    let start: Vec<f64> = demo.recording[0].joints.iter().map(|q| q + r.start_jitter * rng.random_range(-1.0..=1.0)).collect();
+    let start: Vec<f64> = demo.recording[0]
+        .joints
+        .iter()
+        .map(|q| q + r.start_jitter * rng.random_range(-1.0..=1.0))
+        .collect();
     let mut arm = world.trial(TappingPose::Start);
     arm.set_joints(&start)?;
     let noise: Vec<ChannelNoise> = (0..OBSERVATION_CHANNELS.len())
         .map(|c| {
             let pressure = c >= ACTION_CHANNELS.len();
-            ChannelNoise { sd: if pressure { r.pressure_noise } else { r.angle_noise }, non_negative: pressure }
+            ChannelNoise {
+                sd: if pressure {
+                    r.pressure_noise
+                } else {
+                    r.angle_noise
+                },
+                non_negative: pressure,
+            }
         })
         .collect();
     let mut noisy = Noisy::new(arm, &noise, derive(s.seed, Stream::SensorNoise, trial))?;
-    let config = RecallConfig { weights, recovery: r.recovery, period: None };
+    let config = RecallConfig {
+        weights,
+        recovery: r.recovery,
+        period: None,
+    };
     let mut recall = Recall::new(hierarchy, config)?;
     let dt = noisy.control_period();
     let plan = LoopPlan {
@@ -267,13 +320,19 @@ impl LoopObserver<Noisy<TappingTrial<'_>>> for TraceLog {
             hm: step.historical_match,
             dr: step.discounted_reward,
             ap: step.activation_potential,
-            level_winners: step.level_winners.iter().map(|w| w.map_or(-1, |n| n as i64)).collect(),
+            level_winners: step
+                .level_winners
+                .iter()
+                .map(|w| w.map_or(-1, |n| n as i64))
+                .collect(),
         });
         self.decisions += 1;
     }
 
     fn advanced(&mut self, world: &Noisy<TappingTrial<'_>>) {
-        let Some(template) = &self.decision else { return };
+        let Some(template) = &self.decision else {
+            return;
+        };
         let arm = world.inner();
         let mut row = template.clone();
         row.time = arm.time();
@@ -296,12 +355,25 @@ fn measure(
     let skin: Vec<f64> = rows.iter().map(|r| r.skin).collect();
     let taps = s.demonstrator.episodes.episodes(&skin).len();
     let tolerance = s.criteria.goal_tolerance;
-    let rest_error = rows.last().map_or(f64::INFINITY, |r| joint_distance(&r.joints, &demo.rest));
+    let rest_error = rows
+        .last()
+        .map_or(f64::INFINITY, |r| joint_distance(&r.joints, &demo.rest));
     let reached_goal = error.is_none() && rest_error <= tolerance;
-    let time_to_goal = settled_time(rows.iter().map(|r| (r.time, r.joints)), &demo.rest, tolerance);
-    let demonstration_time_to_goal =
-        settled_time(demo.recording.iter().map(|r| (r.time, r.joints)), &demo.rest, tolerance);
-    let outcome_class = if error.is_some() { Outcome::Diverged } else { Outcome::of(taps) };
+    let time_to_goal = settled_time(
+        rows.iter().map(|r| (r.time, r.joints)),
+        &demo.rest,
+        tolerance,
+    );
+    let demonstration_time_to_goal = settled_time(
+        demo.recording.iter().map(|r| (r.time, r.joints)),
+        &demo.rest,
+        tolerance,
+    );
+    let outcome_class = if error.is_some() {
+        Outcome::Diverged
+    } else {
+        Outcome::of(taps)
+    };
     let sooner = !s.criteria.sooner_than_demonstration
         || matches!((time_to_goal, demonstration_time_to_goal), (Some(a), Some(b)) if a < b);
     let success = error.is_none() && taps == s.criteria.taps && reached_goal && sooner;
@@ -325,11 +397,18 @@ fn measure(
 
 /// Largest absolute joint difference, rad.
 pub fn joint_distance(a: &[f64; 5], b: &[f64; 5]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 /// The first time after which every later sample is within `tolerance` of `goal`.
-fn settled_time(samples: impl DoubleEndedIterator<Item = (f64, [f64; 5])>, goal: &[f64; 5], tolerance: f64) -> Option<f64> {
+fn settled_time(
+    samples: impl DoubleEndedIterator<Item = (f64, [f64; 5])>,
+    goal: &[f64; 5],
+    tolerance: f64,
+) -> Option<f64> {
     let mut settled = None;
     for (t, q) in samples.rev() {
         if joint_distance(&q, goal) > tolerance {
@@ -346,8 +425,13 @@ fn resampled_distance(a: &[[f64; 5]], b: &[[f64; 5]], n: usize) -> f64 {
     if a.is_empty() || b.is_empty() {
         return f64::INFINITY;
     }
-    let at = |p: &[[f64; 5]], u: f64| p[((u * (p.len() - 1) as f64).round() as usize).min(p.len() - 1)];
-    (0..n).map(|k| k as f64 / (n - 1) as f64).map(|u| joint_distance(&at(a, u), &at(b, u))).sum::<f64>() / n as f64
+    let at =
+        |p: &[[f64; 5]], u: f64| p[((u * (p.len() - 1) as f64).round() as usize).min(p.len() - 1)];
+    (0..n)
+        .map(|k| k as f64 / (n - 1) as f64)
+        .map(|u| joint_distance(&at(a, u), &at(b, u)))
+        .sum::<f64>()
+        / n as f64
 }
 
 /// Checks that a run's trials could be scored (used by the summary).
@@ -357,5 +441,7 @@ pub fn success_count(results: &[TrialResult]) -> usize {
 
 /// The error of the first diverged trial, for messages.
 pub fn first_error(results: &[TrialResult]) -> Option<anyhow::Error> {
-    results.iter().find_map(|r| r.error.as_ref().map(|e| anyhow!("trial {}: {e}", r.trial)))
+    results
+        .iter()
+        .find_map(|r| r.error.as_ref().map(|e| anyhow!("trial {}: {e}", r.trial)))
 }

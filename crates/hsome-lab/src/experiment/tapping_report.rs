@@ -64,7 +64,10 @@ pub fn write(
     let set = TrainingSet::new(
         names(&OBSERVATION_CHANNELS),
         names(&ACTION_CHANNELS),
-        run.demonstrations.iter().map(|d| d.demonstration.clone()).collect(),
+        run.demonstrations
+            .iter()
+            .map(|d| d.demonstration.clone())
+            .collect(),
     )?;
     demo_csv::write(&folder.path("demonstrations.csv"), &set)?;
     for (i, h) in run.hierarchies.iter().enumerate() {
@@ -74,7 +77,10 @@ pub fn write(
         };
         folder.write(&name, h.to_json_string())?;
     }
-    let height = run.hierarchies.first().map_or(0, hsome_core::Hierarchy::height);
+    let height = run
+        .hierarchies
+        .first()
+        .map_or(0, hsome_core::Hierarchy::height);
     for (i, trace) in run.traces.iter().enumerate() {
         write_trace(folder, &format!("traces/trial-{i:02}.csv"), trace, height)?;
     }
@@ -82,7 +88,8 @@ pub fn write(
     let results = &run.results;
     let success = results.iter().filter(|r| r.success).count();
     let criteria_met = success >= s.criteria.min_success;
-    let mut outcomes: BTreeMap<&'static str, usize> = Outcome::ALL.iter().map(|o| (o.name(), 0)).collect();
+    let mut outcomes: BTreeMap<&'static str, usize> =
+        Outcome::ALL.iter().map(|o| (o.name(), 0)).collect();
     for r in results {
         *outcomes.entry(r.outcome.name()).or_default() += 1;
     }
@@ -100,11 +107,16 @@ pub fn write(
         tap_counts: results.iter().map(|r| r.taps).collect(),
         outcomes,
         mean_time_to_goal: mean(reached.iter().filter_map(|r| r.time_to_goal)),
-        mean_demonstration_time_to_goal: mean(reached.iter().filter_map(|r| r.demonstration_time_to_goal)),
+        mean_demonstration_time_to_goal: mean(
+            reached.iter().filter_map(|r| r.demonstration_time_to_goal),
+        ),
         mean_distance_to_demonstration: mean(results.iter().map(|r| r.distance_to_demonstration)),
         per_trial: results,
     };
-    folder.write("summary.json", serde_json::to_string_pretty(&summary)? + "\n")?;
+    folder.write(
+        "summary.json",
+        serde_json::to_string_pretty(&summary)? + "\n",
+    )?;
     let timing = TimingFile {
         threads,
         seconds: &run.timing,
@@ -119,7 +131,10 @@ pub fn write(
         figure.save(&folder.path(stem))?;
     }
     let table = outcome_table(&summary);
-    folder.write("report.md", report(loaded, &summary, &timing, &table, &figures))?;
+    folder.write(
+        "report.md",
+        report(loaded, &summary, &timing, &table, &figures),
+    )?;
     Ok((table, criteria_met))
 }
 
@@ -133,25 +148,46 @@ fn write_trace(folder: &RunFolder, name: &str, rows: &[TraceRow], height: usize)
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    let mut out = csv::Writer::from_path(&path).with_context(|| format!("creating {}", path.display()))?;
+    let mut out =
+        csv::Writer::from_path(&path).with_context(|| format!("creating {}", path.display()))?;
     let mut header = vec!["time".to_owned(), "decision".to_owned()];
     header.extend(OBSERVATION_CHANNELS.iter().map(|c| format!("obs.{c}")));
     header.extend(ACTION_CHANNELS.iter().map(|c| format!("cmd.{c}")));
     header.extend(ACTION_CHANNELS.iter().map(|c| format!("q.{c}")));
-    header.extend(["fingertip", "skin", "tip_x", "tip_y", "tip_z", "node", "im", "hm", "dr", "ap"].map(String::from));
+    header.extend(
+        [
+            "fingertip",
+            "skin",
+            "tip_x",
+            "tip_y",
+            "tip_z",
+            "node",
+            "im",
+            "hm",
+            "dr",
+            "ap",
+        ]
+        .map(String::from),
+    );
     header.extend((0..height).map(|l| format!("winner.{l}")));
     out.write_record(&header)?;
     for r in rows {
         let mut row = vec![r.time.to_string(), r.decision.to_string()];
         row.extend(r.observation.iter().map(f64::to_string));
         row.extend(r.command.iter().chain(&r.joints).map(f64::to_string));
-        row.extend([r.fingertip, r.skin].iter().chain(&r.fingertip_position).map(f64::to_string));
+        row.extend(
+            [r.fingertip, r.skin]
+                .iter()
+                .chain(&r.fingertip_position)
+                .map(f64::to_string),
+        );
         row.push(r.node.to_string());
         row.extend([r.im, r.hm, r.dr, r.ap].map(|v| v.to_string()));
         row.extend(r.level_winners.iter().map(i64::to_string));
         out.write_record(&row)?;
     }
-    out.flush().with_context(|| format!("writing {}", path.display()))?;
+    out.flush()
+        .with_context(|| format!("writing {}", path.display()))?;
     Ok(())
 }
 
@@ -168,13 +204,20 @@ fn outcome_table(s: &Summary<'_>) -> String {
         s.trials,
         s.criteria.taps,
         s.criteria.goal_tolerance,
-        if s.criteria.sooner_than_demonstration { ", sooner than the demonstration" } else { "" },
+        if s.criteria.sooner_than_demonstration {
+            ", sooner than the demonstration"
+        } else {
+            ""
+        },
         s.criteria.min_success,
         if s.criteria_met { "met" } else { "NOT met" }
     );
     let _ = writeln!(t, "tap counts: {:?}", s.tap_counts);
     if let (Some(r), Some(d)) = (s.mean_time_to_goal, s.mean_demonstration_time_to_goal) {
-        let _ = writeln!(t, "mean time to the rest pose: {r:.2} s (their demonstrations: {d:.2} s)");
+        let _ = writeln!(
+            t,
+            "mean time to the rest pose: {r:.2} s (their demonstrations: {d:.2} s)"
+        );
     }
     t
 }
@@ -195,7 +238,10 @@ fn report(
         w.lambda, w.psi, w.phi, s.trials, s.seed, s.training
     );
     let _ = writeln!(r, "## Outcomes\n\n{table}");
-    let _ = writeln!(r, "## Trials\n\n| trial | taps | outcome | rest error (rad) | time to rest (s) | demo (s) | success |\n|---|---|---|---|---|---|---|");
+    let _ = writeln!(
+        r,
+        "## Trials\n\n| trial | taps | outcome | rest error (rad) | time to rest (s) | demo (s) | success |\n|---|---|---|---|---|---|---|"
+    );
     for t in s.per_trial {
         let time = |v: Option<f64>| v.map_or("—".to_owned(), |v| format!("{v:.2}"));
         let _ = writeln!(
@@ -225,7 +271,11 @@ fn report(
     );
     let _ = writeln!(r, "## Figures\n");
     for (stem, figure) in figures {
-        let _ = writeln!(r, "### {}\n\n![{}]({stem}.png)\n\n([SVG]({stem}.svg))\n", figure.title, figure.title);
+        let _ = writeln!(
+            r,
+            "### {}\n\n![{}]({stem}.png)\n\n([SVG]({stem}.svg))\n",
+            figure.title, figure.title
+        );
     }
     r
 }
@@ -233,7 +283,10 @@ fn report(
 /// Mean and ±1.96σ envelope of several time series on a common grid, each holding its
 /// last value once it ends (the arm stays where it stopped).
 fn envelope(series: &[Vec<(f64, f64)>], dt: f64) -> (Vec<[f64; 2]>, Vec<[f64; 3]>) {
-    let end = series.iter().filter_map(|s| s.last().map(|p| p.0)).fold(0.0, f64::max);
+    let end = series
+        .iter()
+        .filter_map(|s| s.last().map(|p| p.0))
+        .fold(0.0, f64::max);
     let steps = (end / dt).ceil() as usize + 1;
     let mut mean = Vec::with_capacity(steps);
     let mut band = Vec::with_capacity(steps);
@@ -269,35 +322,82 @@ fn figures(run: &TappingRun) -> Result<Vec<(String, Figure)>> {
         .first()
         .and_then(|d| d.recording.get(1).map(|r| r.time - d.recording[0].time))
         .unwrap_or(0.02);
-    let start = |d: &sim_mujoco::demonstrator::TapDemonstration| d.recording.first().map_or(0.0, |r| r.time);
-    let demo_series = |f: &dyn Fn(&sim_mujoco::demonstrator::TapRecord) -> f64| -> Vec<Vec<(f64, f64)>> {
-        run.demonstrations.iter().map(|d| d.recording.iter().map(|r| (r.time - start(d), f(r))).collect()).collect()
+    let start = |d: &sim_mujoco::demonstrator::TapDemonstration| {
+        d.recording.first().map_or(0.0, |r| r.time)
     };
+    let demo_series =
+        |f: &dyn Fn(&sim_mujoco::demonstrator::TapRecord) -> f64| -> Vec<Vec<(f64, f64)>> {
+            run.demonstrations
+                .iter()
+                .map(|d| {
+                    d.recording
+                        .iter()
+                        .map(|r| (r.time - start(d), f(r)))
+                        .collect()
+                })
+                .collect()
+        };
     let repro_series = |f: &dyn Fn(&TraceRow) -> f64| -> Vec<Vec<(f64, f64)>> {
-        run.traces.iter().map(|t| t.iter().map(|r| (r.time, f(r))).collect()).collect()
+        run.traces
+            .iter()
+            .map(|t| t.iter().map(|r| (r.time, f(r))).collect())
+            .collect()
     };
-    let panel = |title: &str, unit: &str, demo: Vec<Vec<(f64, f64)>>, repro: Vec<Vec<(f64, f64)>>| {
-        let (dm, db) = envelope(&demo, dt);
-        let (rm, rb) = envelope(&repro, dt);
-        Panel {
-            title: title.to_owned(),
-            x_label: "time (s)".into(),
-            y_label: unit.to_owned(),
-            lines: vec![
-                Line { label: "demonstrations (mean ± 1.96σ)".into(), points: dm, band: db, color: 0, ..Line::default() },
-                Line { label: "reproductions (mean ± 1.96σ)".into(), points: rm, band: rb, color: 1, dashed: true },
-            ],
-            ..Panel::default()
-        }
-    };
+    let panel =
+        |title: &str, unit: &str, demo: Vec<Vec<(f64, f64)>>, repro: Vec<Vec<(f64, f64)>>| {
+            let (dm, db) = envelope(&demo, dt);
+            let (rm, rb) = envelope(&repro, dt);
+            Panel {
+                title: title.to_owned(),
+                x_label: "time (s)".into(),
+                y_label: unit.to_owned(),
+                lines: vec![
+                    Line {
+                        label: "demonstrations (mean ± 1.96σ)".into(),
+                        points: dm,
+                        band: db,
+                        color: 0,
+                        ..Line::default()
+                    },
+                    Line {
+                        label: "reproductions (mean ± 1.96σ)".into(),
+                        points: rm,
+                        band: rb,
+                        color: 1,
+                        dashed: true,
+                    },
+                ],
+                ..Panel::default()
+            }
+        };
     let elbow = 3;
     let profiles = Figure {
         title: "Demonstrations vs reproductions (paper Fig. 6/8)".into(),
         panels: vec![
-            panel("(a) shoulder pitch", "rad", demo_series(&|r| r.joints[0]), repro_series(&|r| r.joints[0])),
-            panel("(b) elbow roll", "rad", demo_series(&|r| r.joints[elbow]), repro_series(&|r| r.joints[elbow])),
-            panel("(c) fingertip pressure", "N", demo_series(&|r| r.fingertip), repro_series(&|r| r.fingertip)),
-            panel("(d) skin pressure", "N", demo_series(&|r| r.skin), repro_series(&|r| r.skin)),
+            panel(
+                "(a) shoulder pitch",
+                "rad",
+                demo_series(&|r| r.joints[0]),
+                repro_series(&|r| r.joints[0]),
+            ),
+            panel(
+                "(b) elbow roll",
+                "rad",
+                demo_series(&|r| r.joints[elbow]),
+                repro_series(&|r| r.joints[elbow]),
+            ),
+            panel(
+                "(c) fingertip pressure",
+                "N",
+                demo_series(&|r| r.fingertip),
+                repro_series(&|r| r.fingertip),
+            ),
+            panel(
+                "(d) skin pressure",
+                "N",
+                demo_series(&|r| r.skin),
+                repro_series(&|r| r.skin),
+            ),
         ],
         columns: 2,
         panel_size: (620, 340),
@@ -315,7 +415,11 @@ fn figures(run: &TappingRun) -> Result<Vec<(String, Figure)>> {
                 }
             }
             Line {
-                label: if i == 0 { "trial 0".into() } else { String::new() },
+                label: if i == 0 {
+                    "trial 0".into()
+                } else {
+                    String::new()
+                },
                 points,
                 color: if i == 0 { 2 } else { 5 },
                 ..Line::default()
@@ -348,27 +452,52 @@ fn figures(run: &TappingRun) -> Result<Vec<(String, Figure)>> {
                         .filter(|p| !p.is_empty())
                         .map(|p| p[((u * (p.len() - 1) as f64).round() as usize).min(p.len() - 1)])
                         .collect();
-                    let m = |i: usize| pts.iter().map(|p| p[i]).sum::<f64>() / pts.len().max(1) as f64;
+                    let m =
+                        |i: usize| pts.iter().map(|p| p[i]).sum::<f64>() / pts.len().max(1) as f64;
                     [m(a), m(b)]
                 })
                 .collect()
         };
-        let demo = mean_path(run.demonstrations.iter().map(|d| d.recording.iter().map(|r| r.fingertip_position).collect()).collect());
-        let repro = mean_path(run.traces.iter().map(|t| t.iter().map(|r| r.fingertip_position).collect()).collect());
+        let demo = mean_path(
+            run.demonstrations
+                .iter()
+                .map(|d| d.recording.iter().map(|r| r.fingertip_position).collect())
+                .collect(),
+        );
+        let repro = mean_path(
+            run.traces
+                .iter()
+                .map(|t| t.iter().map(|r| r.fingertip_position).collect())
+                .collect(),
+        );
         Panel {
             title: title.to_owned(),
             x_label: axes.0.to_owned(),
             y_label: axes.1.to_owned(),
             lines: vec![
-                Line { label: "demonstrations (mean)".into(), points: demo, color: 0, ..Line::default() },
-                Line { label: "reproductions (mean)".into(), points: repro, color: 1, dashed: true, ..Line::default() },
+                Line {
+                    label: "demonstrations (mean)".into(),
+                    points: demo,
+                    color: 0,
+                    ..Line::default()
+                },
+                Line {
+                    label: "reproductions (mean)".into(),
+                    points: repro,
+                    color: 1,
+                    dashed: true,
+                    ..Line::default()
+                },
             ],
             ..Panel::default()
         }
     };
     let task = Figure {
         title: "Fingertip path in task space (paper Fig. 9), time-normalised means".into(),
-        panels: vec![path_panel("side view", 0, 2, ("x (m)", "z (m)")), path_panel("top view", 0, 1, ("x (m)", "y (m)"))],
+        panels: vec![
+            path_panel("side view", 0, 2, ("x (m)", "z (m)")),
+            path_panel("top view", 0, 1, ("x (m)", "y (m)")),
+        ],
         columns: 2,
         panel_size: (560, 420),
     };
