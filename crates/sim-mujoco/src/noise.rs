@@ -39,12 +39,19 @@ impl<W: World> Noisy<W> {
         let noise = noise
             .iter()
             .map(|c| {
-                Normal::new(0.0, c.sd).map(|n| (n, c.non_negative)).map_err(|e| {
-                    SimError::InvalidParameter { name: "sensor noise", reason: e.to_string() }
-                })
+                Normal::new(0.0, c.sd)
+                    .map(|n| (n, c.non_negative))
+                    .map_err(|e| SimError::InvalidParameter {
+                        name: "sensor noise",
+                        reason: e.to_string(),
+                    })
             })
             .collect::<Result<_, _>>()?;
-        Ok(Self { inner, noise, rng: std::cell::RefCell::new(ChaCha8Rng::seed_from_u64(seed)) })
+        Ok(Self {
+            inner,
+            noise,
+            rng: std::cell::RefCell::new(ChaCha8Rng::seed_from_u64(seed)),
+        })
     }
 
     /// The noise-free world.
