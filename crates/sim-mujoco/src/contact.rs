@@ -5,7 +5,7 @@ use std::ops::Range;
 
 /// How a touch signal is cut into episodes.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct EpisodeRule {
     /// A sample is "in contact" when its force exceeds this, N.
     pub threshold: f64,
