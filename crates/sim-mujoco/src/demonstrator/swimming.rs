@@ -45,12 +45,22 @@ pub struct SwimTeacher {
     /// Duration of each swim, s.
     pub duration: f64,
     /// Control steps into each CPG period at which chunks begin (0 = phase 0, where Webots's
-    /// CPG starts). The head sways ±0.5 rad about the swimming direction, and the eyes are on
-    /// the head, so the observation that primes a chunk depends on where in the sway it is
-    /// taken. With the default body and CPG the head points 0.48 rad to the right at phase 0
-    /// (right-wall readings dominate: observed range [-0.46, +0.24]) and straight along the
-    /// path 8 steps later (range [-0.36, +0.37]). Default 8, so neither side is favoured.
+    /// CPG starts; default 0). The head sways ±0.5 rad about the swimming direction and the
+    /// eyes are on the head, so this decides what the observation that primes each chunk
+    /// sees. At phase 0 the head points 0.48 rad to the right: right-wall readings dominate
+    /// (observed range about [-0.46, +0.2]). 8 steps later it points along the path and the
+    /// range is symmetric (about [-0.36, +0.33]), but then a head-on approach to a corner
+    /// reads 0 on both sides, exactly like clear water, and HSOME, which looks only at each
+    /// period's start, swims into the corner and stays there (measured: stuck 64 s of 180 s;
+    /// the same at 28 steps, the other head-straight point). Sampling with the head turned
+    /// breaks that symmetry. docs/worlds.md has the numbers.
     pub phase_offset: usize,
+    /// Move the grid value nearest to the clear-water reading (0: both eyes see nothing) onto
+    /// it. Most of a swim is in clear water, but an even spread over [min, max] (with 10
+    /// chunks and a range like [-0.36, +0.33]) has no value at 0, so every chosen chunk is
+    /// part of a wall encounter and carries a turn; in clear water the reproduction then
+    /// picks the chunk nearest 0 and circles for ever. Default true.
+    pub include_clear: bool,
     /// Whole periods discarded at the start of each swim, while the body gets up to speed
     /// from rest with a straight spine.
     pub warmup_periods: usize,
@@ -66,7 +76,8 @@ impl Default for SwimTeacher {
             count: 10,
             swims: 4,
             duration: 150.0,
-            phase_offset: 8,
+            phase_offset: 0,
+            include_clear: true,
             warmup_periods: 2,
             cpg: CpgParams::default(),
         }
@@ -253,9 +264,27 @@ impl SwimTeacher {
                 ),
             ));
         }
-        // Stable sort: equal observations keep log order, so the choice is deterministic.
-        candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let chosen = spread(&candidates, self.count);
+        // Equal initial observations (clear water reads exactly 0) are ordered by how little
+        // the observation strays from it during the chunk, so the chunk chosen for a value is
+        // the one that represents it best; then by log position, so the order is total.
+        let stray = |first: usize| {
+            let o = log[first].observation[0];
+            log[first..first + self.chunk]
+                .iter()
+                .map(|s| (s.observation[0] - o).abs())
+                .fold(0.0, f64::max)
+        };
+        let mut keyed: Vec<(f64, f64, usize)> = candidates
+            .iter()
+            .map(|&(o, first)| (o, stray(first), first))
+            .collect();
+        keyed.sort_by(|a, b| {
+            a.0.total_cmp(&b.0)
+                .then(a.1.total_cmp(&b.1))
+                .then(a.2.cmp(&b.2))
+        });
+        let candidates: Vec<(f64, usize)> = keyed.into_iter().map(|(o, _, f)| (o, f)).collect();
+        let chosen = spread(&candidates, self.count, self.include_clear.then_some(0.0));
         let chunks = chosen
             .into_iter()
             .map(|i| {
@@ -325,17 +354,29 @@ impl SwimTeacher {
 }
 
 /// Indices into `sorted` (ascending by value) of `count` distinct entries nearest to `count`
-/// evenly spaced values from the smallest to the largest, ascending. `count <= sorted.len()`.
-fn spread(sorted: &[(f64, usize)], count: usize) -> Vec<usize> {
+/// evenly spaced values from the smallest to the largest, ascending; with `pin`, the value
+/// nearest to it is moved onto it first (if it lies inside the range). `count <= sorted.len()`.
+fn spread(sorted: &[(f64, usize)], count: usize, pin: Option<f64>) -> Vec<usize> {
     let (lo, hi) = (sorted[0].0, sorted[sorted.len() - 1].0);
+    let mut targets: Vec<f64> = (0..count)
+        .map(|k| {
+            if count == 1 {
+                lo
+            } else {
+                lo + (hi - lo) * k as f64 / (count - 1) as f64
+            }
+        })
+        .collect();
+    if let Some(p) = pin.filter(|p| (lo..=hi).contains(p)) {
+        let nearest =
+            (0..count).min_by(|&a, &b| (targets[a] - p).abs().total_cmp(&(targets[b] - p).abs()));
+        if let Some(i) = nearest {
+            targets[i] = p;
+        }
+    }
     let mut used = vec![false; sorted.len()];
     let mut out = Vec::with_capacity(count);
-    for k in 0..count {
-        let target = if count == 1 {
-            lo
-        } else {
-            lo + (hi - lo) * k as f64 / (count - 1) as f64
-        };
+    for target in targets {
         // Nearest unused entry; ties go to the lower index.
         let best = (0..sorted.len()).filter(|&i| !used[i]).min_by(|&a, &b| {
             (sorted[a].0 - target)
@@ -359,10 +400,19 @@ mod tests {
     fn spread_takes_both_ends_and_evenly_spaced_values_between() {
         let values = [-0.6, -0.1, 0.0, 0.0, 0.0, 0.0, 0.05, 0.3, 0.59, 0.6];
         let sorted: Vec<(f64, usize)> = values.iter().map(|&v| (v, 0)).collect();
-        let picked: Vec<f64> = spread(&sorted, 4).iter().map(|&i| values[i]).collect();
+        let picked: Vec<f64> = spread(&sorted, 4, None)
+            .iter()
+            .map(|&i| values[i])
+            .collect();
         assert_eq!(picked, vec![-0.6, -0.1, 0.3, 0.6]);
+        // Pinning 0.05 moves the grid value 0.2 there.
+        let picked = spread(&sorted, 4, Some(0.05));
+        assert_eq!(picked, vec![0, 1, 6, 9]);
+        // Among equal values the first (the caller sorts the best representative first) wins.
+        let picked = spread(&sorted, 3, Some(0.0));
+        assert_eq!(picked, vec![0, 2, 9]);
         // With many equal values, repeated targets take distinct entries.
-        let picked: Vec<usize> = spread(&sorted, 10);
+        let picked: Vec<usize> = spread(&sorted, 10, None);
         assert_eq!(picked, (0..10).collect::<Vec<_>>());
     }
 }
