@@ -62,6 +62,28 @@ pub fn longest_stuck(path: &[[f64; 2]], dt: f64, radius: f64) -> f64 {
     longest as f64 * dt
 }
 
+/// Separate episodes of a boolean signal (e.g. touching a wall): rising edges.
+pub fn episodes(signal: &[bool]) -> usize {
+    signal
+        .iter()
+        .zip(std::iter::once(&false).chain(signal))
+        .filter(|(now, before)| **now && !**before)
+        .count()
+}
+
+/// Standard deviation and peak-to-peak of a signal: how much a joint oscillates.
+pub fn oscillation(signal: &[f64]) -> (f64, f64) {
+    if signal.is_empty() {
+        return (0.0, 0.0);
+    }
+    let n = signal.len() as f64;
+    let mean = signal.iter().sum::<f64>() / n;
+    let sd = (signal.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt();
+    let max = signal.iter().copied().fold(f64::MIN, f64::max);
+    let min = signal.iter().copied().fold(f64::MAX, f64::min);
+    (sd, max - min)
+}
+
 fn distance(a: &[f64; 2], b: &[f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
@@ -93,6 +115,21 @@ mod tests {
             })
             .collect();
         assert!((mean_speed(&path, dt, 10) - 0.2).abs() < 1e-9);
+    }
+
+    #[test]
+    fn episodes_count_rising_edges() {
+        assert_eq!(episodes(&[true, true, false, true, false, false, true]), 3);
+        assert_eq!(episodes(&[false; 4]), 0);
+    }
+
+    #[test]
+    fn oscillation_of_a_sine_and_of_a_constant() {
+        let sine: Vec<f64> = (0..1000).map(|i| (i as f64 * 0.0628).sin()).collect();
+        let (sd, p2p) = oscillation(&sine);
+        assert!((sd - std::f64::consts::FRAC_1_SQRT_2).abs() < 0.01 && (p2p - 2.0).abs() < 0.01);
+        let (sd, p2p) = oscillation(&[0.3; 10]);
+        assert!(sd < 1e-12 && p2p == 0.0);
     }
 
     #[test]

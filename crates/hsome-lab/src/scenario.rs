@@ -8,7 +8,7 @@ use anyhow::{Context, Result, bail};
 use hsome_core::{HierarchyConfig, SelectionWeights};
 use serde::{Deserialize, Serialize};
 use sim_mujoco::closed_loop::Push;
-use sim_mujoco::demonstrator::TapTeacher;
+use sim_mujoco::demonstrator::{SwimTeacher, TapTeacher};
 use std::path::{Path, PathBuf};
 
 /// Which experiment a scenario file describes (its top-level `experiment` key).
@@ -131,6 +131,79 @@ pub struct TappingScenario {
     pub criteria: TappingCriteria,
 }
 
+/// The aquarium.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SwimWorldSpec {
+    /// MJCF file of the salamander aquarium, relative to the scenario file.
+    pub model: String,
+}
+
+/// How the salamander's reproductions run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SwimReproduction {
+    /// Selection weights λ, ψ, φ (the paper: 0.01, 0.99, 0).
+    pub weights: Weights,
+    /// Simulated seconds of each swim (HSOME's and the CPG baseline's).
+    pub duration: f64,
+    /// Starting placements `[x, y, yaw]` (m, m, rad); each is one trial, swum by HSOME and by
+    /// the CPG baseline alike.
+    pub starts: Vec<[f64; 3]>,
+}
+
+/// What a swim trial must achieve relative to the CPG baseline from the same start.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SwimCriteria {
+    /// HSOME's pool coverage must be at least this fraction of the CPG's.
+    pub coverage_ratio: f64,
+    /// HSOME's mean speed must be at least this fraction of the CPG's.
+    pub speed_ratio: f64,
+    /// No stuck interval may last longer than this, s.
+    pub max_stuck: f64,
+    /// Trials that must meet all three.
+    pub min_success: usize,
+    /// Side of the square cells coverage counts, m.
+    #[serde(default = "default_cell")]
+    pub cell: f64,
+    /// Stuck = staying within this radius of where the stretch began, m.
+    #[serde(default = "default_stuck_radius")]
+    pub stuck_radius: f64,
+}
+
+fn default_cell() -> f64 {
+    0.5
+}
+
+fn default_stuck_radius() -> f64 {
+    0.5
+}
+
+/// The salamander experiment (paper IV-B, V-B).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SwimScenario {
+    /// Always `"swim"`.
+    pub experiment: ExperimentKind,
+    /// One line saying what the scenario shows.
+    #[serde(default)]
+    pub description: String,
+    /// Seed of everything random (demonstration swims, SOM training).
+    pub seed: u64,
+    /// Hierarchy configuration file, relative to the scenario file.
+    pub hierarchy: String,
+    /// The world.
+    pub world: SwimWorldSpec,
+    /// The CPG teacher and how its log is cut (every key of `SwimTeacher`).
+    #[serde(default)]
+    pub demonstrator: SwimTeacher,
+    /// The reproductions.
+    pub reproduction: SwimReproduction,
+    /// What counts as success.
+    pub criteria: SwimCriteria,
+}
+
 /// A scenario file, parsed and checked, with what it refers to resolved.
 #[derive(Debug, Clone)]
 pub struct Loaded<S> {
@@ -150,6 +223,7 @@ pub struct Loaded<S> {
 #[derive(Debug, Clone)]
 pub enum AnyScenario {
     Tapping(Box<Loaded<TappingScenario>>),
+    Swim(Box<Loaded<SwimScenario>>),
 }
 
 /// Finds a scenario: an existing path as it is, otherwise `scenarios/<name>.toml`.
@@ -186,10 +260,20 @@ pub fn load(path: &Path, overrides: &[Override]) -> Result<AnyScenario> {
         Some("tapping") => {
             let scenario: TappingScenario = file.deserialize()?;
             check_tapping(&file, &scenario)?;
-            let hierarchy_path = relative_to(path, &scenario.hierarchy);
-            let hierarchy = load_hierarchy_config(&hierarchy_path, &[])
-                .with_context(|| format!("{}: the hierarchy it names", path.display()))?;
+            let (hierarchy_path, hierarchy) = hierarchy_of(path, &scenario.hierarchy)?;
             Ok(AnyScenario::Tapping(Box::new(Loaded {
+                name,
+                file,
+                scenario,
+                hierarchy,
+                hierarchy_path,
+            })))
+        }
+        Some("swim") => {
+            let scenario: SwimScenario = file.deserialize()?;
+            check_swim(&file, &scenario)?;
+            let (hierarchy_path, hierarchy) = hierarchy_of(path, &scenario.hierarchy)?;
+            Ok(AnyScenario::Swim(Box::new(Loaded {
                 name,
                 file,
                 scenario,
@@ -210,6 +294,69 @@ pub fn load(path: &Path, overrides: &[Override]) -> Result<AnyScenario> {
             )
             .into()),
     }
+}
+
+fn hierarchy_of(scenario: &Path, name: &str) -> Result<(PathBuf, HierarchyConfig)> {
+    let path = relative_to(scenario, name);
+    let config = load_hierarchy_config(&path, &[])
+        .with_context(|| format!("{}: the hierarchy it names", scenario.display()))?;
+    Ok((path, config))
+}
+
+fn check_swim(file: &ConfigFile, s: &SwimScenario) -> Result<(), ConfigError> {
+    selection_weights(file, s.reproduction.weights)?;
+    let positive = |key: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(file.key_error(key, format!("must be a finite number > 0, got {v}")))
+        }
+    };
+    positive("reproduction.duration", s.reproduction.duration)?;
+    positive("criteria.cell", s.criteria.cell)?;
+    positive("criteria.stuck_radius", s.criteria.stuck_radius)?;
+    positive("criteria.max_stuck", s.criteria.max_stuck)?;
+    for key in ["coverage_ratio", "speed_ratio"] {
+        let v = if key == "coverage_ratio" {
+            s.criteria.coverage_ratio
+        } else {
+            s.criteria.speed_ratio
+        };
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(file.key_error(
+                &format!("criteria.{key}"),
+                format!("must be a finite number >= 0, got {v}"),
+            ));
+        }
+    }
+    if s.reproduction.starts.is_empty() {
+        return Err(file.key_error(
+            "reproduction.starts",
+            "needs at least one start [x, y, yaw]",
+        ));
+    }
+    if s.reproduction
+        .starts
+        .iter()
+        .flatten()
+        .any(|v| !v.is_finite())
+    {
+        return Err(file.key_error("reproduction.starts", "every start must be finite"));
+    }
+    if s.criteria.min_success > s.reproduction.starts.len() {
+        return Err(file.key_error(
+            "criteria.min_success",
+            format!(
+                "{} successes cannot happen in {} trials (starts)",
+                s.criteria.min_success,
+                s.reproduction.starts.len()
+            ),
+        ));
+    }
+    if s.demonstrator.chunk == 0 || s.demonstrator.count == 0 || s.demonstrator.swims == 0 {
+        return Err(file.key_error("demonstrator", "chunk, count and swims must be at least 1"));
+    }
+    Ok(())
 }
 
 /// The selection weights, validated; errors point at `reproduction.weights`.
@@ -233,6 +380,9 @@ fn check_tapping(file: &ConfigFile, s: &TappingScenario) -> Result<(), ConfigErr
             Err(file.key_error(key, format!("must be a finite number >= 0, got {v}")))
         }
     };
+    s.demonstrator
+        .validate()
+        .map_err(|e| file.key_error("demonstrator", e.to_string()))?;
     positive("trials", s.trials)?;
     positive("reproduction.max_decisions", s.reproduction.max_decisions)?;
     positive("demonstrator.taps", s.demonstrator.taps)?;

@@ -3,14 +3,18 @@
 
 pub mod progress;
 pub mod seeds;
+pub mod swim;
+mod swim_report;
 pub mod tapping;
 mod tapping_report;
 
 use crate::config_file::Override;
 use crate::run_folder::RunFolder;
-use crate::scenario::{self, AnyScenario};
+use crate::scenario::{self, AnyScenario, Loaded, SwimScenario, TappingScenario};
 use anyhow::{Context, Result};
 use progress::Progress;
+use sim_mujoco::salamander::SalamanderWorld;
+use sim_mujoco::tapping::TappingWorld;
 use std::path::PathBuf;
 
 /// What `hsome experiment` was asked to do.
@@ -49,17 +53,38 @@ pub fn run(options: &RunOptions) -> Result<Finished> {
         pool = pool.num_threads(n);
     }
     let pool = pool.build().context("starting the worker threads")?;
-    let (name, world) = match &loaded {
-        AnyScenario::Tapping(t) => (t.name.clone(), tapping::load_world(t)?),
+    // A scenario with its world loaded: the model is read before any folder exists too.
+    enum Prepared<'a> {
+        Tapping(&'a Loaded<TappingScenario>, Box<TappingWorld>, f64),
+        Swim(&'a Loaded<SwimScenario>, Box<SalamanderWorld>, f64),
+    }
+    let prepared = match &loaded {
+        AnyScenario::Tapping(t) => {
+            let (w, secs) = tapping::load_world(t)?;
+            Prepared::Tapping(t, Box::new(w), secs)
+        }
+        AnyScenario::Swim(s) => {
+            let (w, secs) = swim::load_world(s)?;
+            Prepared::Swim(s, Box::new(w), secs)
+        }
+    };
+    let name = match &prepared {
+        Prepared::Tapping(t, ..) => &t.name,
+        Prepared::Swim(s, ..) => &s.name,
     };
     let folder = match &options.out {
         Some(out) => RunFolder::create(out)?,
-        None => RunFolder::create_timestamped(&options.runs, &name)?,
+        None => RunFolder::create_timestamped(&options.runs, name)?,
     };
-    let result = pool.install(|| match &loaded {
-        AnyScenario::Tapping(t) => {
-            let run = tapping::run(t, &world.0, world.1, &options.progress)?;
-            tapping_report::write(&folder, t, &run, pool.current_num_threads())
+    let threads = pool.current_num_threads();
+    let result = pool.install(|| match &prepared {
+        Prepared::Tapping(t, world, secs) => {
+            let run = tapping::run(t, world, *secs, &options.progress)?;
+            tapping_report::write(&folder, t, &run, threads)
+        }
+        Prepared::Swim(s, world, secs) => {
+            let run = swim::run(s, world, *secs, &options.progress)?;
+            swim_report::write(&folder, s, &run, threads)
         }
     });
     match result {

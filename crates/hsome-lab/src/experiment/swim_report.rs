@@ -1,0 +1,342 @@
+//! What a swim run writes: the resolved scenario and hierarchy configuration, the ten
+//! demonstration chunks, the hierarchy, one trace per swim (HSOME and CPG), `summary.json`,
+//! `timing.json`, `report.md` and the paper's Fig. 10 (paths) and Fig. 11 (joints).
+
+use anyhow::{Context, Result};
+use hsome_core::TrainingSet;
+use serde::Serialize;
+use sim_mujoco::salamander::{ACTION_CHANNELS, OBSERVATION_CHANNELS};
+use std::fmt::Write as _;
+
+use super::swim::{SwimRow, SwimRun, SwimTiming, SwimTrialResult};
+use crate::demo_csv;
+use crate::plots::{Figure, Line, Panel};
+use crate::run_folder::RunFolder;
+use crate::scenario::{Loaded, SwimCriteria, SwimScenario, Weights};
+
+#[derive(Debug, Serialize)]
+struct Summary<'a> {
+    scenario: &'a str,
+    experiment: &'static str,
+    seed: u64,
+    trials: usize,
+    weights: Weights,
+    duration: f64,
+    criteria: &'a SwimCriteria,
+    success: usize,
+    criteria_met: bool,
+    /// Initial observation of each selected chunk, sorted.
+    chunk_observations: Vec<f64>,
+    per_trial: &'a [SwimTrialResult],
+}
+
+#[derive(Debug, Serialize)]
+struct TimingFile<'a> {
+    threads: usize,
+    seconds: &'a SwimTiming,
+    mean_decision_us: f64,
+    decision_share: f64,
+    /// Simulated seconds per wall-clock second of the whole reproduction phase.
+    real_time_factor: f64,
+}
+
+pub fn write(
+    folder: &RunFolder,
+    loaded: &Loaded<SwimScenario>,
+    run: &SwimRun,
+    threads: usize,
+) -> Result<(String, bool)> {
+    let s = &loaded.scenario;
+    folder.write("scenario.toml", &loaded.file.text)?;
+    folder.write(
+        "hierarchy.toml",
+        toml::to_string_pretty(&loaded.hierarchy).context("writing the hierarchy configuration")?,
+    )?;
+    let names = |c: &[&str]| c.iter().map(|n| (*n).to_owned()).collect::<Vec<_>>();
+    let set = TrainingSet::new(
+        names(&OBSERVATION_CHANNELS),
+        names(&ACTION_CHANNELS),
+        run.recording.demonstrations(),
+    )?;
+    demo_csv::write(&folder.path("demonstrations.csv"), &set)?;
+    folder.write("hierarchy.json", run.hierarchy.to_json_string())?;
+    for (i, rows) in run.hsome.iter().enumerate() {
+        write_trace(folder, &format!("traces/trial-{i:02}-hsome.csv"), rows)?;
+    }
+    for (i, rows) in run.baseline.iter().enumerate() {
+        write_trace(folder, &format!("traces/trial-{i:02}-cpg.csv"), rows)?;
+    }
+    let success = run.results.iter().filter(|r| r.success).count();
+    let criteria_met = success >= s.criteria.min_success;
+    let summary = Summary {
+        scenario: &loaded.name,
+        experiment: "swim",
+        seed: s.seed,
+        trials: run.results.len(),
+        weights: s.reproduction.weights,
+        duration: s.reproduction.duration,
+        criteria: &s.criteria,
+        success,
+        criteria_met,
+        chunk_observations: run
+            .recording
+            .chunks
+            .iter()
+            .map(|c| c.initial_observation)
+            .collect(),
+        per_trial: &run.results,
+    };
+    folder.write(
+        "summary.json",
+        serde_json::to_string_pretty(&summary)? + "\n",
+    )?;
+    let simulated = s.reproduction.duration * 2.0 * run.results.len() as f64;
+    let timing = TimingFile {
+        threads,
+        seconds: &run.timing,
+        mean_decision_us: 1e6 * run.timing.hsome_decisions / run.timing.decisions.max(1) as f64,
+        decision_share: run.timing.hsome_decisions
+            / (run.timing.hsome_decisions + run.timing.physics).max(1e-12),
+        real_time_factor: simulated / run.timing.reproduce.max(1e-12),
+    };
+    folder.write("timing.json", serde_json::to_string_pretty(&timing)? + "\n")?;
+    let figures = figures(run)?;
+    for (stem, figure) in &figures {
+        figure.save(&folder.path(stem))?;
+    }
+    let table = table(&summary);
+    folder.write(
+        "report.md",
+        report(loaded, &summary, &timing, &table, &figures),
+    )?;
+    Ok((table, criteria_met))
+}
+
+fn write_trace(folder: &RunFolder, name: &str, rows: &[SwimRow]) -> Result<()> {
+    let path = folder.path(name);
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let mut out =
+        csv::Writer::from_path(&path).with_context(|| format!("creating {}", path.display()))?;
+    let mut header = vec!["time".to_owned()];
+    header.extend(OBSERVATION_CHANNELS.iter().map(|c| format!("obs.{c}")));
+    header.extend(ACTION_CHANNELS.iter().map(|c| format!("cmd.{c}")));
+    header.extend(ACTION_CHANNELS.iter().map(|c| format!("q.{c}")));
+    header.extend(
+        [
+            "head_x",
+            "head_y",
+            "head_z",
+            "touching_wall",
+            "node",
+            "period_step",
+            "im",
+            "hm",
+            "ap",
+        ]
+        .map(String::from),
+    );
+    out.write_record(&header)?;
+    for r in rows {
+        let mut row = vec![r.time.to_string()];
+        row.extend(
+            r.observation
+                .iter()
+                .chain(&r.command)
+                .chain(&r.joints)
+                .chain(&r.head)
+                .map(f64::to_string),
+        );
+        row.push(u8::from(r.touching_wall).to_string());
+        match r.decision {
+            Some(d) => row.extend([
+                d.node.to_string(),
+                d.period_step.to_string(),
+                d.im.to_string(),
+                d.hm.to_string(),
+                d.ap.to_string(),
+            ]),
+            None => row.extend(std::iter::repeat_n(String::new(), 5)),
+        }
+        out.write_record(&row)?;
+    }
+    out.flush()
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}
+
+fn table(s: &Summary<'_>) -> String {
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "| trial | coverage HSOME / CPG | speed HSOME / CPG (m/s) | longest stuck HSOME / CPG (s) | wall contacts HSOME / CPG | success |\n|---|---|---|---|---|---|"
+    );
+    for r in s.per_trial {
+        let _ = writeln!(
+            t,
+            "| {} | {:.3} / {:.3} ({:.2}×) | {:.3} / {:.3} ({:.2}×) | {:.1} / {:.1} | {} / {} | {} |",
+            r.trial,
+            r.hsome.coverage,
+            r.baseline.coverage,
+            r.coverage_ratio,
+            r.hsome.speed,
+            r.baseline.speed,
+            r.speed_ratio,
+            r.hsome.longest_stuck,
+            r.baseline.longest_stuck,
+            r.hsome.wall_contacts,
+            r.baseline.wall_contacts,
+            if r.success { "yes" } else { "no" }
+        );
+    }
+    let c = s.criteria;
+    let _ = writeln!(
+        t,
+        "\n{} of {} trials met the criteria (coverage >= {}× and speed >= {}× the CPG's, no stuck interval over {} s); {} needed: {}.",
+        s.success,
+        s.trials,
+        c.coverage_ratio,
+        c.speed_ratio,
+        c.max_stuck,
+        c.min_success,
+        if s.criteria_met { "met" } else { "NOT met" }
+    );
+    t
+}
+
+fn report(
+    loaded: &Loaded<SwimScenario>,
+    s: &Summary<'_>,
+    timing: &TimingFile<'_>,
+    table: &str,
+    figures: &[(String, Figure)],
+) -> String {
+    let mut r = String::new();
+    let _ = writeln!(r, "# {}\n\n{}\n", loaded.name, loaded.scenario.description);
+    let w = s.weights;
+    let _ = writeln!(
+        r,
+        "Selection weights λ = {}, ψ = {}, φ = {}; {} s per swim; seed {}. Chunks' initial observations: {:.3?}.\n",
+        w.lambda, w.psi, w.phi, s.duration, s.seed, s.chunk_observations
+    );
+    let _ = writeln!(r, "## Outcomes\n\n{table}");
+    let secs = timing.seconds;
+    let _ = writeln!(
+        r,
+        "## Timing\n\nload {:.2} s, demonstrate {:.2} s, train {:.2} s, swims {:.2} s on {} threads ({:.1}× real time); \
+         HSOME decisions took {:.1} µs each, {:.1} % of the closed loop's time.\n",
+        secs.load,
+        secs.demonstrate,
+        secs.train,
+        secs.reproduce,
+        timing.threads,
+        timing.real_time_factor,
+        timing.mean_decision_us,
+        100.0 * timing.decision_share
+    );
+    let _ = writeln!(r, "## Figures\n");
+    for (stem, figure) in figures {
+        let _ = writeln!(
+            r,
+            "### {}\n\n![{}]({stem}.png)\n\n([SVG]({stem}.svg))\n",
+            figure.title, figure.title
+        );
+    }
+    r
+}
+
+fn figures(run: &SwimRun) -> Result<Vec<(String, Figure)>> {
+    // Fig. 10: the whole path in blue, the last 2000 steps in red, walls in grey.
+    let tail = 2000;
+    let pool = pool_rects(run);
+    let path_panel = |title: String, rows: &[SwimRow]| {
+        let points: Vec<[f64; 2]> = rows.iter().map(|r| [r.head[0], r.head[1]]).collect();
+        let split = points.len().saturating_sub(tail);
+        Panel {
+            title,
+            x_label: "x (m)".into(),
+            y_label: "y (m)".into(),
+            lines: vec![
+                Line {
+                    label: "path".into(),
+                    points: points.clone(),
+                    color: 1,
+                    ..Line::default()
+                },
+                Line {
+                    label: format!("last {tail} steps"),
+                    points: points[split..].to_vec(),
+                    color: 2,
+                    ..Line::default()
+                },
+            ],
+            rects: pool.clone(),
+            ..Panel::default()
+        }
+    };
+    let mut panels = Vec::new();
+    for (i, (h, b)) in run.hsome.iter().zip(&run.baseline).enumerate() {
+        panels.push(path_panel(format!("trial {i}: HSOME"), h));
+        panels.push(path_panel(format!("trial {i}: CPG"), b));
+    }
+    let paths = Figure {
+        title: "Salamander paths in the aquarium (paper Fig. 10)".into(),
+        panels,
+        columns: 2,
+        panel_size: (420, 560),
+    };
+
+    // Fig. 11: the observation and the six spine joints over the first 20 s of trial 0.
+    let window = (20.0 / run.control_period).round() as usize;
+    let rows = run
+        .hsome
+        .first()
+        .map_or(&[][..], |r| &r[..window.min(r.len())]);
+    let series = |title: String, unit: &str, f: &dyn Fn(&SwimRow) -> f64| Panel {
+        title,
+        x_label: "time (s)".into(),
+        y_label: unit.to_owned(),
+        lines: vec![Line {
+            points: rows.iter().map(|r| [r.time, f(r)]).collect(),
+            color: 1,
+            ..Line::default()
+        }],
+        ..Panel::default()
+    };
+    let mut panels = vec![series(
+        "observation: proximity right − left".into(),
+        "m",
+        &|r| r.observation[0],
+    )];
+    for j in 0..6 {
+        panels.push(series(
+            format!("spine joint {}", j + 1),
+            "rad",
+            &move |r: &SwimRow| r.joints[j],
+        ));
+    }
+    let joints = Figure {
+        title: "HSOME's reproduced joint angles and the observation, trial 0 (paper Fig. 11)"
+            .into(),
+        panels,
+        columns: 1,
+        panel_size: (900, 170),
+    };
+    Ok(vec![
+        ("fig10-paths".to_owned(), paths),
+        ("fig11-joints".to_owned(), joints),
+    ])
+}
+
+/// The pool's walls as thin rectangles around its floor.
+fn pool_rects(run: &SwimRun) -> Vec<[[f64; 2]; 2]> {
+    let [(x0, x1), (y0, y1)] = run.pool;
+    let w = 0.05;
+    vec![
+        [[x0 - w, y0 - w], [x1 + w, y0]],
+        [[x0 - w, y1], [x1 + w, y1 + w]],
+        [[x0 - w, y0], [x0, y1]],
+        [[x1, y0], [x1 + w, y1]],
+    ]
+}
