@@ -287,12 +287,17 @@ fn figures(run: &SwimRun) -> Result<Vec<(String, Figure)>> {
         panel_size: (420, 560),
     };
 
-    // Fig. 11: the observation and the six spine joints over the first 20 s of trial 0.
+    // Fig. 11: the observation and the six spine joints of trial 0 over 20 s, from 5 s
+    // before the eyes first see a wall (the patterns change with the observation).
     let window = (20.0 / run.control_period).round() as usize;
-    let rows = run
-        .hsome
-        .first()
-        .map_or(&[][..], |r| &r[..window.min(r.len())]);
+    let lead = (5.0 / run.control_period).round() as usize;
+    let all = run.hsome.first().map_or(&[][..], Vec::as_slice);
+    let sighting = all
+        .iter()
+        .position(|r| r.observation[0].abs() > 0.05)
+        .unwrap_or(0);
+    let from = sighting.saturating_sub(lead);
+    let rows = &all[from..(from + window).min(all.len())];
     let series = |title: String, unit: &str, f: &dyn Fn(&SwimRow) -> f64| Panel {
         title,
         x_label: "time (s)".into(),
@@ -317,8 +322,7 @@ fn figures(run: &SwimRun) -> Result<Vec<(String, Figure)>> {
         ));
     }
     let joints = Figure {
-        title: "HSOME's reproduced joint angles and the observation, trial 0 (paper Fig. 11)"
-            .into(),
+        title: "Reproduced spine angles and observation near the first wall (paper Fig. 11)".into(),
         panels,
         columns: 1,
         panel_size: (900, 170),
