@@ -1,6 +1,7 @@
 //! `hsome experiment`: scenario file -> demonstrate -> train -> reproduce in parallel ->
 //! measure -> a run folder that is renamed into place only when everything is written.
 
+mod output;
 pub mod progress;
 pub mod seeds;
 pub mod swim;

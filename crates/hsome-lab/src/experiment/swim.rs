@@ -16,9 +16,9 @@ use sim_mujoco::salamander::{
 };
 use std::time::Instant;
 
+use super::output::{Timing, load_model, training_set};
 use super::progress::Progress;
 use super::seeds::{Stream, derive};
-use crate::config_file::relative_to;
 use crate::metrics::{Area, coverage, episodes, longest_stuck, mean_speed, oscillation};
 use crate::scenario::{Loaded, SwimScenario, selection_weights};
 
@@ -78,26 +78,16 @@ pub struct SwimTrialResult {
     pub success: bool,
 }
 
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct SwimTiming {
-    pub load: f64,
-    pub demonstrate: f64,
-    pub train: f64,
-    pub reproduce: f64,
-    /// Summed over HSOME trials.
-    pub hsome_decisions: f64,
-    pub physics: f64,
-    pub decisions: usize,
-}
-
 #[derive(Debug)]
 pub struct SwimRun {
     pub recording: SwimRecording,
+    /// The chunks, as the training set the hierarchy learned.
+    pub training: TrainingSet,
     pub hierarchy: Hierarchy,
     pub hsome: Vec<Vec<SwimRow>>,
     pub baseline: Vec<Vec<SwimRow>>,
     pub results: Vec<SwimTrialResult>,
-    pub timing: SwimTiming,
+    pub timing: Timing,
     pub control_period: f64,
     /// The pool floor, `[(x0, x1), (y0, y1)]`, m.
     pub pool: [(f64, f64); 2],
@@ -106,13 +96,9 @@ pub struct SwimRun {
 /// One swim's rows, and for HSOME its decision and physics seconds and decision count.
 type Swim = (Vec<SwimRow>, Option<(f64, f64, usize)>);
 
-/// Loads the aquarium; a missing or malformed model is an error naming the file.
+/// Loads the scenario's world; a missing or malformed model is an error naming the file.
 pub fn load_world(loaded: &Loaded<SwimScenario>) -> Result<(SalamanderWorld, f64)> {
-    let started = Instant::now();
-    let model = relative_to(&loaded.file.path, &loaded.scenario.world.model);
-    let world = SalamanderWorld::load(&model)
-        .with_context(|| format!("{}: key `world.model`", loaded.file.path.display()))?;
-    Ok((world, started.elapsed().as_secs_f64()))
+    load_model(loaded, &loaded.scenario.world.model, SalamanderWorld::load)
 }
 
 pub fn run(
@@ -122,9 +108,9 @@ pub fn run(
     progress: &Progress,
 ) -> Result<SwimRun> {
     let s = &loaded.scenario;
-    let mut timing = SwimTiming {
+    let mut timing = Timing {
         load: load_seconds,
-        ..SwimTiming::default()
+        ..Timing::default()
     };
 
     let phase = Instant::now();
@@ -138,15 +124,14 @@ pub fn run(
 
     let phase = Instant::now();
     let bar = progress.bar("train", 1);
-    let names = |c: &[&str]| c.iter().map(|n| (*n).to_owned()).collect::<Vec<_>>();
-    let set = TrainingSet::new(
-        names(&OBSERVATION_CHANNELS),
-        names(&ACTION_CHANNELS),
+    let training = training_set(
+        &OBSERVATION_CHANNELS,
+        &ACTION_CHANNELS,
         recording.demonstrations(),
     )?;
     let mut config = loaded.hierarchy.clone();
     config.bottom.seed = derive(s.seed, Stream::Som, 0);
-    let hierarchy = Hierarchy::train(&config, &set).with_context(|| {
+    let hierarchy = Hierarchy::train(&config, &training).with_context(|| {
         format!(
             "training the hierarchy of {}",
             loaded.hierarchy_path.display()
@@ -230,6 +215,7 @@ pub fn run(
         .collect();
     Ok(SwimRun {
         recording,
+        training,
         hierarchy,
         hsome,
         baseline,

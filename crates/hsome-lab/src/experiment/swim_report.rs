@@ -3,13 +3,12 @@
 //! `timing.json`, `report.md` and the paper's Fig. 10 (paths) and Fig. 11 (joints).
 
 use anyhow::{Context, Result};
-use hsome_core::TrainingSet;
 use serde::Serialize;
 use sim_mujoco::salamander::{ACTION_CHANNELS, OBSERVATION_CHANNELS};
 use std::fmt::Write as _;
 
-use super::swim::{SwimRow, SwimRun, SwimTiming, SwimTrialResult};
-use crate::demo_csv;
+use super::output::{save_figures, write_inputs};
+use super::swim::{SwimRow, SwimRun, SwimTrialResult};
 use crate::plots::{Figure, Line, Panel};
 use crate::run_folder::RunFolder;
 use crate::scenario::{Loaded, SwimCriteria, SwimScenario, Weights};
@@ -30,16 +29,6 @@ struct Summary<'a> {
     per_trial: &'a [SwimTrialResult],
 }
 
-#[derive(Debug, Serialize)]
-struct TimingFile<'a> {
-    threads: usize,
-    seconds: &'a SwimTiming,
-    mean_decision_us: f64,
-    decision_share: f64,
-    /// Simulated seconds per wall-clock second of the whole reproduction phase.
-    real_time_factor: f64,
-}
-
 pub fn write(
     folder: &RunFolder,
     loaded: &Loaded<SwimScenario>,
@@ -47,18 +36,7 @@ pub fn write(
     threads: usize,
 ) -> Result<(String, bool)> {
     let s = &loaded.scenario;
-    folder.write("scenario.toml", &loaded.file.text)?;
-    folder.write(
-        "hierarchy.toml",
-        toml::to_string_pretty(&loaded.hierarchy).context("writing the hierarchy configuration")?,
-    )?;
-    let names = |c: &[&str]| c.iter().map(|n| (*n).to_owned()).collect::<Vec<_>>();
-    let set = TrainingSet::new(
-        names(&OBSERVATION_CHANNELS),
-        names(&ACTION_CHANNELS),
-        run.recording.demonstrations(),
-    )?;
-    demo_csv::write(&folder.path("demonstrations.csv"), &set)?;
+    write_inputs(folder, loaded, &run.training)?;
     folder.write("hierarchy.json", run.hierarchy.to_json_string())?;
     for (i, rows) in run.hsome.iter().enumerate() {
         write_trace(folder, &format!("traces/trial-{i:02}-hsome.csv"), rows)?;
@@ -91,23 +69,13 @@ pub fn write(
         serde_json::to_string_pretty(&summary)? + "\n",
     )?;
     let simulated = s.reproduction.duration * 2.0 * run.results.len() as f64;
-    let timing = TimingFile {
-        threads,
-        seconds: &run.timing,
-        mean_decision_us: 1e6 * run.timing.hsome_decisions / run.timing.decisions.max(1) as f64,
-        decision_share: run.timing.hsome_decisions
-            / (run.timing.hsome_decisions + run.timing.physics).max(1e-12),
-        real_time_factor: simulated / run.timing.reproduce.max(1e-12),
-    };
-    folder.write("timing.json", serde_json::to_string_pretty(&timing)? + "\n")?;
-    let figures = figures(run)?;
-    for (stem, figure) in &figures {
-        figure.save(&folder.path(stem))?;
-    }
+    run.timing.write(folder, threads, simulated)?;
+    let figures_md = save_figures(folder, &figures(run)?)?;
     let table = table(&summary);
+    let timing_md = run.timing.markdown(threads);
     folder.write(
         "report.md",
-        report(loaded, &summary, &timing, &table, &figures),
+        report(loaded, &summary, &table, &[&timing_md, &figures_md]),
     )?;
     Ok((table, criteria_met))
 }
@@ -208,9 +176,8 @@ fn table(s: &Summary<'_>) -> String {
 fn report(
     loaded: &Loaded<SwimScenario>,
     s: &Summary<'_>,
-    timing: &TimingFile<'_>,
     table: &str,
-    figures: &[(String, Figure)],
+    sections: &[&str],
 ) -> String {
     let mut r = String::new();
     let _ = writeln!(r, "# {}\n\n{}\n", loaded.name, loaded.scenario.description);
@@ -221,27 +188,8 @@ fn report(
         w.lambda, w.psi, w.phi, s.duration, s.seed, s.chunk_observations
     );
     let _ = writeln!(r, "## Outcomes\n\n{table}");
-    let secs = timing.seconds;
-    let _ = writeln!(
-        r,
-        "## Timing\n\nload {:.2} s, demonstrate {:.2} s, train {:.2} s, swims {:.2} s on {} threads ({:.1}× real time); \
-         HSOME decisions took {:.1} µs each, {:.1} % of the closed loop's time.\n",
-        secs.load,
-        secs.demonstrate,
-        secs.train,
-        secs.reproduce,
-        timing.threads,
-        timing.real_time_factor,
-        timing.mean_decision_us,
-        100.0 * timing.decision_share
-    );
-    let _ = writeln!(r, "## Figures\n");
-    for (stem, figure) in figures {
-        let _ = writeln!(
-            r,
-            "### {}\n\n![{}]({stem}.png)\n\n([SVG]({stem}.svg))\n",
-            figure.title, figure.title
-        );
+    for section in sections {
+        let _ = writeln!(r, "{section}");
     }
     r
 }

@@ -17,9 +17,9 @@ use sim_mujoco::tapping::{
 };
 use std::time::Instant;
 
+use super::output::{Timing, load_model, training_set};
 use super::progress::Progress;
 use super::seeds::{Stream, derive};
-use crate::config_file::relative_to;
 use crate::scenario::{Loaded, TappingScenario, Training, selection_weights};
 
 /// One control period of a reproduction.
@@ -116,29 +116,14 @@ pub struct TappingRun {
     pub hierarchies: Vec<Hierarchy>,
     pub traces: Vec<Vec<TraceRow>>,
     pub results: Vec<TrialResult>,
+    /// Every demonstration, as one training set (what `demonstrations.csv` holds).
+    pub training: TrainingSet,
     pub timing: Timing,
-}
-
-/// Wall time per phase, s.
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct Timing {
-    pub load: f64,
-    pub demonstrate: f64,
-    pub train: f64,
-    pub reproduce: f64,
-    /// Summed over trials (so it can exceed `reproduce` with several threads).
-    pub hsome_decisions: f64,
-    pub physics: f64,
-    pub decisions: usize,
 }
 
 /// Loads the scenario's world; a missing or malformed model is an error naming the file.
 pub fn load_world(loaded: &Loaded<TappingScenario>) -> Result<(TappingWorld, f64)> {
-    let started = Instant::now();
-    let model = relative_to(&loaded.file.path, &loaded.scenario.world.model);
-    let world = TappingWorld::load(&model)
-        .with_context(|| format!("{}: key `world.model`", loaded.file.path.display()))?;
-    Ok((world, started.elapsed().as_secs_f64()))
+    load_model(loaded, &loaded.scenario.world.model, TappingWorld::load)
 }
 
 /// Runs every phase of a tapping scenario in `world`.
@@ -170,9 +155,8 @@ pub fn run(
     timing.demonstrate = phase.elapsed().as_secs_f64();
 
     let phase = Instant::now();
-    let names = |c: &[&str]| c.iter().map(|n| (*n).to_owned()).collect::<Vec<_>>();
     let set_of = |demos: Vec<hsome_core::Demonstration>| {
-        TrainingSet::new(names(&OBSERVATION_CHANNELS), names(&ACTION_CHANNELS), demos)
+        training_set(&OBSERVATION_CHANNELS, &ACTION_CHANNELS, demos)
     };
     let training: Vec<Vec<usize>> = match s.training {
         Training::PerTrial => (0..s.trials).map(|i| vec![i]).collect(),
@@ -230,11 +214,18 @@ pub fn run(
         traces.push(trace);
         results.push(result);
     }
+    let training = set_of(
+        demonstrations
+            .iter()
+            .map(|d| d.demonstration.clone())
+            .collect(),
+    )?;
     Ok(TappingRun {
         demonstrations,
         hierarchies,
         traces,
         results,
+        training,
         timing,
     })
 }

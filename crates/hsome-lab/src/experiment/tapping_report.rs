@@ -3,14 +3,13 @@
 //! only, deterministic), `timing.json`, `report.md` and the figures.
 
 use anyhow::{Context, Result};
-use hsome_core::TrainingSet;
 use serde::Serialize;
 use sim_mujoco::tapping::{ACTION_CHANNELS, OBSERVATION_CHANNELS};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use super::tapping::{Outcome, TappingRun, Timing, TraceRow, TrialResult};
-use crate::demo_csv;
+use super::output::{save_figures, write_inputs};
+use super::tapping::{Outcome, TappingRun, TraceRow, TrialResult};
 use crate::plots::{Figure, Line, Panel};
 use crate::run_folder::RunFolder;
 use crate::scenario::{Loaded, TappingCriteria, TappingScenario, Training, Weights};
@@ -36,16 +35,6 @@ struct Summary<'a> {
     per_trial: &'a [TrialResult],
 }
 
-#[derive(Debug, Serialize)]
-struct TimingFile<'a> {
-    threads: usize,
-    seconds: &'a Timing,
-    /// HSOME's mean decision time, µs.
-    mean_decision_us: f64,
-    /// HSOME's share of the time spent in the closed loop.
-    decision_share: f64,
-}
-
 /// Writes the run folder's contents; returns the outcome table and whether the criteria
 /// were met.
 pub fn write(
@@ -55,21 +44,7 @@ pub fn write(
     threads: usize,
 ) -> Result<(String, bool)> {
     let s = &loaded.scenario;
-    folder.write("scenario.toml", &loaded.file.text)?;
-    folder.write(
-        "hierarchy.toml",
-        toml::to_string_pretty(&loaded.hierarchy).context("writing the hierarchy configuration")?,
-    )?;
-    let names = |c: &[&str]| c.iter().map(|n| (*n).to_owned()).collect::<Vec<_>>();
-    let set = TrainingSet::new(
-        names(&OBSERVATION_CHANNELS),
-        names(&ACTION_CHANNELS),
-        run.demonstrations
-            .iter()
-            .map(|d| d.demonstration.clone())
-            .collect(),
-    )?;
-    demo_csv::write(&folder.path("demonstrations.csv"), &set)?;
+    write_inputs(folder, loaded, &run.training)?;
     for (i, h) in run.hierarchies.iter().enumerate() {
         let name = match s.training {
             Training::PerTrial => format!("hierarchies/trial-{i:02}.json"),
@@ -117,23 +92,18 @@ pub fn write(
         "summary.json",
         serde_json::to_string_pretty(&summary)? + "\n",
     )?;
-    let timing = TimingFile {
-        threads,
-        seconds: &run.timing,
-        mean_decision_us: 1e6 * run.timing.hsome_decisions / run.timing.decisions.max(1) as f64,
-        decision_share: run.timing.hsome_decisions
-            / (run.timing.hsome_decisions + run.timing.physics).max(1e-12),
-    };
-    folder.write("timing.json", serde_json::to_string_pretty(&timing)? + "\n")?;
-
-    let figures = figures(run)?;
-    for (stem, figure) in &figures {
-        figure.save(&folder.path(stem))?;
-    }
+    let simulated: f64 = run
+        .traces
+        .iter()
+        .filter_map(|t| t.last().map(|r| r.time))
+        .sum();
+    run.timing.write(folder, threads, simulated)?;
+    let figures_md = save_figures(folder, &figures(run)?)?;
     let table = outcome_table(&summary);
+    let timing_md = run.timing.markdown(threads);
     folder.write(
         "report.md",
-        report(loaded, &summary, &timing, &table, &figures),
+        report(loaded, &summary, &table, &[&timing_md, &figures_md]),
     )?;
     Ok((table, criteria_met))
 }
@@ -225,9 +195,8 @@ fn outcome_table(s: &Summary<'_>) -> String {
 fn report(
     loaded: &Loaded<TappingScenario>,
     s: &Summary<'_>,
-    timing: &TimingFile<'_>,
     table: &str,
-    figures: &[(String, Figure)],
+    sections: &[&str],
 ) -> String {
     let mut r = String::new();
     let _ = writeln!(r, "# {}\n\n{}\n", loaded.name, loaded.scenario.description);
@@ -256,26 +225,8 @@ fn report(
             if t.success { "yes" } else { "no" }
         );
     }
-    let secs = timing.seconds;
-    let _ = writeln!(
-        r,
-        "\n## Timing\n\nload {:.2} s, demonstrate {:.2} s, train {:.2} s, reproduce {:.2} s on {} threads; \
-         HSOME decisions took {:.1} µs each on average, {:.1} % of the closed loop's time (the rest is physics).\n",
-        secs.load,
-        secs.demonstrate,
-        secs.train,
-        secs.reproduce,
-        timing.threads,
-        timing.mean_decision_us,
-        100.0 * timing.decision_share
-    );
-    let _ = writeln!(r, "## Figures\n");
-    for (stem, figure) in figures {
-        let _ = writeln!(
-            r,
-            "### {}\n\n![{}]({stem}.png)\n\n([SVG]({stem}.svg))\n",
-            figure.title, figure.title
-        );
+    for section in sections {
+        let _ = writeln!(r, "{section}");
     }
     r
 }
