@@ -2,7 +2,7 @@
 //! (e.g. MiniSom's `train_random`). Criterion benchmarks live beside each crate.
 
 use anyhow::{Result, bail};
-use hsome_core::{Decay, Neighbourhood, Schedule, Som};
+use hsome_core::{Decay, Neighbourhood, Schedule, Som, SomFloat};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
@@ -19,6 +19,8 @@ pub struct SomBench {
     pub sigma: f64,
     pub learning_rate: f64,
     pub seed: u64,
+    /// Train an `f32` map instead of the hierarchy's `f64` one.
+    pub single_precision: bool,
 }
 
 /// The measured speed of one SOM training run.
@@ -63,12 +65,20 @@ impl SomBench {
 
     /// Trains a map on uniform random data and times the training alone.
     pub fn run(&self) -> Result<SomSpeed> {
+        if self.single_precision {
+            self.run_as::<f32>()
+        } else {
+            self.run_as::<f64>()
+        }
+    }
+
+    fn run_as<F: SomFloat>(&self) -> Result<SomSpeed> {
         let schedule = self.schedule()?;
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
-        let data: Vec<f64> = (0..self.samples * self.dim)
-            .map(|_| rng.random::<f64>())
+        let data: Vec<F> = (0..self.samples * self.dim)
+            .map(|_| F::from_f64(rng.random::<f64>()))
             .collect();
-        let mut som = Som::new(self.rows, self.cols, self.dim, self.seed)?;
+        let mut som = Som::<F>::new(self.rows, self.cols, self.dim, self.seed)?;
         let start = Instant::now();
         som.train_random(&data, self.steps, &schedule, self.seed)?;
         let seconds = start.elapsed().as_secs_f64();
@@ -77,4 +87,17 @@ impl SomBench {
             steps_per_second: self.steps as f64 / seconds.max(1e-12),
         })
     }
+}
+
+/// `hsome bench sim`: each world's simulation speed, single-threaded, under its typical load.
+pub fn sim(seconds: f64) -> Result<Vec<sim_mujoco::speed::SimSpeed>> {
+    let tapping =
+        sim_mujoco::tapping::TappingWorld::load(&sim_mujoco::tapping::default_model_path())?;
+    let salamander = sim_mujoco::salamander::SalamanderWorld::load(
+        &sim_mujoco::salamander::default_model_path(),
+    )?;
+    Ok(vec![
+        sim_mujoco::speed::measure_tapping(&tapping, seconds)?,
+        sim_mujoco::speed::measure_salamander(&salamander, seconds)?,
+    ])
 }

@@ -89,6 +89,12 @@ struct ExperimentArgs {
 enum BenchCommand {
     /// Bottom-SOM training on random data: the work of MiniSom's `train_random`.
     Som(SomArgs),
+    /// Each world's simulation speed (steps per second, real-time factor), single-threaded.
+    Sim {
+        /// Simulated seconds per world.
+        #[arg(long, default_value_t = 30.0)]
+        seconds: f64,
+    },
 }
 
 #[derive(Debug, Args)]
@@ -117,6 +123,9 @@ struct SomArgs {
     /// Seed of the data, the initial weights and the sample draws.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// f64 (the hierarchy's) or f32 weights.
+    #[arg(long, default_value = "f64", value_parser = ["f64", "f32"])]
+    precision: String,
 }
 
 fn main() -> ExitCode {
@@ -165,6 +174,7 @@ fn run(cli: Cli) -> Result<()> {
                 sigma: args.sigma,
                 learning_rate: args.lr,
                 seed: args.seed,
+                single_precision: args.precision == "f32",
             };
             let speed = run.run()?;
             println!(
@@ -175,6 +185,20 @@ fn run(cli: Cli) -> Result<()> {
                 run.dim,
                 speed.seconds
             );
+            Ok(())
+        }
+        Command::Bench(BenchCommand::Sim { seconds }) => {
+            if !(seconds.is_finite() && seconds > 0.0) {
+                anyhow::bail!(
+                    "--seconds {seconds}: expected a positive number of simulated seconds"
+                );
+            }
+            for s in bench::sim(seconds)? {
+                println!(
+                    "{}: {:.0} physics steps/s (timestep {} s), {:.1}x real time",
+                    s.world, s.steps_per_second, s.timestep, s.realtime_factor
+                );
+            }
             Ok(())
         }
     }
