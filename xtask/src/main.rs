@@ -144,8 +144,13 @@ fn hsome(args: &[OsString]) -> Result<ExitCode> {
     let root = workspace_root()?;
     let mujoco = setup()?;
     let mut command = cargo(&mujoco, &root);
+    // Paths the user passes (and the default runs/ folder) are relative to where they are.
+    if let Ok(here) = std::env::current_dir() {
+        command.current_dir(here);
+    }
+    let manifest = root.join("Cargo.toml");
+    command.arg("run").arg("--manifest-path").arg(&manifest);
     command.args([
-        "run",
         "--release",
         "--package",
         "hsome-lab",
