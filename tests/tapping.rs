@@ -84,3 +84,16 @@ fn results_do_not_depend_on_the_number_of_threads() {
         two.text("traces/trial-03.csv")
     );
 }
+
+#[test]
+fn pooled_training_shares_one_hierarchy() {
+    let r = run(
+        "double-tap",
+        &["trials=2", "training=\"pooled\"", "criteria.min_success=2"],
+        2,
+    );
+    assert!(r.folder.join("hierarchy.json").is_file());
+    assert!(!r.folder.join("hierarchies").exists());
+    assert_eq!(r.summary["training"], "pooled");
+    assert_eq!(r.count("trials"), 2);
+}
