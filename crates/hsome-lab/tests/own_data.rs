@@ -1,6 +1,7 @@
 //! HSOME on a researcher's own data, through the `hsome` binary: `train` then `recall`.
+#![allow(clippy::unwrap_used)]
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn hsome(args: &[&str]) -> Output {
@@ -27,14 +28,14 @@ const CHAIN: &str = "demo,step,obs.x,act.dx,reward
 0,4,0,2,0
 0,5,2,0,1
 ";
+const DEMONSTRATED: [f64; 6] = [1.0, 1.0, -1.0, -1.0, 2.0, 0.0];
 
-#[test]
-fn train_then_recall_gives_back_the_demonstrated_actions() {
-    let tmp = tempfile::tempdir().unwrap();
-    let demos = tmp.path().join("chain.csv");
+/// Writes the chain and trains `configs/abstract.toml` on it; returns (demos, model).
+fn trained(dir: &Path) -> (PathBuf, PathBuf) {
+    let demos = dir.join("chain.csv");
     std::fs::write(&demos, CHAIN).unwrap();
-    let model = tmp.path().join("model.json");
-    let trained = hsome(&[
+    let model = dir.join("model.json");
+    let out = hsome(&[
         "train",
         "--config",
         &abstract_config(),
@@ -44,35 +45,48 @@ fn train_then_recall_gives_back_the_demonstrated_actions() {
         model.to_str().unwrap(),
     ]);
     assert!(
-        trained.status.success(),
+        out.status.success(),
         "{}",
-        String::from_utf8_lossy(&trained.stderr)
+        String::from_utf8_lossy(&out.stderr)
     );
+    (demos, model)
+}
 
-    let replay = tmp.path().join("replay.csv");
-    let recalled = hsome(&[
+/// Replays `model` under the chain's observations; returns the (rounded) actions.
+fn replay(dir: &Path, model: &Path, observations: &Path, weights: &str) -> Vec<f64> {
+    let replay = dir.join("replay.csv");
+    let out = hsome(&[
         "recall",
         "--model",
         model.to_str().unwrap(),
         "--observations",
-        demos.to_str().unwrap(),
+        observations.to_str().unwrap(),
         "--weights",
-        "0.1,0.9,0",
+        weights,
         "--out",
         replay.to_str().unwrap(),
     ]);
     assert!(
-        recalled.status.success(),
+        out.status.success(),
         "{}",
-        String::from_utf8_lossy(&recalled.stderr)
+        String::from_utf8_lossy(&out.stderr)
     );
     let text = std::fs::read_to_string(&replay).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("step,node,act.dx,im,hm,dr,ap"));
-    let actions: Vec<f64> = lines
+    lines
         .map(|l| l.split(',').nth(2).unwrap().parse::<f64>().unwrap().round())
-        .collect();
-    assert_eq!(actions, vec![1.0, 1.0, -1.0, -1.0, 2.0, 0.0]);
+        .collect()
+}
+
+#[test]
+fn train_then_recall_gives_back_the_demonstrated_actions() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (demos, model) = trained(tmp.path());
+    assert_eq!(
+        replay(tmp.path(), &model, &demos, "0.1,0.9,0"),
+        DEMONSTRATED
+    );
 }
 
 #[test]
@@ -80,60 +94,14 @@ fn recall_without_history_cannot_tell_the_aliased_steps_apart() {
     // The ablation of the test above: with the input match alone, observation 1 (and 0)
     // always gets the same action, so the replay must differ from the demonstration.
     let tmp = tempfile::tempdir().unwrap();
-    let demos = tmp.path().join("chain.csv");
-    std::fs::write(&demos, CHAIN).unwrap();
-    let model = tmp.path().join("model.json");
-    let out = hsome(&[
-        "train",
-        "--config",
-        &abstract_config(),
-        "--demos",
-        demos.to_str().unwrap(),
-        "--out",
-        model.to_str().unwrap(),
-    ]);
-    assert!(out.status.success());
-    let replay = tmp.path().join("replay.csv");
-    let out = hsome(&[
-        "recall",
-        "--model",
-        model.to_str().unwrap(),
-        "--observations",
-        demos.to_str().unwrap(),
-        "--weights",
-        "1,0,0",
-        "--out",
-        replay.to_str().unwrap(),
-    ]);
-    assert!(out.status.success());
-    let text = std::fs::read_to_string(&replay).unwrap();
-    let actions: Vec<f64> = text
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').nth(2).unwrap().parse::<f64>().unwrap().round())
-        .collect();
-    assert_ne!(actions, vec![1.0, 1.0, -1.0, -1.0, 2.0, 0.0]);
+    let (demos, model) = trained(tmp.path());
+    assert_ne!(replay(tmp.path(), &model, &demos, "1,0,0"), DEMONSTRATED);
 }
 
 #[test]
 fn mismatched_observation_columns_are_named() {
     let tmp = tempfile::tempdir().unwrap();
-    let demos = tmp.path().join("chain.csv");
-    std::fs::write(&demos, CHAIN).unwrap();
-    let model = tmp.path().join("model.json");
-    assert!(
-        hsome(&[
-            "train",
-            "--config",
-            &abstract_config(),
-            "--demos",
-            demos.to_str().unwrap(),
-            "--out",
-            model.to_str().unwrap()
-        ])
-        .status
-        .success()
-    );
+    let (_, model) = trained(tmp.path());
     let obs = tmp.path().join("obs.csv");
     std::fs::write(&obs, "obs.y\n0\n").unwrap();
     let out = hsome(&[
