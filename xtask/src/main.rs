@@ -106,13 +106,28 @@ fn exit_code(status: ExitStatus) -> ExitCode {
 fn test(extra: &[OsString]) -> Result<ExitCode> {
     let root = workspace_root()?;
     let mujoco = setup()?;
-    let steps: [(&str, &[&str]); 3] = [
+    let steps: [(&str, &[&str]); 4] = [
         ("cargo fmt --check", &["fmt", "--all", "--check"]),
         (
             "cargo clippy",
             &[
                 "clippy",
                 "--workspace",
+                "--all-targets",
+                "--",
+                "-D",
+                "warnings",
+            ],
+        ),
+        (
+            // The optional offscreen renderer is compiled and linted too, so it cannot rot.
+            "cargo clippy (feature render)",
+            &[
+                "clippy",
+                "--package",
+                "sim-mujoco",
+                "--features",
+                "render",
                 "--all-targets",
                 "--",
                 "-D",

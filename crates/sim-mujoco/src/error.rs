@@ -76,4 +76,11 @@ pub enum SimError {
         /// MuJoCo's warning or the non-finite quantity.
         reason: String,
     },
+    /// Rendering a frame failed (feature `render`): no EGL device, a size beyond the model's
+    /// offscreen buffer, or a file that could not be written.
+    #[error("cannot render: {message}")]
+    Render {
+        /// What the renderer reported.
+        message: String,
+    },
 }

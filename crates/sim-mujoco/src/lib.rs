@@ -15,6 +15,8 @@ mod mjcf;
 mod names;
 pub mod noise;
 mod physics;
+#[cfg(feature = "render")]
+pub mod render;
 mod world;
 
 pub mod salamander;
