@@ -203,8 +203,16 @@ fn report(
     let w = s.weights;
     let _ = writeln!(
         r,
-        "Selection weights λ = {}, ψ = {}, φ = {}; {} trials; seed {}; training {:?}.\n",
-        w.lambda, w.psi, w.phi, s.trials, s.seed, s.training
+        "Selection weights λ = {}, ψ = {}, φ = {}; {} trials; seed {}; training {}.\n",
+        w.lambda,
+        w.psi,
+        w.phi,
+        s.trials,
+        s.seed,
+        match s.training {
+            Training::PerTrial => "per trial",
+            Training::Pooled => "pooled",
+        }
     );
     let _ = writeln!(r, "## Outcomes\n\n{table}");
     let _ = writeln!(
