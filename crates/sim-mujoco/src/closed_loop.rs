@@ -59,6 +59,9 @@ pub struct LoopOutcome {
 pub trait LoopObserver<W: World> {
     /// A decision was taken from `observation`; `world` is still in the observed state.
     fn decided(&mut self, world: &W, observation: &[f64], step: &StepView<'_>);
+    /// Right after [`LoopObserver::decided`]: the recall itself, to read the full IM, HM, DR
+    /// and AP vectors of that decision.
+    fn recalled(&mut self, _recall: &Recall<'_>) {}
     /// One control period has been simulated.
     fn advanced(&mut self, world: &W);
 }
@@ -117,6 +120,7 @@ pub fn reproduce<W: World, O: LoopObserver<W>>(
         }
         command.copy_from_slice(step.command);
         let goal = plan.stop_at_goal && hierarchy.node_reward(step.winner) > 0.0;
+        observer.recalled(recall);
         world.command(&command).map_err(sim)?;
         let periods = plan.hold.max(1) + if goal { plan.settle } else { 0 };
         for _ in 0..periods {

@@ -40,6 +40,8 @@ pub struct TraceRow {
     pub hm: f64,
     pub dr: f64,
     pub ap: f64,
+    /// The highest HM of any other candidate: the margin by which history chose the winner.
+    pub hm_runner_up: f64,
     /// Winning node per level after the decision (-1 where a level has none yet).
     pub level_winners: Vec<i64>,
 }
@@ -311,6 +313,7 @@ impl LoopObserver<Noisy<TappingTrial<'_>>> for TraceLog {
             hm: step.historical_match,
             dr: step.discounted_reward,
             ap: step.activation_potential,
+            hm_runner_up: 0.0,
             level_winners: step
                 .level_winners
                 .iter()
@@ -318,6 +321,19 @@ impl LoopObserver<Noisy<TappingTrial<'_>>> for TraceLog {
                 .collect(),
         });
         self.decisions += 1;
+    }
+
+    fn recalled(&mut self, recall: &Recall<'_>) {
+        if let (Some(row), Some(step)) = (self.decision.as_mut(), recall.last_step()) {
+            let hm = recall.historical_match();
+            row.hm_runner_up = recall
+                .hierarchy()
+                .occupied()
+                .iter()
+                .filter(|&&j| j != step.winner)
+                .map(|&j| hm[j])
+                .fold(0.0, f64::max);
+        }
     }
 
     fn advanced(&mut self, world: &Noisy<TappingTrial<'_>>) {

@@ -136,6 +136,7 @@ fn write_trace(folder: &RunFolder, name: &str, rows: &[TraceRow], height: usize)
             "hm",
             "dr",
             "ap",
+            "hm_runner_up",
         ]
         .map(String::from),
     );
@@ -152,7 +153,7 @@ fn write_trace(folder: &RunFolder, name: &str, rows: &[TraceRow], height: usize)
                 .map(f64::to_string),
         );
         row.push(r.node.to_string());
-        row.extend([r.im, r.hm, r.dr, r.ap].map(|v| v.to_string()));
+        row.extend([r.im, r.hm, r.dr, r.ap, r.hm_runner_up].map(|v| v.to_string()));
         row.extend(r.level_winners.iter().map(i64::to_string));
         out.write_record(&row)?;
     }
@@ -362,34 +363,46 @@ fn figures(run: &TappingRun) -> Result<Vec<(String, Figure)>> {
         panel_size: (620, 340),
     };
 
-    let hm_lines: Vec<Line> = run
+    // Per decision of trial 0: the winner's HM and the best HM of any other candidate (the
+    // margin by which history chose), and the winner's HM in every other trial, in grey.
+    let per_decision = |t: &[TraceRow], f: &dyn Fn(&TraceRow) -> f64| -> Vec<[f64; 2]> {
+        let mut points: Vec<[f64; 2]> = Vec::new();
+        for r in t {
+            if points.last().is_none_or(|p| p[0] < r.decision as f64) {
+                points.push([r.decision as f64, f(r)]);
+            }
+        }
+        points
+    };
+    let mut hm_lines: Vec<Line> = run
         .traces
         .iter()
-        .enumerate()
-        .map(|(i, t)| {
-            let mut points: Vec<[f64; 2]> = Vec::new();
-            for r in t {
-                if points.last().is_none_or(|p| p[0] < r.decision as f64) {
-                    points.push([r.decision as f64, r.hm]);
-                }
-            }
-            Line {
-                label: if i == 0 {
-                    "trial 0".into()
-                } else {
-                    String::new()
-                },
-                points,
-                color: if i == 0 { 2 } else { 5 },
-                ..Line::default()
-            }
+        .skip(1)
+        .map(|t| Line {
+            points: per_decision(t, &|r| r.hm),
+            color: 5,
+            ..Line::default()
         })
-        .rev()
         .collect();
+    if let Some(first) = run.traces.first() {
+        hm_lines.push(Line {
+            label: "trial 0: winner".into(),
+            points: per_decision(first, &|r| r.hm),
+            color: 2,
+            ..Line::default()
+        });
+        hm_lines.push(Line {
+            label: "trial 0: best other candidate".into(),
+            points: per_decision(first, &|r| r.hm_runner_up),
+            color: 1,
+            dashed: true,
+            ..Line::default()
+        });
+    }
     let hm = Figure {
-        title: "Historical match of the winning node (paper Fig. 7); trial 0 in red".into(),
+        title: "Historical match of the winning node (paper Fig. 7); other trials in grey".into(),
         panels: vec![Panel {
-            title: "HM of the winner per decision".into(),
+            title: "HM per decision".into(),
             x_label: "decision".into(),
             y_label: "HM".into(),
             lines: hm_lines,
