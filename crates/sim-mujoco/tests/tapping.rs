@@ -153,13 +153,13 @@ fn actuators_track_steps_and_demonstration_speed_motion() {
         assert!(left[2] < 0.05, "{left:?}");
     }
     // A smooth approach-retract cycle like a demonstration (elbow 0.8 rad and shoulder
-    // 0.4 rad peak to peak at 0.5 Hz): the servo lag stays small.
-    let mut t = world().trial(TappingPose::Start);
+    // 0.4 rad peak to peak at 0.5 Hz, from the drawn-back pose): the servo lag stays small.
+    let mut t = world().trial(TappingPose::Retract);
     let mut worst: f64 = 0.0;
     for k in 0..150 {
         let time = (k + 1) as f64 * 0.02;
         let c = 1.0 - (std::f64::consts::PI * time).cos();
-        let mut q = TappingPose::Start.joints();
+        let mut q = TappingPose::Retract.joints();
         q[3] += 0.4 * c;
         q[0] -= 0.2 * c;
         t.command(&q).unwrap();
