@@ -89,6 +89,22 @@ impl<'m> Physics<'m> {
         DIVERGENCE_WARNINGS.map(|(kind, _)| w[kind as usize].number)
     }
 
+    /// [`World::push`](crate::World::push) for any world: checks the force and duration,
+    /// finds the body by name and schedules a force (no torque) at its centre of mass.
+    pub(crate) fn push_named(
+        &mut self,
+        names: &crate::names::Names<'_>,
+        body: &str,
+        force: [f64; 3],
+        duration: f64,
+    ) -> Result<(), SimError> {
+        crate::world::check_push(force, duration)?;
+        let id = names.body(body)?;
+        let [fx, fy, fz] = force;
+        self.push(id, [fx, fy, fz, 0.0, 0.0, 0.0], duration);
+        Ok(())
+    }
+
     /// Schedules a push that starts now and lasts `duration` seconds of simulated time.
     pub(crate) fn push(&mut self, body: usize, wrench: [f64; 6], duration: f64) {
         let until = self.time() + duration;

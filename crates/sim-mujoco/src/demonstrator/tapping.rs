@@ -122,6 +122,19 @@ fn refused(what: String) -> SimError {
 }
 
 impl TapTeacher {
+    /// The nominal segment times, in the order of the script.
+    fn segment_times(&self) -> [f64; 7] {
+        [
+            self.settle,
+            self.approach,
+            self.dwell,
+            self.retract,
+            self.pause,
+            self.to_rest,
+            self.hold_rest,
+        ]
+    }
+
     /// Checks every parameter; [`TapTeacher::demonstrate`] does so too.
     pub fn validate(&self) -> Result<(), SimError> {
         let bad =
@@ -132,15 +145,7 @@ impl TapTeacher {
         if self.sample_every == 0 {
             return bad("sample_every", "must be at least 1".into());
         }
-        let times = [
-            self.settle,
-            self.approach,
-            self.dwell,
-            self.retract,
-            self.pause,
-            self.to_rest,
-            self.hold_rest,
-        ];
+        let times = self.segment_times();
         if times.iter().any(|t| !(t.is_finite() && *t >= 0.0))
             || self.approach <= 0.0
             || self.to_rest <= 0.0
@@ -266,16 +271,8 @@ impl TapTeacher {
     fn plan(&self, rng: &mut ChaCha8Rng) -> Plan {
         let mut time =
             |nominal: f64| nominal * (1.0 + self.timing_jitter * rng.random_range(-1.0..=1.0));
-        let [settle, approach, dwell, retract, pause, to_rest, hold_rest] = [
-            self.settle,
-            self.approach,
-            self.dwell,
-            self.retract,
-            self.pause,
-            self.to_rest,
-            self.hold_rest,
-        ]
-        .map(&mut time);
+        let [settle, approach, dwell, retract, pause, to_rest, hold_rest] =
+            self.segment_times().map(&mut time);
         let mut jitter = |pose: TappingPose, amount: f64| {
             pose.joints()
                 .map(|q| q + amount * rng.random_range(-1.0..=1.0))

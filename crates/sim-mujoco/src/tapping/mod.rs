@@ -20,7 +20,7 @@ pub use poses::TappingPose;
 use crate::error::SimError;
 use crate::names::{JointSlot, Names, SensorSlot};
 use crate::physics::{Physics, load_mjcf, load_mjcf_str};
-use crate::world::{World, check_command, check_push};
+use crate::world::{World, check_command};
 
 /// Observation channel names, in [`World::observe`] order.
 pub const OBSERVATION_CHANNELS: [&str; 7] = [
@@ -365,11 +365,8 @@ impl World for TappingTrial<'_> {
     }
 
     fn push(&mut self, body: &str, force: [f64; 3], duration: f64) -> Result<(), SimError> {
-        check_push(force, duration)?;
-        let id = self.world.names().body(body)?;
-        let [fx, fy, fz] = force;
-        self.physics.push(id, [fx, fy, fz, 0.0, 0.0, 0.0], duration);
-        Ok(())
+        self.physics
+            .push_named(&self.world.names(), body, force, duration)
     }
 
     fn time(&self) -> f64 {
