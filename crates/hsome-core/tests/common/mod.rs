@@ -1,6 +1,8 @@
 //! Integer-domain helpers shared by the behaviour tests: the closed loop is `o' = o + a`.
 #![allow(dead_code, clippy::unwrap_used)]
 
+pub mod paper;
+
 use hsome_core::{
     Demonstration, Hierarchy, HierarchyConfig, LayerShape, Recall, RecallConfig, SelectionWeights,
     TrainingSet,
