@@ -41,6 +41,49 @@ fn double_tap_fails_without_the_historical_match() {
 }
 
 #[test]
+fn a_single_tap_emerges_from_the_discounted_reward() {
+    // Never demonstrated: some trials tap once and reach rest sooner than their double-tap
+    // demonstration, and every trial falls in one of the paper's classes.
+    let r = run("single-tap", &[], 2);
+    let outcomes = r.summary["outcomes"].as_object().unwrap();
+    let classified: u64 = outcomes.values().map(|v| v.as_u64().unwrap()).sum();
+    assert_eq!(classified as usize, r.count("trials"), "{outcomes:?}");
+    assert!(r.count("success") > 0, "no single tap\n{}", r.table);
+    assert_eq!(
+        outcomes["single_tap"].as_u64().unwrap() as usize,
+        r.count("success")
+    );
+    // Ablation: the same selection with φ's weight given to the historical match never
+    // leaves the demonstrated double tap.
+    let a = run(
+        "single-tap",
+        &[
+            "reproduction.weights.psi=0.55",
+            "reproduction.weights.phi=0",
+        ],
+        2,
+    );
+    assert_eq!(a.count("success"), 0, "{}", a.table);
+}
+
+/// Issue 7's single-tap goal, as the scenario states it. Measured: 11 of 20 with the
+/// scenario's weights (seed 2026), 10, 7 and 10 with seeds 7, 11 and 99 (docs/results.md).
+/// Run it with `cargo test --test tapping -- --ignored`.
+#[test]
+#[ignore = "not met: 11 of 20 single taps, the scenario asks for 12 (issue 7, docs/results.md)"]
+fn single_tap_meets_its_criteria() {
+    let r = run("single-tap", &[], 2);
+    assert!(
+        r.count("success") >= r.criterion("min_success") as usize,
+        "{} of {} trials tapped once and reached rest sooner; the scenario asks for {}\n{}",
+        r.count("success"),
+        r.count("trials"),
+        r.criterion("min_success"),
+        r.table
+    );
+}
+
+#[test]
 fn a_push_mid_gesture_is_recovered() {
     let r = run("double-tap-push", &[], 2);
     assert!(

@@ -8,4 +8,5 @@ pub mod metrics;
 pub mod plots;
 pub mod run_folder;
 pub mod scenario;
+pub mod sweep;
 pub mod tools;

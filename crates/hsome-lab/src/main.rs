@@ -5,7 +5,7 @@ use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
 use hsome_lab::config_file::Override;
 use hsome_lab::experiment::{self, RunOptions, progress::Progress};
-use hsome_lab::{bench, tools};
+use hsome_lab::{bench, sweep, tools};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -24,6 +24,8 @@ struct Cli {
 enum Command {
     /// Run one of the paper's experiments from a scenario file (double-tap, single-tap, swim).
     Experiment(ExperimentArgs),
+    /// Run a scenario for several selection weights and seeds; tabulate what each gave.
+    Sweep(SweepArgs),
     /// Train a hierarchy on demonstrations (CSV: demo, step, obs.*, act.*, reward).
     Train {
         /// Hierarchy configuration (TOML), e.g. configs/abstract.toml.
@@ -71,7 +73,14 @@ struct ExperimentArgs {
     /// Seed of the run (same as --set seed=S).
     #[arg(long)]
     seed: Option<u64>,
-    /// The run folder (must not exist); default runs/<scenario>/<timestamp>.
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+/// What every command that runs scenarios takes.
+#[derive(Debug, Args)]
+struct RunArgs {
+    /// The output folder (must not exist); default a new timestamped folder under runs/.
     #[arg(long)]
     out: Option<PathBuf>,
     /// Worker threads for the trials (default: one per core). Results do not depend on it.
@@ -83,6 +92,33 @@ struct ExperimentArgs {
     /// No progress bars.
     #[arg(long)]
     quiet: bool,
+}
+
+impl RunArgs {
+    fn overrides(&self, extra: &[String]) -> Result<Vec<Override>> {
+        if self.threads == Some(0) {
+            anyhow::bail!("--threads 0: at least one thread is needed");
+        }
+        self.set
+            .iter()
+            .chain(extra)
+            .map(|s| Override::parse(s).map_err(anyhow::Error::msg))
+            .collect()
+    }
+}
+
+#[derive(Debug, Args)]
+struct SweepArgs {
+    /// A scenario name from scenarios/ or a path to a scenario TOML file.
+    scenario: String,
+    /// Selection weights λ,ψ,φ to try (repeatable), e.g. --weights 0.45,0.25,0.3.
+    #[arg(long = "weights", value_name = "λ,ψ,φ", required = true)]
+    weights: Vec<String>,
+    /// Seeds to run each weight triple with (comma-separated; default: the scenario's).
+    #[arg(long, value_delimiter = ',')]
+    seeds: Vec<u64>,
+    #[command(flatten)]
+    run: RunArgs,
 }
 
 #[derive(Debug, Subcommand)]
@@ -141,6 +177,7 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Experiment(args) => experiment(args),
+        Command::Sweep(args) => sweep(args),
         Command::Train { config, demos, out } => {
             let hierarchy = tools::train(&config, &demos, &out)?;
             println!(
@@ -210,27 +247,20 @@ fn experiment(args: ExperimentArgs) -> Result<()> {
         (Some(name), None) => name,
         (None, None) => anyhow::bail!("name a scenario, e.g. `hsome experiment double-tap`"),
     };
-    let mut sets = args.set;
+    let mut sets = Vec::new();
     if let Some(n) = args.trials {
         sets.push(format!("trials={n}"));
     }
     if let Some(seed) = args.seed {
         sets.push(format!("seed={seed}"));
     }
-    let overrides = sets
-        .iter()
-        .map(|s| Override::parse(s).map_err(anyhow::Error::msg))
-        .collect::<Result<Vec<_>>>()?;
-    if args.threads == Some(0) {
-        anyhow::bail!("--threads 0: at least one thread is needed");
-    }
     let options = RunOptions {
         scenario,
-        overrides,
-        out: args.out,
+        overrides: args.run.overrides(&sets)?,
+        out: args.run.out,
         runs: PathBuf::from("runs"),
-        threads: args.threads,
-        progress: Progress::new(args.quiet),
+        threads: args.run.threads,
+        progress: Progress::new(args.run.quiet),
     };
     let finished = experiment::run(&options)?;
     println!("{}", finished.table);
@@ -238,5 +268,26 @@ fn experiment(args: ExperimentArgs) -> Result<()> {
     if !finished.criteria_met {
         println!("the scenario's [criteria] were not met");
     }
+    Ok(())
+}
+
+fn sweep(args: SweepArgs) -> Result<()> {
+    let options = sweep::SweepOptions {
+        scenario: args.scenario,
+        weights: args
+            .weights
+            .iter()
+            .map(|w| tools::parse_weights(w))
+            .collect::<Result<_>>()?,
+        seeds: args.seeds,
+        overrides: args.run.overrides(&[])?,
+        out: args.run.out,
+        runs: PathBuf::from("runs"),
+        threads: args.run.threads,
+        progress: Progress::new(args.run.quiet),
+    };
+    let swept = sweep::run(&options)?;
+    println!("{}", swept.table);
+    println!("sweep folder: {}", swept.folder.display());
     Ok(())
 }

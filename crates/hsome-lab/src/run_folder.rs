@@ -86,6 +86,21 @@ impl RunFolder {
         Ok(self.final_path)
     }
 
+    /// Finishes the folder if `result` is a success; otherwise leaves it partial and says
+    /// where in the error.
+    pub fn conclude<T>(self, result: Result<T>) -> Result<(PathBuf, T)> {
+        match result {
+            Ok(value) => Ok((self.finish()?, value)),
+            Err(err) => {
+                let left = self.fail(&err);
+                Err(err.context(format!(
+                    "stopped; the partial results are in {}",
+                    left.display()
+                )))
+            }
+        }
+    }
+
     /// Leaves the folder marked partial, with the error that stopped the run.
     pub fn fail(self, error: &anyhow::Error) -> PathBuf {
         let _ = fs::write(self.staging.join("error.txt"), format!("{error:#}\n"));

@@ -226,6 +226,16 @@ pub enum AnyScenario {
     Swim(Box<Loaded<SwimScenario>>),
 }
 
+impl AnyScenario {
+    /// The run's seed, overrides applied.
+    pub fn seed(&self) -> u64 {
+        match self {
+            AnyScenario::Tapping(t) => t.scenario.seed,
+            AnyScenario::Swim(s) => s.scenario.seed,
+        }
+    }
+}
+
 /// Finds a scenario: an existing path as it is, otherwise `scenarios/<name>.toml`.
 pub fn locate(name_or_path: &str) -> Result<PathBuf> {
     let direct = PathBuf::from(name_or_path);

@@ -88,21 +88,10 @@ pub fn run(options: &RunOptions) -> Result<Finished> {
             swim_report::write(&folder, s, &run, threads)
         }
     });
-    match result {
-        Ok((table, criteria_met)) => {
-            let folder = folder.finish()?;
-            Ok(Finished {
-                folder,
-                table,
-                criteria_met,
-            })
-        }
-        Err(err) => {
-            let left = folder.fail(&err);
-            Err(err.context(format!(
-                "the run stopped; its partial results are in {}",
-                left.display()
-            )))
-        }
-    }
+    let (folder, (table, criteria_met)) = folder.conclude(result)?;
+    Ok(Finished {
+        folder,
+        table,
+        criteria_met,
+    })
 }

@@ -1,0 +1,298 @@
+//! `hsome sweep`: one scenario run for every pair of selection weights and seed, and a table
+//! of what each gave. The paper found its weights "by trial and error" (V-A2); this makes the
+//! trial and error one command, and keeps the weights' calibration seed apart from the seeds
+//! that judge them.
+
+use crate::config_file::Override;
+use crate::experiment::{self, RunOptions, progress::Progress};
+use crate::run_folder::RunFolder;
+use crate::scenario;
+use anyhow::{Context, Result, bail};
+use hsome_core::SelectionWeights;
+use serde_json::Value;
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+/// What `hsome sweep` was asked to do.
+#[derive(Debug, Clone)]
+pub struct SweepOptions {
+    /// A scenario name (looked up in `scenarios/`) or a path.
+    pub scenario: String,
+    /// The selection weights to try, in order.
+    pub weights: Vec<SelectionWeights>,
+    /// The seeds to run each weight triple with; empty means the scenario's own seed.
+    pub seeds: Vec<u64>,
+    /// `--set` overrides applied to every point (they may not set the weights or the seed).
+    pub overrides: Vec<Override>,
+    /// The sweep folder; by default `<runs>/<scenario>-sweep/<timestamp>`.
+    pub out: Option<PathBuf>,
+    /// Where timestamped folders go.
+    pub runs: PathBuf,
+    /// Worker threads for each point's trials. Results do not depend on it.
+    pub threads: Option<usize>,
+    pub progress: Progress,
+}
+
+/// One point of the sweep, as its run's `summary.json` reported it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Point {
+    pub weights: [f64; 3],
+    pub seed: u64,
+    pub trials: usize,
+    pub success: usize,
+    pub criteria_met: bool,
+    /// The run's outcome classes (`outcomes` in summary.json), name and count, sorted.
+    pub outcomes: Vec<(String, usize)>,
+    /// The point's run folder, relative to the sweep folder.
+    pub folder: PathBuf,
+}
+
+/// A finished sweep.
+#[derive(Debug)]
+pub struct Swept {
+    pub folder: PathBuf,
+    pub points: Vec<Point>,
+    /// The markdown table printed at the end (also in `report.md`).
+    pub table: String,
+}
+
+/// Keys a sweep sets itself on every point.
+const OWN_KEYS: [&str; 4] = [
+    "seed",
+    "reproduction.weights.lambda",
+    "reproduction.weights.psi",
+    "reproduction.weights.phi",
+];
+
+/// Runs the scenario at every point and writes the sweep folder: `sweep.csv`, `report.md`
+/// and each point's complete run folder under `points/`.
+pub fn run(options: &SweepOptions) -> Result<Swept> {
+    if options.weights.is_empty() {
+        bail!("name at least one weight triple, e.g. --weights 0.45,0.25,0.3");
+    }
+    for o in &options.overrides {
+        let key = o.key();
+        if OWN_KEYS.contains(&key.as_str()) || key == "reproduction.weights" {
+            bail!(
+                "--set {}: the sweep sets `{key}` itself (use --weights / --seeds)",
+                o.raw
+            );
+        }
+    }
+    let path = scenario::locate(&options.scenario)?;
+    let seeds = match options.seeds.is_empty() {
+        true => vec![scenario_seed(&path, &options.overrides)?],
+        false => options.seeds.clone(),
+    };
+    let plan: Vec<([f64; 3], u64)> = options
+        .weights
+        .iter()
+        .flat_map(|w| {
+            let w = [w.lambda_im(), w.psi_hm(), w.phi_dr()];
+            seeds.iter().map(move |&s| (w, s))
+        })
+        .collect();
+    // Every point's input is checked before the sweep folder exists.
+    for (w, seed) in &plan {
+        scenario::load(&path, &point_overrides(&options.overrides, *w, *seed))?;
+    }
+    let stem = path
+        .file_stem()
+        .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
+    let folder = match &options.out {
+        Some(out) => RunFolder::create(out)?,
+        None => RunFolder::create_timestamped(&options.runs, &format!("{stem}-sweep"))?,
+    };
+    let result = run_points(options, &path, &plan, &folder)
+        .and_then(|points| Ok((write_results(&folder, &points)?, points)));
+    let (folder, (table, points)) = folder.conclude(result)?;
+    Ok(Swept {
+        folder,
+        points,
+        table,
+    })
+}
+
+fn run_points(
+    options: &SweepOptions,
+    path: &Path,
+    plan: &[([f64; 3], u64)],
+    folder: &RunFolder,
+) -> Result<Vec<Point>> {
+    let bar = options.progress.bar("sweep", plan.len());
+    let mut points = Vec::with_capacity(plan.len());
+    for (k, &(w, seed)) in plan.iter().enumerate() {
+        let name =
+            PathBuf::from("points").join(format!("{k:02}-l{}-p{}-f{}-s{seed}", w[0], w[1], w[2]));
+        let run = RunOptions {
+            scenario: path.display().to_string(),
+            overrides: point_overrides(&options.overrides, w, seed),
+            out: Some(folder.path(&name.display().to_string())),
+            runs: options.runs.clone(),
+            threads: options.threads,
+            progress: Progress::hidden(),
+        };
+        let finished =
+            experiment::run(&run).with_context(|| format!("weights {w:?}, seed {seed}"))?;
+        let summary = std::fs::read_to_string(finished.folder.join("summary.json"))
+            .context("reading a point's summary.json")?;
+        let summary: Value = serde_json::from_str(&summary).context("a point's summary.json")?;
+        points.push(point(&summary, w, seed, name)?);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    Ok(points)
+}
+
+/// The scenario's seed after the overrides (the seed a plain `hsome experiment` would use).
+fn scenario_seed(path: &Path, overrides: &[Override]) -> Result<u64> {
+    let loaded = scenario::load(path, overrides)?;
+    Ok(loaded.seed())
+}
+
+fn point_overrides(common: &[Override], w: [f64; 3], seed: u64) -> Vec<Override> {
+    let own = [
+        format!("seed={seed}"),
+        format!("reproduction.weights.lambda={:?}", w[0]),
+        format!("reproduction.weights.psi={:?}", w[1]),
+        format!("reproduction.weights.phi={:?}", w[2]),
+    ];
+    common
+        .iter()
+        .cloned()
+        .chain(own.iter().filter_map(|s| Override::parse(s).ok()))
+        .collect()
+}
+
+fn point(summary: &Value, weights: [f64; 3], seed: u64, folder: PathBuf) -> Result<Point> {
+    let count = |key: &str| {
+        summary[key]
+            .as_u64()
+            .map(|n| n as usize)
+            .with_context(|| format!("summary.json has no count `{key}`"))
+    };
+    let outcomes = summary["outcomes"]
+        .as_object()
+        .map(|o| {
+            o.iter()
+                .filter_map(|(k, v)| Some((k.clone(), v.as_u64()? as usize)))
+                .collect()
+        })
+        .unwrap_or_default();
+    Ok(Point {
+        weights,
+        seed,
+        trials: count("trials")?,
+        success: count("success")?,
+        criteria_met: summary["criteria_met"].as_bool().unwrap_or(false),
+        outcomes,
+        folder,
+    })
+}
+
+/// Writes `sweep.csv` and `report.md`; returns the markdown table.
+fn write_results(folder: &RunFolder, points: &[Point]) -> Result<String> {
+    let classes: BTreeSet<&str> = points
+        .iter()
+        .flat_map(|p| p.outcomes.iter().map(|(k, _)| k.as_str()))
+        .collect();
+    let mut csv = csv::Writer::from_writer(Vec::new());
+    let mut header = vec![
+        "lambda",
+        "psi",
+        "phi",
+        "seed",
+        "trials",
+        "success",
+        "criteria_met",
+    ];
+    header.extend(classes.iter().copied());
+    header.push("run");
+    csv.write_record(&header)?;
+    let mut table = format!(
+        "| λ | ψ | φ | seed | success | criteria met |{}\n|---|---|---|---|---|---|{}\n",
+        classes
+            .iter()
+            .map(|c| format!(" {c} |"))
+            .collect::<String>(),
+        "---|".repeat(classes.len())
+    );
+    for p in points {
+        let class_counts: Vec<String> = classes
+            .iter()
+            .map(|c| {
+                let n = p
+                    .outcomes
+                    .iter()
+                    .find(|(k, _)| k == c)
+                    .map_or(0, |(_, n)| *n);
+                n.to_string()
+            })
+            .collect();
+        let mut row = vec![
+            p.weights[0].to_string(),
+            p.weights[1].to_string(),
+            p.weights[2].to_string(),
+            p.seed.to_string(),
+            p.trials.to_string(),
+            p.success.to_string(),
+            p.criteria_met.to_string(),
+        ];
+        row.extend(class_counts.iter().cloned());
+        row.push(p.folder.display().to_string());
+        csv.write_record(&row)?;
+        table.push_str(&format!(
+            "| {} | {} | {} | {} | {} of {} | {} |{}\n",
+            p.weights[0],
+            p.weights[1],
+            p.weights[2],
+            p.seed,
+            p.success,
+            p.trials,
+            if p.criteria_met { "yes" } else { "no" },
+            class_counts
+                .iter()
+                .map(|n| format!(" {n} |"))
+                .collect::<String>()
+        ));
+    }
+    table.push_str(&per_weights(points));
+    let csv = csv.into_inner().context("writing sweep.csv")?;
+    folder.write("sweep.csv", csv)?;
+    folder.write(
+        "report.md",
+        format!(
+            "# Weight sweep\n\nOne run per row; each row's complete run folder is in \
+             `points/` (column `run` of sweep.csv).\n\n{table}"
+        ),
+    )?;
+    Ok(table)
+}
+
+/// With more than one seed: each weight triple's successes over all its seeds.
+fn per_weights(points: &[Point]) -> String {
+    let mut groups: Vec<([f64; 3], Vec<&Point>)> = Vec::new();
+    for p in points {
+        match groups.iter_mut().find(|(w, _)| *w == p.weights) {
+            Some((_, g)) => g.push(p),
+            None => groups.push((p.weights, vec![p])),
+        }
+    }
+    if groups.iter().all(|(_, g)| g.len() < 2) {
+        return String::new();
+    }
+    let mut out = String::from(
+        "\nOver the seeds:\n\n| λ | ψ | φ | success | fewest | most |\n|---|---|---|---|---|---|\n",
+    );
+    for (w, g) in &groups {
+        let success: usize = g.iter().map(|p| p.success).sum();
+        let trials: usize = g.iter().map(|p| p.trials).sum();
+        let fewest = g.iter().map(|p| p.success).min().unwrap_or(0);
+        let most = g.iter().map(|p| p.success).max().unwrap_or(0);
+        out.push_str(&format!(
+            "| {} | {} | {} | {success} of {trials} | {fewest} | {most} |\n",
+            w[0], w[1], w[2]
+        ));
+    }
+    out
+}

@@ -1,0 +1,103 @@
+//! `hsome sweep`: one complete run per weight triple and seed, tabulated from the runs' own
+//! summaries, and bad sweep input refused before anything is written.
+#![allow(clippy::unwrap_used)]
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn hsome(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hsome"))
+        .args(args)
+        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."))
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_sweep_runs_each_weight_triple_with_each_seed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("sweep");
+    let o = hsome(&[
+        "sweep",
+        "double-tap",
+        "--weights",
+        "0.1,0.9,0",
+        "--weights",
+        "1,0,0",
+        "--seeds",
+        "2026,7",
+        "--set",
+        "trials=2",
+        "--set",
+        "criteria.min_success=2",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut rows = csv::Reader::from_path(out.join("sweep.csv")).unwrap();
+    let header = rows.headers().unwrap().clone();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let rows: Vec<csv::StringRecord> = rows.records().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), 4);
+    let mut with_history = 0;
+    let mut without = 0;
+    for r in &rows {
+        // Each row is its own complete run, and the table says what that run measured.
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(&r[col("run")]).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(summary["seed"].to_string(), r[col("seed")]);
+        assert_eq!(
+            summary["weights"]["psi"].as_f64().unwrap().to_string(),
+            r[col("psi")]
+        );
+        let success: usize = r[col("success")].parse().unwrap();
+        assert_eq!(summary["success"].as_u64().unwrap() as usize, success);
+        let classes: usize = [
+            "single_tap",
+            "double_tap",
+            "no_contact",
+            "other",
+            "diverged",
+        ]
+        .iter()
+        .map(|c| r[col(c)].parse::<usize>().unwrap())
+        .sum();
+        assert_eq!(classes, 2, "every trial is classified once");
+        match &r[col("psi")] {
+            "0.9" => with_history += success,
+            _ => without += success,
+        }
+    }
+    // The double tap needs the historical match (tests/tapping.rs has the 20-trial version).
+    assert_eq!(with_history, 4);
+    assert!(without < with_history, "ψ = 0 succeeded {without} times");
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("Over the seeds"), "{report}");
+}
+
+#[test]
+fn a_sweep_refuses_bad_weights_and_keys_it_sets_itself() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("sweep");
+    let cases: [(&[&str], &str); 3] = [
+        (&["--weights", "0.5,0.5,0.5"], "sum"),
+        (&["--weights", "0.5,0.5"], "three numbers"),
+        (
+            &["--weights", "0.1,0.9,0", "--set", "seed=3"],
+            "sets `seed` itself",
+        ),
+    ];
+    for (extra, expected) in cases {
+        let mut args = vec!["sweep", "double-tap", "--out", out.to_str().unwrap()];
+        args.extend(extra);
+        let o = hsome(&args);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{args:?} succeeded");
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        assert!(!out.exists(), "{args:?} left {}", out.display());
+    }
+}
