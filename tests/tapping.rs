@@ -67,7 +67,7 @@ fn a_single_tap_emerges_from_the_discounted_reward() {
 }
 
 /// Issue 7's single-tap goal, as the scenario states it. Measured: 11 of 20 with the
-/// scenario's weights (seed 2026), 10, 7 and 10 with seeds 7, 11 and 99 (docs/results.md).
+/// scenario's weights (seed 2026), 11, 7 and 7 with seeds 7, 11 and 99 (docs/results.md).
 /// Run it with `cargo test --test tapping -- --ignored`.
 #[test]
 #[ignore = "not met: 11 of 20 single taps, the scenario asks for 12 (issue 7, docs/results.md)"]

@@ -61,9 +61,14 @@ impl<'a> Names<'a> {
         self.id("actuator", MjtObjBase::mjOBJ_ACTUATOR, name)
     }
 
+    /// A joint's index.
+    pub(crate) fn joint_id(&self, name: &str) -> Result<usize, SimError> {
+        self.id("joint", MjtObjBase::mjOBJ_JOINT, name)
+    }
+
     /// A hinge or slide joint (one qpos, one dof).
     pub(crate) fn joint(&self, name: &str) -> Result<JointSlot, SimError> {
-        let id = self.id("joint", MjtObjBase::mjOBJ_JOINT, name)?;
+        let id = self.joint_id(name)?;
         let qpos = self.model.jnt_qposadr()[id] as usize;
         let dof = self.model.jnt_dofadr()[id] as usize;
         let next_q = self

@@ -35,6 +35,20 @@ pub fn load_mjcf_str(xml: &str, label: &str) -> Result<MjModel, SimError> {
     MjModel::from_xml_string(xml).map_err(|e| load_error(e.to_string()))
 }
 
+/// For every body of `model`, whether it is `root` or one of its descendants.
+pub(crate) fn subtree(model: &MjModel, root: usize) -> Vec<bool> {
+    let parent = model.body_parentid();
+    (0..model.ffi().nbody as usize)
+        .map(|mut b| {
+            // Body 0 (the world) is every tree's root and its own parent.
+            while b != 0 && b != root {
+                b = parent[b] as usize;
+            }
+            b == root
+        })
+        .collect()
+}
+
 /// An external force (and torque) on one body, world frame at the body's centre of mass,
 /// applied until simulated time `until`.
 #[derive(Debug, Clone, Copy, PartialEq)]

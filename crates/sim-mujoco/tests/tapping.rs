@@ -152,18 +152,20 @@ fn actuators_track_steps_and_demonstration_speed_motion() {
         assert!(left[1] < 0.15, "{left:?}");
         assert!(left[2] < 0.05, "{left:?}");
     }
-    // A smooth approach-retract cycle like a demonstration (elbow 0.8 rad and shoulder
-    // 0.4 rad peak to peak at 0.5 Hz, from the drawn-back pose): the servo lag stays small.
-    let mut t = world().trial(TappingPose::Retract);
+    // A smooth cycle as fast as a demonstration's strokes (elbow 0.8 rad and shoulder
+    // 0.4 rad peak to peak at 0.5 Hz, from the start pose up into free space): the servo
+    // lag stays small.
+    let mut t = world().trial(TappingPose::Start);
     let mut worst: f64 = 0.0;
     for k in 0..150 {
         let time = (k + 1) as f64 * 0.02;
         let c = 1.0 - (std::f64::consts::PI * time).cos();
-        let mut q = TappingPose::Retract.joints();
+        let mut q = TappingPose::Start.joints();
         q[3] += 0.4 * c;
         q[0] -= 0.2 * c;
         t.command(&q).unwrap();
         t.advance().unwrap();
+        assert!(t.stray_contact().is_none() && t.skin_pressure() == 0.0);
         if k > 25 {
             let err = t
                 .joint_angles()
@@ -175,7 +177,7 @@ fn actuators_track_steps_and_demonstration_speed_motion() {
         }
     }
     eprintln!("worst tracking error along a demonstration-speed cycle: {worst:.4} rad");
-    assert!(worst < 0.06, "{worst}");
+    assert!(worst < 0.03, "{worst}");
 }
 
 #[test]
@@ -268,4 +270,29 @@ fn divergence_is_an_error_not_a_panic() {
     eprintln!("{e}");
     // The trial stays failed.
     assert!(matches!(t.advance(), Err(SimError::Diverged { .. })));
+}
+
+#[test]
+fn touching_anything_but_the_skin_is_a_stray_contact() {
+    // From a start with the upper arm further out, the way to the skin runs the fingertip
+    // into the receiver's torso (the project's first start pose did; docs/worlds.md).
+    let mut t = world().trial(TappingPose::Start);
+    t.set_joints(&[0.5, 0.3, -std::f64::consts::FRAC_PI_2, -1.3, 0.0])
+        .unwrap();
+    let mut stray = None;
+    go(&mut t, TappingPose::Reach.joints(), 2.0, 0.5, |t| {
+        stray = stray.take().or_else(|| t.stray_contact());
+    });
+    assert_eq!(
+        stray,
+        Some(("fingertip".to_owned(), "receiver_torso".to_owned()))
+    );
+    // Pressing the skin from the drawn-back pose is not.
+    let mut t = world().trial(TappingPose::Retract);
+    let mut pressed: f64 = 0.0;
+    go(&mut t, TappingPose::Reach.joints(), 0.5, 0.5, |t| {
+        assert_eq!(t.stray_contact(), None);
+        pressed = pressed.max(t.skin_pressure());
+    });
+    assert!(pressed > 1.0, "{pressed}");
 }

@@ -35,6 +35,8 @@ pub struct TraceRow {
     pub fingertip: f64,
     pub skin: f64,
     pub fingertip_position: [f64; 3],
+    /// The producer's arm touched something other than the skin (`stray` in the trace).
+    pub stray_contact: bool,
     pub node: usize,
     pub im: f64,
     pub hm: f64,
@@ -106,6 +108,9 @@ pub struct TrialResult {
     /// Mean joint distance (rad) between the reproduction and its demonstration, both
     /// resampled to the same number of points.
     pub distance_to_demonstration: f64,
+    /// Time the producer's arm spent touching anything but the skin (the receiver's torso,
+    /// head or other arm, the floor), s. The demonstrations never do.
+    pub stray_contact_time: f64,
     pub success: bool,
     /// Why the trial stopped early, if it did.
     pub error: Option<String>,
@@ -308,6 +313,7 @@ impl LoopObserver<Noisy<TappingTrial<'_>>> for TraceLog {
             fingertip: 0.0,
             skin: 0.0,
             fingertip_position: [0.0; 3],
+            stray_contact: false,
             node: step.winner,
             im: step.input_match,
             hm: step.historical_match,
@@ -347,6 +353,7 @@ impl LoopObserver<Noisy<TappingTrial<'_>>> for TraceLog {
         row.fingertip = arm.fingertip_pressure();
         row.skin = arm.skin_pressure();
         row.fingertip_position = arm.fingertip_position();
+        row.stray_contact = arm.stray_contact().is_some();
         self.rows.push(row);
     }
 }
@@ -397,6 +404,11 @@ fn measure(
         goal_node_won: outcome.is_some_and(|o| o.goal.is_some()),
         decisions: outcome.map_or(0, |o| o.decisions),
         distance_to_demonstration: resampled_distance(&repro, &shown, 200),
+        stray_contact_time: rows
+            .windows(2)
+            .filter(|w| w[1].stray_contact)
+            .map(|w| w[1].time - w[0].time)
+            .sum(),
         success,
         error,
     }

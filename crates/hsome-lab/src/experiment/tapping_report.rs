@@ -131,6 +131,7 @@ fn write_trace(folder: &RunFolder, name: &str, rows: &[TraceRow], height: usize)
             "tip_x",
             "tip_y",
             "tip_z",
+            "stray",
             "node",
             "im",
             "hm",
@@ -152,6 +153,7 @@ fn write_trace(folder: &RunFolder, name: &str, rows: &[TraceRow], height: usize)
                 .chain(&r.fingertip_position)
                 .map(f64::to_string),
         );
+        row.push(u8::from(r.stray_contact).to_string());
         row.push(r.node.to_string());
         row.extend([r.im, r.hm, r.dr, r.ap, r.hm_runner_up].map(|v| v.to_string()));
         row.extend(r.level_winners.iter().map(i64::to_string));
@@ -218,19 +220,20 @@ fn report(
     let _ = writeln!(r, "## Outcomes\n\n{table}");
     let _ = writeln!(
         r,
-        "## Trials\n\n| trial | taps | outcome | rest error (rad) | time to rest (s) | demo (s) | success |\n|---|---|---|---|---|---|---|"
+        "## Trials\n\n| trial | taps | outcome | rest error (rad) | time to rest (s) | demo (s) | touching other than skin (s) | success |\n|---|---|---|---|---|---|---|---|"
     );
     for t in s.per_trial {
         let time = |v: Option<f64>| v.map_or("—".to_owned(), |v| format!("{v:.2}"));
         let _ = writeln!(
             r,
-            "| {} | {} | {} | {:.3} | {} | {} | {} |",
+            "| {} | {} | {} | {:.3} | {} | {} | {:.2} | {} |",
             t.trial,
             t.taps,
             t.outcome.name(),
             t.rest_error,
             time(t.time_to_goal),
             time(t.demonstration_time_to_goal),
+            t.stray_contact_time,
             if t.success { "yes" } else { "no" }
         );
     }

@@ -7,8 +7,9 @@
 //! `sample_every`-th period (about 8 Hz), as the paper sub-sampled its recordings. Each sample
 //! is the observation at that time, the action — the teacher's target configuration at the
 //! next sample — and the reward (1.0 on the last sample, 0 elsewhere). Every demonstration is
-//! checked against the touch sensors: it must hold exactly the requested number of
-//! fingertip-on-skin contact episodes and end at the rest pose, or it is refused.
+//! checked against the touch sensors and the contacts: it must hold exactly the requested
+//! number of fingertip-on-skin contact episodes, touch nothing but the skin, and end at the
+//! rest pose, or it is refused.
 
 use hsome_core::{Demonstration, Sample};
 use rand::{RngExt, SeedableRng};
@@ -197,6 +198,13 @@ impl TapTeacher {
             let target = plan.at(t);
             trial.command(&target)?;
             trial.advance()?;
+            if let Some((arm, other)) = trial.stray_contact() {
+                return Err(refused(format!(
+                    "seed {seed}: at {:.2} s the producer's {arm} touched {other}; a teacher \
+                     guides the hand onto the skin only",
+                    trial.time()
+                )));
+            }
             recording.push(record(&trial, target));
         }
         let skin: Vec<f64> = recording.iter().map(|r| r.skin).collect();

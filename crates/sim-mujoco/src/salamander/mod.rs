@@ -18,7 +18,7 @@ pub use model::{
 
 use crate::error::SimError;
 use crate::names::{JointSlot, Names, SensorSlot};
-use crate::physics::{Physics, load_mjcf, load_mjcf_str};
+use crate::physics::{Physics, load_mjcf, load_mjcf_str, subtree};
 use crate::world::{World, check_command};
 
 /// Observation channel names, in [`World::observe`] order.
@@ -115,17 +115,8 @@ impl SalamanderWorld {
                 name: format!("{WALL_PREFIX}*"),
             });
         }
-        let nbody = model.ffi().nbody as usize;
-        let robot_body: Vec<bool> = (0..nbody)
-            .map(|b| {
-                let mut b = b;
-                // Walk up to the tree root: the salamander's bodies all descend from the head.
-                while b != 0 && b != head {
-                    b = model.body_parentid()[b] as usize;
-                }
-                b == head
-            })
-            .collect();
+        // The salamander's bodies all descend from the head.
+        let robot_body = subtree(&model, head);
         let start_key = model
             .name_to_id(MjtObjBase::mjOBJ_KEY, "start")
             .ok_or_else(|| SimError::MissingName {

@@ -9,7 +9,7 @@ mod poses;
 
 use std::path::{Path, PathBuf};
 
-use mujoco_rs::prelude::MjModel;
+use mujoco_rs::prelude::{MjModel, MjtObjBase};
 
 pub use model::{
     ARM_JOINTS, ArmJoint, FINGERTIP_GEOM, FINGERTIP_POS, FINGERTIP_SITE, FINGERTIP_TOUCH,
@@ -19,7 +19,7 @@ pub use poses::TappingPose;
 
 use crate::error::SimError;
 use crate::names::{JointSlot, Names, SensorSlot};
-use crate::physics::{Physics, load_mjcf, load_mjcf_str};
+use crate::physics::{Physics, load_mjcf, load_mjcf_str, subtree};
 use crate::world::{World, check_command};
 
 /// Observation channel names, in [`World::observe`] order.
@@ -62,6 +62,8 @@ struct Ids {
     fingertip_geom: usize,
     skin_body: usize,
     skin_geom: usize,
+    /// Per geom: part of the producer's arm (the subtree of the first arm joint's body).
+    arm_geom: Vec<bool>,
 }
 
 /// A loaded tapping world: the shared, read-only model. Make one [`TappingTrial`] per trial.
@@ -118,6 +120,13 @@ impl TappingWorld {
             }
         }
         names.site(FINGERTIP_SITE)?;
+        let shoulder = model.jnt_bodyid()[names.joint_id(ARM_JOINTS[0].name)?] as usize;
+        let arm_body = subtree(&model, shoulder);
+        let arm_geom = model
+            .geom_bodyid()
+            .iter()
+            .map(|&b| arm_body[b as usize])
+            .collect();
         let ids = Ids {
             actuators,
             joints,
@@ -129,6 +138,7 @@ impl TappingWorld {
             fingertip_geom: names.geom(FINGERTIP_GEOM)?,
             skin_body: names.body(SKIN_BODY)?,
             skin_geom: names.geom(SKIN_GEOM)?,
+            arm_geom,
         };
         let dt = model.ffi().opt.timestep;
         let substeps = (CONTROL_PERIOD / dt).round().max(1.0) as usize;
@@ -295,6 +305,27 @@ impl TappingTrial<'_> {
             }
         }
         total
+    }
+
+    /// A contact of the producer's arm with anything but the skin, if there is one now: the
+    /// names of the arm's geom and of the other. A teacher never guides the hand into the
+    /// receiver's body, so demonstrations refuse these; reproductions count them.
+    pub fn stray_contact(&self) -> Option<(String, String)> {
+        let ids = &self.world.ids;
+        let m = &self.world.model;
+        let name = |g: usize| {
+            m.id_to_name(MjtObjBase::mjOBJ_GEOM, g)
+                .map_or_else(|| format!("geom {g}"), str::to_owned)
+        };
+        self.physics.data.contact().iter().find_map(|c| {
+            let [a, b] = [c.geom[0] as usize, c.geom[1] as usize];
+            let (arm, other) = match (ids.arm_geom[a], ids.arm_geom[b]) {
+                (true, false) => (a, b),
+                (false, true) => (b, a),
+                _ => return None,
+            };
+            (other != ids.skin_geom && c.efc_address >= 0).then(|| (name(arm), name(other)))
+        })
     }
 
     /// Touch and release events since the last call.
