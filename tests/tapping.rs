@@ -53,6 +53,13 @@ fn a_single_tap_emerges_from_the_discounted_reward() {
         outcomes["single_tap"].as_u64().unwrap() as usize,
         r.count("success")
     );
+    // A single tap leaves the demonstrated sequence: its winners stop encoding the steps of
+    // the demonstration they are taken at.
+    for t in r.summary["per_trial"].as_array().unwrap() {
+        if t["success"] == true {
+            assert!(t["lockstep"].as_f64().unwrap() < 1.0, "{t}");
+        }
+    }
     // Ablation: the same selection with φ's weight given to the historical match never
     // leaves the demonstrated double tap.
     let a = run(

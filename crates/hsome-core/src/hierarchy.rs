@@ -3,7 +3,7 @@
 use std::collections::HashSet;
 
 use crate::config::{HierarchyConfig, LayerShape};
-use crate::demonstration::{TrainingSet, check_names};
+use crate::demonstration::{Demonstration, TrainingSet, check_names};
 use crate::error::HsomeError;
 use crate::reward::bottom_values;
 use crate::sequence::{SequenceLevel, encode};
@@ -505,6 +505,21 @@ impl Hierarchy {
         self.levels[level - 1].window(node)
     }
 
+    /// For every bottom node, the steps of `demo` it wins under the training distance (empty
+    /// for nodes that win none): which moments of a demonstration a reproduction's winner
+    /// stands for.
+    pub fn encoded_steps(&self, demo: &Demonstration) -> Result<Vec<Vec<usize>>, HsomeError> {
+        let mut steps = vec![Vec::new(); self.parts.bottom_weights.len() / self.sample_dim()];
+        for (t, s) in demo.samples.iter().enumerate() {
+            steps[self.bottom_winner(&s.observation, &s.action, s.reward)?].push(t);
+        }
+        Ok(steps)
+    }
+
+    fn sample_dim(&self) -> usize {
+        self.obs_dim + self.act_dim + 1
+    }
+
     /// The bottom node that wins a sample under the training distance (the node sequence
     /// encoding would activate for it).
     pub fn bottom_winner(
@@ -522,7 +537,7 @@ impl Hierarchy {
                 self.act_dim
             )));
         }
-        let dim = self.obs_dim + self.act_dim + 1;
+        let dim = self.sample_dim();
         let s = &self.parts.scaling;
         let cw = self.parts.config.bottom.channel_weights;
         let mut best = (f64::INFINITY, 0);

@@ -24,6 +24,12 @@ fn tapping_hierarchy_reproduces_its_demonstration_in_closed_loop() {
                 .unwrap()
         })
         .collect();
+    // Each step is listed, once, under the node that encodes it.
+    let steps = h.encoded_steps(demo).unwrap();
+    assert_eq!(steps.iter().map(Vec::len).sum::<usize>(), n);
+    for (t, &j) in encoded.iter().enumerate() {
+        assert!(steps[j].contains(&t), "step {t} not under node {j}");
+    }
 
     let w = SelectionWeights::new(0.1, 0.9, 0.0).unwrap();
     let mut recall = Recall::new(&h, RecallConfig::new(w)).unwrap();

@@ -111,6 +111,10 @@ pub struct TrialResult {
     /// Time the producer's arm spent touching anything but the skin (the receiver's torso,
     /// head or other arm, the floor), s. The demonstrations never do.
     pub stray_contact_time: f64,
+    /// Fraction of decisions whose winner encodes a step of the demonstration within
+    /// [`LOCKSTEP_TOLERANCE`] of the decision's own number: 1 for a reproduction that keeps
+    /// pace with its demonstration, less for one that jumps (a single tap must).
+    pub lockstep: f64,
     pub success: bool,
     /// Why the trial stopped early, if it did.
     pub error: Option<String>,
@@ -288,7 +292,8 @@ fn reproduce_trial(
         Ok(o) => (Some(o), None),
         Err(e) => (None, Some(e.to_string())),
     };
-    let result = measure(s, demo, &log.rows, trial, outcome, error);
+    let steps = hierarchy.encoded_steps(&demo.demonstration)?;
+    let result = measure(s, demo, &log.rows, &steps, trial, outcome, error);
     Ok((log.rows, result, outcome))
 }
 
@@ -362,6 +367,7 @@ fn measure(
     s: &TappingScenario,
     demo: &TapDemonstration,
     rows: &[TraceRow],
+    steps: &[Vec<usize>],
     trial: usize,
     outcome: Option<LoopOutcome>,
     error: Option<String>,
@@ -404,13 +410,41 @@ fn measure(
         goal_node_won: outcome.is_some_and(|o| o.goal.is_some()),
         decisions: outcome.map_or(0, |o| o.decisions),
         distance_to_demonstration: resampled_distance(&repro, &shown, 200),
+        lockstep: lockstep(rows, steps),
         stray_contact_time: rows
             .windows(2)
             .filter(|w| w[1].stray_contact)
-            .map(|w| w[1].time - w[0].time)
-            .sum(),
+            .fold(0.0, |t, w| t + (w[1].time - w[0].time)),
         success,
         error,
+    }
+}
+
+/// Steps a decision may run ahead of or behind its demonstration and still count as in
+/// step: the teacher's timing varies by ±12 %.
+pub const LOCKSTEP_TOLERANCE: usize = 2;
+
+/// See [`TrialResult::lockstep`]; `steps[node]` lists the demonstration steps `node` encodes.
+fn lockstep(rows: &[TraceRow], steps: &[Vec<usize>]) -> f64 {
+    let mut decisions = 0usize;
+    let mut in_step = 0usize;
+    let mut last = None;
+    for r in rows {
+        if last == Some(r.decision) {
+            continue;
+        }
+        last = Some(r.decision);
+        decisions += 1;
+        let near = steps.get(r.node).is_some_and(|s| {
+            s.iter()
+                .any(|&t| t.abs_diff(r.decision) <= LOCKSTEP_TOLERANCE)
+        });
+        in_step += usize::from(near);
+    }
+    if decisions == 0 {
+        0.0
+    } else {
+        in_step as f64 / decisions as f64
     }
 }
 

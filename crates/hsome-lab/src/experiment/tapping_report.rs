@@ -57,7 +57,15 @@ pub fn write(
         .first()
         .map_or(0, hsome_core::Hierarchy::height);
     for (i, trace) in run.traces.iter().enumerate() {
-        write_trace(folder, &format!("traces/trial-{i:02}.csv"), trace, height)?;
+        let hierarchy = &run.hierarchies[if s.training == Training::Pooled { 0 } else { i }];
+        let steps = hierarchy.encoded_steps(&run.demonstrations[i].demonstration)?;
+        write_trace(
+            folder,
+            &format!("traces/trial-{i:02}.csv"),
+            trace,
+            height,
+            &steps,
+        )?;
     }
 
     let results = &run.results;
@@ -113,7 +121,14 @@ fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
     (n > 0).then(|| sum / n as f64)
 }
 
-fn write_trace(folder: &RunFolder, name: &str, rows: &[TraceRow], height: usize) -> Result<()> {
+/// `steps[node]`: the steps of the trial's demonstration that `node` encodes.
+fn write_trace(
+    folder: &RunFolder,
+    name: &str,
+    rows: &[TraceRow],
+    height: usize,
+    steps: &[Vec<usize>],
+) -> Result<()> {
     let path = folder.path(name);
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
@@ -133,6 +148,7 @@ fn write_trace(folder: &RunFolder, name: &str, rows: &[TraceRow], height: usize)
             "tip_z",
             "stray",
             "node",
+            "node_steps",
             "im",
             "hm",
             "dr",
@@ -155,6 +171,9 @@ fn write_trace(folder: &RunFolder, name: &str, rows: &[TraceRow], height: usize)
         );
         row.push(u8::from(r.stray_contact).to_string());
         row.push(r.node.to_string());
+        row.push(steps.get(r.node).map_or_else(String::new, |s| {
+            s.iter().map(usize::to_string).collect::<Vec<_>>().join(" ")
+        }));
         row.extend([r.im, r.hm, r.dr, r.ap, r.hm_runner_up].map(|v| v.to_string()));
         row.extend(r.level_winners.iter().map(i64::to_string));
         out.write_record(&row)?;
@@ -220,13 +239,13 @@ fn report(
     let _ = writeln!(r, "## Outcomes\n\n{table}");
     let _ = writeln!(
         r,
-        "## Trials\n\n| trial | taps | outcome | rest error (rad) | time to rest (s) | demo (s) | touching other than skin (s) | success |\n|---|---|---|---|---|---|---|---|"
+        "## Trials\n\n| trial | taps | outcome | rest error (rad) | time to rest (s) | demo (s) | touching other than skin (s) | in step | success |\n|---|---|---|---|---|---|---|---|---|"
     );
     for t in s.per_trial {
         let time = |v: Option<f64>| v.map_or("—".to_owned(), |v| format!("{v:.2}"));
         let _ = writeln!(
             r,
-            "| {} | {} | {} | {:.3} | {} | {} | {:.2} | {} |",
+            "| {} | {} | {} | {:.3} | {} | {} | {:.2} | {:.2} | {} |",
             t.trial,
             t.taps,
             t.outcome.name(),
@@ -234,6 +253,7 @@ fn report(
             time(t.time_to_goal),
             time(t.demonstration_time_to_goal),
             t.stray_contact_time,
+            t.lockstep,
             if t.success { "yes" } else { "no" }
         );
     }
