@@ -17,6 +17,10 @@ fn double_tap_is_reproduced() {
         r.table
     );
     assert_eq!(r.summary["criteria_met"], true);
+    // The hand meets nothing but the skin, as in the demonstrations.
+    for t in r.summary["per_trial"].as_array().unwrap() {
+        assert_eq!(t["stray_contact_time"].as_f64(), Some(0.0), "{t}");
+    }
 }
 
 #[test]
