@@ -166,15 +166,14 @@ fn actuators_track_steps_and_demonstration_speed_motion() {
         t.command(&q).unwrap();
         t.advance().unwrap();
         assert!(t.stray_contact().is_none() && t.skin_pressure() == 0.0);
-        if k > 25 {
-            let err = t
-                .joint_angles()
-                .iter()
-                .zip(q)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
-            worst = worst.max(err);
-        }
+        // Every period, from the first: the command of this period, reached by its end.
+        let err = t
+            .joint_angles()
+            .iter()
+            .zip(q)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        worst = worst.max(err);
     }
     eprintln!("worst tracking error along a demonstration-speed cycle: {worst:.4} rad");
     assert!(worst < 0.03, "{worst}");
