@@ -77,6 +77,30 @@ fn a_single_tap_emerges_from_the_discounted_reward() {
     assert_eq!(a.count("success"), 0, "{}", a.table);
 }
 
+#[test]
+fn the_papers_weights_give_the_papers_mix_under_the_capacity_reading() {
+    // docs/results.md, "The other reading of the historical match": with the match counted
+    // over the STM capacity, the paper's own weights give single taps, double taps and
+    // trials without contact, as the paper reports; under the default they give none.
+    let paper = [
+        "reproduction.weights.lambda=0.45",
+        "reproduction.weights.psi=0.495",
+        "reproduction.weights.phi=0.055",
+    ];
+    let capacity = run(
+        "single-tap",
+        &[&paper[..], &["reproduction.historical_match=\"capacity\""]].concat(),
+        2,
+    );
+    let outcomes = &capacity.summary["outcomes"];
+    for class in ["single_tap", "double_tap", "no_contact"] {
+        assert!(outcomes[class].as_u64().unwrap() > 0, "{}", capacity.table);
+    }
+    assert!(capacity.count("success") > 0, "{}", capacity.table);
+    let window = run("single-tap", &paper, 2);
+    assert_eq!(window.count("success"), 0, "{}", window.table);
+}
+
 /// Issue 7's single-tap goal, as the scenario states it. Measured: 11 of 20 with the
 /// scenario's weights (seed 2026), 11, 7 and 7 with seeds 7, 11 and 99 (docs/results.md).
 /// Run it with `cargo test --test tapping -- --ignored`.

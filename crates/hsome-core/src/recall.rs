@@ -3,6 +3,8 @@
 //! A [`Recall`] borrows an immutable [`Hierarchy`] and owns every buffer a step needs, all
 //! allocated in [`Recall::new`]; [`Recall::step`] does not touch the heap.
 
+use serde::{Deserialize, Serialize};
+
 use crate::error::HsomeError;
 use crate::hierarchy::Hierarchy;
 use crate::stm::{MAX_STM_CAPACITY, Memory};
@@ -59,6 +61,21 @@ impl SelectionWeights {
     }
 }
 
+/// How a level's window match `m_l(n)` is normalised (docs/algorithm.md, "Historical
+/// match"). The paper does not say; the two readings behave differently.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MatchNormalisation {
+    /// Matches over the `p_l` elements of the window so far, 1 when `p_l = 0`: a node that
+    /// continues the past exactly has HM 1 at once (this project's default).
+    #[default]
+    Window,
+    /// Matches over the capacity `D`, 0 when `p_l = 0`: evidence accumulates as each window
+    /// fills, so the HM of a followed sequence grows step by step, like the paper's
+    /// Fig. 7(a) "progressive increase".
+    Capacity,
+}
+
 /// Settings of one reproduction.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RecallConfig {
@@ -73,15 +90,18 @@ pub struct RecallConfig {
     /// whose counter is a positive multiple of `period`, so each period is primed anew by
     /// the input. `None` never resets.
     pub period: Option<usize>,
+    /// How the historical match weighs a partly filled window.
+    pub match_normalisation: MatchNormalisation,
 }
 
 impl RecallConfig {
-    /// Only the selection weights; no recovery blend, no period.
+    /// Only the selection weights; no recovery blend, no period, window-normalised HM.
     pub fn new(weights: SelectionWeights) -> RecallConfig {
         RecallConfig {
             weights,
             recovery: 0.0,
             period: None,
+            match_normalisation: MatchNormalisation::Window,
         }
     }
 
@@ -370,6 +390,7 @@ impl<'h> Recall<'h> {
     /// HM, top-down and temporally realigned (docs/algorithm.md, "Historical match").
     fn historical_match_pass(&mut self) {
         let h = self.h;
+        let normalisation = self.cfg.match_normalisation;
         let top = h.levels.len();
         for l in 1..=top {
             self.memory.live_window(l, &mut self.live[l]);
@@ -395,7 +416,7 @@ impl<'h> Recall<'h> {
                 }
             }
             for n in 0..level.used() {
-                let m = window_match(live, level.window(n));
+                let m = window_match(live, level.window(n), normalisation, h.d);
                 self.h_level[l - 1][n] = if l == top {
                     m
                 } else {
@@ -420,15 +441,17 @@ impl<'h> Recall<'h> {
     }
 }
 
-/// `m_l(n)`: fraction of the `p` live elements equal to the stored window's element at the
-/// same position (1 when `p = 0`: nothing has happened that could contradict the node).
+/// `m_l(n)`: how many of the `p` live elements equal the stored window's element at the
+/// same position, over `p` (1 when `p = 0`: nothing has happened that could contradict the
+/// node) or over the capacity `d` (0 when `p = 0`: nothing supports it yet).
 #[inline]
-fn window_match(live: &[u32], stored: &[u32]) -> f64 {
-    if live.is_empty() {
-        return 1.0;
-    }
+fn window_match(live: &[u32], stored: &[u32], normalisation: MatchNormalisation, d: usize) -> f64 {
     let same = live.iter().zip(stored).filter(|(a, b)| a == b).count();
-    same as f64 / live.len() as f64
+    match normalisation {
+        MatchNormalisation::Window if live.is_empty() => 1.0,
+        MatchNormalisation::Window => same as f64 / live.len() as f64,
+        MatchNormalisation::Capacity => same as f64 / d as f64,
+    }
 }
 
 /// The level-`l` node whose stored window has the most elements equal to `window` at the

@@ -142,6 +142,12 @@ pub fn run(
 
     let phase = Instant::now();
     let weights = selection_weights(&loaded.file, s.reproduction.weights)?;
+    // Endogenous rhythm (paper III-F): every chunk-long period is primed anew by the input.
+    let config = RecallConfig {
+        period: Some(s.demonstrator.chunk),
+        match_normalisation: s.reproduction.historical_match,
+        ..RecallConfig::new(weights)
+    };
     let control_period = world.trial()?.control_period();
     let steps = (s.reproduction.duration / control_period).round() as usize;
     let starts = &s.reproduction.starts;
@@ -152,15 +158,7 @@ pub fn run(
         .map(|k| {
             let start = starts[k / 2];
             let out = if k % 2 == 0 {
-                hsome_swim(
-                    world,
-                    &hierarchy,
-                    weights,
-                    s.demonstrator.chunk,
-                    start,
-                    steps,
-                )
-                .map(|(rows, t)| (rows, Some(t)))
+                hsome_swim(world, &hierarchy, config, start, steps).map(|(rows, t)| (rows, Some(t)))
             } else {
                 cpg_swim(world, s, start, steps).map(|rows| (rows, None))
             };
@@ -317,16 +315,11 @@ impl LoopObserver<SalamanderTrial<'_>> for Log {
 fn hsome_swim(
     world: &SalamanderWorld,
     hierarchy: &Hierarchy,
-    weights: hsome_core::SelectionWeights,
-    period: usize,
+    config: RecallConfig,
     start: [f64; 3],
     steps: usize,
 ) -> Result<(Vec<SwimRow>, (f64, f64, usize))> {
     let mut t = placed(world, start)?;
-    let config = RecallConfig {
-        period: Some(period),
-        ..RecallConfig::new(weights)
-    };
     let mut recall = Recall::new(hierarchy, config)?;
     let plan = LoopPlan {
         decisions: steps,

@@ -12,6 +12,7 @@ use super::swim::{SwimRow, SwimRun, SwimTrialResult};
 use crate::plots::{Figure, Line, Panel};
 use crate::run_folder::RunFolder;
 use crate::scenario::{Loaded, SwimCriteria, SwimScenario, Weights};
+use hsome_core::MatchNormalisation;
 
 #[derive(Debug, Serialize)]
 struct Summary<'a> {
@@ -20,6 +21,7 @@ struct Summary<'a> {
     seed: u64,
     trials: usize,
     weights: Weights,
+    historical_match: MatchNormalisation,
     duration: f64,
     criteria: &'a SwimCriteria,
     success: usize,
@@ -52,6 +54,7 @@ pub fn write(
         seed: s.seed,
         trials: run.results.len(),
         weights: s.reproduction.weights,
+        historical_match: s.reproduction.historical_match,
         duration: s.reproduction.duration,
         criteria: &s.criteria,
         success,

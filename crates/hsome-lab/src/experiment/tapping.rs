@@ -273,9 +273,9 @@ fn reproduce_trial(
         .collect();
     let mut noisy = Noisy::new(arm, &noise, derive(s.seed, Stream::SensorNoise, trial))?;
     let config = RecallConfig {
-        weights,
         recovery: r.recovery,
-        period: None,
+        match_normalisation: r.historical_match,
+        ..RecallConfig::new(weights)
     };
     let mut recall = Recall::new(hierarchy, config)?;
     let dt = noisy.control_period();

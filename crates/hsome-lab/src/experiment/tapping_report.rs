@@ -13,6 +13,7 @@ use super::tapping::{Outcome, TappingRun, TraceRow, TrialResult};
 use crate::plots::{Figure, Line, Panel};
 use crate::run_folder::RunFolder;
 use crate::scenario::{Loaded, TappingCriteria, TappingScenario, Training, Weights};
+use hsome_core::MatchNormalisation;
 
 #[derive(Debug, Serialize)]
 struct Summary<'a> {
@@ -22,6 +23,7 @@ struct Summary<'a> {
     trials: usize,
     training: Training,
     weights: Weights,
+    historical_match: MatchNormalisation,
     criteria: &'a TappingCriteria,
     /// Trials that met the criteria.
     success: usize,
@@ -84,6 +86,7 @@ pub fn write(
         trials: s.trials,
         training: s.training,
         weights: s.reproduction.weights,
+        historical_match: s.reproduction.historical_match,
         criteria: &s.criteria,
         success,
         criteria_met,
