@@ -80,9 +80,10 @@ pub fn run(options: &SweepOptions) -> Result<Swept> {
         }
     }
     let path = scenario::locate(&options.scenario)?;
-    let seeds = match options.seeds.is_empty() {
-        true => vec![scenario_seed(&path, &options.overrides)?],
-        false => options.seeds.clone(),
+    let seeds = if options.seeds.is_empty() {
+        vec![scenario_seed(&path, &options.overrides)?]
+    } else {
+        options.seeds.clone()
     };
     let plan: Vec<([f64; 3], u64)> = options
         .weights
@@ -94,7 +95,7 @@ pub fn run(options: &SweepOptions) -> Result<Swept> {
         .collect();
     // Every point's input is checked before the sweep folder exists.
     for (w, seed) in &plan {
-        scenario::load(&path, &point_overrides(&options.overrides, *w, *seed))?;
+        scenario::load(&path, &point_overrides(&options.overrides, *w, *seed)?)?;
     }
     let stem = path
         .file_stem()
@@ -126,7 +127,7 @@ fn run_points(
             PathBuf::from("points").join(format!("{k:02}-l{}-p{}-f{}-s{seed}", w[0], w[1], w[2]));
         let run = RunOptions {
             scenario: path.display().to_string(),
-            overrides: point_overrides(&options.overrides, w, seed),
+            overrides: point_overrides(&options.overrides, w, seed)?,
             out: Some(folder.path(&name.display().to_string())),
             runs: options.runs.clone(),
             threads: options.threads,
@@ -150,18 +151,18 @@ fn scenario_seed(path: &Path, overrides: &[Override]) -> Result<u64> {
     Ok(loaded.seed())
 }
 
-fn point_overrides(common: &[Override], w: [f64; 3], seed: u64) -> Vec<Override> {
+fn point_overrides(common: &[Override], w: [f64; 3], seed: u64) -> Result<Vec<Override>> {
     let own = [
         format!("seed={seed}"),
         format!("reproduction.weights.lambda={:?}", w[0]),
         format!("reproduction.weights.psi={:?}", w[1]),
         format!("reproduction.weights.phi={:?}", w[2]),
     ];
-    common
-        .iter()
-        .cloned()
-        .chain(own.iter().filter_map(|s| Override::parse(s).ok()))
-        .collect()
+    let mut all = common.to_vec();
+    for text in &own {
+        all.push(Override::parse(text).map_err(anyhow::Error::msg)?);
+    }
+    Ok(all)
 }
 
 fn point(summary: &Value, weights: [f64; 3], seed: u64, folder: PathBuf) -> Result<Point> {
