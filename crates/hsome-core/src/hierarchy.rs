@@ -509,7 +509,7 @@ impl Hierarchy {
     /// for nodes that win none): which moments of a demonstration a reproduction's winner
     /// stands for.
     pub fn encoded_steps(&self, demo: &Demonstration) -> Result<Vec<Vec<usize>>, HsomeError> {
-        let mut steps = vec![Vec::new(); self.parts.bottom_weights.len() / self.sample_dim()];
+        let mut steps = vec![Vec::new(); self.level_shape(0).nodes()];
         for (t, s) in demo.samples.iter().enumerate() {
             steps[self.bottom_winner(&s.observation, &s.action, s.reward)?].push(t);
         }

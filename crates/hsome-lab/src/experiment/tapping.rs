@@ -126,6 +126,8 @@ pub struct TappingRun {
     pub demonstrations: Vec<TapDemonstration>,
     pub hierarchies: Vec<Hierarchy>,
     pub traces: Vec<Vec<TraceRow>>,
+    /// Per trial, for every bottom node: the steps of the trial's demonstration it encodes.
+    pub node_steps: Vec<Vec<Vec<usize>>>,
     pub results: Vec<TrialResult>,
     /// Every demonstration, as one training set (what `demonstrations.csv` holds).
     pub training: TrainingSet,
@@ -202,7 +204,7 @@ pub fn run(
     let phase = Instant::now();
     let bar = progress.bar("reproduce", s.trials);
     let weights = selection_weights(&loaded.file, s.reproduction.weights)?;
-    let reproductions: Vec<(Vec<TraceRow>, TrialResult, Option<LoopOutcome>)> = (0..s.trials)
+    let reproductions: Vec<Reproduction> = (0..s.trials)
         .into_par_iter()
         .map(|i| {
             let hierarchy = &hierarchies[if s.training == Training::Pooled { 0 } else { i }];
@@ -215,14 +217,16 @@ pub fn run(
     timing.reproduce = phase.elapsed().as_secs_f64();
 
     let mut traces = Vec::with_capacity(s.trials);
+    let mut node_steps = Vec::with_capacity(s.trials);
     let mut results = Vec::with_capacity(s.trials);
-    for (trace, result, outcome) in reproductions {
+    for (trace, steps, result, outcome) in reproductions {
         if let Some(o) = outcome {
             timing.hsome_decisions += o.decide_seconds;
             timing.physics += o.physics_seconds;
             timing.decisions += o.decisions;
         }
         traces.push(trace);
+        node_steps.push(steps);
         results.push(result);
     }
     let training = set_of(
@@ -235,11 +239,20 @@ pub fn run(
         demonstrations,
         hierarchies,
         traces,
+        node_steps,
         results,
         training,
         timing,
     })
 }
+
+/// One trial's trace, its node-to-demonstration-steps map, result and loop timing.
+type Reproduction = (
+    Vec<TraceRow>,
+    Vec<Vec<usize>>,
+    TrialResult,
+    Option<LoopOutcome>,
+);
 
 fn reproduce_trial(
     s: &TappingScenario,
@@ -248,7 +261,7 @@ fn reproduce_trial(
     weights: hsome_core::SelectionWeights,
     demo: &TapDemonstration,
     trial: usize,
-) -> Result<(Vec<TraceRow>, TrialResult, Option<LoopOutcome>)> {
+) -> Result<Reproduction> {
     let r = &s.reproduction;
     let mut rng = ChaCha8Rng::seed_from_u64(derive(s.seed, Stream::Start, trial));
     let start: Vec<f64> = demo.recording[0]
@@ -294,7 +307,7 @@ fn reproduce_trial(
     };
     let steps = hierarchy.encoded_steps(&demo.demonstration)?;
     let result = measure(s, demo, &log.rows, &steps, trial, outcome, error);
-    Ok((log.rows, result, outcome))
+    Ok((log.rows, steps, result, outcome))
 }
 
 /// Records a reproduction, one row per control period.

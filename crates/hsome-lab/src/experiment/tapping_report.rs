@@ -58,15 +58,13 @@ pub fn write(
         .hierarchies
         .first()
         .map_or(0, hsome_core::Hierarchy::height);
-    for (i, trace) in run.traces.iter().enumerate() {
-        let hierarchy = &run.hierarchies[if s.training == Training::Pooled { 0 } else { i }];
-        let steps = hierarchy.encoded_steps(&run.demonstrations[i].demonstration)?;
+    for (i, (trace, steps)) in run.traces.iter().zip(&run.node_steps).enumerate() {
         write_trace(
             folder,
             &format!("traces/trial-{i:02}.csv"),
             trace,
             height,
-            &steps,
+            steps,
         )?;
     }
 
