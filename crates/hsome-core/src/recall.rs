@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::HsomeError;
 use crate::hierarchy::Hierarchy;
-use crate::stm::{MAX_STM_CAPACITY, Memory};
+use crate::stm::{MAX_STM_CAPACITY, Memory, NO_WINNER};
 
 /// The weights of Eq. 4: `AP = lambda_im * IM + psi_hm * HM + phi_dr * DR`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -61,19 +61,62 @@ impl SelectionWeights {
     }
 }
 
-/// How a level's window match `m_l(n)` is normalised (docs/algorithm.md, "Historical
-/// match"). The paper does not say; the two readings behave differently.
+/// Which reading of the historical match the reproduction uses (docs/algorithm.md §6,
+/// "Historical match"). The paper leaves the calculation to a cited work but states how it
+/// behaves; [`HistoricalMatch::Span`] is the reading that has every property it states.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
-pub enum MatchNormalisation {
-    /// Matches over the `p_l` elements of the window so far, 1 when `p_l = 0`: a node that
-    /// continues the past exactly has HM 1 at once (this project's default).
+pub enum HistoricalMatch {
+    /// Span-weighted and prospective (the default): the candidate counts as the element its
+    /// chain of windows expects next, each level's agreement is weighed by the bottom steps
+    /// one of its elements spans (`D^(l-1)`), and the sum is over the most it can reach.
+    /// Along a followed demonstration it grows with the steps since the reset.
     #[default]
+    Span,
+    /// Matches over the `p_l` elements of the window so far (1 when `p_l = 0`), levels
+    /// combined by the mean `(m + support) / 2`: 1 at once along any followed path.
     Window,
-    /// Matches over the capacity `D`, 0 when `p_l = 0`: evidence accumulates as each window
-    /// fills, so the HM of a followed sequence grows step by step, like the paper's
-    /// Fig. 7(a) "progressive increase".
+    /// Matches over the capacity `D` (0 when `p_l = 0`), levels combined by the mean: grows
+    /// within each window, but weighs the top levels least and gives every node 0 when all
+    /// windows start.
     Capacity,
+}
+
+impl HistoricalMatch {
+    /// Every reading, the default first.
+    pub const ALL: [HistoricalMatch; 3] = [
+        HistoricalMatch::Span,
+        HistoricalMatch::Window,
+        HistoricalMatch::Capacity,
+    ];
+
+    /// The name used in scenario files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            HistoricalMatch::Span => "span",
+            HistoricalMatch::Window => "window",
+            HistoricalMatch::Capacity => "capacity",
+        }
+    }
+}
+
+impl std::fmt::Display for HistoricalMatch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for HistoricalMatch {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<HistoricalMatch, String> {
+        HistoricalMatch::ALL
+            .into_iter()
+            .find(|r| r.name() == s)
+            .ok_or_else(|| {
+                format!("unknown historical match `{s}`: expected `span`, `window` or `capacity`")
+            })
+    }
 }
 
 /// Settings of one reproduction.
@@ -90,18 +133,18 @@ pub struct RecallConfig {
     /// whose counter is a positive multiple of `period`, so each period is primed anew by
     /// the input. `None` never resets.
     pub period: Option<usize>,
-    /// How the historical match weighs a partly filled window.
-    pub match_normalisation: MatchNormalisation,
+    /// Which reading of the historical match.
+    pub historical_match: HistoricalMatch,
 }
 
 impl RecallConfig {
-    /// Only the selection weights; no recovery blend, no period, window-normalised HM.
+    /// Only the selection weights; no recovery blend, no period, the default (span) HM.
     pub fn new(weights: SelectionWeights) -> RecallConfig {
         RecallConfig {
             weights,
             recovery: 0.0,
             period: None,
-            match_normalisation: MatchNormalisation::Window,
+            historical_match: HistoricalMatch::default(),
         }
     }
 
@@ -166,6 +209,10 @@ pub struct Recall<'h> {
     h_level: Vec<Vec<f64>>,
     /// Support from above, `max{H_{l+1}(N) : N predicts n next}`, per level (index l-1).
     support: Vec<Vec<f64>>,
+    /// `D^(l-1)`, the bottom steps one element of level l spans, per level (index l-1).
+    span: Vec<f64>,
+    /// `D * sum_l D^(l-1)`: the span-weighted sum of a chain that agrees everywhere.
+    span_total: f64,
     command: Vec<f64>,
     /// Live windows per level (index l): the last `p_l` winners of level l-1.
     live: Vec<[u32; MAX_STM_CAPACITY]>,
@@ -190,6 +237,10 @@ impl<'h> Recall<'h> {
         let mut sizes = vec![n0];
         sizes.extend(hierarchy.levels.iter().map(|l| l.used()));
         let memory = Memory::new(&sizes, hierarchy.d)?;
+        let span: Vec<f64> = (0..hierarchy.levels.len())
+            .map(|i| (hierarchy.d as f64).powi(i as i32))
+            .collect();
+        let span_total = hierarchy.d as f64 * span.iter().sum::<f64>();
         Ok(Recall {
             h: hierarchy,
             cfg,
@@ -211,6 +262,8 @@ impl<'h> Recall<'h> {
                 .iter()
                 .map(|l| vec![0.0; l.used()])
                 .collect(),
+            span,
+            span_total,
             command: vec![0.0; hierarchy.act_dim],
             live: vec![[0; MAX_STM_CAPACITY]; sizes.len()],
             last: None,
@@ -316,9 +369,11 @@ impl<'h> Recall<'h> {
             }
         }
 
+        let support = &self.support;
         self.memory
             .step::<std::convert::Infallible>(winner as u32, |l, window| {
-                Ok(best_match(h, l, window))
+                let support = support.get(l - 1).filter(|_| l < h.levels.len());
+                Ok(best_match(h, l, window, support.map(Vec::as_slice)))
             })
             .unwrap_or_else(|never| match never {});
 
@@ -390,7 +445,7 @@ impl<'h> Recall<'h> {
     /// HM, top-down and temporally realigned (docs/algorithm.md, "Historical match").
     fn historical_match_pass(&mut self) {
         let h = self.h;
-        let normalisation = self.cfg.match_normalisation;
+        let reading = self.cfg.historical_match;
         let top = h.levels.len();
         for l in 1..=top {
             self.memory.live_window(l, &mut self.live[l]);
@@ -415,12 +470,17 @@ impl<'h> Recall<'h> {
                     }
                 }
             }
+            let span = self.span[l - 1];
+            let d = h.d as f64;
             for n in 0..level.used() {
-                let m = window_match(live, level.window(n), normalisation, h.d);
-                self.h_level[l - 1][n] = if l == top {
-                    m
-                } else {
-                    0.5 * (m + self.support[l - 1][n])
+                let same = agreements(live, level.window(n)) as f64;
+                let support = if l < top { self.support[l - 1][n] } else { 0.0 };
+                let mean = |m: f64| if l < top { 0.5 * (m + support) } else { m };
+                self.h_level[l - 1][n] = match reading {
+                    HistoricalMatch::Span => span * (1.0 + same) + support,
+                    HistoricalMatch::Window if p == 0 => mean(1.0),
+                    HistoricalMatch::Window => mean(same / p as f64),
+                    HistoricalMatch::Capacity => mean(same / d),
                 };
             }
         }
@@ -438,36 +498,39 @@ impl<'h> Recall<'h> {
                 }
             }
         }
-    }
-}
-
-/// `m_l(n)`: how many of the `p` live elements equal the stored window's element at the
-/// same position, over `p` (1 when `p = 0`: nothing has happened that could contradict the
-/// node) or over the capacity `d` (0 when `p = 0`: nothing supports it yet).
-#[inline]
-fn window_match(live: &[u32], stored: &[u32], normalisation: MatchNormalisation, d: usize) -> f64 {
-    let same = live.iter().zip(stored).filter(|(a, b)| a == b).count();
-    match normalisation {
-        MatchNormalisation::Window if live.is_empty() => 1.0,
-        MatchNormalisation::Window => same as f64 / live.len() as f64,
-        MatchNormalisation::Capacity => same as f64 / d as f64,
-    }
-}
-
-/// The level-`l` node whose stored window has the most elements equal to `window` at the
-/// same positions; ties go to the lowest index. No node is created.
-fn best_match(h: &Hierarchy, l: usize, window: &[u32]) -> u32 {
-    let level = &h.levels[l - 1];
-    let mut best = (0usize, 0u32);
-    for n in 0..level.used() {
-        let same = window
-            .iter()
-            .zip(level.window(n))
-            .filter(|(a, b)| a == b)
-            .count();
-        if same > best.0 {
-            best = (same, n as u32);
+        if reading == HistoricalMatch::Span {
+            for &j in &h.occupied {
+                self.hm[j] /= self.span_total;
+            }
         }
     }
-    best.1
+}
+
+/// How many of the live elements equal the stored window's element at the same position.
+#[inline]
+fn agreements(live: &[u32], stored: &[u32]) -> usize {
+    live.iter().zip(stored).filter(|(a, b)| a == b).count()
+}
+
+/// The level-`l` node to activate when level `l-1` completes `window` during reproduction
+/// (no node is created): the node whose stored window has the most elements equal to
+/// `window` at the same positions; among those, the one the level above expects most
+/// (`support`, from this step's HM pass; `None` at the top); then the lowest index. When no
+/// node agrees with any element, no node wins ([`NO_WINNER`]): the past matches no stored
+/// context, and activating one (the expected node, or an arbitrary index) would make the
+/// levels above report an agreement that did not happen (docs/algorithm.md §6).
+fn best_match(h: &Hierarchy, l: usize, window: &[u32], support: Option<&[f64]>) -> u32 {
+    let level = &h.levels[l - 1];
+    let mut best = (0usize, f64::NEG_INFINITY, NO_WINNER);
+    for n in 0..level.used() {
+        let same = agreements(window, level.window(n));
+        if same == 0 {
+            continue;
+        }
+        let expected = support.map_or(0.0, |s| s[n]);
+        if same > best.0 || (same == best.0 && expected > best.1) {
+            best = (same, expected, n as u32);
+        }
+    }
+    best.2
 }

@@ -12,6 +12,11 @@ use crate::error::HsomeError;
 /// Largest supported STM capacity `D` (activations are stored as `u16`).
 pub const MAX_STM_CAPACITY: usize = 16;
 
+/// An update in which no node won: during reproduction, a completed window that matches no
+/// stored node and that nothing above expects (docs/algorithm.md §6). Every activation is
+/// halved (Eq. 3 with no winner) and the slot counts as a time step that matches nothing.
+pub(crate) const NO_WINNER: u32 = u32::MAX;
+
 /// Checks `1 <= d <= 16`.
 pub(crate) fn check_capacity(d: usize) -> Result<(), HsomeError> {
     if (1..=MAX_STM_CAPACITY).contains(&d) {
@@ -41,12 +46,12 @@ impl Stm {
     /// An empty map of `nodes` nodes with capacity `capacity` (D, 1..=16).
     pub fn new(nodes: usize, capacity: usize) -> Result<Stm, HsomeError> {
         check_capacity(capacity)?;
-        if nodes == 0 || nodes > u32::MAX as usize {
+        if nodes == 0 || nodes >= NO_WINNER as usize {
             return Err(HsomeError::config(
                 "nodes",
                 format!(
                     "a layer needs between 1 and {} nodes, got {nodes}",
-                    u32::MAX
+                    NO_WINNER - 1
                 ),
             ));
         }
@@ -71,10 +76,7 @@ impl Stm {
 
     /// Forgets everything (all activations 0).
     pub fn reset(&mut self) {
-        for k in 0..self.len {
-            let node = self.ring[k] as usize;
-            self.activations[node] = 0;
-        }
+        self.clear_activations();
         self.len = 0;
         self.head = 0;
     }
@@ -100,18 +102,25 @@ impl Stm {
         let d = self.capacity;
         // Halving drops the oldest bit; shifting every remembered node is equivalent and
         // touches at most D nodes.
-        for k in 0..self.len {
-            let node = self.ring[k] as usize;
-            self.activations[node] = 0;
-        }
+        self.clear_activations();
         self.ring[self.head] = winner;
         self.head = (self.head + 1) % d;
         if self.len < d {
             self.len += 1;
         }
         for age in 0..self.len {
-            let node = self.ring[(self.head + d - 1 - age) % d] as usize;
-            self.activations[node] |= 1 << (d - 1 - age);
+            let node = self.ring[(self.head + d - 1 - age) % d];
+            if node != NO_WINNER {
+                self.activations[node as usize] |= 1 << (d - 1 - age);
+            }
+        }
+    }
+
+    fn clear_activations(&mut self) {
+        for &node in &self.ring[..self.len] {
+            if node != NO_WINNER {
+                self.activations[node as usize] = 0;
+            }
         }
     }
 
@@ -125,13 +134,18 @@ impl Stm {
         self.len
     }
 
-    /// The winner of `k` updates ago (`k = 0` is the latest), if still remembered.
+    /// The winner of `k` updates ago (`k = 0` is the latest), if still remembered and if a
+    /// node won that update.
     pub fn winner_ago(&self, k: usize) -> Option<usize> {
-        (k < self.len)
-            .then(|| self.ring[(self.head + self.capacity - 1 - k) % self.capacity] as usize)
+        if k >= self.len {
+            return None;
+        }
+        let node = self.ring[(self.head + self.capacity - 1 - k) % self.capacity];
+        (node != NO_WINNER).then_some(node as usize)
     }
 
-    /// Writes the last `p` winners, oldest first, into `out[..p]`.
+    /// Writes the last `p` winners, oldest first, into `out[..p]` ([`NO_WINNER`] for an
+    /// update that no node won).
     ///
     /// # Panics
     /// If `p` exceeds the number of remembered updates or `out` is shorter than `p`.
@@ -210,7 +224,8 @@ impl Memory {
     }
 
     /// Activates `bottom` at level 0 and runs the clocks: each level whose window of D
-    /// updates completes activates the node `choose(level, window)` one level up.
+    /// updates completes activates the node `choose(level, window)` one level up
+    /// ([`NO_WINNER`]: an update that no node wins).
     pub(crate) fn step<E>(
         &mut self,
         bottom: u32,
@@ -258,7 +273,7 @@ impl Memory {
         self.fill[l] = 0;
         let node = choose(l, &self.window[..p])?;
         self.levels[l].activate_unchecked(node);
-        self.winners[l] = Some(node as usize);
+        self.winners[l] = (node != NO_WINNER).then_some(node as usize);
         Ok(())
     }
 }
@@ -284,6 +299,23 @@ mod tests {
         assert_eq!(stm.decode(), vec![2, 4, 0, 1]);
         stm.reset();
         assert!(stm.activations().iter().all(|&a| a == 0));
+    }
+
+    #[test]
+    fn an_update_without_a_winner_only_decays() {
+        let mut stm = Stm::new(3, 2).unwrap();
+        stm.activate(1).unwrap();
+        stm.activate_unchecked(NO_WINNER);
+        assert_eq!(stm.activations(), &[0, 0b01, 0]);
+        assert_eq!(stm.winner_ago(0), None);
+        assert_eq!(stm.winner_ago(1), Some(1));
+        let mut window = [0; 2];
+        stm.window_into(2, &mut window);
+        assert_eq!(window, [1, NO_WINNER]);
+        stm.activate_unchecked(NO_WINNER);
+        assert!(stm.activations().iter().all(|&a| a == 0));
+        stm.reset();
+        assert_eq!(stm.remembered(), 0);
     }
 
     #[test]

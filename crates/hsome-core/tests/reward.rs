@@ -45,7 +45,7 @@ fn shared_prefix_short_and_long_route() {
         ],
     );
 
-    let greedy = reproduce(&h, weights(0.1, 0.6, 0.3), 0, short.len());
+    let greedy = reproduce(&h, weights(0.1, 0.8, 0.1), 0, short.len());
     assert_eq!(walk(0, &greedy), short, "phi > 0 takes the short route");
 
     // Without reward the two are indistinguishable at the branch, but whichever is taken

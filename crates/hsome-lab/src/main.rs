@@ -49,6 +49,10 @@ enum Command {
         /// Selection weights λ,ψ,φ (input match, historical match, discounted reward).
         #[arg(long, default_value = "0.1,0.9,0")]
         weights: String,
+        /// Which reading of the historical match: span (the paper's, default), window or
+        /// capacity (docs/algorithm.md §6).
+        #[arg(long, value_name = "READING", default_value = "span")]
+        historical_match: hsome_core::HistoricalMatch,
         /// Where to write the chosen nodes, commands and IM, HM, DR, AP (CSV).
         #[arg(long)]
         out: PathBuf,
@@ -192,10 +196,15 @@ fn run(cli: Cli) -> Result<()> {
             model,
             observations,
             weights,
+            historical_match,
             out,
         } => {
             let weights = tools::parse_weights(&weights)?;
-            let steps = tools::recall(&model, &observations, weights, &out)?;
+            let config = hsome_core::RecallConfig {
+                historical_match,
+                ..hsome_core::RecallConfig::new(weights)
+            };
+            let steps = tools::recall(&model, &observations, config, &out)?;
             println!("replayed {steps} steps; wrote {}", out.display());
             Ok(())
         }

@@ -5,7 +5,7 @@
 use crate::config_file::{ConfigError, ConfigFile, Override, relative_to};
 use crate::tools::load_hierarchy_config;
 use anyhow::{Context, Result, bail};
-use hsome_core::{HierarchyConfig, MatchNormalisation, SelectionWeights};
+use hsome_core::{HierarchyConfig, HistoricalMatch, SelectionWeights};
 use serde::{Deserialize, Serialize};
 use sim_mujoco::closed_loop::Push;
 use sim_mujoco::demonstrator::{SwimTeacher, TapTeacher};
@@ -59,10 +59,10 @@ pub struct TappingWorldSpec {
 pub struct TappingReproduction {
     /// Selection weights λ, ψ, φ.
     pub weights: Weights,
-    /// How the historical match weighs a partly filled window: `"window"` (default) or
-    /// `"capacity"` (docs/algorithm.md).
+    /// Which reading of the historical match: `"span"` (the paper's, default), `"window"`
+    /// or `"capacity"` (docs/algorithm.md §6).
     #[serde(default)]
-    pub historical_match: MatchNormalisation,
+    pub historical_match: HistoricalMatch,
     /// Perturbation-recovery blend weight (0 disables it).
     #[serde(default)]
     pub recovery: f64,
@@ -149,10 +149,10 @@ pub struct SwimWorldSpec {
 pub struct SwimReproduction {
     /// Selection weights λ, ψ, φ (the paper: 0.01, 0.99, 0).
     pub weights: Weights,
-    /// How the historical match weighs a partly filled window: `"window"` (default) or
-    /// `"capacity"` (docs/algorithm.md).
+    /// Which reading of the historical match: `"span"` (the paper's, default), `"window"`
+    /// or `"capacity"` (docs/algorithm.md §6).
     #[serde(default)]
-    pub historical_match: MatchNormalisation,
+    pub historical_match: HistoricalMatch,
     /// Simulated seconds of each swim (HSOME's and the CPG baseline's).
     pub duration: f64,
     /// Starting placements `[x, y, yaw]` (m, m, rad); each is one trial, swum by HSOME and by

@@ -49,13 +49,13 @@ pub fn parse_weights(text: &str) -> Result<SelectionWeights> {
 pub fn recall(
     model: &Path,
     observations: &Path,
-    weights: SelectionWeights,
+    config: RecallConfig,
     out: &Path,
 ) -> Result<usize> {
     let hierarchy = Hierarchy::load(model)?;
     let rows = demo_csv::read_observations(observations, hierarchy.observation_names())
         .with_context(|| format!("the observations for {}", model.display()))?;
-    let mut recall = Recall::new(&hierarchy, RecallConfig::new(weights))?;
+    let mut recall = Recall::new(&hierarchy, config)?;
     let mut writer =
         csv::Writer::from_path(out).with_context(|| format!("creating {}", out.display()))?;
     let mut header = vec!["step".to_owned(), "node".to_owned()];

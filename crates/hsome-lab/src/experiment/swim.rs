@@ -145,7 +145,7 @@ pub fn run(
     // Endogenous rhythm (paper III-F): every chunk-long period is primed anew by the input.
     let config = RecallConfig {
         period: Some(s.demonstrator.chunk),
-        match_normalisation: s.reproduction.historical_match,
+        historical_match: s.reproduction.historical_match,
         ..RecallConfig::new(weights)
     };
     let control_period = world.trial()?.control_period();

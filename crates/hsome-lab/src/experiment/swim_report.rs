@@ -12,7 +12,7 @@ use super::swim::{SwimRow, SwimRun, SwimTrialResult};
 use crate::plots::{Figure, Line, Panel};
 use crate::run_folder::RunFolder;
 use crate::scenario::{Loaded, SwimCriteria, SwimScenario, Weights};
-use hsome_core::MatchNormalisation;
+use hsome_core::HistoricalMatch;
 
 #[derive(Debug, Serialize)]
 struct Summary<'a> {
@@ -21,7 +21,7 @@ struct Summary<'a> {
     seed: u64,
     trials: usize,
     weights: Weights,
-    historical_match: MatchNormalisation,
+    historical_match: HistoricalMatch,
     duration: f64,
     criteria: &'a SwimCriteria,
     success: usize,

@@ -287,7 +287,7 @@ fn reproduce_trial(
     let mut noisy = Noisy::new(arm, &noise, derive(s.seed, Stream::SensorNoise, trial))?;
     let config = RecallConfig {
         recovery: r.recovery,
-        match_normalisation: r.historical_match,
+        historical_match: r.historical_match,
         ..RecallConfig::new(weights)
     };
     let mut recall = Recall::new(hierarchy, config)?;

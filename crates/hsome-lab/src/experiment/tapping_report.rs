@@ -13,7 +13,7 @@ use super::tapping::{Outcome, TappingRun, TraceRow, TrialResult};
 use crate::plots::{Figure, Line, Panel};
 use crate::run_folder::RunFolder;
 use crate::scenario::{Loaded, TappingCriteria, TappingScenario, Training, Weights};
-use hsome_core::MatchNormalisation;
+use hsome_core::HistoricalMatch;
 
 #[derive(Debug, Serialize)]
 struct Summary<'a> {
@@ -23,7 +23,7 @@ struct Summary<'a> {
     trials: usize,
     training: Training,
     weights: Weights,
-    historical_match: MatchNormalisation,
+    historical_match: HistoricalMatch,
     criteria: &'a TappingCriteria,
     /// Trials that met the criteria.
     success: usize,
