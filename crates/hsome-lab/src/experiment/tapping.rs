@@ -115,6 +115,10 @@ pub struct TrialResult {
     /// [`LOCKSTEP_TOLERANCE`] of the decision's own number: 1 for a reproduction that keeps
     /// pace with its demonstration, less for one that jumps (a single tap must).
     pub lockstep: f64,
+    /// Where each skin contact of the trial's demonstration begins, in its samples (the
+    /// hierarchy's steps): their offsets modulo D, D², ... decide which of the two taps'
+    /// contexts line up in the windows of the historical match.
+    pub demonstration_tap_steps: Vec<usize>,
     pub success: bool,
     /// Why the trial stopped early, if it did.
     pub error: Option<String>,
@@ -424,6 +428,11 @@ fn measure(
         decisions: outcome.map_or(0, |o| o.decisions),
         distance_to_demonstration: resampled_distance(&repro, &shown, 200),
         lockstep: lockstep(rows, steps),
+        demonstration_tap_steps: demo
+            .contacts
+            .iter()
+            .map(|c| c.start.div_ceil(s.demonstrator.sample_every))
+            .collect(),
         stray_contact_time: rows
             .windows(2)
             .filter(|w| w[1].stray_contact)

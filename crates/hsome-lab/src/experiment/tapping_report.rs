@@ -30,6 +30,9 @@ struct Summary<'a> {
     criteria_met: bool,
     tap_counts: Vec<usize>,
     outcomes: BTreeMap<&'static str, usize>,
+    /// Trials that tapped once and reached the rest pose, however long they took: the
+    /// paper's count of single taps (V-A2), beside the criteria's stricter one.
+    single_taps_reaching_rest: usize,
     /// Over the trials that reached the goal.
     mean_time_to_goal: Option<f64>,
     mean_demonstration_time_to_goal: Option<f64>,
@@ -90,6 +93,10 @@ pub fn write(
         criteria_met,
         tap_counts: results.iter().map(|r| r.taps).collect(),
         outcomes,
+        single_taps_reaching_rest: results
+            .iter()
+            .filter(|r| r.taps == 1 && r.reached_goal)
+            .count(),
         mean_time_to_goal: mean(reached.iter().filter_map(|r| r.time_to_goal)),
         mean_demonstration_time_to_goal: mean(
             reached.iter().filter_map(|r| r.demonstration_time_to_goal),
@@ -206,6 +213,11 @@ fn outcome_table(s: &Summary<'_>) -> String {
         if s.criteria_met { "met" } else { "NOT met" }
     );
     let _ = writeln!(t, "tap counts: {:?}", s.tap_counts);
+    let _ = writeln!(
+        t,
+        "single taps that reached rest, however long they took (the paper's count): {}",
+        s.single_taps_reaching_rest
+    );
     if let (Some(r), Some(d)) = (s.mean_time_to_goal, s.mean_demonstration_time_to_goal) {
         let _ = writeln!(
             t,
