@@ -2,8 +2,8 @@
 //! back what it wrote, so the regressions check the run folder a researcher gets.
 #![allow(clippy::unwrap_used, clippy::missing_panics_doc)]
 
-use hsome_lab::config_file::Override;
 use hsome_lab::experiment::{self, RunOptions, progress::Progress};
+use hsome_lab::plan::Override;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 

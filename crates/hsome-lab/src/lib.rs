@@ -1,12 +1,14 @@
-//! The paper's experiments on MuJoCo: scenario files, trials, metrics, run folders, reports.
+//! The paper's experiments on MuJoCo: scenario files become checked plans, runners drive the
+//! worlds, metrics measure the traces, reports write the run folders. `docs/architecture.md`
+//! is the map.
 
 pub mod bench;
-pub mod config_file;
 pub mod demo_csv;
 pub mod experiment;
-pub mod metrics;
-pub mod plots;
+pub(crate) mod metrics;
+pub mod own_data;
+pub mod plan;
+pub(crate) mod report;
 pub mod run_folder;
-pub mod scenario;
 pub mod sweep;
-pub mod tools;
+pub(crate) mod trace;

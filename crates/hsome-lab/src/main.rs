@@ -3,9 +3,9 @@
 
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
-use hsome_lab::config_file::Override;
 use hsome_lab::experiment::{self, RunOptions, progress::Progress};
-use hsome_lab::{bench, sweep, tools};
+use hsome_lab::plan::Override;
+use hsome_lab::{bench, own_data, sweep};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -183,7 +183,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Experiment(args) => experiment(args),
         Command::Sweep(args) => sweep(args),
         Command::Train { config, demos, out } => {
-            let hierarchy = tools::train(&config, &demos, &out)?;
+            let hierarchy = own_data::train(&config, &demos, &out)?;
             println!(
                 "trained a hierarchy of height {} (occupied nodes per level: {:?}); wrote {}",
                 hierarchy.height(),
@@ -199,12 +199,12 @@ fn run(cli: Cli) -> Result<()> {
             historical_match,
             out,
         } => {
-            let weights = tools::parse_weights(&weights)?;
+            let weights = own_data::parse_weights(&weights)?;
             let config = hsome_core::RecallConfig {
                 historical_match,
                 ..hsome_core::RecallConfig::new(weights)
             };
-            let steps = tools::recall(&model, &observations, config, &out)?;
+            let steps = own_data::recall(&model, &observations, config, &out)?;
             println!("replayed {steps} steps; wrote {}", out.display());
             Ok(())
         }
@@ -286,7 +286,7 @@ fn sweep(args: SweepArgs) -> Result<()> {
         weights: args
             .weights
             .iter()
-            .map(|w| tools::parse_weights(w))
+            .map(|w| own_data::parse_weights(w))
             .collect::<Result<_>>()?,
         seeds: args.seeds,
         overrides: args.run.overrides(&[])?,

@@ -3,10 +3,10 @@
 //! trial and error one command, and keeps the weights' calibration seed apart from the seeds
 //! that judge them.
 
-use crate::config_file::Override;
 use crate::experiment::{self, RunOptions, progress::Progress};
+use crate::plan::{self, Override};
 use crate::run_folder::RunFolder;
-use crate::scenario;
+
 use anyhow::{Context, Result, bail};
 use hsome_core::SelectionWeights;
 use serde_json::Value;
@@ -79,7 +79,7 @@ pub fn run(options: &SweepOptions) -> Result<Swept> {
             );
         }
     }
-    let path = scenario::locate(&options.scenario)?;
+    let path = plan::locate(&options.scenario)?;
     let seeds = if options.seeds.is_empty() {
         vec![scenario_seed(&path, &options.overrides)?]
     } else {
@@ -95,7 +95,7 @@ pub fn run(options: &SweepOptions) -> Result<Swept> {
         .collect();
     // Every point's input is checked before the sweep folder exists.
     for (w, seed) in &plan {
-        scenario::load(&path, &point_overrides(&options.overrides, *w, *seed)?)?;
+        plan::load(&path, &point_overrides(&options.overrides, *w, *seed)?)?;
     }
     let stem = path
         .file_stem()
@@ -147,7 +147,7 @@ fn run_points(
 
 /// The scenario's seed after the overrides (the seed a plain `hsome experiment` would use).
 fn scenario_seed(path: &Path, overrides: &[Override]) -> Result<u64> {
-    let loaded = scenario::load(path, overrides)?;
+    let loaded = plan::load(path, overrides)?;
     Ok(loaded.seed())
 }
 

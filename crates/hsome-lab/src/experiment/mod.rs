@@ -1,22 +1,21 @@
-//! `hsome experiment`: scenario file -> demonstrate -> train -> reproduce in parallel ->
+//! `hsome experiment`: a checked plan -> demonstrate -> train -> reproduce in parallel ->
 //! measure -> a run folder that is renamed into place only when everything is written.
 
-mod output;
 pub mod progress;
-pub mod seeds;
+pub(crate) mod seeds;
 pub mod swim;
-mod swim_report;
 pub mod tapping;
-mod tapping_report;
+pub(crate) mod timing;
 
-use crate::config_file::Override;
+use crate::plan::{self, AnyPlan, Override, Plan};
+use crate::report;
 use crate::run_folder::RunFolder;
-use crate::scenario::{self, AnyScenario, Loaded, SwimScenario, TappingScenario};
 use anyhow::{Context, Result};
+use hsome_core::{Demonstration, TrainingSet};
 use progress::Progress;
-use sim_mujoco::salamander::SalamanderWorld;
-use sim_mujoco::tapping::TappingWorld;
-use std::path::PathBuf;
+use sim_mujoco::SimError;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 /// What `hsome experiment` was asked to do.
 #[derive(Debug, Clone)]
@@ -46,26 +45,34 @@ pub struct Finished {
 
 /// Runs a scenario and writes its run folder.
 pub fn run(options: &RunOptions) -> Result<Finished> {
-    let path = scenario::locate(&options.scenario)?;
+    let path = plan::locate(&options.scenario)?;
     // Everything that can be wrong with the input is found before a folder exists.
-    let loaded = scenario::load(&path, &options.overrides)?;
+    let plan = plan::load(&path, &options.overrides)?;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(n) = options.threads {
         pool = pool.num_threads(n);
     }
     let pool = pool.build().context("starting the worker threads")?;
-    // A scenario with its world loaded: the model is read before any folder exists too.
+    // A plan with its world loaded: the model is read before any folder exists too.
     enum Prepared<'a> {
-        Tapping(&'a Loaded<TappingScenario>, Box<TappingWorld>, f64),
-        Swim(&'a Loaded<SwimScenario>, Box<SalamanderWorld>, f64),
+        Tapping(
+            &'a Plan<plan::TappingPlan>,
+            Box<sim_mujoco::tapping::TappingWorld>,
+            f64,
+        ),
+        Swim(
+            &'a Plan<plan::SwimPlan>,
+            Box<sim_mujoco::salamander::SalamanderWorld>,
+            f64,
+        ),
     }
-    let prepared = match &loaded {
-        AnyScenario::Tapping(t) => {
-            let (w, secs) = tapping::load_world(t)?;
+    let prepared = match &plan {
+        AnyPlan::Tapping(t) => {
+            let (w, secs) = tapping::load(t)?;
             Prepared::Tapping(t, Box::new(w), secs)
         }
-        AnyScenario::Swim(s) => {
-            let (w, secs) = swim::load_world(s)?;
+        AnyPlan::Swim(s) => {
+            let (w, secs) = swim::load(s)?;
             Prepared::Swim(s, Box::new(w), secs)
         }
     };
@@ -81,17 +88,42 @@ pub fn run(options: &RunOptions) -> Result<Finished> {
     let result = pool.install(|| match &prepared {
         Prepared::Tapping(t, world, secs) => {
             let run = tapping::run(t, world, *secs, &options.progress)?;
-            tapping_report::write(&folder, t, &run, threads)
+            report::tapping::write(&folder, t, &run, threads)
         }
         Prepared::Swim(s, world, secs) => {
             let run = swim::run(s, world, *secs, &options.progress)?;
-            swim_report::write(&folder, s, &run, threads)
+            report::swim::write(&folder, s, &run, threads)
         }
     });
-    let (folder, (table, criteria_met)) = folder.conclude(result)?;
+    let (folder, written) = folder.conclude(result)?;
     Ok(Finished {
         folder,
-        table,
-        criteria_met,
+        table: written.table,
+        criteria_met: written.criteria_met,
     })
+}
+
+/// Loads the plan's MJCF file with `load`, timing it; an error names the scenario's key.
+fn load_world<E, W>(
+    plan: &Plan<E>,
+    load: impl Fn(&Path) -> Result<W, SimError>,
+) -> Result<(W, f64)> {
+    let started = Instant::now();
+    let world = load(&plan.model)
+        .with_context(|| format!("{}: key `world.model`", plan.file.path.display()))?;
+    Ok((world, started.elapsed().as_secs_f64()))
+}
+
+/// A training set on a world's channel names.
+fn training_set(
+    observations: &[&str],
+    actions: &[&str],
+    demos: Vec<Demonstration>,
+) -> Result<TrainingSet> {
+    let names = |c: &[&str]| c.iter().map(|n| (*n).to_owned()).collect::<Vec<_>>();
+    Ok(TrainingSet::new(
+        names(observations),
+        names(actions),
+        demos,
+    )?)
 }

@@ -6,9 +6,8 @@
 use anyhow::{Context, Result};
 use hsome_core::{Hierarchy, Recall, RecallConfig, StepView, TrainingSet};
 use rayon::prelude::*;
-use serde::Serialize;
 use sim_mujoco::World;
-use sim_mujoco::closed_loop::{LoopObserver, LoopPlan, reproduce};
+use sim_mujoco::closed_loop::{LoopObserver, LoopOutcome, LoopPlan, reproduce};
 use sim_mujoco::cpg::{Cpg, spine_offset};
 use sim_mujoco::demonstrator::SwimRecording;
 use sim_mujoco::salamander::{
@@ -16,67 +15,13 @@ use sim_mujoco::salamander::{
 };
 use std::time::Instant;
 
-use super::output::{Timing, load_model, training_set};
 use super::progress::Progress;
 use super::seeds::{Stream, derive};
-use crate::metrics::{Area, coverage, episodes, longest_stuck, mean_speed, oscillation};
-use crate::scenario::{Loaded, SwimScenario, selection_weights};
-
-/// The first seconds, from a straight body at rest, are left out of the oscillation measure.
-const START_UP_S: f64 = 2.0;
-/// Speed is measured over 1-s windows so the head's sway averages out.
-const SPEED_WINDOW_S: f64 = 1.0;
-
-/// One control period of a swim.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SwimRow {
-    pub time: f64,
-    pub observation: [f64; 2],
-    pub command: [f64; 10],
-    pub joints: [f64; 10],
-    pub head: [f64; 3],
-    pub touching_wall: bool,
-    /// HSOME's winning bottom node and its selection terms (`None` for the CPG).
-    pub decision: Option<Decision>,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Decision {
-    pub node: usize,
-    pub period_step: usize,
-    pub im: f64,
-    pub hm: f64,
-    pub ap: f64,
-}
-
-/// The measures of one swim.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SwimMeasures {
-    /// Fraction of the pool's cells the head visited.
-    pub coverage: f64,
-    /// Mean speed over 1-s windows, m/s.
-    pub speed: f64,
-    /// Longest stretch spent within the stuck radius, s.
-    pub longest_stuck: f64,
-    /// Separate episodes of touching a wall.
-    pub wall_contacts: usize,
-    /// Control periods spent touching a wall.
-    pub periods_touching_wall: usize,
-    /// Standard deviation of the tail joint after the start-up, rad: the oscillation.
-    pub tail_oscillation: f64,
-}
-
-/// One trial: HSOME and the CPG from the same start.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SwimTrialResult {
-    pub trial: usize,
-    pub start: [f64; 3],
-    pub hsome: SwimMeasures,
-    pub baseline: SwimMeasures,
-    pub coverage_ratio: f64,
-    pub speed_ratio: f64,
-    pub success: bool,
-}
+use super::timing::Timing;
+use super::{load_world, training_set};
+use crate::metrics::swim::{Area, SwimTrialResult, compare, measure};
+use crate::plan::{Plan, SwimPlan};
+use crate::trace::{Decision, SwimRow};
 
 #[derive(Debug)]
 pub struct SwimRun {
@@ -93,21 +38,32 @@ pub struct SwimRun {
     pub pool: [(f64, f64); 2],
 }
 
-/// One swim's rows, and for HSOME its decision and physics seconds and decision count.
-type Swim = (Vec<SwimRow>, Option<(f64, f64, usize)>);
-
-/// Loads the scenario's world; a missing or malformed model is an error naming the file.
-pub fn load_world(loaded: &Loaded<SwimScenario>) -> Result<(SalamanderWorld, f64)> {
-    load_model(loaded, &loaded.scenario.world.model, SalamanderWorld::load)
+/// Who swims: every trial is one swim of each from the same start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Swimmer {
+    Hsome,
+    Cpg,
 }
 
+/// One swim's rows, and for HSOME the closed loop's own account (decision and physics time).
+struct Swim {
+    rows: Vec<SwimRow>,
+    outcome: Option<LoopOutcome>,
+}
+
+/// Loads the plan's world; a missing or malformed model is an error naming the file.
+pub fn load(plan: &Plan<SwimPlan>) -> Result<(SalamanderWorld, f64)> {
+    load_world(plan, SalamanderWorld::load)
+}
+
+/// Runs every phase of a swim plan in `world`.
 pub fn run(
-    loaded: &Loaded<SwimScenario>,
+    plan: &Plan<SwimPlan>,
     world: &SalamanderWorld,
     load_seconds: f64,
     progress: &Progress,
 ) -> Result<SwimRun> {
-    let s = &loaded.scenario;
+    let s = &plan.experiment;
     let mut timing = Timing {
         load: load_seconds,
         ..Timing::default()
@@ -116,8 +72,8 @@ pub fn run(
     let phase = Instant::now();
     let bar = progress.bar("demonstrate", 1);
     let recording = s
-        .demonstrator
-        .demonstrate(world, derive(s.seed, Stream::Demonstration, 0))
+        .teacher
+        .demonstrate(world, derive(plan.seed, Stream::Demonstration, 0))
         .context("the swimming demonstrations")?;
     bar.finish();
     timing.demonstrate = phase.elapsed().as_secs_f64();
@@ -129,45 +85,41 @@ pub fn run(
         &ACTION_CHANNELS,
         recording.demonstrations(),
     )?;
-    let mut config = loaded.hierarchy.clone();
-    config.bottom.seed = derive(s.seed, Stream::Som, 0);
+    let mut config = plan.hierarchy.clone();
+    config.bottom.seed = derive(plan.seed, Stream::Som, 0);
     let hierarchy = Hierarchy::train(&config, &training).with_context(|| {
         format!(
             "training the hierarchy of {}",
-            loaded.hierarchy_path.display()
+            plan.hierarchy_path.display()
         )
     })?;
     bar.finish();
     timing.train = phase.elapsed().as_secs_f64();
 
     let phase = Instant::now();
-    let weights = selection_weights(&loaded.file, s.reproduction.weights)?;
-    // Endogenous rhythm (paper III-F): every chunk-long period is primed anew by the input.
-    let config = RecallConfig {
-        period: Some(s.demonstrator.chunk),
-        historical_match: s.reproduction.historical_match,
-        ..RecallConfig::new(weights)
-    };
     let control_period = world.trial()?.control_period();
-    let steps = (s.reproduction.duration / control_period).round() as usize;
-    let starts = &s.reproduction.starts;
-    let bar = progress.bar("swim", 2 * starts.len());
+    let steps = (s.duration / control_period).round() as usize;
+    let starts = &s.starts;
+    let jobs: Vec<(usize, Swimmer)> = (0..starts.len())
+        .flat_map(|i| [(i, Swimmer::Hsome), (i, Swimmer::Cpg)])
+        .collect();
+    let bar = progress.bar("swim", jobs.len());
     // Every trial is two independent swims; run all of them side by side.
-    let swims: Vec<Swim> = (0..2 * starts.len())
-        .into_par_iter()
-        .map(|k| {
-            let start = starts[k / 2];
-            let out = if k % 2 == 0 {
-                hsome_swim(world, &hierarchy, config, start, steps).map(|(rows, t)| (rows, Some(t)))
-            } else {
-                cpg_swim(world, s, start, steps).map(|rows| (rows, None))
+    let swims: Vec<Swim> = jobs
+        .par_iter()
+        .map(|&(i, who)| {
+            let out = match who {
+                Swimmer::Hsome => hsome_swim(world, &hierarchy, s.recall, starts[i], steps),
+                Swimmer::Cpg => cpg_swim(world, s, starts[i], steps),
             };
             bar.inc(1);
             out.with_context(|| {
                 format!(
-                    "trial {} ({})",
-                    k / 2,
-                    if k % 2 == 0 { "HSOME" } else { "CPG" }
+                    "trial {i} ({})",
+                    match who {
+                        Swimmer::Hsome => "HSOME",
+                        Swimmer::Cpg => "CPG",
+                    }
                 )
             })
         })
@@ -176,39 +128,24 @@ pub fn run(
     timing.reproduce = phase.elapsed().as_secs_f64();
 
     let (mut hsome, mut baseline) = (Vec::new(), Vec::new());
-    for (k, (rows, t)) in swims.into_iter().enumerate() {
-        if let Some((decide, physics, decisions)) = t {
-            timing.hsome_decisions += decide;
-            timing.physics += physics;
-            timing.decisions += decisions;
+    for (&(_, who), swim) in jobs.iter().zip(swims) {
+        if let Some(o) = swim.outcome {
+            timing.hsome_decisions += o.decide_seconds;
+            timing.physics += o.physics_seconds;
+            timing.decisions += o.decisions;
         }
-        if k % 2 == 0 {
-            hsome.push(rows)
-        } else {
-            baseline.push(rows)
+        match who {
+            Swimmer::Hsome => hsome.push(swim.rows),
+            Swimmer::Cpg => baseline.push(swim.rows),
         }
     }
     let [x, y] = world.pool();
     let area = Area { x, y };
     let results = (0..starts.len())
         .map(|i| {
-            let h = measure(&hsome[i], area, s, control_period);
-            let b = measure(&baseline[i], area, s, control_period);
-            let coverage_ratio = h.coverage / b.coverage.max(1e-12);
-            let speed_ratio = h.speed / b.speed.max(1e-12);
-            let c = &s.criteria;
-            let success = coverage_ratio >= c.coverage_ratio
-                && speed_ratio >= c.speed_ratio
-                && h.longest_stuck <= c.max_stuck;
-            SwimTrialResult {
-                trial: i,
-                start: starts[i],
-                hsome: h,
-                baseline: b,
-                coverage_ratio,
-                speed_ratio,
-                success,
-            }
+            let h = measure(&hsome[i], area, &s.criteria, control_period);
+            let b = measure(&baseline[i], area, &s.criteria, control_period);
+            compare(i, starts[i], h, b, &s.criteria)
         })
         .collect();
     Ok(SwimRun {
@@ -222,21 +159,6 @@ pub fn run(
         control_period,
         pool: [x, y],
     })
-}
-
-fn measure(rows: &[SwimRow], area: Area, s: &SwimScenario, dt: f64) -> SwimMeasures {
-    let path: Vec<[f64; 2]> = rows.iter().map(|r| [r.head[0], r.head[1]]).collect();
-    let touching: Vec<bool> = rows.iter().map(|r| r.touching_wall).collect();
-    let skip = ((START_UP_S / dt).round() as usize).min(rows.len());
-    let tail: Vec<f64> = rows[skip..].iter().map(|r| r.joints[5]).collect();
-    SwimMeasures {
-        coverage: coverage(&path, area, s.criteria.cell),
-        speed: mean_speed(&path, dt, (SPEED_WINDOW_S / dt).round() as usize),
-        longest_stuck: longest_stuck(&path, dt, s.criteria.stuck_radius),
-        wall_contacts: episodes(&touching),
-        periods_touching_wall: touching.iter().filter(|&&t| t).count(),
-        tail_oscillation: oscillation(&tail).0,
-    }
 }
 
 fn row(
@@ -264,14 +186,9 @@ fn placed<'w>(world: &'w SalamanderWorld, start: [f64; 3]) -> Result<SalamanderT
 }
 
 /// The baseline: the same CPG and feedback the demonstrator swims with.
-fn cpg_swim(
-    world: &SalamanderWorld,
-    s: &SwimScenario,
-    start: [f64; 3],
-    steps: usize,
-) -> Result<Vec<SwimRow>> {
+fn cpg_swim(world: &SalamanderWorld, s: &SwimPlan, start: [f64; 3], steps: usize) -> Result<Swim> {
     let mut t = placed(world, start)?;
-    let mut cpg = Cpg::new(s.demonstrator.cpg.clone())?;
+    let mut cpg = Cpg::new(s.teacher.cpg.clone())?;
     let mut rows = Vec::with_capacity(steps);
     for _ in 0..steps {
         let (left, right) = t.eyes();
@@ -281,7 +198,10 @@ fn cpg_swim(
         t.advance()?;
         rows.push(row(&t, observation, command, None));
     }
-    Ok(rows)
+    Ok(Swim {
+        rows,
+        outcome: None,
+    })
 }
 
 #[derive(Debug, Default)]
@@ -318,7 +238,7 @@ fn hsome_swim(
     config: RecallConfig,
     start: [f64; 3],
     steps: usize,
-) -> Result<(Vec<SwimRow>, (f64, f64, usize))> {
+) -> Result<Swim> {
     let mut t = placed(world, start)?;
     let mut recall = Recall::new(hierarchy, config)?;
     let plan = LoopPlan {
@@ -328,12 +248,8 @@ fn hsome_swim(
     };
     let mut log = Log::default();
     let outcome = reproduce(&mut t, &mut recall, &plan, &mut log)?;
-    Ok((
-        log.rows,
-        (
-            outcome.decide_seconds,
-            outcome.physics_seconds,
-            outcome.decisions,
-        ),
-    ))
+    Ok(Swim {
+        rows: log.rows,
+        outcome: Some(outcome),
+    })
 }

@@ -1,22 +1,11 @@
-//! HSOME on a researcher's own data: train a hierarchy from demonstration CSVs, replay it
-//! under a sequence of observations, and read hierarchy configurations.
+//! HSOME on a researcher's own data: train a hierarchy from demonstration CSVs (`hsome
+//! train`) and replay it under a sequence of observations (`hsome recall`).
 
-use crate::config_file::{ConfigFile, Override};
 use crate::demo_csv;
+use crate::plan::load_hierarchy_config;
 use anyhow::{Context, Result, bail};
-use hsome_core::{Hierarchy, HierarchyConfig, HsomeError, Recall, RecallConfig, SelectionWeights};
+use hsome_core::{Hierarchy, Recall, RecallConfig, SelectionWeights};
 use std::path::Path;
-
-/// Reads and validates a hierarchy configuration; errors name the file, line and key.
-pub fn load_hierarchy_config(path: &Path, overrides: &[Override]) -> Result<HierarchyConfig> {
-    let file = ConfigFile::read(path, overrides)?;
-    let config: HierarchyConfig = file.deserialize()?;
-    match config.validate() {
-        Ok(()) => Ok(config),
-        Err(HsomeError::Config { field, message }) => Err(file.key_error(&field, message).into()),
-        Err(other) => Err(anyhow::Error::new(other).context(path.display().to_string())),
-    }
-}
 
 /// `hsome train`: demonstrations (a CSV file or a folder of them) to a saved hierarchy.
 pub fn train(config: &Path, demos: &Path, out: &Path) -> Result<Hierarchy> {

@@ -8,11 +8,14 @@ use sim_mujoco::tapping::{ACTION_CHANNELS, OBSERVATION_CHANNELS};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use super::output::{save_figures, write_inputs};
-use super::tapping::{Outcome, TappingRun, TraceRow, TrialResult};
-use crate::plots::{Figure, Line, Panel};
+use super::plots::{Figure, Line, Panel};
+use super::{Written, save_figures, write_inputs};
+use crate::experiment::tapping::TappingRun;
+use crate::metrics::tapping::{Outcome, TrialResult};
+use crate::plan::tapping::{TappingCriteria, Training};
+use crate::plan::{Plan, TappingPlan, Weights};
 use crate::run_folder::RunFolder;
-use crate::scenario::{Loaded, TappingCriteria, TappingScenario, Training, Weights};
+use crate::trace::TraceRow;
 use hsome_core::HistoricalMatch;
 
 #[derive(Debug, Serialize)]
@@ -44,12 +47,12 @@ struct Summary<'a> {
 /// were met.
 pub fn write(
     folder: &RunFolder,
-    loaded: &Loaded<TappingScenario>,
+    plan: &Plan<TappingPlan>,
     run: &TappingRun,
     threads: usize,
-) -> Result<(String, bool)> {
-    let s = &loaded.scenario;
-    write_inputs(folder, loaded, &run.training)?;
+) -> Result<Written> {
+    let s = &plan.experiment;
+    write_inputs(folder, plan, &run.training)?;
     for (i, h) in run.hierarchies.iter().enumerate() {
         let name = match s.training {
             Training::PerTrial => format!("hierarchies/trial-{i:02}.json"),
@@ -81,13 +84,13 @@ pub fn write(
     }
     let reached: Vec<&TrialResult> = results.iter().filter(|r| r.reached_goal).collect();
     let summary = Summary {
-        scenario: &loaded.name,
+        scenario: &plan.name,
         experiment: "tapping",
-        seed: s.seed,
+        seed: plan.seed,
         trials: s.trials,
         training: s.training,
-        weights: s.reproduction.weights,
-        historical_match: s.reproduction.historical_match,
+        weights: s.recall.weights.into(),
+        historical_match: s.recall.historical_match,
         criteria: &s.criteria,
         success,
         criteria_met,
@@ -119,9 +122,12 @@ pub fn write(
     let timing_md = run.timing.markdown(threads);
     folder.write(
         "report.md",
-        report(loaded, &summary, &table, &[&timing_md, &figures_md]),
+        report(plan, &summary, &table, &[&timing_md, &figures_md]),
     )?;
-    Ok((table, criteria_met))
+    Ok(Written {
+        table,
+        criteria_met,
+    })
 }
 
 fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
@@ -227,14 +233,9 @@ fn outcome_table(s: &Summary<'_>) -> String {
     t
 }
 
-fn report(
-    loaded: &Loaded<TappingScenario>,
-    s: &Summary<'_>,
-    table: &str,
-    sections: &[&str],
-) -> String {
+fn report(plan: &Plan<TappingPlan>, s: &Summary<'_>, table: &str, sections: &[&str]) -> String {
     let mut r = String::new();
-    let _ = writeln!(r, "# {}\n\n{}\n", loaded.name, loaded.scenario.description);
+    let _ = writeln!(r, "# {}\n\n{}\n", plan.name, plan.description);
     let w = s.weights;
     let _ = writeln!(
         r,

@@ -7,11 +7,14 @@ use serde::Serialize;
 use sim_mujoco::salamander::{ACTION_CHANNELS, OBSERVATION_CHANNELS};
 use std::fmt::Write as _;
 
-use super::output::{save_figures, write_inputs};
-use super::swim::{SwimRow, SwimRun, SwimTrialResult};
-use crate::plots::{Figure, Line, Panel};
+use super::plots::{Figure, Line, Panel};
+use super::{Written, save_figures, write_inputs};
+use crate::experiment::swim::SwimRun;
+use crate::metrics::swim::SwimTrialResult;
+use crate::plan::swim::SwimCriteria;
+use crate::plan::{Plan, SwimPlan, Weights};
 use crate::run_folder::RunFolder;
-use crate::scenario::{Loaded, SwimCriteria, SwimScenario, Weights};
+use crate::trace::SwimRow;
 use hsome_core::HistoricalMatch;
 
 #[derive(Debug, Serialize)]
@@ -33,12 +36,12 @@ struct Summary<'a> {
 
 pub fn write(
     folder: &RunFolder,
-    loaded: &Loaded<SwimScenario>,
+    plan: &Plan<SwimPlan>,
     run: &SwimRun,
     threads: usize,
-) -> Result<(String, bool)> {
-    let s = &loaded.scenario;
-    write_inputs(folder, loaded, &run.training)?;
+) -> Result<Written> {
+    let s = &plan.experiment;
+    write_inputs(folder, plan, &run.training)?;
     folder.write("hierarchy.json", run.hierarchy.to_json_string())?;
     for (i, rows) in run.hsome.iter().enumerate() {
         write_trace(folder, &format!("traces/trial-{i:02}-hsome.csv"), rows)?;
@@ -49,13 +52,13 @@ pub fn write(
     let success = run.results.iter().filter(|r| r.success).count();
     let criteria_met = success >= s.criteria.min_success;
     let summary = Summary {
-        scenario: &loaded.name,
+        scenario: &plan.name,
         experiment: "swim",
-        seed: s.seed,
+        seed: plan.seed,
         trials: run.results.len(),
-        weights: s.reproduction.weights,
-        historical_match: s.reproduction.historical_match,
-        duration: s.reproduction.duration,
+        weights: s.recall.weights.into(),
+        historical_match: s.recall.historical_match,
+        duration: s.duration,
         criteria: &s.criteria,
         success,
         criteria_met,
@@ -71,16 +74,19 @@ pub fn write(
         "summary.json",
         serde_json::to_string_pretty(&summary)? + "\n",
     )?;
-    let simulated = s.reproduction.duration * 2.0 * run.results.len() as f64;
+    let simulated = s.duration * 2.0 * run.results.len() as f64;
     run.timing.write(folder, threads, simulated)?;
     let figures_md = save_figures(folder, &figures(run)?)?;
     let table = table(&summary);
     let timing_md = run.timing.markdown(threads);
     folder.write(
         "report.md",
-        report(loaded, &summary, &table, &[&timing_md, &figures_md]),
+        report(plan, &summary, &table, &[&timing_md, &figures_md]),
     )?;
-    Ok((table, criteria_met))
+    Ok(Written {
+        table,
+        criteria_met,
+    })
 }
 
 fn write_trace(folder: &RunFolder, name: &str, rows: &[SwimRow]) -> Result<()> {
@@ -176,14 +182,9 @@ fn table(s: &Summary<'_>) -> String {
     t
 }
 
-fn report(
-    loaded: &Loaded<SwimScenario>,
-    s: &Summary<'_>,
-    table: &str,
-    sections: &[&str],
-) -> String {
+fn report(plan: &Plan<SwimPlan>, s: &Summary<'_>, table: &str, sections: &[&str]) -> String {
     let mut r = String::new();
-    let _ = writeln!(r, "# {}\n\n{}\n", loaded.name, loaded.scenario.description);
+    let _ = writeln!(r, "# {}\n\n{}\n", plan.name, plan.description);
     let w = s.weights;
     let _ = writeln!(
         r,

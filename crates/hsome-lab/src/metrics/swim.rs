@@ -1,6 +1,90 @@
-//! Outcome measures of swimming computed from simulated traces: pool coverage, speed and
-//! stuck intervals. Pure functions of the recorded signals. (Taps are counted by
-//! `sim_mujoco::contact::EpisodeRule`, which the demonstrators use too.)
+//! What a swim achieved, measured from its trace: pool coverage, speed, stuck intervals,
+//! wall contacts and the body's oscillation, and how HSOME's swim compares with the CPG's
+//! from the same start. The signal measures are pure functions of the recorded signals.
+
+use serde::Serialize;
+
+use crate::plan::swim::SwimCriteria;
+use crate::trace::SwimRow;
+
+/// The first seconds, from a straight body at rest, are left out of the oscillation measure.
+const START_UP_S: f64 = 2.0;
+/// Speed is measured over 1-s windows so the head's sway averages out.
+const SPEED_WINDOW_S: f64 = 1.0;
+
+/// The measures of one swim.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SwimMeasures {
+    /// Fraction of the pool's cells the head visited.
+    pub coverage: f64,
+    /// Mean speed over 1-s windows, m/s.
+    pub speed: f64,
+    /// Longest stretch spent within the stuck radius, s.
+    pub longest_stuck: f64,
+    /// Separate episodes of touching a wall.
+    pub wall_contacts: usize,
+    /// Control periods spent touching a wall.
+    pub periods_touching_wall: usize,
+    /// Standard deviation of the tail joint after the start-up, rad: the oscillation.
+    pub tail_oscillation: f64,
+}
+
+/// One trial: HSOME and the CPG from the same start.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SwimTrialResult {
+    pub trial: usize,
+    pub start: [f64; 3],
+    pub hsome: SwimMeasures,
+    pub baseline: SwimMeasures,
+    pub coverage_ratio: f64,
+    pub speed_ratio: f64,
+    pub success: bool,
+}
+
+/// Measures one swim of `dt`-second control periods in the pool `area`.
+pub(crate) fn measure(
+    rows: &[SwimRow],
+    area: Area,
+    criteria: &SwimCriteria,
+    dt: f64,
+) -> SwimMeasures {
+    let path: Vec<[f64; 2]> = rows.iter().map(|r| [r.head[0], r.head[1]]).collect();
+    let touching: Vec<bool> = rows.iter().map(|r| r.touching_wall).collect();
+    let skip = ((START_UP_S / dt).round() as usize).min(rows.len());
+    let tail: Vec<f64> = rows[skip..].iter().map(|r| r.joints[5]).collect();
+    SwimMeasures {
+        coverage: coverage(&path, area, criteria.cell),
+        speed: mean_speed(&path, dt, (SPEED_WINDOW_S / dt).round() as usize),
+        longest_stuck: longest_stuck(&path, dt, criteria.stuck_radius),
+        wall_contacts: episodes(&touching),
+        periods_touching_wall: touching.iter().filter(|&&t| t).count(),
+        tail_oscillation: oscillation(&tail).0,
+    }
+}
+
+/// One trial: HSOME's swim judged against the CPG's from the same start.
+pub(crate) fn compare(
+    trial: usize,
+    start: [f64; 3],
+    hsome: SwimMeasures,
+    baseline: SwimMeasures,
+    criteria: &SwimCriteria,
+) -> SwimTrialResult {
+    let coverage_ratio = hsome.coverage / baseline.coverage.max(1e-12);
+    let speed_ratio = hsome.speed / baseline.speed.max(1e-12);
+    let success = coverage_ratio >= criteria.coverage_ratio
+        && speed_ratio >= criteria.speed_ratio
+        && hsome.longest_stuck <= criteria.max_stuck;
+    SwimTrialResult {
+        trial,
+        start,
+        hsome,
+        baseline,
+        coverage_ratio,
+        speed_ratio,
+        success,
+    }
+}
 
 /// An axis-aligned rectangle of the pool floor, in metres.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,0 +1,222 @@
+//! Scenario files, as researchers edit them, become checked plans. [`load`] reads a file,
+//! applies the `--set` overrides, checks every key once (errors name the file, the line and
+//! the key), resolves the paths it names, and returns a [`Plan`] that the runners consume:
+//! they never see TOML. Every key is documented in `docs/scenarios.md`.
+
+mod file;
+mod hierarchy;
+pub mod swim;
+pub mod tapping;
+
+pub use file::{ConfigError, ConfigFile, Origin, Override};
+pub use hierarchy::load_hierarchy_config;
+pub use swim::SwimPlan;
+pub use tapping::TappingPlan;
+
+use anyhow::{Context, Result, bail};
+use file::relative_to;
+use hsome_core::{HierarchyConfig, SelectionWeights};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Which experiment a scenario file describes (its top-level `experiment` key).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ExperimentKind {
+    /// The tactile-gesture experiments (double tap, single tap, with or without a push).
+    Tapping,
+    /// The salamander's swimming.
+    Swim,
+}
+
+/// Selection weights as a scenario writes them (paper Eq. 4), and as `summary.json` reports
+/// them.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Weights {
+    /// λ: weight of the input match.
+    pub lambda: f64,
+    /// ψ: weight of the historical match.
+    pub psi: f64,
+    /// φ: weight of the discounted future reward.
+    pub phi: f64,
+}
+
+impl From<SelectionWeights> for Weights {
+    fn from(w: SelectionWeights) -> Weights {
+        Weights {
+            lambda: w.lambda_im(),
+            psi: w.psi_hm(),
+            phi: w.phi_dr(),
+        }
+    }
+}
+
+/// A scenario, checked, with everything it names resolved; `E` is what only one experiment
+/// has ([`TappingPlan`] or [`SwimPlan`]).
+#[derive(Debug, Clone)]
+pub struct Plan<E> {
+    /// The scenario's name (its file stem).
+    pub name: String,
+    /// The file and its resolved text (overrides applied): what the run folder stores.
+    pub file: ConfigFile,
+    /// One line saying what the scenario shows.
+    pub description: String,
+    /// Seed of everything random in the run.
+    pub seed: u64,
+    /// The hierarchy configuration the scenario names, checked.
+    pub hierarchy: HierarchyConfig,
+    /// Where that configuration was read from.
+    pub hierarchy_path: PathBuf,
+    /// The world's MJCF file (`world.model`, resolved against the scenario's folder).
+    pub model: PathBuf,
+    /// The experiment's own part.
+    pub experiment: E,
+}
+
+/// A plan of either experiment.
+#[derive(Debug, Clone)]
+pub enum AnyPlan {
+    Tapping(Box<Plan<TappingPlan>>),
+    Swim(Box<Plan<SwimPlan>>),
+}
+
+impl AnyPlan {
+    /// The run's seed, overrides applied.
+    pub fn seed(&self) -> u64 {
+        match self {
+            AnyPlan::Tapping(t) => t.seed,
+            AnyPlan::Swim(s) => s.seed,
+        }
+    }
+}
+
+/// The keys every scenario has, as the file writes them.
+pub(crate) struct Common<'a> {
+    pub description: &'a str,
+    pub seed: u64,
+    pub hierarchy: &'a str,
+    pub model: &'a str,
+}
+
+/// Finds a scenario: an existing path as it is, otherwise `scenarios/<name>.toml`.
+pub fn locate(name_or_path: &str) -> Result<PathBuf> {
+    let direct = PathBuf::from(name_or_path);
+    if direct.is_file() || name_or_path.ends_with(".toml") {
+        return Ok(direct);
+    }
+    let file = format!("{name_or_path}.toml");
+    let candidates = [
+        PathBuf::from("scenarios").join(&file),
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenarios")
+            .join(&file),
+    ];
+    match candidates.iter().find(|p| p.is_file()) {
+        Some(found) => Ok(found.clone()),
+        None => bail!(
+            "no scenario named `{name_or_path}`: {} does not exist (give a scenario name from \
+             scenarios/ or a path to a .toml file)",
+            candidates[0].display()
+        ),
+    }
+}
+
+/// Reads, overrides and checks a scenario file.
+pub fn load(path: &Path, overrides: &[Override]) -> Result<AnyPlan> {
+    let file = ConfigFile::read(path, overrides)?;
+    match file.top_level_str("experiment") {
+        Some("tapping") => Ok(AnyPlan::Tapping(Box::new(tapping::plan(file)?))),
+        Some("swim") => Ok(AnyPlan::Swim(Box::new(swim::plan(file)?))),
+        Some(other) => Err(file
+            .key_error(
+                "experiment",
+                format!("`{other}` is not an experiment; expected \"tapping\" or \"swim\""),
+            )
+            .into()),
+        None => Err(file
+            .key_error(
+                "experiment",
+                "missing: expected experiment = \"tapping\" or \"swim\"",
+            )
+            .into()),
+    }
+}
+
+/// The plan's common part around the experiment's own, with the hierarchy configuration
+/// read and the model's path resolved.
+pub(crate) fn assemble<E>(file: ConfigFile, common: Common<'_>, experiment: E) -> Result<Plan<E>> {
+    let path = file.path.clone();
+    let hierarchy_path = relative_to(&path, common.hierarchy);
+    let hierarchy = load_hierarchy_config(&hierarchy_path, &[])
+        .with_context(|| format!("{}: the hierarchy it names", path.display()))?;
+    Ok(Plan {
+        name: path.file_stem().map_or_else(
+            || "scenario".to_owned(),
+            |s| s.to_string_lossy().into_owned(),
+        ),
+        description: common.description.to_owned(),
+        seed: common.seed,
+        hierarchy,
+        hierarchy_path,
+        model: relative_to(&path, common.model),
+        experiment,
+        file,
+    })
+}
+
+/// The checks a plan's keys share; each error names the key and what was expected.
+pub(crate) struct Checks<'a> {
+    pub file: &'a ConfigFile,
+}
+
+impl Checks<'_> {
+    /// A count or size of at least 1.
+    pub fn at_least_one(&self, key: &str, v: usize) -> Result<usize, ConfigError> {
+        if v == 0 {
+            Err(self.file.key_error(key, "must be at least 1"))
+        } else {
+            Ok(v)
+        }
+    }
+
+    /// A finite number >= 0.
+    pub fn non_negative(&self, key: &str, v: f64) -> Result<f64, ConfigError> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(self
+                .file
+                .key_error(key, format!("must be a finite number >= 0, got {v}")))
+        }
+    }
+
+    /// A finite number > 0.
+    pub fn positive(&self, key: &str, v: f64) -> Result<f64, ConfigError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(self
+                .file
+                .key_error(key, format!("must be a finite number > 0, got {v}")))
+        }
+    }
+
+    /// The selection weights of Eq. 4 (`reproduction.weights`).
+    pub fn weights(&self, w: Weights) -> Result<SelectionWeights, ConfigError> {
+        SelectionWeights::new(w.lambda, w.psi, w.phi)
+            .map_err(|e| self.file.key_error("reproduction.weights", e.to_string()))
+    }
+
+    /// `criteria.min_success` cannot exceed the trials there are.
+    pub fn min_success(&self, min: usize, trials: usize, what: &str) -> Result<usize, ConfigError> {
+        if min > trials {
+            Err(self.file.key_error(
+                "criteria.min_success",
+                format!("{min} successes cannot happen in {trials} {what}"),
+            ))
+        } else {
+            Ok(min)
+        }
+    }
+}

@@ -1,0 +1,141 @@
+//! The swimming scenario: its file's keys and the plan they make.
+
+use super::file::ConfigFile;
+use super::{Checks, Common, ExperimentKind, Plan, Weights, assemble};
+use anyhow::Result;
+use hsome_core::{HistoricalMatch, RecallConfig};
+use serde::{Deserialize, Serialize};
+use sim_mujoco::demonstrator::SwimTeacher;
+
+/// What a swim trial must achieve relative to the CPG baseline from the same start.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SwimCriteria {
+    /// HSOME's pool coverage must be at least this fraction of the CPG's.
+    pub coverage_ratio: f64,
+    /// HSOME's mean speed must be at least this fraction of the CPG's.
+    pub speed_ratio: f64,
+    /// No stuck interval may last longer than this, s.
+    pub max_stuck: f64,
+    /// Trials that must meet all three.
+    pub min_success: usize,
+    /// Side of the square cells coverage counts, m.
+    #[serde(default = "default_cell")]
+    pub cell: f64,
+    /// Stuck = staying within this radius of where the stretch began, m.
+    #[serde(default = "default_stuck_radius")]
+    pub stuck_radius: f64,
+}
+
+fn default_cell() -> f64 {
+    0.5
+}
+
+fn default_stuck_radius() -> f64 {
+    0.5
+}
+
+/// The salamander experiment (paper IV-B, V-B), checked.
+#[derive(Debug, Clone)]
+pub struct SwimPlan {
+    /// The CPG teacher and how its log is cut into chunks.
+    pub teacher: SwimTeacher,
+    /// How HSOME selects: the weights, the historical match reading, and the endogenous
+    /// period (one chunk: paper III-F).
+    pub recall: RecallConfig,
+    /// Simulated seconds of each swim (HSOME's and the CPG baseline's).
+    pub duration: f64,
+    /// Starting placements `[x, y, yaw]` (m, m, rad); each is one trial, swum by HSOME and by
+    /// the CPG baseline alike.
+    pub starts: Vec<[f64; 3]>,
+    /// What counts as success.
+    pub criteria: SwimCriteria,
+}
+
+/// The file's keys (docs/scenarios.md, "Swim").
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SwimFile {
+    #[allow(dead_code, reason = "read by `plan::load` to choose this file's shape")]
+    experiment: ExperimentKind,
+    #[serde(default)]
+    description: String,
+    seed: u64,
+    hierarchy: String,
+    world: WorldFile,
+    #[serde(default)]
+    demonstrator: SwimTeacher,
+    reproduction: ReproductionFile,
+    criteria: SwimCriteria,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WorldFile {
+    model: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ReproductionFile {
+    weights: Weights,
+    #[serde(default)]
+    historical_match: HistoricalMatch,
+    duration: f64,
+    starts: Vec<[f64; 3]>,
+}
+
+/// Checks every key of a swim file and builds its plan.
+pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
+    let f: SwimFile = file.deserialize()?;
+    let check = Checks { file: &file };
+    let r = &f.reproduction;
+    let c = &f.criteria;
+    let weights = check.weights(r.weights)?;
+    let duration = check.positive("reproduction.duration", r.duration)?;
+    check.positive("criteria.cell", c.cell)?;
+    check.positive("criteria.stuck_radius", c.stuck_radius)?;
+    check.positive("criteria.max_stuck", c.max_stuck)?;
+    check.non_negative("criteria.coverage_ratio", c.coverage_ratio)?;
+    check.non_negative("criteria.speed_ratio", c.speed_ratio)?;
+    if r.starts.is_empty() {
+        return Err(file
+            .key_error(
+                "reproduction.starts",
+                "needs at least one start [x, y, yaw]",
+            )
+            .into());
+    }
+    if r.starts.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(file
+            .key_error("reproduction.starts", "every start must be finite")
+            .into());
+    }
+    check.min_success(c.min_success, r.starts.len(), "trials (starts)")?;
+    let t = &f.demonstrator;
+    if t.chunk == 0 || t.count == 0 || t.swims == 0 {
+        return Err(file
+            .key_error("demonstrator", "chunk, count and swims must be at least 1")
+            .into());
+    }
+    // Endogenous rhythm (paper III-F): every chunk-long period is primed anew by the input.
+    let recall = RecallConfig {
+        period: Some(t.chunk),
+        historical_match: r.historical_match,
+        ..RecallConfig::new(weights)
+    };
+    let experiment = SwimPlan {
+        teacher: t.clone(),
+        recall,
+        duration,
+        starts: r.starts.clone(),
+        criteria: c.clone(),
+    };
+    let common = Common {
+        description: &f.description,
+        seed: f.seed,
+        hierarchy: &f.hierarchy,
+        model: &f.world.model,
+    };
+    assemble(file, common, experiment)
+}

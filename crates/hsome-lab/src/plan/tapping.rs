@@ -1,0 +1,187 @@
+//! The tapping scenario: its file's keys and the plan they make.
+
+use super::file::ConfigFile;
+use super::{Checks, Common, ExperimentKind, Plan, Weights, assemble};
+use anyhow::Result;
+use hsome_core::{HistoricalMatch, RecallConfig};
+use serde::{Deserialize, Serialize};
+use sim_mujoco::closed_loop::Push;
+use sim_mujoco::demonstrator::TapTeacher;
+
+/// How hierarchies are trained for the trials of a tapping scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Training {
+    /// The paper's protocol: a trial is one demonstration and one reproduction, so each
+    /// trial trains its own hierarchy on its own demonstration.
+    #[default]
+    PerTrial,
+    /// One hierarchy trained on all demonstrations, shared by every trial.
+    Pooled,
+}
+
+/// What a tapping trial must achieve to count as a success, and how many must.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TappingCriteria {
+    /// Fingertip-on-skin contact episodes a successful trial has.
+    pub taps: usize,
+    /// How close (rad, every joint) the arm must end to the demonstration's rest pose.
+    pub goal_tolerance: f64,
+    /// Trials (of `trials`) that must succeed for the run to meet its criteria.
+    pub min_success: usize,
+    /// With `true`, successful trials must also reach the goal sooner than their
+    /// demonstration did (the single tap's "reach a goal faster").
+    #[serde(default)]
+    pub sooner_than_demonstration: bool,
+}
+
+/// A tapping experiment, checked: demonstrations by the scripted teacher, HSOME trained on
+/// them, reproductions measured by their taps and final pose.
+#[derive(Debug, Clone)]
+pub struct TappingPlan {
+    /// Number of trials (the paper: 20).
+    pub trials: usize,
+    /// `per-trial` (the paper's protocol) or `pooled`.
+    pub training: Training,
+    /// The scripted teacher.
+    pub teacher: TapTeacher,
+    /// How HSOME selects (weights, recovery blend, historical match reading).
+    pub recall: RecallConfig,
+    /// How each reproduction runs in the world.
+    pub reproduction: TapReproduction,
+    /// What counts as success.
+    pub criteria: TappingCriteria,
+}
+
+/// What a tapping reproduction does in the world, besides HSOME's own settings.
+#[derive(Debug, Clone)]
+pub struct TapReproduction {
+    /// Most decisions a trial may take; a trial ends earlier when a goal node wins.
+    pub max_decisions: usize,
+    /// Seconds simulated after the goal node has won, so the arm arrives where it sends it.
+    pub settle: f64,
+    /// Uniform jitter of the start pose around the demonstration's, rad per joint.
+    pub start_jitter: f64,
+    /// Standard deviation of the joint-angle readings' noise, rad.
+    pub angle_noise: f64,
+    /// Standard deviation of the pressure readings' noise, N.
+    pub pressure_noise: f64,
+    /// Pushes on the producer's arm.
+    pub push: Vec<Push>,
+}
+
+/// The file's keys (docs/scenarios.md, "Tapping").
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TappingFile {
+    #[allow(dead_code, reason = "read by `plan::load` to choose this file's shape")]
+    experiment: ExperimentKind,
+    #[serde(default)]
+    description: String,
+    seed: u64,
+    trials: usize,
+    hierarchy: String,
+    #[serde(default)]
+    training: Training,
+    world: WorldFile,
+    #[serde(default)]
+    demonstrator: TapTeacher,
+    reproduction: ReproductionFile,
+    criteria: TappingCriteria,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WorldFile {
+    model: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ReproductionFile {
+    weights: Weights,
+    #[serde(default)]
+    historical_match: HistoricalMatch,
+    #[serde(default)]
+    recovery: f64,
+    max_decisions: usize,
+    #[serde(default = "default_settle")]
+    settle: f64,
+    #[serde(default)]
+    start_jitter: f64,
+    #[serde(default)]
+    angle_noise: f64,
+    #[serde(default)]
+    pressure_noise: f64,
+    #[serde(default)]
+    push: Vec<Push>,
+}
+
+fn default_settle() -> f64 {
+    1.0
+}
+
+/// Checks every key of a tapping file and builds its plan.
+pub(super) fn plan(file: ConfigFile) -> Result<Plan<TappingPlan>> {
+    let f: TappingFile = file.deserialize()?;
+    let check = Checks { file: &file };
+    f.demonstrator
+        .validate()
+        .map_err(|e| file.key_error("demonstrator", e.to_string()))?;
+    let trials = check.at_least_one("trials", f.trials)?;
+    let r = &f.reproduction;
+    let max_decisions = check.at_least_one("reproduction.max_decisions", r.max_decisions)?;
+    check.at_least_one("demonstrator.taps", f.demonstrator.taps)?;
+    check.at_least_one("demonstrator.sample_every", f.demonstrator.sample_every)?;
+    let weights = check.weights(r.weights)?;
+    if !(0.0..=1.0).contains(&r.recovery) {
+        return Err(file
+            .key_error(
+                "reproduction.recovery",
+                format!("must be in [0, 1], got {}", r.recovery),
+            )
+            .into());
+    }
+    let reproduction = TapReproduction {
+        max_decisions,
+        settle: check.non_negative("reproduction.settle", r.settle)?,
+        start_jitter: check.non_negative("reproduction.start_jitter", r.start_jitter)?,
+        angle_noise: check.non_negative("reproduction.angle_noise", r.angle_noise)?,
+        pressure_noise: check.non_negative("reproduction.pressure_noise", r.pressure_noise)?,
+        push: r.push.clone(),
+    };
+    check.non_negative("criteria.goal_tolerance", f.criteria.goal_tolerance)?;
+    check.min_success(f.criteria.min_success, trials, "trials")?;
+    for p in &r.push {
+        if !(p.duration.is_finite() && p.duration >= 0.0) || p.force.iter().any(|f| !f.is_finite())
+        {
+            return Err(file
+                .key_error(
+                    "reproduction.push",
+                    "force must be finite and duration >= 0",
+                )
+                .into());
+        }
+    }
+    let recall = RecallConfig {
+        recovery: r.recovery,
+        historical_match: r.historical_match,
+        ..RecallConfig::new(weights)
+    };
+    let experiment = TappingPlan {
+        trials,
+        training: f.training,
+        teacher: f.demonstrator.clone(),
+        recall,
+        reproduction,
+        criteria: f.criteria.clone(),
+    };
+    let common = Common {
+        description: &f.description,
+        seed: f.seed,
+        hierarchy: &f.hierarchy,
+        model: &f.world.model,
+    };
+    assemble(file, common, experiment)
+}

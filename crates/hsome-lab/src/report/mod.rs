@@ -1,0 +1,50 @@
+//! What a run folder holds besides its numbers: the inputs as run, the figures, and
+//! `report.md`. One file per experiment writes its summary, traces and report.
+
+pub(crate) mod plots;
+pub(crate) mod swim;
+pub(crate) mod tapping;
+
+use anyhow::{Context, Result};
+use hsome_core::TrainingSet;
+use std::fmt::Write as _;
+
+use crate::demo_csv;
+use crate::plan::Plan;
+use crate::run_folder::RunFolder;
+use plots::Figure;
+
+/// The scenario and hierarchy configuration as run, and the demonstrations.
+pub(crate) fn write_inputs<E>(
+    folder: &RunFolder,
+    plan: &Plan<E>,
+    demonstrations: &TrainingSet,
+) -> Result<()> {
+    folder.write("scenario.toml", &plan.file.text)?;
+    let hierarchy =
+        toml::to_string_pretty(&plan.hierarchy).context("writing the hierarchy configuration")?;
+    folder.write("hierarchy.toml", hierarchy)?;
+    demo_csv::write(&folder.path("demonstrations.csv"), demonstrations)
+}
+
+/// Saves each figure as SVG and PNG and returns its section of `report.md`.
+pub(crate) fn save_figures(folder: &RunFolder, figures: &[(String, Figure)]) -> Result<String> {
+    let mut md = String::from("## Figures\n\n");
+    for (stem, figure) in figures {
+        figure.save(&folder.path(stem))?;
+        let _ = writeln!(
+            md,
+            "### {}\n\n![{}]({stem}.png)\n\n([SVG]({stem}.svg))\n",
+            figure.title, figure.title
+        );
+    }
+    Ok(md)
+}
+
+/// What a report writer hands back to the command that ran the experiment.
+pub(crate) struct Written {
+    /// The outcome table printed at the end (also in `report.md`).
+    pub table: String,
+    /// Whether the scenario's `[criteria]` were met.
+    pub criteria_met: bool,
+}
