@@ -56,7 +56,7 @@ impl Scaling {
 
 /// What a hierarchy file stores: everything else is derived (and re-derived on load).
 #[derive(Debug, Clone)]
-pub(crate) struct Parts {
+pub(crate) struct StoredHierarchy {
     pub(crate) config: HierarchyConfig,
     pub(crate) observation_names: Vec<String>,
     pub(crate) action_names: Vec<String>,
@@ -76,7 +76,7 @@ pub(crate) struct Parts {
 /// number of [`crate::Recall`]s.
 #[derive(Debug, Clone)]
 pub struct Hierarchy {
-    pub(crate) parts: Parts,
+    pub(crate) stored: StoredHierarchy,
     pub(crate) d: usize,
     pub(crate) obs_dim: usize,
     pub(crate) act_dim: usize,
@@ -159,7 +159,7 @@ impl Hierarchy {
         }
         let layers = &config.layers[..height - 1];
         let levels = encode(&winners, config.stm_capacity, n0, layers)?;
-        let parts = Parts {
+        let stored = StoredHierarchy {
             config: config.clone(),
             observation_names: set.observation_names().to_vec(),
             action_names: set.action_names().to_vec(),
@@ -178,24 +178,24 @@ impl Hierarchy {
                 })
                 .collect(),
         };
-        Hierarchy::assemble(parts)
+        Hierarchy::assemble(stored)
     }
 
-    /// Validates stored parts and derives everything the reproduction needs. Used by
+    /// Validates a stored hierarchy and derives everything the reproduction needs. Used by
     /// training and by loading, so a file is held to exactly the invariants training creates.
-    pub(crate) fn assemble(parts: Parts) -> Result<Hierarchy, HsomeError> {
+    pub(crate) fn assemble(stored: StoredHierarchy) -> Result<Hierarchy, HsomeError> {
         let bad = |m: String| HsomeError::format(m);
-        let config = &parts.config;
+        let config = &stored.config;
         config.validate()?;
-        check_names("observation", &parts.observation_names)?;
-        check_names("action", &parts.action_names)?;
+        check_names("observation", &stored.observation_names)?;
+        check_names("action", &stored.action_names)?;
         let d = config.stm_capacity;
-        let (no, na) = (parts.observation_names.len(), parts.action_names.len());
+        let (no, na) = (stored.observation_names.len(), stored.action_names.len());
         if no == 0 {
             return Err(bad("at least one observation channel is needed".into()));
         }
         let dim = no + na + 1;
-        let s = &parts.scaling;
+        let s = &stored.scaling;
         if s.offset.len() != dim || s.scale.len() != dim {
             return Err(bad(format!(
                 "scaling must have {dim} values (observations + actions + reward), has {} offsets and {} scales",
@@ -210,7 +210,7 @@ impl Hierarchy {
                 "scaling offsets must be finite and scales finite and > 0".into(),
             ));
         }
-        let shape = parts.bottom_shape;
+        let shape = stored.bottom_shape;
         if shape
             != (LayerShape {
                 rows: config.bottom.rows,
@@ -223,30 +223,30 @@ impl Hierarchy {
             )));
         }
         let n0 = shape.nodes();
-        if parts.bottom_weights.len() != n0 * dim {
+        if stored.bottom_weights.len() != n0 * dim {
             return Err(bad(format!(
                 "bottom layer has {} weight values, {n0} nodes of dimension {dim} need {}",
-                parts.bottom_weights.len(),
+                stored.bottom_weights.len(),
                 n0 * dim
             )));
         }
-        if let Some(i) = parts.bottom_weights.iter().position(|v| !v.is_finite()) {
+        if let Some(i) = stored.bottom_weights.iter().position(|v| !v.is_finite()) {
             return Err(bad(format!(
                 "bottom node {} has a non-finite weight",
                 i / dim
             )));
         }
-        if parts.bottom_rewards.len() != n0 {
+        if stored.bottom_rewards.len() != n0 {
             return Err(bad(format!(
                 "bottom layer has {} rewards for {n0} nodes",
-                parts.bottom_rewards.len()
+                stored.bottom_rewards.len()
             )));
         }
-        if parts.bottom_rewards.iter().any(|v| !v.is_finite()) {
+        if stored.bottom_rewards.iter().any(|v| !v.is_finite()) {
             return Err(bad("bottom rewards must be finite".into()));
         }
-        let height = parts.levels.len() + 1;
-        if parts.levels.is_empty() {
+        let height = stored.levels.len() + 1;
+        if stored.levels.is_empty() {
             return Err(bad("a hierarchy needs at least one sequence level".into()));
         }
         if let Some(h) = config.height
@@ -256,16 +256,16 @@ impl Hierarchy {
                 "configuration says height {h} but the file has {height} levels"
             )));
         }
-        if config.layers.len() < parts.levels.len() {
+        if config.layers.len() < stored.levels.len() {
             return Err(bad(format!(
                 "the file has {} sequence levels but its configuration only {} layers",
-                parts.levels.len(),
+                stored.levels.len(),
                 config.layers.len()
             )));
         }
-        let mut levels = Vec::with_capacity(parts.levels.len());
+        let mut levels = Vec::with_capacity(stored.levels.len());
         let mut below = n0;
-        for (i, (shape, windows)) in parts.levels.iter().enumerate() {
+        for (i, (shape, windows)) in stored.levels.iter().enumerate() {
             let l = i + 1;
             if *shape != config.layers[i] {
                 return Err(bad(format!(
@@ -348,7 +348,7 @@ impl Hierarchy {
         let mut obs_unscaled = Vec::with_capacity(n0 * no);
         let mut act_unscaled = Vec::with_capacity(n0 * na);
         let mut reward_unscaled = Vec::with_capacity(n0);
-        for w in parts.bottom_weights.chunks_exact(dim) {
+        for w in stored.bottom_weights.chunks_exact(dim) {
             for (k, &v) in w.iter().enumerate() {
                 let u = s.offset[k] + s.scale[k] * v;
                 if k < no {
@@ -361,7 +361,7 @@ impl Hierarchy {
                 }
             }
         }
-        let value = bottom_values(config.discount, &parts.bottom_rewards, &levels);
+        let value = bottom_values(config.discount, &stored.bottom_rewards, &levels);
         let (lo, hi) = occupied
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &j| {
@@ -373,10 +373,10 @@ impl Hierarchy {
                 dr[j] = (value[j] - lo) / (hi - lo);
             }
         }
-        let act_to_obs = parts
+        let act_to_obs = stored
             .action_names
             .iter()
-            .map(|a| parts.observation_names.iter().position(|o| o == a))
+            .map(|a| stored.observation_names.iter().position(|o| o == a))
             .collect();
         Ok(Hierarchy {
             d,
@@ -391,13 +391,13 @@ impl Hierarchy {
             value,
             dr,
             act_to_obs,
-            parts,
+            stored,
         })
     }
 
     /// The configuration the hierarchy was trained with.
     pub fn config(&self) -> &HierarchyConfig {
-        &self.parts.config
+        &self.stored.config
     }
 
     /// STM capacity D.
@@ -412,12 +412,12 @@ impl Hierarchy {
 
     /// Names of the observation channels.
     pub fn observation_names(&self) -> &[String] {
-        &self.parts.observation_names
+        &self.stored.observation_names
     }
 
     /// Names of the action channels.
     pub fn action_names(&self) -> &[String] {
-        &self.parts.action_names
+        &self.stored.action_names
     }
 
     /// Number of observation dimensions.
@@ -436,7 +436,7 @@ impl Hierarchy {
     /// If `level >= self.height()`.
     pub fn level_shape(&self, level: usize) -> LayerShape {
         if level == 0 {
-            self.parts.bottom_shape
+            self.stored.bottom_shape
         } else {
             self.levels[level - 1].shape
         }
@@ -483,7 +483,7 @@ impl Hierarchy {
     /// Immediate reward `r_j` used by the reward propagation: the highest reward of the
     /// demonstration samples that node `node` won during sequence encoding.
     pub fn node_reward(&self, node: usize) -> f64 {
-        self.parts.bottom_rewards[node]
+        self.stored.bottom_rewards[node]
     }
 
     /// `V(j)`: the highest expected discounted future reward of bottom node `node`.
@@ -538,10 +538,10 @@ impl Hierarchy {
             )));
         }
         let dim = self.sample_dim();
-        let s = &self.parts.scaling;
-        let cw = self.parts.config.bottom.channel_weights;
+        let s = &self.stored.scaling;
+        let cw = self.stored.config.bottom.channel_weights;
         let mut best = (f64::INFINITY, 0);
-        for (j, w) in self.parts.bottom_weights.chunks_exact(dim).enumerate() {
+        for (j, w) in self.stored.bottom_weights.chunks_exact(dim).enumerate() {
             let mut dist = 0.0;
             for (k, v) in observation
                 .iter()

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{HierarchyConfig, LayerShape};
 use crate::error::HsomeError;
-use crate::hierarchy::{Hierarchy, Parts, Scaling};
+use crate::hierarchy::{Hierarchy, Scaling, StoredHierarchy};
 
 /// The `format_version` this build writes and reads.
 pub const FORMAT_VERSION: u64 = 1;
@@ -131,7 +131,7 @@ fn decode_window(
 impl Hierarchy {
     /// The hierarchy as pretty-printed JSON of format version [`FORMAT_VERSION`].
     pub fn to_json_string(&self) -> String {
-        let p = &self.parts;
+        let p = &self.stored;
         let dim = self.obs_dim + self.act_dim + 1;
         let file = FileV1 {
             format_version: FORMAT_VERSION,
@@ -219,7 +219,7 @@ impl Hierarchy {
                 windows,
             ));
         }
-        Hierarchy::assemble(Parts {
+        Hierarchy::assemble(StoredHierarchy {
             config: file.config,
             observation_names: file.observation_names,
             action_names: file.action_names,

@@ -350,7 +350,7 @@ impl<'h> Recall<'h> {
             self.memory.reset();
             self.period_step = 0;
         }
-        let scaling = &h.parts.scaling;
+        let scaling = &h.stored.scaling;
         for (k, (s, &o)) in self.scaled_obs.iter_mut().zip(observation).enumerate() {
             *s = (o - scaling.offset[k]) / scaling.scale[k];
         }

@@ -9,6 +9,6 @@ pub(crate) mod metrics;
 pub mod own_data;
 pub mod plan;
 pub(crate) mod report;
-pub mod run_folder;
+pub(crate) mod run_folder;
 pub mod sweep;
 pub(crate) mod trace;

@@ -51,12 +51,8 @@ impl RunFolder {
         Self::create(&candidate)
     }
 
-    /// Where files go while the run is in progress.
-    pub fn dir(&self) -> &Path {
-        &self.staging
-    }
-
     /// Where the folder will be once complete.
+    #[cfg(test)]
     pub fn final_path(&self) -> &Path {
         &self.final_path
     }

@@ -3,8 +3,8 @@
 
 pub mod progress;
 pub(crate) mod seeds;
-pub mod swim;
-pub mod tapping;
+pub(crate) mod swim;
+pub(crate) mod tapping;
 pub(crate) mod timing;
 
 use crate::plan::{self, AnyPlan, Override, Plan};

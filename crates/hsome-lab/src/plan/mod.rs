@@ -5,13 +5,14 @@
 
 mod file;
 mod hierarchy;
-pub mod swim;
-pub mod tapping;
+pub(crate) mod swim;
+pub(crate) mod tapping;
 
-pub use file::{ConfigError, ConfigFile, Origin, Override};
-pub use hierarchy::load_hierarchy_config;
-pub use swim::SwimPlan;
-pub use tapping::TappingPlan;
+pub use file::Override;
+pub(crate) use file::{ConfigError, ConfigFile};
+pub(crate) use hierarchy::load_hierarchy_config;
+pub(crate) use swim::SwimPlan;
+pub(crate) use tapping::TappingPlan;
 
 use anyhow::{Context, Result, bail};
 use file::relative_to;
@@ -22,7 +23,7 @@ use std::path::{Path, PathBuf};
 /// Which experiment a scenario file describes (its top-level `experiment` key).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
-pub enum ExperimentKind {
+pub(crate) enum ExperimentKind {
     /// The tactile-gesture experiments (double tap, single tap, with or without a push).
     Tapping,
     /// The salamander's swimming.
@@ -33,7 +34,7 @@ pub enum ExperimentKind {
 /// them.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Weights {
+pub(crate) struct Weights {
     /// λ: weight of the input match.
     pub lambda: f64,
     /// ψ: weight of the historical match.
@@ -55,7 +56,7 @@ impl From<SelectionWeights> for Weights {
 /// A scenario, checked, with everything it names resolved; `E` is what only one experiment
 /// has ([`TappingPlan`] or [`SwimPlan`]).
 #[derive(Debug, Clone)]
-pub struct Plan<E> {
+pub(crate) struct Plan<E> {
     /// The scenario's name (its file stem).
     pub name: String,
     /// The file and its resolved text (overrides applied): what the run folder stores.
@@ -76,14 +77,14 @@ pub struct Plan<E> {
 
 /// A plan of either experiment.
 #[derive(Debug, Clone)]
-pub enum AnyPlan {
+pub(crate) enum AnyPlan {
     Tapping(Box<Plan<TappingPlan>>),
     Swim(Box<Plan<SwimPlan>>),
 }
 
 impl AnyPlan {
     /// The run's seed, overrides applied.
-    pub fn seed(&self) -> u64 {
+    pub(crate) fn seed(&self) -> u64 {
         match self {
             AnyPlan::Tapping(t) => t.seed,
             AnyPlan::Swim(s) => s.seed,
@@ -100,7 +101,7 @@ pub(crate) struct Common<'a> {
 }
 
 /// Finds a scenario: an existing path as it is, otherwise `scenarios/<name>.toml`.
-pub fn locate(name_or_path: &str) -> Result<PathBuf> {
+pub(crate) fn locate(name_or_path: &str) -> Result<PathBuf> {
     let direct = PathBuf::from(name_or_path);
     if direct.is_file() || name_or_path.ends_with(".toml") {
         return Ok(direct);
@@ -123,7 +124,7 @@ pub fn locate(name_or_path: &str) -> Result<PathBuf> {
 }
 
 /// Reads, overrides and checks a scenario file.
-pub fn load(path: &Path, overrides: &[Override]) -> Result<AnyPlan> {
+pub(crate) fn load(path: &Path, overrides: &[Override]) -> Result<AnyPlan> {
     let file = ConfigFile::read(path, overrides)?;
     match file.top_level_str("experiment") {
         Some("tapping") => Ok(AnyPlan::Tapping(Box::new(tapping::plan(file)?))),
