@@ -3,10 +3,9 @@
 
 use hsome_core::{Hierarchy, HierarchyConfig, TrainingSet};
 use hsome_lab::demo_csv;
+use sim_mujoco::channel_names;
 use sim_mujoco::demonstrator::TapTeacher;
-use sim_mujoco::tapping::{
-    ACTION_CHANNELS, OBSERVATION_CHANNELS, TappingWorld, default_model_path,
-};
+use sim_mujoco::tapping::{ACTION_CHANNELS, OBSERVATION, TappingWorld, default_model_path};
 
 #[test]
 fn a_saved_and_reloaded_recording_trains_the_identical_hierarchy() {
@@ -17,7 +16,7 @@ fn a_saved_and_reloaded_recording_trains_the_identical_hierarchy() {
         .collect();
     let names = |c: &[&str]| c.iter().map(|n| (*n).to_owned()).collect::<Vec<_>>();
     let recorded =
-        TrainingSet::new(names(&OBSERVATION_CHANNELS), names(&ACTION_CHANNELS), demos).unwrap();
+        TrainingSet::new(channel_names(&OBSERVATION), names(&ACTION_CHANNELS), demos).unwrap();
 
     let tmp = tempfile::tempdir().unwrap();
     let path = tmp.path().join("recording.csv");

@@ -77,6 +77,18 @@ pub enum LoopError {
         /// What the world reported.
         source: SimError,
     },
+    /// The hierarchy was trained on other channels than the world observes or takes.
+    #[error(
+        "the hierarchy's {what} channels are ({}), the world's are ({})",
+        hierarchy.join(", "),
+        world.join(", ")
+    )]
+    Channels {
+        /// "observation" or "action".
+        what: &'static str,
+        hierarchy: Vec<String>,
+        world: Vec<String>,
+    },
     /// The recall refused the observation.
     #[error("decision {decision}: {source}")]
     Recall {
@@ -95,6 +107,23 @@ pub fn reproduce<W: World, O: LoopObserver<W>>(
     observer: &mut O,
 ) -> Result<LoopOutcome, LoopError> {
     let hierarchy = recall.hierarchy();
+    let observed: Vec<&str> = world
+        .observation_channels()
+        .iter()
+        .map(|c| c.name)
+        .collect();
+    for (what, trained, world) in [
+        ("observation", hierarchy.observation_names(), &observed[..]),
+        ("action", hierarchy.action_names(), world.action_channels()),
+    ] {
+        if trained.len() != world.len() || trained.iter().zip(world).any(|(a, b)| a != b) {
+            return Err(LoopError::Channels {
+                what,
+                hierarchy: trained.to_vec(),
+                world: world.iter().map(|n| (*n).to_owned()).collect(),
+            });
+        }
+    }
     let (mut decide, mut physics) = (Duration::ZERO, Duration::ZERO);
     let mut command = vec![0.0; world.action_channels().len()];
     for decision in 0..plan.decisions {

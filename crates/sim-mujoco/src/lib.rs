@@ -25,7 +25,7 @@ pub mod tapping;
 
 pub use error::SimError;
 pub use physics::{load_mjcf, load_mjcf_str};
-pub use world::World;
+pub use world::{Channel, ChannelKind, World, channel_names};
 
 use std::path::PathBuf;
 

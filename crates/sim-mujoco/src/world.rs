@@ -2,11 +2,36 @@
 
 use crate::error::SimError;
 
+/// What an observation channel measures; decides how sensor noise acts on it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ChannelKind {
+    /// A joint angle, rad.
+    Angle,
+    /// A touch reading, N; never negative.
+    Pressure,
+    /// A rangefinder reading, or a difference of two (the salamander's eyes).
+    Range,
+    /// An exact on/off state, 0 or 1 (the salamander's swimming mode); never noisy.
+    Flag,
+}
+
+/// One channel of a world's observation: the name a hierarchy knows it by, and its kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Channel {
+    pub name: &'static str,
+    pub kind: ChannelKind,
+}
+
+/// The names of `channels`, in order (a training set's channel names).
+pub fn channel_names(channels: &[Channel]) -> Vec<String> {
+    channels.iter().map(|c| c.name.to_owned()).collect()
+}
+
 /// One running trial of a world: what a controller (a CPG, a demonstrator, an HSOME recall)
 /// sees and drives, one control period at a time.
 pub trait World {
-    /// Names of the entries of [`World::observe`], in order.
-    fn observation_channels(&self) -> &'static [&'static str];
+    /// The entries of [`World::observe`], in order: the world's one declared observation.
+    fn observation_channels(&self) -> &'static [Channel];
     /// Names of the entries [`World::command`] takes, in order.
     fn action_channels(&self) -> &'static [&'static str];
     /// The observation the experiments record (see each world for its channels).

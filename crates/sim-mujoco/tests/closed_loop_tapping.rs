@@ -3,14 +3,15 @@
 #![allow(clippy::unwrap_used)]
 
 use hsome_core::{
-    Hierarchy, HierarchyConfig, Recall, RecallConfig, SelectionWeights, StepView, TrainingSet,
+    Demonstration, Hierarchy, HierarchyConfig, Recall, RecallConfig, Sample, SelectionWeights,
+    StepView, TrainingSet,
 };
 use sim_mujoco::closed_loop::{LoopObserver, LoopPlan, reproduce};
 use sim_mujoco::demonstrator::TapTeacher;
 use sim_mujoco::tapping::{
-    ACTION_CHANNELS, OBSERVATION_CHANNELS, TappingPose, TappingTrial, TappingWorld,
-    default_model_path,
+    ACTION_CHANNELS, OBSERVATION, TappingPose, TappingTrial, TappingWorld, default_model_path,
 };
+use sim_mujoco::{World, channel_names};
 
 #[derive(Default)]
 struct Skin {
@@ -35,7 +36,7 @@ fn run(weights: SelectionWeights, seed: u64) -> (usize, f64, Skin) {
     let demo = teacher.demonstrate(&world, seed).unwrap();
     let names = |c: &[&str]| c.iter().map(|s| s.to_string()).collect::<Vec<_>>();
     let set = TrainingSet::new(
-        names(&OBSERVATION_CHANNELS),
+        channel_names(&OBSERVATION),
         names(&ACTION_CHANNELS),
         vec![demo.demonstration.clone()],
     )
@@ -95,4 +96,52 @@ fn input_match_alone_does_not() {
         }
     }
     assert!(failures >= 2, "the double tap needs the historical match");
+}
+
+#[test]
+fn a_hierarchy_trained_on_other_channels_is_refused_before_the_first_step() {
+    let world = TappingWorld::load(&default_model_path()).unwrap();
+    let mut names = channel_names(&OBSERVATION);
+    names[6] = "skin".into();
+    let samples = (0..4)
+        .map(|t| Sample {
+            observation: vec![t as f64; 7],
+            action: vec![0.0; 5],
+            reward: 0.0,
+        })
+        .collect();
+    let set = TrainingSet::new(
+        names,
+        ACTION_CHANNELS.iter().map(|n| n.to_string()).collect(),
+        vec![Demonstration::new(samples)],
+    )
+    .unwrap();
+    let mut config = HierarchyConfig::default();
+    config.bottom.steps = 100;
+    let h = Hierarchy::train(&config, &set).unwrap();
+    let mut recall = Recall::new(
+        &h,
+        RecallConfig::new(SelectionWeights::new(0.1, 0.9, 0.0).unwrap()),
+    )
+    .unwrap();
+    let mut trial = world.trial(TappingPose::Start);
+    let plan = LoopPlan {
+        decisions: 3,
+        hold: 1,
+        ..LoopPlan::default()
+    };
+    struct Nothing;
+    impl<W: World> LoopObserver<W> for Nothing {
+        fn decided(&mut self, _: &W, _: &[f64], _: &StepView<'_>) {
+            panic!("no decision may be taken");
+        }
+        fn advanced(&mut self, _: &W) {}
+    }
+    let err = reproduce(&mut trial, &mut recall, &plan, &mut Nothing)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("observation channels") && err.contains("skin_pressure"),
+        "{err}"
+    );
 }

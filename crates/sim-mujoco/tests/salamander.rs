@@ -6,7 +6,7 @@ use std::sync::OnceLock;
 
 use sim_mujoco::cpg::{Cpg, CpgParams, spine_offset};
 use sim_mujoco::salamander::{
-    ACTION_CHANNELS, CONTROL_PERIOD, OBSERVATION_CHANNELS, STEPS_PER_PERIOD, SalamanderParams,
+    ACTION_CHANNELS, CONTROL_PERIOD, OBSERVATION, STEPS_PER_PERIOD, SalamanderParams,
     SalamanderTrial, SalamanderWorld, default_model_path,
 };
 use sim_mujoco::{SimError, World};
@@ -44,7 +44,7 @@ fn trials_are_send_and_channels_match() {
     fn assert_send<T: Send>() {}
     assert_send::<SalamanderTrial<'static>>();
     let t = world().trial().unwrap();
-    assert_eq!(t.observation_channels(), &OBSERVATION_CHANNELS);
+    assert_eq!(t.observation_channels(), &OBSERVATION);
     assert_eq!(t.action_channels(), &ACTION_CHANNELS);
     // One control step is 1/40 of the CPG's 1.4 Hz period, as the paper's 40-step chunks need.
     assert!((t.control_period() - 1.0 / 56.0).abs() < 1e-12);

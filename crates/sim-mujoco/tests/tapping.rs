@@ -5,10 +5,10 @@
 use std::sync::OnceLock;
 
 use sim_mujoco::tapping::{
-    ACTION_CHANNELS, ContactEvent, OBSERVATION_CHANNELS, TappingPose, TappingTrial, TappingWorld,
+    ACTION_CHANNELS, ContactEvent, OBSERVATION, TappingPose, TappingTrial, TappingWorld,
     default_model_path,
 };
-use sim_mujoco::{SimError, World};
+use sim_mujoco::{ChannelKind, SimError, World};
 
 fn world() -> &'static TappingWorld {
     static W: OnceLock<TappingWorld> = OnceLock::new();
@@ -48,8 +48,11 @@ fn trials_are_send() {
 #[test]
 fn channels_and_observation_shape() {
     let t = world().trial(TappingPose::Start);
-    assert_eq!(t.observation_channels(), &OBSERVATION_CHANNELS);
+    assert_eq!(t.observation_channels(), &OBSERVATION);
     assert_eq!(t.action_channels(), &ACTION_CHANNELS);
+    let kinds: Vec<ChannelKind> = OBSERVATION.iter().map(|c| c.kind).collect();
+    assert_eq!(kinds[..5], [ChannelKind::Angle; 5]);
+    assert_eq!(kinds[5..], [ChannelKind::Pressure; 2]);
     let o = t.observe();
     assert_eq!(o.len(), 7);
     for (a, b) in o[..5].iter().zip(TappingPose::Start.joints()) {

@@ -13,7 +13,7 @@ use crate::run_folder::RunFolder;
 use anyhow::{Context, Result};
 use hsome_core::{Demonstration, TrainingSet};
 use progress::Progress;
-use sim_mujoco::SimError;
+use sim_mujoco::{Channel, SimError, channel_names};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -114,16 +114,16 @@ fn load_world<E, W>(
     Ok((world, started.elapsed().as_secs_f64()))
 }
 
-/// A training set on a world's channel names.
+/// A training set on a world's channels.
 fn training_set(
-    observations: &[&str],
+    observations: &[Channel],
     actions: &[&str],
     demos: Vec<Demonstration>,
 ) -> Result<TrainingSet> {
-    let names = |c: &[&str]| c.iter().map(|n| (*n).to_owned()).collect::<Vec<_>>();
+    let actions = actions.iter().map(|n| (*n).to_owned()).collect();
     Ok(TrainingSet::new(
-        names(observations),
-        names(actions),
+        channel_names(observations),
+        actions,
         demos,
     )?)
 }

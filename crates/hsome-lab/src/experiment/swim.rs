@@ -10,9 +10,7 @@ use sim_mujoco::World;
 use sim_mujoco::closed_loop::{LoopObserver, LoopOutcome, LoopPlan, reproduce};
 use sim_mujoco::cpg::{Cpg, spine_offset};
 use sim_mujoco::demonstrator::SwimRecording;
-use sim_mujoco::salamander::{
-    ACTION_CHANNELS, OBSERVATION_CHANNELS, SalamanderTrial, SalamanderWorld,
-};
+use sim_mujoco::salamander::{ACTION_CHANNELS, OBSERVATION, SalamanderTrial, SalamanderWorld};
 use std::time::Instant;
 
 use super::progress::Progress;
@@ -80,11 +78,7 @@ pub fn run(
 
     let phase = Instant::now();
     let bar = progress.bar("train", 1);
-    let training = training_set(
-        &OBSERVATION_CHANNELS,
-        &ACTION_CHANNELS,
-        recording.demonstrations(),
-    )?;
+    let training = training_set(&OBSERVATION, &ACTION_CHANNELS, recording.demonstrations())?;
     let mut config = plan.hierarchy.clone();
     config.bottom.seed = derive(plan.seed, Stream::Som, 0);
     let hierarchy = Hierarchy::train(&config, &training).with_context(|| {
@@ -192,7 +186,8 @@ fn cpg_swim(world: &SalamanderWorld, s: &SwimPlan, start: [f64; 3], steps: usize
     let mut rows = Vec::with_capacity(steps);
     for _ in 0..steps {
         let (left, right) = t.eyes();
-        let observation = [t.proximity_diff(), if t.swimming() { 1.0 } else { 0.0 }];
+        let o = t.observe();
+        let observation = [o[0], o[1]];
         let command = cpg.step(spine_offset(left, right));
         t.command(&command)?;
         t.advance()?;

@@ -10,10 +10,8 @@ use rayon::prelude::*;
 use sim_mujoco::World;
 use sim_mujoco::closed_loop::{LoopObserver, LoopOutcome, LoopPlan, reproduce};
 use sim_mujoco::demonstrator::TapDemonstration;
-use sim_mujoco::noise::{ChannelNoise, Noisy};
-use sim_mujoco::tapping::{
-    ACTION_CHANNELS, OBSERVATION_CHANNELS, TappingPose, TappingTrial, TappingWorld,
-};
+use sim_mujoco::noise::{Noisy, SensorNoise};
+use sim_mujoco::tapping::{ACTION_CHANNELS, OBSERVATION, TappingPose, TappingTrial, TappingWorld};
 use std::time::Instant;
 
 use super::progress::Progress;
@@ -73,9 +71,8 @@ pub fn run(
     timing.demonstrate = phase.elapsed().as_secs_f64();
 
     let phase = Instant::now();
-    let set_of = |demos: Vec<hsome_core::Demonstration>| {
-        training_set(&OBSERVATION_CHANNELS, &ACTION_CHANNELS, demos)
-    };
+    let set_of =
+        |demos: Vec<hsome_core::Demonstration>| training_set(&OBSERVATION, &ACTION_CHANNELS, demos);
     let training: Vec<Vec<usize>> = match t.training {
         Training::PerTrial => (0..t.trials).map(|i| vec![i]).collect(),
         Training::Pooled => vec![(0..t.trials).collect()],
@@ -177,20 +174,12 @@ fn reproduce_trial(
         .collect();
     let mut arm = world.trial(TappingPose::Start);
     arm.set_joints(&start)?;
-    let noise: Vec<ChannelNoise> = (0..OBSERVATION_CHANNELS.len())
-        .map(|c| {
-            let pressure = c >= ACTION_CHANNELS.len();
-            ChannelNoise {
-                sd: if pressure {
-                    r.pressure_noise
-                } else {
-                    r.angle_noise
-                },
-                non_negative: pressure,
-            }
-        })
-        .collect();
-    let mut noisy = Noisy::new(arm, &noise, derive(plan.seed, Stream::SensorNoise, trial))?;
+    let noise = SensorNoise {
+        angle: r.angle_noise,
+        pressure: r.pressure_noise,
+        range: 0.0,
+    };
+    let mut noisy = Noisy::new(arm, noise, derive(plan.seed, Stream::SensorNoise, trial))?;
     let mut recall = Recall::new(hierarchy, t.recall)?;
     let dt = noisy.control_period();
     let loop_plan = LoopPlan {

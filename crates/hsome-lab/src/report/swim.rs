@@ -4,7 +4,7 @@
 
 use anyhow::{Context, Result};
 use serde::Serialize;
-use sim_mujoco::salamander::{ACTION_CHANNELS, OBSERVATION_CHANNELS};
+use sim_mujoco::salamander::{ACTION_CHANNELS, OBSERVATION};
 use std::fmt::Write as _;
 
 use super::plots::{Figure, Line, Panel};
@@ -97,7 +97,7 @@ fn write_trace(folder: &RunFolder, name: &str, rows: &[SwimRow]) -> Result<()> {
     let mut out =
         csv::Writer::from_path(&path).with_context(|| format!("creating {}", path.display()))?;
     let mut header = vec!["time".to_owned()];
-    header.extend(OBSERVATION_CHANNELS.iter().map(|c| format!("obs.{c}")));
+    header.extend(OBSERVATION.iter().map(|c| format!("obs.{}", c.name)));
     header.extend(ACTION_CHANNELS.iter().map(|c| format!("cmd.{c}")));
     header.extend(ACTION_CHANNELS.iter().map(|c| format!("q.{c}")));
     header.extend(

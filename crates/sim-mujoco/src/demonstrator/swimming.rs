@@ -326,7 +326,8 @@ impl SwimTeacher {
         let mut log = Vec::with_capacity(steps);
         for step in 0..steps {
             let (left, right) = trial.eyes();
-            let observation = [right - left, f64::from(u8::from(trial.swimming()))];
+            let o = trial.observe();
+            let observation = [o[0], o[1]];
             let (time, joints, head, heading) = (
                 trial.time(),
                 trial.joint_angles(),

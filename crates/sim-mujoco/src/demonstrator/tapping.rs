@@ -11,15 +11,15 @@
 //! number of fingertip-on-skin contact episodes, touch nothing but the skin, and end at the
 //! rest pose, or it is refused.
 
+use crate::noise::{NoiseModel, SensorNoise};
 use hsome_core::{Demonstration, Sample};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
 use crate::contact::EpisodeRule;
 use crate::error::SimError;
-use crate::tapping::{TappingPose, TappingTrial, TappingWorld};
+use crate::tapping::{OBSERVATION, TappingPose, TappingTrial, TappingWorld, observation};
 use crate::world::World;
 
 /// How the teacher moves. Times are nominal seconds; each is stretched or shrunk by up to
@@ -99,6 +99,13 @@ pub struct TapRecord {
     pub skin: f64,
     /// Fingertip position in the world, m.
     pub fingertip_position: [f64; 3],
+}
+
+impl TapRecord {
+    /// What the producer observed in this period, noise-free (the world's one observation).
+    pub fn observation(&self) -> Vec<f64> {
+        observation(self.joints, self.fingertip, self.skin)
+    }
 }
 
 /// A verified demonstration: the ~8 Hz samples HSOME trains on and the full recording.
@@ -246,24 +253,22 @@ impl TapTeacher {
         recording: &[TapRecord],
         rng: &mut ChaCha8Rng,
     ) -> Result<Demonstration, SimError> {
-        let noise = |sd: f64| {
-            Normal::new(0.0, sd).map_err(|e| SimError::InvalidParameter {
-                name: "noise",
-                reason: e.to_string(),
-            })
-        };
-        let angle = noise(self.angle_noise)?;
-        let pressure = noise(self.pressure_noise)?;
+        let noise = NoiseModel::new(
+            &OBSERVATION,
+            SensorNoise {
+                angle: self.angle_noise,
+                pressure: self.pressure_noise,
+                range: 0.0,
+            },
+        )?;
         let picked: Vec<&TapRecord> = recording.iter().step_by(self.sample_every).collect();
         let n = picked.len();
         let samples = picked
             .iter()
             .enumerate()
             .map(|(i, r)| {
-                let mut observation: Vec<f64> =
-                    r.joints.iter().map(|q| q + angle.sample(rng)).collect();
-                observation.push((r.fingertip + pressure.sample(rng)).max(0.0));
-                observation.push((r.skin + pressure.sample(rng)).max(0.0));
+                let mut observation = r.observation();
+                noise.apply(&mut observation, rng);
                 let next = picked.get(i + 1).unwrap_or(r);
                 Sample {
                     observation,

@@ -19,10 +19,20 @@ pub use model::{
 use crate::error::SimError;
 use crate::names::{JointSlot, Names, SensorSlot};
 use crate::physics::{Physics, load_mjcf, load_mjcf_str, subtree};
-use crate::world::{World, check_command};
+use crate::world::{Channel, ChannelKind, World, check_command};
 
-/// Observation channel names, in [`World::observe`] order.
-pub const OBSERVATION_CHANNELS: [&str; 2] = ["proximity_diff", "swimming"];
+/// The observation, in [`World::observe`] order: the right eye's reading minus the left's
+/// (the paper's observation and the CPG's spineOffset) and the swimming mode (1 in water).
+pub const OBSERVATION: [Channel; 2] = [
+    Channel {
+        name: "proximity_diff",
+        kind: ChannelKind::Range,
+    },
+    Channel {
+        name: "swimming",
+        kind: ChannelKind::Flag,
+    },
+];
 /// Action channel names, in [`World::command`] order.
 pub const ACTION_CHANNELS: [&str; 10] = [
     "spine_1", "spine_2", "spine_3", "spine_4", "spine_5", "spine_6", "leg_1", "leg_2", "leg_3",
@@ -396,8 +406,8 @@ impl SalamanderTrial<'_> {
 }
 
 impl World for SalamanderTrial<'_> {
-    fn observation_channels(&self) -> &'static [&'static str] {
-        &OBSERVATION_CHANNELS
+    fn observation_channels(&self) -> &'static [Channel] {
+        &OBSERVATION
     }
 
     fn action_channels(&self) -> &'static [&'static str] {

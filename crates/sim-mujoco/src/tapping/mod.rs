@@ -20,18 +20,43 @@ pub use poses::TappingPose;
 use crate::error::SimError;
 use crate::names::{JointSlot, Names, SensorSlot};
 use crate::physics::{Physics, load_mjcf, load_mjcf_str, subtree};
-use crate::world::{World, check_command};
+use crate::world::{Channel, ChannelKind, World, check_command};
 
-/// Observation channel names, in [`World::observe`] order.
-pub const OBSERVATION_CHANNELS: [&str; 7] = [
-    "LShoulderPitch",
-    "LShoulderRoll",
-    "LElbowYaw",
-    "LElbowRoll",
-    "LWristYaw",
-    "fingertip_pressure",
-    "skin_pressure",
+/// The observation, in [`World::observe`] order: the producer's measured joint angles and
+/// the two touch readings (no velocities: the double tap's hidden state). [`observation`]
+/// assembles it, for a running trial and for a recorded period alike.
+pub const OBSERVATION: [Channel; 7] = [
+    angle("LShoulderPitch"),
+    angle("LShoulderRoll"),
+    angle("LElbowYaw"),
+    angle("LElbowRoll"),
+    angle("LWristYaw"),
+    Channel {
+        name: "fingertip_pressure",
+        kind: ChannelKind::Pressure,
+    },
+    Channel {
+        name: "skin_pressure",
+        kind: ChannelKind::Pressure,
+    },
 ];
+
+const fn angle(name: &'static str) -> Channel {
+    Channel {
+        name,
+        kind: ChannelKind::Angle,
+    }
+}
+
+/// The observation of [`OBSERVATION`] from its parts: joint angles (rad), fingertip and
+/// skin readings (N).
+pub fn observation(joints: [f64; 5], fingertip: f64, skin: f64) -> Vec<f64> {
+    let mut o = Vec::with_capacity(OBSERVATION.len());
+    o.extend(joints);
+    o.push(fingertip);
+    o.push(skin);
+    o
+}
 /// Action channel names (target joint angles, rad), in [`World::command`] order.
 pub const ACTION_CHANNELS: [&str; 5] = [
     "LShoulderPitch",
@@ -353,8 +378,8 @@ fn clamp_to_joints(joints: &[JointSlot; 5], q: [f64; 5]) -> [f64; 5] {
 }
 
 impl World for TappingTrial<'_> {
-    fn observation_channels(&self) -> &'static [&'static str] {
-        &OBSERVATION_CHANNELS
+    fn observation_channels(&self) -> &'static [Channel] {
+        &OBSERVATION
     }
 
     fn action_channels(&self) -> &'static [&'static str] {
@@ -362,10 +387,11 @@ impl World for TappingTrial<'_> {
     }
 
     fn observe(&self) -> Vec<f64> {
-        let mut o = self.joint_angles().to_vec();
-        o.push(self.fingertip_pressure());
-        o.push(self.skin_pressure());
-        o
+        observation(
+            self.joint_angles(),
+            self.fingertip_pressure(),
+            self.skin_pressure(),
+        )
     }
 
     /// Targets outside NAO's joint limits are clamped to them, as NAOqi does.
