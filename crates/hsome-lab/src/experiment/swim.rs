@@ -11,10 +11,10 @@ use sim_mujoco::closed_loop::{LoopObserver, LoopOutcome, LoopPlan, reproduce};
 use sim_mujoco::cpg::{Cpg, spine_offset};
 use sim_mujoco::demonstrator::SwimRecording;
 use sim_mujoco::salamander::{ACTION_CHANNELS, OBSERVATION, SalamanderTrial, SalamanderWorld};
-use std::time::Instant;
 
 use super::progress::Progress;
 use super::seeds::{Stream, derive};
+use super::timing::Phase::{Demonstrate, Reproduce, Train};
 use super::timing::Timing;
 use super::{load_world, training_set};
 use crate::metrics::swim::{Area, SwimTrialResult, compare, measure};
@@ -67,59 +67,52 @@ pub fn run(
         ..Timing::default()
     };
 
-    let phase = Instant::now();
-    let bar = progress.bar("demonstrate", 1);
-    let recording = s
-        .teacher
-        .demonstrate(world, derive(plan.seed, Stream::Demonstration, 0))
-        .context("the swimming demonstrations")?;
-    bar.finish();
-    timing.demonstrate = phase.elapsed().as_secs_f64();
-
-    let phase = Instant::now();
-    let bar = progress.bar("train", 1);
-    let training = training_set(&OBSERVATION, &ACTION_CHANNELS, recording.demonstrations())?;
-    let mut config = plan.hierarchy.clone();
-    config.bottom.seed = derive(plan.seed, Stream::Som, 0);
-    let hierarchy = Hierarchy::train(&config, &training).with_context(|| {
-        format!(
-            "training the hierarchy of {}",
-            plan.hierarchy_path.display()
-        )
+    let recording = timing.phase(Demonstrate, progress, ("demonstrate", 1), |_| {
+        s.teacher
+            .demonstrate(world, derive(plan.seed, Stream::Demonstration, 0))
+            .context("the swimming demonstrations")
     })?;
-    bar.finish();
-    timing.train = phase.elapsed().as_secs_f64();
 
-    let phase = Instant::now();
+    let (training, hierarchy) = timing.phase(Train, progress, ("train", 1), |_| {
+        let training = training_set(&OBSERVATION, &ACTION_CHANNELS, recording.demonstrations())?;
+        let mut config = plan.hierarchy.clone();
+        config.bottom.seed = derive(plan.seed, Stream::Som, 0);
+        let hierarchy = Hierarchy::train(&config, &training).with_context(|| {
+            format!(
+                "training the hierarchy of {}",
+                plan.hierarchy_path.display()
+            )
+        })?;
+        Ok((training, hierarchy))
+    })?;
+
     let control_period = world.trial()?.control_period();
     let steps = (s.duration / control_period).round() as usize;
     let starts = &s.starts;
     let jobs: Vec<(usize, Swimmer)> = (0..starts.len())
         .flat_map(|i| [(i, Swimmer::Hsome), (i, Swimmer::Cpg)])
         .collect();
-    let bar = progress.bar("swim", jobs.len());
     // Every trial is two independent swims; run all of them side by side.
-    let swims: Vec<Swim> = jobs
-        .par_iter()
-        .map(|&(i, who)| {
-            let out = match who {
-                Swimmer::Hsome => hsome_swim(world, &hierarchy, s.recall, starts[i], steps),
-                Swimmer::Cpg => cpg_swim(world, s, starts[i], steps),
-            };
-            bar.inc(1);
-            out.with_context(|| {
-                format!(
-                    "trial {i} ({})",
-                    match who {
-                        Swimmer::Hsome => "HSOME",
-                        Swimmer::Cpg => "CPG",
-                    }
-                )
+    let swims: Vec<Swim> = timing.phase(Reproduce, progress, ("swim", jobs.len()), |bar| {
+        jobs.par_iter()
+            .map(|&(i, who)| {
+                let out = match who {
+                    Swimmer::Hsome => hsome_swim(world, &hierarchy, s.recall, starts[i], steps),
+                    Swimmer::Cpg => cpg_swim(world, s, starts[i], steps),
+                };
+                bar.inc(1);
+                out.with_context(|| {
+                    format!(
+                        "trial {i} ({})",
+                        match who {
+                            Swimmer::Hsome => "HSOME",
+                            Swimmer::Cpg => "CPG",
+                        }
+                    )
+                })
             })
-        })
-        .collect::<Result<_>>()?;
-    bar.finish();
-    timing.reproduce = phase.elapsed().as_secs_f64();
+            .collect()
+    })?;
 
     let (mut hsome, mut baseline) = (Vec::new(), Vec::new());
     for (&(_, who), swim) in jobs.iter().zip(swims) {

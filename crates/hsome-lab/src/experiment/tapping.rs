@@ -12,10 +12,10 @@ use sim_mujoco::closed_loop::{LoopObserver, LoopOutcome, LoopPlan, reproduce};
 use sim_mujoco::demonstrator::TapDemonstration;
 use sim_mujoco::noise::{Noisy, SensorNoise};
 use sim_mujoco::tapping::{ACTION_CHANNELS, OBSERVATION, TappingPose, TappingTrial, TappingWorld};
-use std::time::Instant;
 
 use super::progress::Progress;
 use super::seeds::{Stream, derive};
+use super::timing::Phase::{Demonstrate, Reproduce, Train};
 use super::timing::Timing;
 use super::{load_world, training_set};
 use crate::metrics::tapping::{TrialResult, measure};
@@ -55,67 +55,65 @@ pub fn run(
         ..Timing::default()
     };
 
-    let phase = Instant::now();
-    let bar = progress.bar("demonstrate", t.trials);
-    let demonstrations: Vec<TapDemonstration> = (0..t.trials)
-        .into_par_iter()
-        .map(|i| {
-            let demo = t
-                .teacher
-                .demonstrate(world, derive(plan.seed, Stream::Demonstration, i));
-            bar.inc(1);
-            demo.with_context(|| format!("demonstration {i}"))
-        })
-        .collect::<Result<_>>()?;
-    bar.finish();
-    timing.demonstrate = phase.elapsed().as_secs_f64();
+    let demonstrations: Vec<TapDemonstration> =
+        timing.phase(Demonstrate, progress, ("demonstrate", t.trials), |bar| {
+            (0..t.trials)
+                .into_par_iter()
+                .map(|i| {
+                    let demo = t
+                        .teacher
+                        .demonstrate(world, derive(plan.seed, Stream::Demonstration, i));
+                    bar.inc(1);
+                    demo.with_context(|| format!("demonstration {i}"))
+                })
+                .collect()
+        })?;
 
-    let phase = Instant::now();
     let set_of =
         |demos: Vec<hsome_core::Demonstration>| training_set(&OBSERVATION, &ACTION_CHANNELS, demos);
     let training: Vec<Vec<usize>> = match t.training {
         Training::PerTrial => (0..t.trials).map(|i| vec![i]).collect(),
         Training::Pooled => vec![(0..t.trials).collect()],
     };
-    let bar = progress.bar("train", training.len());
-    let hierarchies: Vec<Hierarchy> = training
-        .par_iter()
-        .enumerate()
-        .map(|(h, members)| {
-            let set = set_of(
-                members
-                    .iter()
-                    .map(|&i| demonstrations[i].demonstration.clone())
-                    .collect(),
-            )?;
-            let mut config = plan.hierarchy.clone();
-            config.bottom.seed = derive(plan.seed, Stream::Som, h);
-            let trained = Hierarchy::train(&config, &set).with_context(|| {
-                format!(
-                    "training the hierarchy of {}",
-                    plan.hierarchy_path.display()
-                )
-            });
-            bar.inc(1);
-            trained
-        })
-        .collect::<Result<_>>()?;
-    bar.finish();
-    timing.train = phase.elapsed().as_secs_f64();
+    let hierarchies: Vec<Hierarchy> =
+        timing.phase(Train, progress, ("train", training.len()), |bar| {
+            training
+                .par_iter()
+                .enumerate()
+                .map(|(h, members)| {
+                    let set = set_of(
+                        members
+                            .iter()
+                            .map(|&i| demonstrations[i].demonstration.clone())
+                            .collect(),
+                    )?;
+                    let mut config = plan.hierarchy.clone();
+                    config.bottom.seed = derive(plan.seed, Stream::Som, h);
+                    let trained = Hierarchy::train(&config, &set).with_context(|| {
+                        format!(
+                            "training the hierarchy of {}",
+                            plan.hierarchy_path.display()
+                        )
+                    });
+                    bar.inc(1);
+                    trained
+                })
+                .collect()
+        })?;
 
-    let phase = Instant::now();
-    let bar = progress.bar("reproduce", t.trials);
-    let reproductions: Vec<Reproduction> = (0..t.trials)
-        .into_par_iter()
-        .map(|i| {
-            let hierarchy = &hierarchies[if t.training == Training::Pooled { 0 } else { i }];
-            let out = reproduce_trial(plan, world, hierarchy, &demonstrations[i], i);
-            bar.inc(1);
-            out
-        })
-        .collect::<Result<_>>()?;
-    bar.finish();
-    timing.reproduce = phase.elapsed().as_secs_f64();
+    let reproductions: Vec<Reproduction> =
+        timing.phase(Reproduce, progress, ("reproduce", t.trials), |bar| {
+            (0..t.trials)
+                .into_par_iter()
+                .map(|i| {
+                    let hierarchy =
+                        &hierarchies[if t.training == Training::Pooled { 0 } else { i }];
+                    let out = reproduce_trial(plan, world, hierarchy, &demonstrations[i], i);
+                    bar.inc(1);
+                    out
+                })
+                .collect()
+        })?;
 
     let mut traces = Vec::with_capacity(t.trials);
     let mut node_steps = Vec::with_capacity(t.trials);

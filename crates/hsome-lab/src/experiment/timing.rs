@@ -3,9 +3,20 @@
 //! results and is deterministic.
 
 use anyhow::Result;
+use indicatif::ProgressBar;
 use serde::Serialize;
+use std::time::Instant;
 
+use super::progress::Progress;
 use crate::run_folder::RunFolder;
+
+/// The timed phases of a run, in order (loading the world is timed where it happens).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Phase {
+    Demonstrate,
+    Train,
+    Reproduce,
+}
 
 /// Wall time per phase, s.
 #[derive(Debug, Clone, Default, Serialize)]
@@ -21,6 +32,28 @@ pub struct Timing {
 }
 
 impl Timing {
+    /// Runs `work` as `phase` under a progress bar labelled `label` of `len` steps (the work
+    /// ticks it), and records its wall time.
+    pub(crate) fn phase<T>(
+        &mut self,
+        phase: Phase,
+        progress: &Progress,
+        (label, len): (&str, usize),
+        work: impl FnOnce(&ProgressBar) -> Result<T>,
+    ) -> Result<T> {
+        let started = Instant::now();
+        let bar = progress.bar(label, len);
+        let out = work(&bar)?;
+        bar.finish();
+        let slot = match phase {
+            Phase::Demonstrate => &mut self.demonstrate,
+            Phase::Train => &mut self.train,
+            Phase::Reproduce => &mut self.reproduce,
+        };
+        *slot = started.elapsed().as_secs_f64();
+        Ok(out)
+    }
+
     /// HSOME's mean decision time, µs.
     pub fn mean_decision_us(&self) -> f64 {
         1e6 * self.hsome_decisions / self.decisions.max(1) as f64

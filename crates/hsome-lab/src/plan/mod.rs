@@ -92,6 +92,14 @@ impl AnyPlan {
     }
 }
 
+/// A scenario's `[world]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct WorldFile {
+    /// The MJCF file, relative to the scenario file.
+    pub model: String,
+}
+
 /// The keys every scenario has, as the file writes them.
 pub(crate) struct Common<'a> {
     pub description: &'a str,

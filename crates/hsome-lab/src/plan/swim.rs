@@ -1,7 +1,7 @@
 //! The swimming scenario: its file's keys and the plan they make.
 
 use super::file::ConfigFile;
-use super::{Checks, Common, ExperimentKind, Plan, Weights, assemble};
+use super::{Checks, Common, ExperimentKind, Plan, Weights, WorldFile, assemble};
 use anyhow::Result;
 use hsome_core::{HistoricalMatch, RecallConfig};
 use serde::{Deserialize, Serialize};
@@ -67,12 +67,6 @@ struct SwimFile {
     demonstrator: SwimTeacher,
     reproduction: ReproductionFile,
     criteria: SwimCriteria,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct WorldFile {
-    model: String,
 }
 
 #[derive(Debug, Deserialize)]
