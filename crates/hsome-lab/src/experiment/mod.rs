@@ -109,8 +109,8 @@ fn load_world<E, W>(
     load: impl Fn(&Path) -> Result<W, SimError>,
 ) -> Result<(W, f64)> {
     let started = Instant::now();
-    let world = load(&plan.model)
-        .with_context(|| format!("{}: key `world.model`", plan.file.path.display()))?;
+    let world =
+        load(&plan.model).with_context(|| format!("{}: key `world.model`", plan.path.display()))?;
     Ok((world, started.elapsed().as_secs_f64()))
 }
 

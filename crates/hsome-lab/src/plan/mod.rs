@@ -9,7 +9,7 @@ pub(crate) mod swim;
 pub(crate) mod tapping;
 
 pub use file::Override;
-pub(crate) use file::{ConfigError, ConfigFile};
+use file::{ConfigError, ConfigFile};
 pub(crate) use hierarchy::load_hierarchy_config;
 pub(crate) use swim::SwimPlan;
 pub(crate) use tapping::TappingPlan;
@@ -59,8 +59,10 @@ impl From<SelectionWeights> for Weights {
 pub(crate) struct Plan<E> {
     /// The scenario's name (its file stem).
     pub name: String,
-    /// The file and its resolved text (overrides applied): what the run folder stores.
-    pub file: ConfigFile,
+    /// The scenario file.
+    pub path: PathBuf,
+    /// Its text with the overrides applied: what the run folder stores as `scenario.toml`.
+    pub resolved: String,
     /// One line saying what the scenario shows.
     pub description: String,
     /// Seed of everything random in the run.
@@ -170,7 +172,8 @@ pub(crate) fn assemble<E>(file: ConfigFile, common: Common<'_>, experiment: E) -
         hierarchy_path,
         model: relative_to(&path, common.model),
         experiment,
-        file,
+        resolved: file.text,
+        path,
     })
 }
 

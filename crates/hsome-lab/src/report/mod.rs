@@ -20,7 +20,7 @@ pub(crate) fn write_inputs<E>(
     plan: &Plan<E>,
     demonstrations: &TrainingSet,
 ) -> Result<()> {
-    folder.write("scenario.toml", &plan.file.text)?;
+    folder.write("scenario.toml", &plan.resolved)?;
     let hierarchy =
         toml::to_string_pretty(&plan.hierarchy).context("writing the hierarchy configuration")?;
     folder.write("hierarchy.toml", hierarchy)?;
