@@ -10,5 +10,6 @@ pub mod own_data;
 pub mod plan;
 pub(crate) mod report;
 pub(crate) mod run_folder;
+pub(crate) mod runner;
 pub mod sweep;
 pub(crate) mod trace;

@@ -9,11 +9,11 @@ use std::fmt::Write as _;
 
 use super::plots::{Figure, Line, Panel};
 use super::{Written, save_figures, write_inputs};
-use crate::experiment::swim::SwimRun;
 use crate::metrics::swim::SwimTrialResult;
 use crate::plan::swim::SwimCriteria;
 use crate::plan::{Plan, SwimPlan, Weights};
 use crate::run_folder::RunFolder;
+use crate::runner::swim::SwimRun;
 use crate::trace::SwimRow;
 use hsome_core::HistoricalMatch;
 

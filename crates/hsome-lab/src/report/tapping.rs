@@ -10,11 +10,11 @@ use std::fmt::Write as _;
 
 use super::plots::{Figure, Line, Panel};
 use super::{Written, save_figures, write_inputs};
-use crate::experiment::tapping::TappingRun;
 use crate::metrics::tapping::{Outcome, TrialResult};
 use crate::plan::tapping::{TappingCriteria, Training};
 use crate::plan::{Plan, TappingPlan, Weights};
 use crate::run_folder::RunFolder;
+use crate::runner::tapping::TappingRun;
 use crate::trace::TraceRow;
 use hsome_core::HistoricalMatch;
 

@@ -1,21 +1,17 @@
-//! `hsome experiment`: a checked plan -> demonstrate -> train -> reproduce in parallel ->
-//! measure -> a run folder that is renamed into place only when everything is written.
+//! `hsome experiment`: one scenario end to end. The plan is checked and the world loaded
+//! before any folder exists; then the experiment's runner demonstrates, trains and
+//! reproduces, its report writes the run folder, and the folder is renamed into place only
+//! when everything is written.
 
-pub mod progress;
-pub(crate) mod seeds;
-pub(crate) mod swim;
-pub(crate) mod tapping;
-pub(crate) mod timing;
+pub use crate::runner::progress;
 
 use crate::plan::{self, AnyPlan, Override, Plan};
 use crate::report;
 use crate::run_folder::RunFolder;
+use crate::runner::{swim, tapping};
 use anyhow::{Context, Result};
-use hsome_core::{Demonstration, TrainingSet};
 use progress::Progress;
-use sim_mujoco::{Channel, SimError, channel_names};
-use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::path::PathBuf;
 
 /// What `hsome experiment` was asked to do.
 #[derive(Debug, Clone)]
@@ -101,29 +97,4 @@ pub fn run(options: &RunOptions) -> Result<Finished> {
         table: written.table,
         criteria_met: written.criteria_met,
     })
-}
-
-/// Loads the plan's MJCF file with `load`, timing it; an error names the scenario's key.
-fn load_world<E, W>(
-    plan: &Plan<E>,
-    load: impl Fn(&Path) -> Result<W, SimError>,
-) -> Result<(W, f64)> {
-    let started = Instant::now();
-    let world =
-        load(&plan.model).with_context(|| format!("{}: key `world.model`", plan.path.display()))?;
-    Ok((world, started.elapsed().as_secs_f64()))
-}
-
-/// A training set on a world's channels.
-fn training_set(
-    observations: &[Channel],
-    actions: &[&str],
-    demos: Vec<Demonstration>,
-) -> Result<TrainingSet> {
-    let actions = actions.iter().map(|n| (*n).to_owned()).collect();
-    Ok(TrainingSet::new(
-        channel_names(observations),
-        actions,
-        demos,
-    )?)
 }
