@@ -71,22 +71,28 @@ fn double_tap_fails_without_the_historical_match() {
 
 #[test]
 fn a_single_tap_emerges_from_the_discounted_reward() {
-    // Never demonstrated: some trials tap once and reach rest sooner than their double-tap
-    // demonstration, and every trial falls in one of the paper's classes.
+    // Never demonstrated: trials tap once and reach rest sooner than their double-tap
+    // demonstration, as many as the scenario asks for, and every trial falls in one of the
+    // paper's classes.
     let r = run("single-tap", &[], 2);
     let outcomes = r.summary["outcomes"].as_object().unwrap();
     let classified: u64 = outcomes.values().map(|v| v.as_u64().unwrap()).sum();
     assert_eq!(classified as usize, r.count("trials"), "{outcomes:?}");
-    assert!(r.count("success") > 0, "no single tap\n{}", r.table);
-    assert_eq!(
-        outcomes["single_tap"].as_u64().unwrap() as usize,
-        r.count("success")
+    assert!(
+        r.count("success") >= r.criterion("min_success") as usize,
+        "{} of {} trials tapped once and reached rest sooner; the scenario asks for {}\n{}",
+        r.count("success"),
+        r.count("trials"),
+        r.criterion("min_success"),
+        r.table
     );
+    assert_eq!(r.summary["criteria_met"], true);
     // A single tap leaves the demonstrated sequence: its winners stop encoding the steps of
     // the demonstration they are taken at.
     for t in r.summary["per_trial"].as_array().unwrap() {
         if t["success"] == true {
             assert!(t["lockstep"].as_f64().unwrap() < 1.0, "{t}");
+            assert_eq!(t["graph_skips_a_tap"], true, "{t}");
         }
     }
     // Ablation: the same selection with φ's weight given to the historical match never
@@ -100,6 +106,15 @@ fn a_single_tap_emerges_from_the_discounted_reward() {
         2,
     );
     assert_eq!(a.count("success"), 0, "{}", a.table);
+    // Ablation: with the paper's global reward the same weights give fewer single taps.
+    let g = run("single-tap", &["reproduction.reward=\"global\""], 2);
+    assert!(
+        g.count("success") < r.count("success"),
+        "global {} vs successors {}\n{}",
+        g.count("success"),
+        r.count("success"),
+        g.table
+    );
 }
 
 #[test]
@@ -108,6 +123,7 @@ fn the_papers_weights_give_the_papers_mix_under_the_capacity_reading() {
     // over the STM capacity, the paper's own weights give single taps, double taps and
     // trials without contact, as the paper reports; under the default (span) reading they
     // give none.
+    // The paper's own definitions throughout: its weights and its global reward.
     let paper = [
         "reproduction.weights.lambda=0.45",
         "reproduction.weights.psi=0.495",
@@ -115,7 +131,14 @@ fn the_papers_weights_give_the_papers_mix_under_the_capacity_reading() {
     ];
     let capacity = run(
         "single-tap",
-        &[&paper[..], &["reproduction.historical_match=\"capacity\""]].concat(),
+        &[
+            &paper[..],
+            &[
+                "reproduction.historical_match=\"capacity\"",
+                "reproduction.reward=\"global\"",
+            ],
+        ]
+        .concat(),
         2,
     );
     let outcomes = &capacity.summary["outcomes"];
@@ -123,7 +146,11 @@ fn the_papers_weights_give_the_papers_mix_under_the_capacity_reading() {
         assert!(outcomes[class].as_u64().unwrap() > 0, "{}", capacity.table);
     }
     assert!(capacity.count("success") > 0, "{}", capacity.table);
-    let default = run("single-tap", &paper, 2);
+    let default = run(
+        "single-tap",
+        &[&paper[..], &["reproduction.reward=\"global\""]].concat(),
+        2,
+    );
     assert_eq!(default.count("success"), 0, "{}", default.table);
 }
 

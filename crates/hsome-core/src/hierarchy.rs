@@ -91,6 +91,9 @@ pub struct Hierarchy {
     pub(crate) value: Vec<f64>,
     /// `V` min-max scaled to [0, 1] over the occupied nodes (DR of Eq. 4).
     pub(crate) dr: Vec<f64>,
+    /// For every bottom node, the bottom nodes that follow it somewhere in the encoded
+    /// demonstrations, ascending (docs/algorithm.md §5, "Successors").
+    pub(crate) successors: Vec<Vec<u32>>,
     /// For each action channel, the observation channel of the same name.
     pub(crate) act_to_obs: Vec<Option<usize>>,
 }
@@ -362,6 +365,7 @@ impl Hierarchy {
             }
         }
         let value = bottom_values(config.discount, &stored.bottom_rewards, &levels);
+        let successors = successors(n0, &levels);
         let (lo, hi) = occupied
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &j| {
@@ -390,6 +394,7 @@ impl Hierarchy {
             reward_unscaled,
             value,
             dr,
+            successors,
             act_to_obs,
             stored,
         })
@@ -496,6 +501,13 @@ impl Hierarchy {
         self.dr[node]
     }
 
+    /// The bottom nodes that follow bottom node `node` somewhere in the encoded
+    /// demonstrations (its transitions in the level-1 windows, chained across window
+    /// boundaries through the levels above), ascending.
+    pub fn successors(&self, node: usize) -> &[u32] {
+        &self.successors[node]
+    }
+
     /// The window stored in node `node` of sequence level `level` (>= 1): the winners of
     /// level `level - 1`, oldest first.
     ///
@@ -565,4 +577,33 @@ impl Hierarchy {
         }
         Ok(best.1)
     }
+}
+
+/// Every top window expanded to the bottom sequence it encodes (a demonstration, as the
+/// hierarchy holds it); each consecutive pair is a transition.
+fn successors(n0: usize, levels: &[SequenceLevel]) -> Vec<Vec<u32>> {
+    fn expand(levels: &[SequenceLevel], l: usize, n: u32, out: &mut Vec<u32>) {
+        if l == 0 {
+            out.push(n);
+        } else {
+            for &c in levels[l - 1].window(n as usize) {
+                expand(levels, l - 1, c, out);
+            }
+        }
+    }
+    let mut next = vec![Vec::new(); n0];
+    let top = levels.len();
+    let mut sequence = Vec::new();
+    for n in 0..levels[top - 1].used() {
+        sequence.clear();
+        expand(levels, top, n as u32, &mut sequence);
+        for pair in sequence.windows(2) {
+            next[pair[0] as usize].push(pair[1]);
+        }
+    }
+    for s in &mut next {
+        s.sort_unstable();
+        s.dedup();
+    }
+    next
 }

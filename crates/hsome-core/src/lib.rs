@@ -61,7 +61,7 @@ pub use demonstration::{Demonstration, Sample, TrainingSet};
 pub use error::HsomeError;
 pub use hierarchy::Hierarchy;
 pub use io::FORMAT_VERSION;
-pub use recall::{HistoricalMatch, Recall, RecallConfig, SelectionWeights, StepView};
+pub use recall::{HistoricalMatch, Recall, RecallConfig, RewardScope, SelectionWeights, StepView};
 pub use som::{Decay, Neighbourhood, Schedule, Som, SomFloat};
 pub use stm::{MAX_STM_CAPACITY, Stm};
 

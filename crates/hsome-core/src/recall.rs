@@ -119,6 +119,25 @@ impl std::str::FromStr for HistoricalMatch {
     }
 }
 
+/// Which nodes the discounted reward counts for at a decision, and over which it is scaled
+/// (docs/algorithm.md §6, "Discounted reward").
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum RewardScope {
+    /// The paper's: every candidate, with DR scaled once over all occupied nodes.
+    #[default]
+    Global,
+    /// This project's extension: only the last winner and the nodes the hierarchy's
+    /// connections allow next (its successors in the encoded demonstrations), with DR scaled
+    /// to [0, 1] over those at every decision and 0 for the rest. Nodes within `radius` of
+    /// the last winner (scaled observation space) count as connected too, with their
+    /// successors; 0 connects nothing else. The first decision after a reset has no last
+    /// winner and uses the global DR.
+    Successors {
+        /// Observation-space radius, in scaled units, >= 0.
+        radius: f64,
+    },
+}
+
 /// Settings of one reproduction.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RecallConfig {
@@ -135,6 +154,8 @@ pub struct RecallConfig {
     pub period: Option<usize>,
     /// Which reading of the historical match.
     pub historical_match: HistoricalMatch,
+    /// Where the discounted reward counts.
+    pub reward: RewardScope,
 }
 
 impl RecallConfig {
@@ -145,6 +166,7 @@ impl RecallConfig {
             recovery: 0.0,
             period: None,
             historical_match: HistoricalMatch::default(),
+            reward: RewardScope::default(),
         }
     }
 
@@ -159,6 +181,13 @@ impl RecallConfig {
             return Err(HsomeError::Recall(
                 "period must be at least 1 step (or absent)".into(),
             ));
+        }
+        if let RewardScope::Successors { radius } = self.reward
+            && !(radius.is_finite() && radius >= 0.0)
+        {
+            return Err(HsomeError::Recall(format!(
+                "the successors' connection radius must be a finite number >= 0, got {radius}"
+            )));
         }
         Ok(())
     }
@@ -204,7 +233,16 @@ pub struct Recall<'h> {
     distance: Vec<f64>,
     im: Vec<f64>,
     hm: Vec<f64>,
+    /// DR of every bottom node at the last step (the hierarchy's own DR for `Global`).
+    dr: Vec<f64>,
     ap: Vec<f64>,
+    /// With `Successors { radius > 0 }`: the occupied nodes within the radius of each node.
+    near: Vec<Vec<u32>>,
+    /// The candidates the reward counts for at this step, and a stamp per node to collect
+    /// them without duplicates.
+    reward_candidates: Vec<usize>,
+    stamp: Vec<u32>,
+    stamp_now: u32,
     /// `H_l(n)` per sequence level (index l-1), occupied nodes only.
     h_level: Vec<Vec<f64>>,
     /// Support from above, `max{H_{l+1}(N) : N predicts n next}`, per level (index l-1).
@@ -251,7 +289,15 @@ impl<'h> Recall<'h> {
             distance: vec![0.0; n0],
             im: vec![0.0; n0],
             hm: vec![0.0; n0],
+            dr: hierarchy.dr.clone(),
             ap: vec![0.0; n0],
+            near: match cfg.reward {
+                RewardScope::Successors { radius } if radius > 0.0 => neighbours(hierarchy, radius),
+                _ => Vec::new(),
+            },
+            reward_candidates: Vec::with_capacity(n0),
+            stamp: vec![0; n0],
+            stamp_now: 0,
             h_level: hierarchy
                 .levels
                 .iter()
@@ -303,9 +349,10 @@ impl<'h> Recall<'h> {
         &self.hm
     }
 
-    /// DR of every bottom node (constant over a reproduction; 0 for non-candidates).
-    pub fn discounted_reward(&self) -> &'h [f64] {
-        &self.h.dr
+    /// DR of every bottom node at the last step (0 for nodes that are not candidates; with
+    /// [`RewardScope::Global`] the hierarchy's constant DR).
+    pub fn discounted_reward(&self) -> &[f64] {
+        &self.dr
     }
 
     /// AP of every bottom node at the last step (0 for nodes that are not candidates).
@@ -356,12 +403,13 @@ impl<'h> Recall<'h> {
         }
         self.input_match_pass();
         self.historical_match_pass();
+        self.reward_pass();
 
         let w = self.cfg.weights;
         let mut winner = h.occupied[0];
         let mut best = f64::NEG_INFINITY;
         for &j in &h.occupied {
-            let ap = w.lambda_im * self.im[j] + w.psi_hm * self.hm[j] + w.phi_dr * h.dr[j];
+            let ap = w.lambda_im * self.im[j] + w.psi_hm * self.hm[j] + w.phi_dr * self.dr[j];
             self.ap[j] = ap;
             if ap > best {
                 best = ap;
@@ -413,7 +461,7 @@ impl<'h> Recall<'h> {
             expected_observation: h.node_observation(winner),
             input_match: self.im[winner],
             historical_match: self.hm[winner],
-            discounted_reward: h.dr[winner],
+            discounted_reward: self.dr[winner],
             activation_potential: last.activation_potential,
             level_winners: &self.memory.winners,
         })
@@ -439,6 +487,55 @@ impl<'h> Recall<'h> {
             } else {
                 1.0
             };
+        }
+    }
+
+    /// DR for this step: constant with `Global`; with `Successors`, `V` scaled over the last
+    /// winner's connections.
+    fn reward_pass(&mut self) {
+        let RewardScope::Successors { .. } = self.cfg.reward else {
+            return;
+        };
+        let h = self.h;
+        let Some(last) = self.memory.winners[0] else {
+            self.dr.copy_from_slice(&h.dr);
+            return;
+        };
+        self.stamp_now = self.stamp_now.wrapping_add(1);
+        if self.stamp_now == 0 {
+            self.stamp.fill(0);
+            self.stamp_now = 1;
+        }
+        self.reward_candidates.clear();
+        let (stamp, now, cand) = (&mut self.stamp, self.stamp_now, &mut self.reward_candidates);
+        let mut add = |j: usize| {
+            if stamp[j] != now {
+                stamp[j] = now;
+                cand.push(j);
+            }
+        };
+        add(last);
+        h.successors[last].iter().for_each(|&s| add(s as usize));
+        if let Some(near) = self.near.get(last) {
+            for &m in near {
+                add(m as usize);
+                h.successors[m as usize]
+                    .iter()
+                    .for_each(|&s| add(s as usize));
+            }
+        }
+        let (lo, hi) = cand
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &j| {
+                (lo.min(h.value[j]), hi.max(h.value[j]))
+            });
+        for &j in &h.occupied {
+            self.dr[j] = 0.0;
+        }
+        if hi > lo {
+            for &j in cand.iter() {
+                self.dr[j] = (h.value[j] - lo) / (hi - lo);
+            }
         }
     }
 
@@ -504,6 +601,22 @@ impl<'h> Recall<'h> {
             }
         }
     }
+}
+
+/// For every bottom node, the occupied nodes (itself excluded) whose scaled observation lies
+/// within `radius` of its own; empty for nodes that are not occupied.
+fn neighbours(h: &Hierarchy, radius: f64) -> Vec<Vec<u32>> {
+    let no = h.obs_dim;
+    let obs = |j: usize| &h.obs_scaled[j * no..(j + 1) * no];
+    let mut near = vec![Vec::new(); h.level_shape(0).nodes()];
+    for &a in &h.occupied {
+        for &b in &h.occupied {
+            if a != b && crate::som::squared_distance(obs(a), obs(b)) <= radius * radius {
+                near[a].push(b as u32);
+            }
+        }
+    }
+    near
 }
 
 /// How many of the live elements equal the stored window's element at the same position.

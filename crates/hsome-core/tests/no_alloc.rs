@@ -4,7 +4,7 @@
 
 mod common;
 use common::*;
-use hsome_core::{Recall, RecallConfig, SelectionWeights};
+use hsome_core::{Recall, RecallConfig, RewardScope, SelectionWeights};
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 use std::alloc::System;
 
@@ -23,23 +23,31 @@ fn recall_steps_do_not_allocate() {
         ],
     );
     let w = SelectionWeights::new(0.2, 0.6, 0.2).unwrap();
-    let cfg = RecallConfig {
+    let cfg = |reward| RecallConfig {
         recovery: 0.3,
         period: Some(11),
+        reward,
         ..RecallConfig::new(w)
     };
-    let mut recall = Recall::new(&h, cfg).unwrap();
+    let mut global = Recall::new(&h, cfg(RewardScope::Global)).unwrap();
+    let mut successors = Recall::new(&h, cfg(RewardScope::Successors { radius: 0.3 })).unwrap();
     let inputs: Vec<[f64; 1]> = (0..200).map(|t| [((t * 7) % 9) as f64 - 1.0]).collect();
     let region = Region::new(GLOBAL);
     let mut checksum = 0usize;
     for (t, o) in inputs.iter().enumerate() {
-        if t == 100 {
+        let recall = if t % 2 == 0 {
+            &mut global
+        } else {
+            &mut successors
+        };
+        if t == 100 || t == 101 {
             recall.reset();
         }
         let v = recall.step(o).unwrap();
         checksum += v.winner + v.level_winners.iter().flatten().sum::<usize>();
         let again = recall.last_step().unwrap();
         checksum += again.winner + recall.activation_potential().len();
+        checksum += recall.discounted_reward().len();
     }
     let stats = region.change();
     assert!(checksum > 0);

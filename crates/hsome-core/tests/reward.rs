@@ -3,6 +3,7 @@
 
 mod common;
 use common::*;
+use hsome_core::{Recall, RecallConfig, RewardScope};
 
 /// Touch 3, retract to 1, touch 3 again, then go on to the goal at 5 (reward on arrival).
 /// At the first touch the demonstration retracts; the same observation later continues to
@@ -85,4 +86,110 @@ fn discounted_reward_grows_towards_the_goal() {
     let (_, v_start, dr_start) = value_at(0);
     assert!((v_start - gamma.powi(9)).abs() < 1e-12);
     assert_eq!(dr_start, 0.0, "the start has the lowest DR");
+}
+
+fn scoped(lambda: f64, psi: f64, phi: f64, reward: RewardScope) -> RecallConfig {
+    RecallConfig {
+        reward,
+        ..weights(lambda, psi, phi)
+    }
+}
+
+const SUCCESSORS: RewardScope = RewardScope::Successors { radius: 0.0 };
+
+#[test]
+fn the_successors_of_a_node_are_what_follows_it_in_the_demonstrations() {
+    let actions = actions_through(&DOUBLE_TAP);
+    let h = train(4, 8, vec![demo(0, &actions)]);
+    let nodes: Vec<usize> = walk(0, &actions)
+        .iter()
+        .zip(&actions)
+        .enumerate()
+        .map(|(t, (&o, &a))| {
+            let r = if t == 9 { 1.0 } else { 0.0 };
+            h.bottom_winner(&[o as f64], &[a as f64], r).unwrap()
+        })
+        .collect();
+    // (2, +1) is followed by the first touch (3, -1) at step 3 and by the second (3, +1) at
+    // step 7: the branch where a single tap can leave the demonstration.
+    assert_eq!(nodes[2], nodes[6]);
+    let mut branch = vec![nodes[3] as u32, nodes[7] as u32];
+    branch.sort_unstable();
+    assert_eq!(h.successors(nodes[2]), branch.as_slice());
+    // Across window boundaries too (steps 3 -> 4 and 7 -> 8 end level-1 windows), and the
+    // demonstration's last node has none.
+    assert_eq!(h.successors(nodes[3]), &[nodes[4] as u32]);
+    assert_eq!(h.successors(nodes[7]), &[nodes[8] as u32]);
+    assert!(h.successors(nodes[9]).is_empty());
+}
+
+#[test]
+fn a_reward_scoped_to_the_successors_spans_the_branch_and_takes_the_shortcut() {
+    let actions = actions_through(&DOUBLE_TAP);
+    let h = train(4, 8, vec![demo(0, &actions)]);
+    // Where the global DR keeps the memory's double tap, the DR scaled over the branch's
+    // candidates (1 for the second touch, 0 for the first) leaves after one tap.
+    let global = reproduce(&h, weights(0.2, 0.6, 0.2), 0, actions.len());
+    assert_eq!(
+        walk(0, &global),
+        DOUBLE_TAP,
+        "the global DR keeps the double tap"
+    );
+    let scoped_walk = reproduce(&h, scoped(0.2, 0.6, 0.2, SUCCESSORS), 0, 6);
+    assert_eq!(walk(0, &scoped_walk), [0, 1, 2, 3, 4, 5]);
+
+    // At the branch the candidates' DR is the whole [0, 1] range; every other node has 0.
+    let mut recall = Recall::new(&h, scoped(0.2, 0.6, 0.2, SUCCESSORS)).unwrap();
+    let mut o = 0i64;
+    for _ in 0..3 {
+        o += recall.step(&[o as f64]).unwrap().command[0].round() as i64;
+    }
+    recall.step(&[o as f64]).unwrap();
+    let dr = recall.discounted_reward();
+    let nonzero: Vec<f64> = dr.iter().copied().filter(|&v| v > 0.0).collect();
+    assert!(nonzero.contains(&1.0), "{dr:?}");
+    assert!(nonzero.len() <= 2, "only the candidates count: {dr:?}");
+}
+
+#[test]
+fn without_reward_the_scope_changes_no_decision() {
+    let actions = actions_through(&DOUBLE_TAP);
+    let h = train(4, 8, vec![demo(0, &actions)]);
+    for (lambda, psi) in [(0.1, 0.9), (0.5, 0.5), (1.0, 0.0)] {
+        let global = reproduce(&h, weights(lambda, psi, 0.0), 0, 14);
+        let successors = reproduce(&h, scoped(lambda, psi, 0.0, SUCCESSORS), 0, 14);
+        assert_eq!(global, successors, "λ {lambda}, ψ {psi}");
+    }
+}
+
+#[test]
+fn a_connection_radius_connects_the_nodes_near_the_last_winner() {
+    let actions = actions_through(&DOUBLE_TAP);
+    let h = train(4, 8, vec![demo(0, &actions)]);
+    let count = |radius: f64| {
+        let mut recall = Recall::new(
+            &h,
+            scoped(0.2, 0.6, 0.2, RewardScope::Successors { radius }),
+        )
+        .unwrap();
+        recall.step(&[0.0]).unwrap();
+        recall.step(&[1.0]).unwrap();
+        recall
+            .discounted_reward()
+            .iter()
+            .filter(|&&v| v > 0.0)
+            .count()
+    };
+    // Observations 0..5 scale to steps of 0.2: a radius of 0.25 reaches the neighbours.
+    assert!(
+        count(0.25) > count(0.0),
+        "{} vs {}",
+        count(0.25),
+        count(0.0)
+    );
+    let bad = Recall::new(
+        &h,
+        scoped(0.2, 0.6, 0.2, RewardScope::Successors { radius: -1.0 }),
+    );
+    assert!(bad.is_err());
 }

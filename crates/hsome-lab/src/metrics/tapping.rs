@@ -3,9 +3,11 @@
 //! kept pace with the demonstration. (Taps are counted by `sim_mujoco::contact::EpisodeRule`,
 //! which the demonstrator uses too.)
 
+use hsome_core::Hierarchy;
 use serde::Serialize;
 use sim_mujoco::closed_loop::LoopOutcome;
 use sim_mujoco::demonstrator::TapDemonstration;
+use std::ops::Range;
 
 use crate::plan::TappingPlan;
 use crate::trace::TraceRow;
@@ -81,14 +83,21 @@ pub struct TrialResult {
     /// hierarchy's steps): their offsets modulo D, D², ... decide which of the two taps'
     /// contexts line up in the windows of the historical match.
     pub demonstration_tap_steps: Vec<usize>,
+    /// The hierarchy's transitions (`Hierarchy::successors`) lead from a node the
+    /// demonstration visits between its last two taps' onsets straight to one it visits only
+    /// after the last contact has ended: one edge past the last tap, where a reward-driven
+    /// reproduction can skip it. Known before the reproduction runs.
+    pub graph_skips_a_tap: bool,
     pub success: bool,
     /// Why the trial stopped early, if it did.
     pub error: Option<String>,
 }
 
 /// Scores one trial against the plan's criteria.
+#[allow(clippy::too_many_arguments, reason = "one trial's every input, named")]
 pub(crate) fn measure(
     plan: &TappingPlan,
+    hierarchy: &Hierarchy,
     demo: &TapDemonstration,
     rows: &[TraceRow],
     steps: &[Vec<usize>],
@@ -97,6 +106,12 @@ pub(crate) fn measure(
     error: Option<String>,
 ) -> TrialResult {
     let skin: Vec<f64> = rows.iter().map(|r| r.skin).collect();
+    let every = plan.teacher.sample_every;
+    let tap_ranges: Vec<Range<usize>> = demo
+        .contacts
+        .iter()
+        .map(|c| c.start.div_ceil(every)..c.end.div_ceil(every))
+        .collect();
     let taps = plan.teacher.episodes.episodes(&skin).len();
     let tolerance = plan.criteria.goal_tolerance;
     let rest_error = rows
@@ -135,11 +150,8 @@ pub(crate) fn measure(
         decisions: outcome.map_or(0, |o| o.decisions),
         distance_to_demonstration: resampled_distance(&repro, &shown, 200),
         lockstep: lockstep(rows, steps),
-        demonstration_tap_steps: demo
-            .contacts
-            .iter()
-            .map(|c| c.start.div_ceil(plan.teacher.sample_every))
-            .collect(),
+        demonstration_tap_steps: tap_ranges.iter().map(|t| t.start).collect(),
+        graph_skips_a_tap: skips_a_tap(hierarchy, steps, &tap_ranges),
         stray_contact_time: rows
             .windows(2)
             .filter(|w| w[1].stray_contact)
@@ -147,6 +159,25 @@ pub(crate) fn measure(
         success,
         error,
     }
+}
+
+/// See [`TrialResult::graph_skips_a_tap`]; `steps[node]` lists the demonstration steps
+/// `node` encodes, `taps` each contact's samples.
+fn skips_a_tap(h: &Hierarchy, steps: &[Vec<usize>], taps: &[Range<usize>]) -> bool {
+    let [.., before, last] = taps else {
+        return false;
+    };
+    h.occupied().iter().any(|&j| {
+        steps[j]
+            .iter()
+            .any(|t| (before.start..last.start).contains(t))
+            && h.successors(j).iter().any(|&k| {
+                steps[k as usize]
+                    .iter()
+                    .min()
+                    .is_some_and(|&first| first >= last.end)
+            })
+    })
 }
 
 /// Steps a decision may run ahead of or behind its demonstration and still count as in

@@ -3,7 +3,7 @@
 use super::file::ConfigFile;
 use super::{Checks, Common, ExperimentKind, Plan, Weights, WorldFile, assemble};
 use anyhow::Result;
-use hsome_core::{HistoricalMatch, RecallConfig};
+use hsome_core::{HistoricalMatch, RecallConfig, RewardScope};
 use serde::{Deserialize, Serialize};
 use sim_mujoco::closed_loop::Push;
 use sim_mujoco::demonstrator::TapTeacher;
@@ -18,6 +18,16 @@ pub enum Training {
     PerTrial,
     /// One hierarchy trained on all demonstrations, shared by every trial.
     Pooled,
+}
+
+/// Where the discounted reward counts (`reproduction.reward`): the paper's `global`, or
+/// this project's `successors` (docs/algorithm.md §6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Reward {
+    #[default]
+    Global,
+    Successors,
 }
 
 /// What a tapping trial must achieve to count as a success, and how many must.
@@ -98,6 +108,10 @@ struct ReproductionFile {
     #[serde(default)]
     historical_match: HistoricalMatch,
     #[serde(default)]
+    reward: Reward,
+    #[serde(default)]
+    connection_radius: f64,
+    #[serde(default)]
     recovery: f64,
     max_decisions: usize,
     #[serde(default = "default_settle")]
@@ -158,9 +172,24 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<TappingPlan>> {
                 .into());
         }
     }
+    let radius = check.non_negative("reproduction.connection_radius", r.connection_radius)?;
+    let reward = match r.reward {
+        Reward::Global if radius > 0.0 => {
+            return Err(file
+                .key_error(
+                    "reproduction.connection_radius",
+                    "connects nodes for reward = \"successors\" only; the global reward \
+                     counts every node",
+                )
+                .into());
+        }
+        Reward::Global => RewardScope::Global,
+        Reward::Successors => RewardScope::Successors { radius },
+    };
     let recall = RecallConfig {
         recovery: r.recovery,
         historical_match: r.historical_match,
+        reward,
         ..RecallConfig::new(weights)
     };
     let experiment = TappingPlan {

@@ -11,12 +11,12 @@ use std::fmt::Write as _;
 use super::plots::{Figure, Line, Panel};
 use super::{Written, save_figures, write_inputs};
 use crate::metrics::tapping::{Outcome, TrialResult};
-use crate::plan::tapping::{TappingCriteria, Training};
+use crate::plan::tapping::{Reward, TappingCriteria, Training};
 use crate::plan::{Plan, TappingPlan, Weights};
 use crate::run_folder::RunFolder;
 use crate::runner::tapping::TappingRun;
 use crate::trace::TraceRow;
-use hsome_core::HistoricalMatch;
+use hsome_core::{HistoricalMatch, RewardScope};
 
 #[derive(Debug, Serialize)]
 struct Summary<'a> {
@@ -27,6 +27,8 @@ struct Summary<'a> {
     training: Training,
     weights: Weights,
     historical_match: HistoricalMatch,
+    reward: Reward,
+    connection_radius: f64,
     criteria: &'a TappingCriteria,
     /// Trials that met the criteria.
     success: usize,
@@ -36,6 +38,9 @@ struct Summary<'a> {
     /// Trials that tapped once and reached the rest pose, however long they took: the
     /// paper's count of single taps (V-A2), beside the criteria's stricter one.
     single_taps_reaching_rest: usize,
+    /// Trials whose hierarchy's transitions offer a way past the demonstration's last tap
+    /// (`graph_skips_a_tap`): where a reward-driven single tap can happen at all.
+    graphs_skipping_a_tap: usize,
     /// Over the trials that reached the goal.
     mean_time_to_goal: Option<f64>,
     mean_demonstration_time_to_goal: Option<f64>,
@@ -91,6 +96,14 @@ pub fn write(
         training: s.training,
         weights: s.recall.weights.into(),
         historical_match: s.recall.historical_match,
+        reward: match s.recall.reward {
+            RewardScope::Global => Reward::Global,
+            RewardScope::Successors { .. } => Reward::Successors,
+        },
+        connection_radius: match s.recall.reward {
+            RewardScope::Global => 0.0,
+            RewardScope::Successors { radius } => radius,
+        },
         criteria: &s.criteria,
         success,
         criteria_met,
@@ -100,6 +113,7 @@ pub fn write(
             .iter()
             .filter(|r| r.taps == 1 && r.reached_goal)
             .count(),
+        graphs_skipping_a_tap: results.iter().filter(|r| r.graph_skips_a_tap).count(),
         mean_time_to_goal: mean(reached.iter().filter_map(|r| r.time_to_goal)),
         mean_demonstration_time_to_goal: mean(
             reached.iter().filter_map(|r| r.demonstration_time_to_goal),

@@ -194,7 +194,16 @@ fn reproduce_trial(
         Err(e) => (None, Some(e.to_string())),
     };
     let node_steps = hierarchy.encoded_steps(&demo.demonstration)?;
-    let result = measure(t, demo, &log.rows, &node_steps, trial, outcome, error);
+    let result = measure(
+        t,
+        hierarchy,
+        demo,
+        &log.rows,
+        &node_steps,
+        trial,
+        outcome,
+        error,
+    );
     Ok(Reproduction {
         trace: log.rows,
         node_steps,
