@@ -28,6 +28,13 @@ pub struct Line {
     pub band: Vec<[f64; 3]>,
 }
 
+/// A filled dot coloured by `value` on the panel's viridis scale.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dot {
+    pub at: [f64; 2],
+    pub value: f64,
+}
+
 /// One set of axes.
 #[derive(Debug, Clone, Default)]
 pub struct Panel {
@@ -40,6 +47,9 @@ pub struct Panel {
     /// Fixed axis ranges; `None` fits the data.
     pub x_range: Option<(f64, f64)>,
     pub y_range: Option<(f64, f64)>,
+    /// Dots, and the values their colours span (viridis, dark to bright).
+    pub dots: Vec<Dot>,
+    pub dot_range: (f64, f64),
 }
 
 /// Panels on a grid, `columns` wide, each `panel_size` pixels.
@@ -123,6 +133,13 @@ impl Panel {
                 )))
                 .map_err(plot_error)?;
         }
+        let (lo, hi) = self.dot_range;
+        chart
+            .draw_series(self.dots.iter().map(|d| {
+                let c = ViridisRGB::get_color_normalized(d.value, lo, hi.max(lo + 1e-12));
+                Circle::new((d.at[0], d.at[1]), 4, c.filled())
+            }))
+            .map_err(plot_error)?;
         for line in &self.lines {
             let color = PALETTE[line.color % PALETTE.len()];
             if !line.band.is_empty() {
@@ -182,6 +199,10 @@ impl Panel {
                 xs.add(c[0]);
                 ys.add(c[1]);
             }
+        }
+        for d in &self.dots {
+            xs.add(d.at[0]);
+            ys.add(d.at[1]);
         }
         (
             self.x_range.unwrap_or_else(|| xs.padded(0.0)),

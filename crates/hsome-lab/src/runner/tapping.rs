@@ -3,7 +3,7 @@
 //! the taps the skin felt and the pose the arm ended in.
 
 use anyhow::{Context, Result};
-use hsome_core::{Hierarchy, Recall, StepView, TrainingSet};
+use hsome_core::{Hierarchy, Recall, RecallConfig, StepView, TrainingSet};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -42,19 +42,30 @@ pub fn load(plan: &Plan<TappingPlan>) -> Result<(TappingWorld, f64)> {
     load_world(plan, TappingWorld::load)
 }
 
-/// Runs every phase of a tapping plan in `world`.
-pub fn run(
+/// What a tapping run teaches before any reproduction: it does not depend on the selection
+/// weights or any other reproduction setting, so a tuner teaches once per seed.
+#[derive(Debug)]
+pub struct Taught {
+    pub demonstrations: Vec<TapDemonstration>,
+    /// One per trial, or one shared by all (pooled training).
+    pub hierarchies: Vec<Hierarchy>,
+}
+
+impl Taught {
+    /// The hierarchy trial `i` reproduces with.
+    fn hierarchy(&self, i: usize) -> &Hierarchy {
+        &self.hierarchies[if self.hierarchies.len() == 1 { 0 } else { i }]
+    }
+}
+
+/// Records the plan's demonstrations and trains its hierarchies, timing both phases.
+pub fn teach(
     plan: &Plan<TappingPlan>,
     world: &TappingWorld,
-    load_seconds: f64,
+    timing: &mut Timing,
     progress: &Progress,
-) -> Result<TappingRun> {
+) -> Result<Taught> {
     let t = &plan.experiment;
-    let mut timing = Timing {
-        load: load_seconds,
-        ..Timing::default()
-    };
-
     let demonstrations: Vec<TapDemonstration> =
         timing.phase(Demonstrate, progress, ("demonstrate", t.trials), |bar| {
             (0..t.trials)
@@ -68,9 +79,6 @@ pub fn run(
                 })
                 .collect()
         })?;
-
-    let set_of =
-        |demos: Vec<hsome_core::Demonstration>| training_set(&OBSERVATION, &ACTION_CHANNELS, demos);
     let training: Vec<Vec<usize>> = match t.training {
         Training::PerTrial => (0..t.trials).map(|i| vec![i]).collect(),
         Training::Pooled => vec![(0..t.trials).collect()],
@@ -81,7 +89,9 @@ pub fn run(
                 .par_iter()
                 .enumerate()
                 .map(|(h, members)| {
-                    let set = set_of(
+                    let set = training_set(
+                        &OBSERVATION,
+                        &ACTION_CHANNELS,
                         members
                             .iter()
                             .map(|&i| demonstrations[i].demonstration.clone())
@@ -100,20 +110,54 @@ pub fn run(
                 })
                 .collect()
         })?;
+    Ok(Taught {
+        demonstrations,
+        hierarchies,
+    })
+}
 
-    let reproductions: Vec<Reproduction> =
-        timing.phase(Reproduce, progress, ("reproduce", t.trials), |bar| {
-            (0..t.trials)
-                .into_par_iter()
-                .map(|i| {
-                    let hierarchy =
-                        &hierarchies[if t.training == Training::Pooled { 0 } else { i }];
-                    let out = reproduce_trial(plan, world, hierarchy, &demonstrations[i], i);
-                    bar.inc(1);
-                    out
-                })
-                .collect()
-        })?;
+/// Reproduces every trial of `taught` with the selection `recall` (the plan's own, or a
+/// tuner's candidate), timing the phase.
+pub fn reproduce_all(
+    plan: &Plan<TappingPlan>,
+    world: &TappingWorld,
+    taught: &Taught,
+    recall: RecallConfig,
+    timing: &mut Timing,
+    progress: &Progress,
+) -> Result<Vec<Reproduction>> {
+    let trials = plan.experiment.trials;
+    timing.phase(Reproduce, progress, ("reproduce", trials), |bar| {
+        (0..trials)
+            .into_par_iter()
+            .map(|i| {
+                let demo = &taught.demonstrations[i];
+                let out = reproduce_trial(plan, world, taught.hierarchy(i), recall, demo, i);
+                bar.inc(1);
+                out
+            })
+            .collect()
+    })
+}
+
+/// Runs every phase of a tapping plan in `world`.
+pub fn run(
+    plan: &Plan<TappingPlan>,
+    world: &TappingWorld,
+    load_seconds: f64,
+    progress: &Progress,
+) -> Result<TappingRun> {
+    let t = &plan.experiment;
+    let mut timing = Timing {
+        load: load_seconds,
+        ..Timing::default()
+    };
+    let taught = teach(plan, world, &mut timing, progress)?;
+    let reproductions = reproduce_all(plan, world, &taught, t.recall, &mut timing, progress)?;
+    let Taught {
+        demonstrations,
+        hierarchies,
+    } = taught;
 
     let mut traces = Vec::with_capacity(t.trials);
     let mut node_steps = Vec::with_capacity(t.trials);
@@ -128,7 +172,9 @@ pub fn run(
         node_steps.push(r.node_steps);
         results.push(r.result);
     }
-    let training = set_of(
+    let training = training_set(
+        &OBSERVATION,
+        &ACTION_CHANNELS,
         demonstrations
             .iter()
             .map(|d| d.demonstration.clone())
@@ -146,19 +192,21 @@ pub fn run(
 }
 
 /// One trial's reproduction, as the run collects it.
-struct Reproduction {
-    trace: Vec<TraceRow>,
+#[derive(Debug)]
+pub struct Reproduction {
+    pub trace: Vec<TraceRow>,
     /// For every bottom node, the steps of the trial's demonstration it encodes.
-    node_steps: Vec<Vec<usize>>,
-    result: TrialResult,
+    pub node_steps: Vec<Vec<usize>>,
+    pub result: TrialResult,
     /// The closed loop's own account (`None` when the trial diverged).
-    outcome: Option<LoopOutcome>,
+    pub outcome: Option<LoopOutcome>,
 }
 
 fn reproduce_trial(
     plan: &Plan<TappingPlan>,
     world: &TappingWorld,
     hierarchy: &Hierarchy,
+    recall: RecallConfig,
     demo: &TapDemonstration,
     trial: usize,
 ) -> Result<Reproduction> {
@@ -178,7 +226,7 @@ fn reproduce_trial(
         range: 0.0,
     };
     let mut noisy = Noisy::new(arm, noise, derive(plan.seed, Stream::SensorNoise, trial))?;
-    let mut recall = Recall::new(hierarchy, t.recall)?;
+    let mut recall = Recall::new(hierarchy, recall)?;
     let dt = noisy.control_period();
     let loop_plan = LoopPlan {
         decisions: r.max_decisions,
