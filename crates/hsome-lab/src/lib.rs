@@ -13,3 +13,4 @@ pub(crate) mod run_folder;
 pub(crate) mod runner;
 pub mod sweep;
 pub(crate) mod trace;
+pub mod tune;

@@ -5,7 +5,7 @@ use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
 use hsome_lab::experiment::{self, RunOptions, progress::Progress};
 use hsome_lab::plan::Override;
-use hsome_lab::{bench, own_data, sweep};
+use hsome_lab::{bench, own_data, sweep, tune};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -26,6 +26,9 @@ enum Command {
     Experiment(ExperimentArgs),
     /// Run a scenario for several selection weights and seeds; tabulate what each gave.
     Sweep(SweepArgs),
+    /// Search a tapping scenario's selection weights for the best worst-seed success, and
+    /// judge the choice on seeds that did not make it.
+    Tune(TuneArgs),
     /// Train a hierarchy on demonstrations (CSV: demo, step, obs.*, act.*, reward).
     Train {
         /// Hierarchy configuration (TOML), e.g. configs/abstract.toml.
@@ -125,6 +128,26 @@ struct SweepArgs {
     run: RunArgs,
 }
 
+#[derive(Debug, Args)]
+struct TuneArgs {
+    /// A tapping scenario name from scenarios/ or a path to a scenario TOML file.
+    scenario: String,
+    /// Seeds whose worst success count chooses the weights (comma-separated).
+    #[arg(long, value_delimiter = ',', required = true)]
+    seeds: Vec<u64>,
+    /// Seeds the choice is judged on, never used to choose (comma-separated).
+    #[arg(long, value_delimiter = ',')]
+    judge_seeds: Vec<u64>,
+    /// Refinements of the 0.1 grid, each halving the step (0 to 3).
+    #[arg(long, default_value_t = 2)]
+    rounds: usize,
+    /// How many of the best points each refinement searches around.
+    #[arg(long, default_value_t = 3)]
+    keep: usize,
+    #[command(flatten)]
+    run: RunArgs,
+}
+
 #[derive(Debug, Subcommand)]
 enum BenchCommand {
     /// Bottom-SOM training on random data: the work of MiniSom's `train_random`.
@@ -182,6 +205,7 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Experiment(args) => experiment(args),
         Command::Sweep(args) => sweep(args),
+        Command::Tune(args) => tune(args),
         Command::Train { config, demos, out } => {
             let hierarchy = own_data::train(&config, &demos, &out)?;
             println!(
@@ -277,6 +301,25 @@ fn experiment(args: ExperimentArgs) -> Result<()> {
     if !finished.criteria_met {
         println!("the scenario's [criteria] were not met");
     }
+    Ok(())
+}
+
+fn tune(args: TuneArgs) -> Result<()> {
+    let options = tune::TuneOptions {
+        scenario: args.scenario,
+        seeds: args.seeds,
+        judge_seeds: args.judge_seeds,
+        rounds: args.rounds,
+        keep: args.keep,
+        overrides: args.run.overrides(&[])?,
+        out: args.run.out,
+        runs: PathBuf::from("runs"),
+        threads: args.run.threads,
+        progress: Progress::new(args.run.quiet),
+    };
+    let tuned = tune::run(&options)?;
+    println!("{}", tuned.table);
+    println!("tune folder: {}", tuned.folder.display());
     Ok(())
 }
 

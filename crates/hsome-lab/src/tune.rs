@@ -1,0 +1,650 @@
+//! `hsome tune`: searches the selection weights of a tapping scenario (λ, ψ, φ on the simplex)
+//! for the best **worst-seed** success count, on seeds that choose, and judges the choice on
+//! seeds that did not. The paper found its weights "by trial and error" (V-A3); this is the
+//! trial and error, done the same way every time.
+//!
+//! The objective is piecewise constant (a count of successful trials), so the search is a
+//! grid: every point of the simplex at step 0.1, then, for each of `rounds` refinements, the
+//! points at half the step around the best few points so far. Training does not depend on
+//! the weights, so each choosing seed's demonstrations and hierarchies are made once and
+//! every point only reproduces.
+
+use crate::experiment::{self, RunOptions, progress::Progress};
+use crate::metrics::tapping::Outcome;
+use crate::plan::{self, AnyPlan, Override, Plan, TappingPlan};
+use crate::report::plots::{Dot, Figure, Line, Panel};
+use crate::report::save_figures;
+use crate::run_folder::RunFolder;
+use crate::runner::tapping::{self as runner, Taught};
+use crate::runner::timing::Timing;
+use anyhow::{Context, Result, bail};
+use hsome_core::{RecallConfig, SelectionWeights};
+use sim_mujoco::tapping::TappingWorld;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Weights are multiples of `1 / DENOM`: the 0.1 grid refined up to three times.
+const DENOM: u32 = 80;
+/// The first grid's step, in units of `1 / DENOM` (0.1).
+const FIRST_STEP: u32 = 8;
+/// Most refinements: each halves the step, down to `1 / DENOM`.
+pub const MAX_ROUNDS: usize = 3;
+/// A point of the search: numerators of λ, ψ, φ over `DENOM`, summing to `DENOM`.
+type Grid = [u32; 3];
+
+/// What `hsome tune` was asked to do.
+#[derive(Debug, Clone)]
+pub struct TuneOptions {
+    /// A tapping scenario name (looked up in `scenarios/`) or a path.
+    pub scenario: String,
+    /// The seeds whose worst success count chooses the weights.
+    pub seeds: Vec<u64>,
+    /// Seeds the chosen weights are judged on, apart from the choice.
+    pub judge_seeds: Vec<u64>,
+    /// Refinements of the 0.1 grid (0 to [`MAX_ROUNDS`]).
+    pub rounds: usize,
+    /// How many of the best points each refinement searches around (at least 1).
+    pub keep: usize,
+    /// `--set` overrides applied to every run (not the seed or the weights).
+    pub overrides: Vec<Override>,
+    /// The tune folder; by default `<runs>/<scenario>-tune/<timestamp>`.
+    pub out: Option<PathBuf>,
+    pub runs: PathBuf,
+    pub threads: Option<usize>,
+    pub progress: Progress,
+}
+
+/// A finished tune.
+#[derive(Debug)]
+pub struct Tuned {
+    pub folder: PathBuf,
+    /// The chosen λ, ψ, φ.
+    pub best: [f64; 3],
+    /// The summary printed at the end (also in `report.md`).
+    pub table: String,
+}
+
+/// One point's result on every choosing seed.
+#[derive(Debug, Clone)]
+struct Evaluation {
+    point: Grid,
+    /// The refinement that evaluated it (0 = the first grid).
+    round: usize,
+    /// Per choosing seed: successes and the count of each outcome class.
+    per_seed: Vec<SeedResult>,
+}
+
+#[derive(Debug, Clone)]
+struct SeedResult {
+    trials: usize,
+    success: usize,
+    outcomes: BTreeMap<&'static str, usize>,
+}
+
+impl Evaluation {
+    fn worst(&self) -> usize {
+        self.per_seed.iter().map(|s| s.success).min().unwrap_or(0)
+    }
+
+    fn total(&self) -> usize {
+        self.per_seed.iter().map(|s| s.success).sum()
+    }
+
+    /// Higher is better: the worst seed first, then the total, then (for a deterministic
+    /// choice among equals) the larger λ, then the larger ψ.
+    fn rank(&self) -> (usize, usize, u32, u32) {
+        (self.worst(), self.total(), self.point[0], self.point[1])
+    }
+}
+
+fn weights_of(p: Grid) -> [f64; 3] {
+    p.map(|n| f64::from(n) / f64::from(DENOM))
+}
+
+/// Every simplex point on the grid of `step`.
+fn grid(step: u32) -> Vec<Grid> {
+    let mut out = Vec::new();
+    for l in (0..=DENOM).step_by(step as usize) {
+        for p in (0..=DENOM - l).step_by(step as usize) {
+            out.push([l, p, DENOM - l - p]);
+        }
+    }
+    out
+}
+
+/// The simplex points of the grid of `step` within `reach` (per weight) of `centre`.
+fn around(centre: Grid, step: u32, reach: u32) -> Vec<Grid> {
+    grid(step)
+        .into_iter()
+        .filter(|q| (0..3).all(|k| q[k].abs_diff(centre[k]) <= reach))
+        .collect()
+}
+
+/// Keys the tuner sets itself.
+const OWN_KEYS: [&str; 5] = [
+    "seed",
+    "reproduction.weights",
+    "reproduction.weights.lambda",
+    "reproduction.weights.psi",
+    "reproduction.weights.phi",
+];
+
+/// Runs the search and the judgement and writes the tune folder.
+pub fn run(options: &TuneOptions) -> Result<Tuned> {
+    if options.seeds.is_empty() {
+        bail!("name the seeds that choose, e.g. --seeds 7,11,99");
+    }
+    if options.rounds > MAX_ROUNDS {
+        bail!(
+            "--rounds {}: at most {MAX_ROUNDS} refinements of the 0.1 grid (down to a step of \
+             1/{DENOM})",
+            options.rounds
+        );
+    }
+    if options.keep == 0 {
+        bail!("--keep 0: each refinement searches around at least one point");
+    }
+    if let Some(s) = options
+        .seeds
+        .iter()
+        .find(|s| options.judge_seeds.contains(s))
+    {
+        bail!("seed {s} both chooses and judges; a judging seed must not choose");
+    }
+    for o in &options.overrides {
+        if OWN_KEYS.contains(&o.key().as_str()) {
+            bail!(
+                "--set {}: the tuner sets `{}` itself (use --seeds / --judge-seeds)",
+                o.raw,
+                o.key()
+            );
+        }
+    }
+    let path = plan::locate(&options.scenario)?;
+    // Every input is checked, and the world loaded, before the folder exists.
+    let plans = options
+        .seeds
+        .iter()
+        .chain(&options.judge_seeds)
+        .map(|&seed| tapping_plan(&path, &options.overrides, seed))
+        .collect::<Result<Vec<_>>>()?;
+    let (world, _) = runner::load(&plans[0])?;
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = options.threads {
+        pool = pool.num_threads(n);
+    }
+    let pool = pool.build().context("starting the worker threads")?;
+    let stem = path
+        .file_stem()
+        .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
+    let folder = match &options.out {
+        Some(out) => RunFolder::create(out)?,
+        None => RunFolder::create_timestamped(&options.runs, &format!("{stem}-tune"))?,
+    };
+    let choosing = &plans[..options.seeds.len()];
+    let result = pool.install(|| search(options, &path, choosing, &world, &folder));
+    let (folder, (table, best)) = folder.conclude(result)?;
+    Ok(Tuned {
+        folder,
+        best,
+        table,
+    })
+}
+
+fn tapping_plan(path: &Path, common: &[Override], seed: u64) -> Result<Plan<TappingPlan>> {
+    let mut overrides = common.to_vec();
+    overrides.push(Override::parse(&format!("seed={seed}")).map_err(anyhow::Error::msg)?);
+    match plan::load(path, &overrides)? {
+        AnyPlan::Tapping(p) => Ok(*p),
+        AnyPlan::Swim(_) => bail!(
+            "{}: `hsome tune` searches tapping scenarios; for the swim, compare weights with \
+             `hsome sweep`",
+            path.display()
+        ),
+    }
+}
+
+/// The search, the files and the judgement; returns the summary table and the choice.
+fn search(
+    options: &TuneOptions,
+    path: &Path,
+    plans: &[Plan<TappingPlan>],
+    world: &TappingWorld,
+    folder: &RunFolder,
+) -> Result<(String, [f64; 3])> {
+    let hidden = Progress::hidden();
+    let started = Instant::now();
+    let mut teaching = Timing::default();
+    let taught: Vec<Taught> = plans
+        .iter()
+        .map(|p| runner::teach(p, world, &mut teaching, &hidden))
+        .collect::<Result<_>>()?;
+    let teach_seconds = started.elapsed().as_secs_f64();
+
+    let mut evaluated: Vec<Evaluation> = Vec::new();
+    let mut step = FIRST_STEP;
+    let mut todo = grid(step);
+    let bar = options.progress.bar("tune", todo.len());
+    let search_started = Instant::now();
+    for round in 0..=options.rounds {
+        if round > 0 {
+            let reach = step;
+            step /= 2;
+            let mut best: Vec<&Evaluation> = evaluated.iter().collect();
+            best.sort_by_key(|e| std::cmp::Reverse(e.rank()));
+            todo = best
+                .iter()
+                .take(options.keep)
+                .flat_map(|e| around(e.point, step, reach))
+                .collect();
+            todo.sort_unstable();
+            todo.dedup();
+            todo.retain(|q| !evaluated.iter().any(|e| e.point == *q));
+            bar.inc_length(todo.len() as u64);
+        }
+        for &point in &todo {
+            evaluated.push(evaluate(point, round, plans, world, &taught)?);
+            bar.inc(1);
+        }
+    }
+    bar.finish_and_clear();
+    let search_seconds = search_started.elapsed().as_secs_f64();
+    let best = evaluated
+        .iter()
+        .max_by_key(|e| e.rank())
+        .context("no point was evaluated")?
+        .clone();
+
+    write_csv(folder, options, &evaluated)?;
+    let weights = weights_of(best.point);
+    let tuned_text = tuned_scenario(path, options, plans, weights)?;
+    let tuned_path = folder.write("tuned.toml", &tuned_text)?;
+    let judged = judge(options, &tuned_path, folder)?;
+    let figures = save_figures(
+        folder,
+        &[("simplex".to_owned(), simplex_figure(&evaluated, &best))],
+    )?;
+    let table = summary_table(options, &evaluated, &best, &judged, plans);
+    let timing = format!(
+        "## Timing\n\nTeaching (demonstrations and training) took {teach_seconds:.1} s for {} seeds, \
+         once; the {} points' reproductions took {search_seconds:.1} s. Teaching anew for every \
+         point would have added {:.0} s.\n",
+        plans.len(),
+        evaluated.len(),
+        teach_seconds * (evaluated.len().saturating_sub(1)) as f64
+    );
+    folder.write(
+        "report.md",
+        format!(
+            "# Weight tune: {}\n\n{}\n{timing}\n{figures}",
+            plans[0].name, table
+        ),
+    )?;
+    Ok((table, weights))
+}
+
+fn evaluate(
+    point: Grid,
+    round: usize,
+    plans: &[Plan<TappingPlan>],
+    world: &TappingWorld,
+    taught: &[Taught],
+) -> Result<Evaluation> {
+    let [l, p, f] = weights_of(point);
+    let weights = SelectionWeights::new(l, p, f)?;
+    let hidden = Progress::hidden();
+    let mut per_seed = Vec::with_capacity(plans.len());
+    for (plan, taught) in plans.iter().zip(taught) {
+        let recall = RecallConfig {
+            weights,
+            ..plan.experiment.recall
+        };
+        let mut timing = Timing::default();
+        let runs = runner::reproduce_all(plan, world, taught, recall, &mut timing, &hidden)
+            .with_context(|| format!("weights {l}, {p}, {f}, seed {}", plan.seed))?;
+        let mut outcomes: BTreeMap<&'static str, usize> =
+            Outcome::ALL.iter().map(|o| (o.name(), 0)).collect();
+        for r in &runs {
+            *outcomes.entry(r.result.outcome.name()).or_default() += 1;
+        }
+        per_seed.push(SeedResult {
+            trials: runs.len(),
+            success: runs.iter().filter(|r| r.result.success).count(),
+            outcomes,
+        });
+    }
+    Ok(Evaluation {
+        point,
+        round,
+        per_seed,
+    })
+}
+
+/// `tune.csv`: every point and seed.
+fn write_csv(folder: &RunFolder, options: &TuneOptions, evaluated: &[Evaluation]) -> Result<()> {
+    let mut csv = csv::Writer::from_writer(Vec::new());
+    let mut header = vec![
+        "round".to_owned(),
+        "lambda".into(),
+        "psi".into(),
+        "phi".into(),
+        "seed".into(),
+        "trials".into(),
+        "success".into(),
+    ];
+    header.extend(Outcome::ALL.iter().map(|o| o.name().to_owned()));
+    csv.write_record(&header)?;
+    for e in evaluated {
+        let w = weights_of(e.point);
+        for (seed, s) in options.seeds.iter().zip(&e.per_seed) {
+            let mut row = vec![
+                e.round.to_string(),
+                w[0].to_string(),
+                w[1].to_string(),
+                w[2].to_string(),
+                seed.to_string(),
+                s.trials.to_string(),
+                s.success.to_string(),
+            ];
+            row.extend(
+                Outcome::ALL
+                    .iter()
+                    .map(|o| s.outcomes[o.name()].to_string()),
+            );
+            csv.write_record(&row)?;
+        }
+    }
+    let csv = csv.into_inner().context("writing tune.csv")?;
+    folder.write("tune.csv", csv)?;
+    Ok(())
+}
+
+/// The scenario with the chosen weights and its paths made absolute, so it runs from the
+/// tune folder as it is; its comments say how it was chosen.
+fn tuned_scenario(
+    path: &Path,
+    options: &TuneOptions,
+    plans: &[Plan<TappingPlan>],
+    weights: [f64; 3],
+) -> Result<String> {
+    let absolute = |p: &Path| -> Result<String> {
+        let full =
+            std::fs::canonicalize(p).with_context(|| format!("resolving {}", p.display()))?;
+        Ok(toml_edit::Value::from(full.display().to_string()).to_string())
+    };
+    let plan = &plans[0];
+    let mut overrides = options.overrides.clone();
+    for text in [
+        format!("reproduction.weights.lambda={:?}", weights[0]),
+        format!("reproduction.weights.psi={:?}", weights[1]),
+        format!("reproduction.weights.phi={:?}", weights[2]),
+        format!("hierarchy={}", absolute(&plan.hierarchy_path)?),
+        format!("world.model={}", absolute(&plan.model)?),
+    ] {
+        overrides.push(Override::parse(&text).map_err(anyhow::Error::msg)?);
+    }
+    let tuned = plan::load(path, &overrides)?;
+    let AnyPlan::Tapping(tuned) = tuned else {
+        bail!("{}: not a tapping scenario", path.display());
+    };
+    let seeds = |s: &[u64]| s.iter().map(u64::to_string).collect::<Vec<_>>().join(",");
+    let sets: String = options
+        .overrides
+        .iter()
+        .map(|o| format!(" --set '{}'", o.raw))
+        .collect();
+    Ok(format!(
+        "# Tuned by `hsome tune {} --seeds {} --rounds {} --keep {}{sets}`: the selection weights\n\
+         # with the best worst-seed success over seeds {}. Judged on seeds {} (report.md).\n\
+         # Paths are absolute so this file runs from anywhere.\n\n{}",
+        path.display(),
+        seeds(&options.seeds),
+        options.rounds,
+        options.keep,
+        seeds(&options.seeds),
+        if options.judge_seeds.is_empty() {
+            "none".to_owned()
+        } else {
+            seeds(&options.judge_seeds)
+        },
+        tuned.resolved
+    ))
+}
+
+/// A judging seed's complete run of the tuned scenario.
+struct Judged {
+    seed: u64,
+    success: usize,
+    trials: usize,
+    outcomes: BTreeMap<String, usize>,
+}
+
+fn judge(options: &TuneOptions, tuned: &Path, folder: &RunFolder) -> Result<Vec<Judged>> {
+    options
+        .judge_seeds
+        .iter()
+        .map(|&seed| {
+            let run = RunOptions {
+                scenario: tuned.display().to_string(),
+                overrides: vec![
+                    Override::parse(&format!("seed={seed}")).map_err(anyhow::Error::msg)?,
+                ],
+                out: Some(folder.path(&format!("judge/seed-{seed}"))),
+                runs: options.runs.clone(),
+                threads: options.threads,
+                progress: Progress::hidden(),
+            };
+            let finished = experiment::run(&run).with_context(|| format!("judging seed {seed}"))?;
+            let summary: serde_json::Value = serde_json::from_str(
+                &std::fs::read_to_string(finished.folder.join("summary.json"))
+                    .context("reading a judged run's summary.json")?,
+            )?;
+            let count = |v: &serde_json::Value| v.as_u64().unwrap_or(0) as usize;
+            Ok(Judged {
+                seed,
+                success: count(&summary["success"]),
+                trials: count(&summary["trials"]),
+                outcomes: summary["outcomes"]
+                    .as_object()
+                    .map(|o| o.iter().map(|(k, v)| (k.clone(), count(v))).collect())
+                    .unwrap_or_default(),
+            })
+        })
+        .collect()
+}
+
+/// The nearest evaluated point (per-weight distance) whose worst seed falls more than one
+/// trial below the best's: how wide the best point's plateau is.
+fn plateau(evaluated: &[Evaluation], best: &Evaluation) -> (usize, Option<f64>) {
+    let floor = best.worst().saturating_sub(1);
+    let within = evaluated.iter().filter(|e| e.worst() >= floor).count();
+    let distance = |e: &Evaluation| {
+        (0..3)
+            .map(|k| e.point[k].abs_diff(best.point[k]))
+            .max()
+            .unwrap_or(0)
+    };
+    let cliff = evaluated
+        .iter()
+        .filter(|e| e.worst() < floor)
+        .map(distance)
+        .min()
+        .map(|d| f64::from(d) / f64::from(DENOM));
+    (within, cliff)
+}
+
+fn summary_table(
+    options: &TuneOptions,
+    evaluated: &[Evaluation],
+    best: &Evaluation,
+    judged: &[Judged],
+    plans: &[Plan<TappingPlan>],
+) -> String {
+    let w = weights_of(best.point);
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "Searched {} weight triples: the 0.1 grid of the simplex, then {} refinement(s) around \
+         the {} best. Chosen on seeds {:?} by the worst seed's successes (then the total).\n",
+        evaluated.len(),
+        options.rounds,
+        options.keep,
+        options.seeds
+    );
+    let _ = writeln!(
+        t,
+        "**Chosen: λ {}, ψ {}, φ {}** (`tuned.toml`), worst seed {} of {}.\n",
+        w[0],
+        w[1],
+        w[2],
+        best.worst(),
+        best.per_seed.first().map_or(0, |s| s.trials)
+    );
+    let classes: Vec<&str> = Outcome::ALL.iter().map(|o| o.name()).collect();
+    let _ = writeln!(
+        t,
+        "| seed | role | success |{}\n|---|---|---|{}",
+        classes
+            .iter()
+            .map(|c| format!(" {c} |"))
+            .collect::<String>(),
+        "---|".repeat(classes.len())
+    );
+    for (plan, s) in plans.iter().zip(&best.per_seed) {
+        let _ = writeln!(
+            t,
+            "| {} | chooses | {} of {} |{}",
+            plan.seed,
+            s.success,
+            s.trials,
+            classes
+                .iter()
+                .map(|c| format!(" {} |", s.outcomes[c]))
+                .collect::<String>()
+        );
+    }
+    for j in judged {
+        let _ = writeln!(
+            t,
+            "| {} | judges (never chose) | {} of {} |{}",
+            j.seed,
+            j.success,
+            j.trials,
+            classes
+                .iter()
+                .map(|c| format!(" {} |", j.outcomes.get(*c).copied().unwrap_or(0)))
+                .collect::<String>()
+        );
+    }
+    let (within, cliff) = plateau(evaluated, best);
+    let _ = writeln!(
+        t,
+        "\nPlateau: {within} of the {} points keep the worst seed within one trial of the best; {}",
+        evaluated.len(),
+        match cliff {
+            Some(d) => format!(
+                "the nearest that does not is {d} away in some weight (a narrow plateau means a \
+                 lucky point)."
+            ),
+            None => "every point evaluated does.".to_owned(),
+        }
+    );
+    let mut ranked: Vec<&Evaluation> = evaluated.iter().collect();
+    ranked.sort_by_key(|e| std::cmp::Reverse(e.rank()));
+    let _ = writeln!(
+        t,
+        "\nThe ten best points:\n\n| λ | ψ | φ | worst | total | per seed |\n|---|---|---|---|---|---|"
+    );
+    for e in ranked.iter().take(10) {
+        let w = weights_of(e.point);
+        let _ = writeln!(
+            t,
+            "| {} | {} | {} | {} | {} | {:?} |",
+            w[0],
+            w[1],
+            w[2],
+            e.worst(),
+            e.total(),
+            e.per_seed.iter().map(|s| s.success).collect::<Vec<_>>()
+        );
+    }
+    t
+}
+
+/// The simplex as a triangle (λ = 1 bottom left, ψ = 1 bottom right, φ = 1 top), a dot per
+/// evaluated point coloured by its worst seed's successes, the choice circled in red.
+fn simplex_figure(evaluated: &[Evaluation], best: &Evaluation) -> Figure {
+    let h = 3f64.sqrt() / 2.0;
+    let at = |p: Grid| {
+        let [_, psi, phi] = weights_of(p);
+        [psi + phi / 2.0, phi * h]
+    };
+    let trials = best.per_seed.first().map_or(1, |s| s.trials) as f64;
+    let b = at(best.point);
+    let ring: Vec<[f64; 2]> = (0..=24)
+        .map(|k| {
+            let a = f64::from(k) * std::f64::consts::TAU / 24.0;
+            [b[0] + 0.025 * a.cos(), b[1] + 0.025 * a.sin()]
+        })
+        .collect();
+    Figure {
+        title: "Worst-seed successes over the selection weights".into(),
+        panels: vec![Panel {
+            title: "corners: λ = 1 (bottom left), ψ = 1 (bottom right), φ = 1 (top); bright = more"
+                .into(),
+            x_label: "ψ + φ/2".into(),
+            y_label: "φ·√3/2".into(),
+            lines: vec![
+                Line {
+                    points: vec![[0.0, 0.0], [1.0, 0.0], [0.5, h], [0.0, 0.0]],
+                    color: 5,
+                    ..Line::default()
+                },
+                Line {
+                    label: "chosen".into(),
+                    points: ring,
+                    color: 2,
+                    ..Line::default()
+                },
+            ],
+            dots: evaluated
+                .iter()
+                .map(|e| Dot {
+                    at: at(e.point),
+                    value: e.worst() as f64,
+                })
+                .collect(),
+            dot_range: (0.0, trials),
+            x_range: Some((-0.05, 1.05)),
+            y_range: Some((-0.05, h + 0.05)),
+            ..Panel::default()
+        }],
+        columns: 1,
+        panel_size: (760, 700),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_first_grid_covers_the_simplex_at_a_step_of_a_tenth() {
+        let g = grid(FIRST_STEP);
+        assert_eq!(g.len(), 66);
+        assert!(g.iter().all(|p| p.iter().sum::<u32>() == DENOM));
+        assert!(g.contains(&[DENOM, 0, 0]) && g.contains(&[0, 0, DENOM]));
+    }
+
+    #[test]
+    fn a_refinement_stays_on_the_simplex_and_near_its_centre() {
+        let centre = [48, 16, 16];
+        let near = around(centre, 4, 8);
+        assert!(near.contains(&centre));
+        assert!(near.contains(&[44, 20, 16]) && near.contains(&[56, 8, 16]));
+        assert!(!near.contains(&[60, 4, 16]), "12 away in λ");
+        assert!(near.iter().all(|p| p.iter().sum::<u32>() == DENOM));
+    }
+}

@@ -1,0 +1,160 @@
+//! `hsome tune`: the grid search's points agree with what a complete run gives, the chosen
+//! scenario runs as it is, judging seeds never choose, and bad requests are refused before
+//! anything is written.
+#![allow(clippy::unwrap_used)]
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn hsome(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hsome"))
+        .args(args)
+        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."))
+        .output()
+        .unwrap()
+}
+
+/// A weight triple as a key, whatever the text's number format.
+fn key(l: &str, p: &str, f: &str) -> String {
+    let n = |t: &str| t.parse::<f64>().unwrap();
+    format!("{:.4},{:.4},{:.4}", n(l), n(p), n(f))
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn a_tune_chooses_the_best_worst_seed_and_its_scenario_runs_as_it_is() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("tune");
+    let small = ["--set", "trials=2", "--set", "criteria.min_success=1"];
+    let mut args = vec![
+        "tune",
+        "single-tap",
+        "--seeds",
+        "7,11",
+        "--judge-seeds",
+        "5",
+        "--rounds",
+        "1",
+        "--keep",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
+    args.extend(small);
+    let o = hsome(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    // Every point on both choosing seeds; the first grid is the simplex at a step of 0.1.
+    let mut rows = csv::Reader::from_path(out.join("tune.csv")).unwrap();
+    let header = rows.headers().unwrap().clone();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let rows: Vec<csv::StringRecord> = rows.records().map(Result::unwrap).collect();
+    let first: Vec<&csv::StringRecord> = rows.iter().filter(|r| &r[col("round")] == "0").collect();
+    assert_eq!(first.len(), 66 * 2);
+    assert!(rows.len() > first.len(), "the refinement added points");
+    // The choice is a point with the best worst seed.
+    let mut worst: std::collections::BTreeMap<String, usize> = Default::default();
+    for r in &rows {
+        let k = key(&r[col("lambda")], &r[col("psi")], &r[col("phi")]);
+        let s: usize = r[col("success")].parse().unwrap();
+        let w = worst.entry(k).or_insert(usize::MAX);
+        *w = (*w).min(s);
+    }
+    let best = worst.values().max().copied().unwrap();
+
+    // tuned.toml runs as it is, from anywhere, and reproduces the search's numbers for a
+    // choosing seed: the search reuses the taught hierarchies but decides the same.
+    let tuned = out.join("tuned.toml");
+    let text = std::fs::read_to_string(&tuned).unwrap();
+    assert!(text.starts_with("# Tuned by `hsome tune"), "{text}");
+    let run = tmp.path().join("rerun");
+    let o = hsome(&[
+        "experiment",
+        "--scenario",
+        tuned.to_str().unwrap(),
+        "--seed",
+        "7",
+        "--out",
+        run.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = json(&run.join("summary.json"));
+    let w = &summary["weights"];
+    let chosen = key(
+        &w["lambda"].to_string(),
+        &w["psi"].to_string(),
+        &w["phi"].to_string(),
+    );
+    let on_seed_7: usize = rows
+        .iter()
+        .find(|r| {
+            key(&r[col("lambda")], &r[col("psi")], &r[col("phi")]) == chosen
+                && &r[col("seed")] == "7"
+        })
+        .map(|r| r[col("success")].parse().unwrap())
+        .unwrap_or_else(|| panic!("{chosen} is not in tune.csv"));
+    assert_eq!(summary["success"].as_u64().unwrap() as usize, on_seed_7);
+    assert_eq!(
+        worst[&chosen], best,
+        "the chosen point has the best worst seed"
+    );
+
+    // The judging seed ran the tuned scenario completely, apart from the choice.
+    let judged = json(&out.join("judge/seed-5/summary.json"));
+    assert_eq!(judged["seed"], 5);
+    assert_eq!(judged["weights"], summary["weights"]);
+    assert!(!rows.iter().any(|r| &r[col("seed")] == "5"));
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("judges (never chose)"), "{report}");
+    assert!(out.join("simplex.png").is_file());
+}
+
+#[test]
+fn a_tune_refuses_bad_requests_before_writing_anything() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("tune");
+    for (args, expected) in [
+        (
+            vec!["--seeds", "7", "--judge-seeds", "7"],
+            "both chooses and judges",
+        ),
+        (
+            vec!["--seeds", "7", "--set", "seed=3"],
+            "sets `seed` itself",
+        ),
+        (
+            vec!["--seeds", "7", "--set", "reproduction.weights.phi=0.5"],
+            "itself",
+        ),
+        (vec!["--seeds", "7", "--rounds", "9"], "at most 3"),
+        (vec!["--seeds", "7", "--keep", "0"], "at least one point"),
+    ] {
+        let mut all = vec!["tune", "single-tap", "--out", out.to_str().unwrap()];
+        all.extend(args.iter().copied());
+        let o = hsome(&all);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success() && err.contains(expected),
+            "{args:?}: {err}"
+        );
+        assert!(!out.exists() && !tmp.path().join("tune.partial").exists());
+    }
+    let o = hsome(&[
+        "tune",
+        "swim",
+        "--seeds",
+        "7",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("tapping scenarios"),
+        "{err}"
+    );
+}
