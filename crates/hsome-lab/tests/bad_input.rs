@@ -100,6 +100,34 @@ fn weights_must_sum_to_one() {
 }
 
 #[test]
+fn rewards_and_their_scope_are_checked_by_key() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = scenario_with(tmp.path(), |t| t);
+    for (sets, key) in [
+        (vec!["reward.contact_end=1.5"], "reward.contact_end"),
+        (vec!["reward.terminal=0"], "reward.terminal"),
+        (
+            vec!["reproduction.connection_radius=0.1"],
+            "reproduction.connection_radius",
+        ),
+        (
+            vec![
+                "reproduction.reward=\"successors\"",
+                "reproduction.connection_radius=-1",
+            ],
+            "reproduction.connection_radius",
+        ),
+        (
+            vec!["reproduction.reward=\"nearby\""],
+            "reproduction.reward",
+        ),
+    ] {
+        let err = experiment_fails(tmp.path(), &s, &sets);
+        assert!(err.contains(key), "{sets:?}: {err}");
+    }
+}
+
+#[test]
 fn stm_capacity_must_be_between_1_and_16() {
     let tmp = tempfile::tempdir().unwrap();
     for d in ["0", "17"] {

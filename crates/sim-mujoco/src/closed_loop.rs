@@ -34,9 +34,10 @@ pub struct LoopPlan {
     pub hold: usize,
     /// Pushes during the reproduction.
     pub pushes: Vec<Push>,
-    /// End the reproduction once a goal node has won: a bottom node that won a rewarded
-    /// demonstration sample (the demonstrations' last samples). The task is then done.
-    pub stop_at_goal: bool,
+    /// End the reproduction once a goal node has won: a bottom node whose immediate reward
+    /// is at least this (the demonstrations' terminal reward, on their last samples). The
+    /// task is then done. `None` never ends early.
+    pub goal: Option<f64>,
     /// Control periods to keep simulating after the goal, holding its command, so the arm
     /// physically arrives where the goal node sends it.
     pub settle: usize,
@@ -47,7 +48,7 @@ pub struct LoopPlan {
 pub struct LoopOutcome {
     /// Decisions taken.
     pub decisions: usize,
-    /// The decision at which a goal node won, if one did (with `stop_at_goal`).
+    /// The decision at which a goal node won, if one did (with a `goal`).
     pub goal: Option<usize>,
     /// Wall-clock seconds spent in HSOME's decisions (`Recall::step`).
     pub decide_seconds: f64,
@@ -148,7 +149,9 @@ pub fn reproduce<W: World, O: LoopObserver<W>>(
             }));
         }
         command.copy_from_slice(step.command);
-        let goal = plan.stop_at_goal && hierarchy.node_reward(step.winner) > 0.0;
+        let goal = plan
+            .goal
+            .is_some_and(|g| hierarchy.node_reward(step.winner) >= g);
         observer.recalled(recall);
         world.command(&command).map_err(sim)?;
         let periods = plan.hold.max(1) + if goal { plan.settle } else { 0 };

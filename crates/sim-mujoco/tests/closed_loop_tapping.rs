@@ -51,7 +51,7 @@ fn run(weights: SelectionWeights, seed: u64) -> (usize, f64, Skin) {
         decisions: 2 * demo.demonstration.len(),
         hold: teacher.sample_every,
         pushes: vec![],
-        stop_at_goal: true,
+        goal: Some(1.0),
         settle: 50,
     };
     let mut skin = Skin::default();

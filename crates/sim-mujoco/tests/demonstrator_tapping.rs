@@ -1,7 +1,7 @@
 //! The tapping demonstrator records what it was asked to, as the touch sensors show.
 #![allow(clippy::unwrap_used)]
 
-use sim_mujoco::demonstrator::TapTeacher;
+use sim_mujoco::demonstrator::{TapRewards, TapTeacher};
 use sim_mujoco::tapping::{TappingWorld, default_model_path};
 
 fn world() -> TappingWorld {
@@ -78,4 +78,43 @@ fn the_action_is_the_next_samples_target() {
     for (i, s) in samples.iter().enumerate().take(samples.len() - 1) {
         assert_eq!(s.action, demo.recording[(i + 1) * every].target.to_vec());
     }
+}
+
+#[test]
+fn a_sub_goal_reward_marks_the_sample_where_each_contact_has_ended() {
+    let world = world();
+    let teacher = TapTeacher {
+        rewards: TapRewards {
+            terminal: 1.0,
+            contact_end: 0.5,
+        },
+        ..TapTeacher::default()
+    };
+    let demo = teacher.demonstrate(&world, 1).unwrap();
+    let samples = &demo.demonstration.samples;
+    let skin = |i: usize| samples[i].observation[6];
+    let marked: Vec<usize> = (0..samples.len())
+        .filter(|&i| samples[i].reward == 0.5)
+        .collect();
+    assert_eq!(marked.len(), demo.contacts.len(), "{marked:?}");
+    for &i in &marked {
+        // The skin is free again at the marked sample, and was pressed shortly before.
+        assert!(skin(i) < 0.05, "sample {i}: skin {}", skin(i));
+        assert!(
+            (i.saturating_sub(3)..i).any(|k| skin(k) > 0.05),
+            "sample {i}"
+        );
+    }
+    assert_eq!(samples.last().unwrap().reward, 1.0);
+    // The same seed without sub-goals moves identically: only the rewards differ.
+    let plain = TapTeacher::default().demonstrate(&world, 1).unwrap();
+    assert_eq!(plain.recording, demo.recording);
+    let bad = TapTeacher {
+        rewards: TapRewards {
+            terminal: 1.0,
+            contact_end: 1.0,
+        },
+        ..TapTeacher::default()
+    };
+    assert!(bad.demonstrate(&world, 1).is_err());
 }

@@ -6,7 +6,7 @@ use anyhow::Result;
 use hsome_core::{HistoricalMatch, RecallConfig, RewardScope};
 use serde::{Deserialize, Serialize};
 use sim_mujoco::closed_loop::Push;
-use sim_mujoco::demonstrator::TapTeacher;
+use sim_mujoco::demonstrator::{TapRewards, TapTeacher};
 
 /// How hierarchies are trained for the trials of a tapping scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -97,6 +97,8 @@ struct TappingFile {
     world: WorldFile,
     #[serde(default)]
     demonstrator: TapTeacher,
+    #[serde(default)]
+    reward: TapRewards,
     reproduction: ReproductionFile,
     criteria: TappingCriteria,
 }
@@ -134,7 +136,22 @@ fn default_settle() -> f64 {
 pub(super) fn plan(file: ConfigFile) -> Result<Plan<TappingPlan>> {
     let f: TappingFile = file.deserialize()?;
     let check = Checks { file: &file };
-    f.demonstrator
+    let terminal = check.positive("reward.terminal", f.reward.terminal)?;
+    let contact_end = check.non_negative("reward.contact_end", f.reward.contact_end)?;
+    if contact_end >= terminal {
+        return Err(file
+            .key_error(
+                "reward.contact_end",
+                format!(
+                    "must stay below reward.terminal ({terminal}) so the goal nodes stay apart, \
+                     got {contact_end}"
+                ),
+            )
+            .into());
+    }
+    let mut teacher = f.demonstrator.clone();
+    teacher.rewards = f.reward;
+    teacher
         .validate()
         .map_err(|e| file.key_error("demonstrator", e.to_string()))?;
     let trials = check.at_least_one("trials", f.trials)?;
@@ -195,7 +212,7 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<TappingPlan>> {
     let experiment = TappingPlan {
         trials,
         training: f.training,
-        teacher: f.demonstrator.clone(),
+        teacher,
         recall,
         reproduction,
         criteria: f.criteria.clone(),

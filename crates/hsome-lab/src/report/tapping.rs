@@ -17,6 +17,7 @@ use crate::run_folder::RunFolder;
 use crate::runner::tapping::TappingRun;
 use crate::trace::TraceRow;
 use hsome_core::{HistoricalMatch, RewardScope};
+use sim_mujoco::demonstrator::TapRewards;
 
 #[derive(Debug, Serialize)]
 struct Summary<'a> {
@@ -29,6 +30,8 @@ struct Summary<'a> {
     historical_match: HistoricalMatch,
     reward: Reward,
     connection_radius: f64,
+    /// The rewards the demonstrations' samples carried (`[reward]`).
+    demonstration_rewards: TapRewards,
     criteria: &'a TappingCriteria,
     /// Trials that met the criteria.
     success: usize,
@@ -100,6 +103,7 @@ pub fn write(
             RewardScope::Global => Reward::Global,
             RewardScope::Successors { .. } => Reward::Successors,
         },
+        demonstration_rewards: s.teacher.rewards,
         connection_radius: match s.recall.reward {
             RewardScope::Global => 0.0,
             RewardScope::Successors { radius } => radius,

@@ -232,7 +232,7 @@ fn reproduce_trial(
         decisions: r.max_decisions,
         hold: t.teacher.sample_every,
         pushes: r.push.clone(),
-        stop_at_goal: true,
+        goal: Some(t.teacher.rewards.terminal),
         settle: (r.settle / dt).round() as usize,
     };
     let mut log = TraceLog::default();

@@ -4,4 +4,4 @@ pub mod swimming;
 pub mod tapping;
 
 pub use swimming::{SwimChunk, SwimRecording, SwimStep, SwimTeacher};
-pub use tapping::{TapDemonstration, TapRecord, TapTeacher};
+pub use tapping::{TapDemonstration, TapRecord, TapRewards, TapTeacher};

@@ -22,6 +22,54 @@ use crate::error::SimError;
 use crate::tapping::{OBSERVATION, TappingPose, TappingTrial, TappingWorld, observation};
 use crate::world::World;
 
+/// The rewards a demonstration's samples carry. The paper's convention (III-D3) is 1.0 on
+/// the last sample and 0 elsewhere; a sub-goal reward on the sample where each skin contact
+/// has ended is this project's extension ("not just to reach the final state but also to
+/// achieve intentional contact", IV-A2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TapRewards {
+    /// On the last sample: the goal. > 0.
+    pub terminal: f64,
+    /// On the first sample after each contact has ended; 0 (the default) for none, below
+    /// `terminal` so goal nodes stay apart.
+    pub contact_end: f64,
+}
+
+impl Default for TapRewards {
+    fn default() -> Self {
+        TapRewards {
+            terminal: 1.0,
+            contact_end: 0.0,
+        }
+    }
+}
+
+impl TapRewards {
+    /// `terminal` finite and > 0; `contact_end` finite, >= 0 and below `terminal`.
+    pub fn validate(&self) -> Result<(), SimError> {
+        if !(self.terminal.is_finite() && self.terminal > 0.0) {
+            return Err(SimError::InvalidParameter {
+                name: "terminal reward",
+                reason: format!("must be a finite number > 0, got {}", self.terminal),
+            });
+        }
+        if !(self.contact_end.is_finite()
+            && self.contact_end >= 0.0
+            && self.contact_end < self.terminal)
+        {
+            return Err(SimError::InvalidParameter {
+                name: "contact_end reward",
+                reason: format!(
+                    "must be a finite number >= 0 and below the terminal reward {}, got {}",
+                    self.terminal, self.contact_end
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
 /// How the teacher moves. Times are nominal seconds; each is stretched or shrunk by up to
 /// `timing_jitter` (uniformly) in every demonstration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -59,6 +107,9 @@ pub struct TapTeacher {
     pub episodes: EpisodeRule,
     /// How close (rad, every joint) the arm must end to the rest via-point.
     pub rest_tolerance: f64,
+    /// The samples' rewards (a scenario's `[reward]`, not part of `[demonstrator]`).
+    #[serde(skip)]
+    pub rewards: TapRewards,
 }
 
 impl Default for TapTeacher {
@@ -80,6 +131,7 @@ impl Default for TapTeacher {
             pressure_noise: 0.02,
             episodes: EpisodeRule::default(),
             rest_tolerance: 0.05,
+            rewards: TapRewards::default(),
         }
     }
 }
@@ -182,7 +234,7 @@ impl TapTeacher {
                 format!("must be finite and >= 0, got {noises:?}"),
             );
         }
-        Ok(())
+        self.rewards.validate()
     }
 
     /// Records and verifies one demonstration, its variability drawn from `seed`.
@@ -238,7 +290,7 @@ impl TapTeacher {
                 self.rest_tolerance
             )));
         }
-        let demonstration = self.sample(&recording, &mut rng)?;
+        let demonstration = self.sample(&recording, &contacts, &mut rng)?;
         Ok(TapDemonstration {
             demonstration,
             recording,
@@ -251,6 +303,7 @@ impl TapTeacher {
     fn sample(
         &self,
         recording: &[TapRecord],
+        contacts: &[std::ops::Range<usize>],
         rng: &mut ChaCha8Rng,
     ) -> Result<Demonstration, SimError> {
         let noise = NoiseModel::new(
@@ -263,6 +316,11 @@ impl TapTeacher {
         )?;
         let picked: Vec<&TapRecord> = recording.iter().step_by(self.sample_every).collect();
         let n = picked.len();
+        // The first sample at or after the period in which each contact has ended.
+        let ended: Vec<usize> = contacts
+            .iter()
+            .map(|c| c.end.div_ceil(self.sample_every))
+            .collect();
         let samples = picked
             .iter()
             .enumerate()
@@ -273,7 +331,13 @@ impl TapTeacher {
                 Sample {
                     observation,
                     action: next.target.to_vec(),
-                    reward: if i + 1 == n { 1.0 } else { 0.0 },
+                    reward: if i + 1 == n {
+                        self.rewards.terminal
+                    } else if ended.contains(&i) {
+                        self.rewards.contact_end
+                    } else {
+                        0.0
+                    },
                 }
             })
             .collect();
