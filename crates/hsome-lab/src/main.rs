@@ -115,17 +115,38 @@ impl RunArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 struct SweepArgs {
+    #[command(subcommand)]
+    command: Option<SweepCommand>,
     /// A scenario name from scenarios/ or a path to a scenario TOML file.
-    scenario: String,
+    #[arg(required = true)]
+    scenario: Option<String>,
     /// Selection weights λ,ψ,φ to try (repeatable), e.g. --weights 0.45,0.25,0.3.
     #[arg(long = "weights", value_name = "λ,ψ,φ", required = true)]
     weights: Vec<String>,
     /// Seeds to run each weight triple with (comma-separated; default: the scenario's).
     #[arg(long, value_delimiter = ',')]
     seeds: Vec<u64>,
+    /// Run only shard K of N of the points (default: all, or the Slurm job array task's
+    /// share when SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT are set).
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
     #[command(flatten)]
     run: RunArgs,
+}
+
+#[derive(Debug, Subcommand)]
+enum SweepCommand {
+    /// Join the folders of every shard of one sweep into the folder one process would write.
+    Merge {
+        /// The shard folders (each has a shard.json).
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// The merged sweep folder (must not exist).
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 #[derive(Debug, Args)]
@@ -324,8 +345,20 @@ fn tune(args: TuneArgs) -> Result<()> {
 }
 
 fn sweep(args: SweepArgs) -> Result<()> {
+    if let Some(SweepCommand::Merge { shards, out }) = args.command {
+        let merged = sweep::merge(&shards, &out)?;
+        println!("{}", merged.table);
+        println!("sweep folder: {}", merged.folder.display());
+        return Ok(());
+    }
+    let shard = match &args.shard {
+        Some(text) => Some(sweep::Shard::parse(text)?),
+        None => sweep::Shard::from_slurm(|name| std::env::var(name).ok())?,
+    };
     let options = sweep::SweepOptions {
-        scenario: args.scenario,
+        scenario: args
+            .scenario
+            .ok_or_else(|| anyhow::anyhow!("name a scenario, e.g. `hsome sweep single-tap`"))?,
         weights: args
             .weights
             .iter()
@@ -337,6 +370,7 @@ fn sweep(args: SweepArgs) -> Result<()> {
         runs: PathBuf::from("runs"),
         threads: args.run.threads,
         progress: Progress::new(args.run.quiet),
+        shard,
     };
     let swept = sweep::run(&options)?;
     println!("{}", swept.table);

@@ -31,6 +31,80 @@ pub struct SweepOptions {
     /// Worker threads for each point's trials. Results do not depend on it.
     pub threads: Option<usize>,
     pub progress: Progress,
+    /// Run only this shard's points (`--shard K/N`); `None` runs them all.
+    pub shard: Option<Shard>,
+}
+
+/// One of `count` deterministic parts of a sweep: point `k` (in the order weights x seeds)
+/// belongs to shard `k % count`. Shards run anywhere (a Slurm job array, GNU parallel) and
+/// [`merge`] joins their folders into what one process would have written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Shard {
+    /// 1-based, as `--shard K/N` writes it.
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    /// Most shards a sweep can be cut into.
+    pub const MAX: usize = 100_000;
+
+    /// Parses `K/N` with `1 <= K <= N <= MAX`.
+    pub fn parse(text: &str) -> Result<Shard> {
+        let parsed = text.split_once('/').and_then(|(k, n)| {
+            Some(Shard {
+                index: k.trim().parse().ok()?,
+                count: n.trim().parse().ok()?,
+            })
+        });
+        match parsed {
+            Some(s) if s.index >= 1 && s.index <= s.count && s.count <= Shard::MAX => Ok(s),
+            _ => bail!(
+                "--shard {text}: expected K/N with 1 <= K <= N <= {} (e.g. --shard 2/8)",
+                Shard::MAX
+            ),
+        }
+    }
+
+    /// The shard a Slurm job array task is (`SLURM_ARRAY_TASK_ID` counted from
+    /// `SLURM_ARRAY_TASK_MIN`, of `SLURM_ARRAY_TASK_COUNT`), if the variables are set.
+    pub fn from_slurm(var: impl Fn(&str) -> Option<String>) -> Result<Option<Shard>> {
+        let (Some(id), Some(count)) = (var("SLURM_ARRAY_TASK_ID"), var("SLURM_ARRAY_TASK_COUNT"))
+        else {
+            return Ok(None);
+        };
+        let number = |name: &str, v: &str| {
+            v.trim()
+                .parse::<usize>()
+                .with_context(|| format!("{name}={v} is not a whole number"))
+        };
+        let id = number("SLURM_ARRAY_TASK_ID", &id)?;
+        let min = match var("SLURM_ARRAY_TASK_MIN") {
+            Some(m) => number("SLURM_ARRAY_TASK_MIN", &m)?,
+            None => 0,
+        };
+        let count = number("SLURM_ARRAY_TASK_COUNT", &count)?;
+        let index = id.checked_sub(min).with_context(|| {
+            format!("SLURM_ARRAY_TASK_ID {id} is below SLURM_ARRAY_TASK_MIN {min}")
+        })?;
+        Shard::parse(&format!("{}/{count}", index + 1)).map(Some)
+    }
+
+    fn owns(&self, k: usize) -> bool {
+        k % self.count == self.index - 1
+    }
+}
+
+/// What a shard folder records about the sweep it is part of (`shard.json`), so that
+/// [`merge`] joins only the shards of one sweep, each exactly once.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+struct ShardRecord {
+    shard: Shard,
+    /// Every point of the whole sweep, in order: weights, seed and folder name.
+    points: Vec<([f64; 3], u64, PathBuf)>,
+    /// The scenario file's resolved text, and the overrides, as run.
+    scenario: String,
+    overrides: Vec<String>,
 }
 
 /// One point of the sweep, as its run's `summary.json` reported it.
@@ -102,10 +176,40 @@ pub fn run(options: &SweepOptions) -> Result<Swept> {
         .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
     let folder = match &options.out {
         Some(out) => RunFolder::create(out)?,
-        None => RunFolder::create_timestamped(&options.runs, &format!("{stem}-sweep"))?,
+        None => {
+            let name = match options.shard {
+                Some(s) => format!("{stem}-sweep-shard-{}-of-{}", s.index, s.count),
+                None => format!("{stem}-sweep"),
+            };
+            RunFolder::create_timestamped(&options.runs, &name)?
+        }
     };
-    let result = run_points(options, &path, &plan, &folder)
-        .and_then(|points| Ok((write_results(&folder, &points)?, points)));
+    let names: Vec<PathBuf> = plan
+        .iter()
+        .enumerate()
+        .map(|(k, (w, seed))| point_name(k, *w, *seed))
+        .collect();
+    let mine: Vec<usize> = (0..plan.len())
+        .filter(|&k| options.shard.is_none_or(|s| s.owns(k)))
+        .collect();
+    let result = (|| {
+        if let Some(shard) = options.shard {
+            let record = ShardRecord {
+                shard,
+                points: plan
+                    .iter()
+                    .zip(&names)
+                    .map(|((w, s), n)| (*w, *s, n.clone()))
+                    .collect(),
+                scenario: std::fs::read_to_string(&path)
+                    .with_context(|| format!("reading {}", path.display()))?,
+                overrides: options.overrides.iter().map(|o| o.raw.clone()).collect(),
+            };
+            folder.write("shard.json", serde_json::to_string_pretty(&record)? + "\n")?;
+        }
+        let points = run_points(options, &path, &plan, &mine, &folder)?;
+        Ok((write_results(&folder, &points)?, points))
+    })();
     let (folder, (table, points)) = folder.conclude(result)?;
     Ok(Swept {
         folder,
@@ -114,17 +218,23 @@ pub fn run(options: &SweepOptions) -> Result<Swept> {
     })
 }
 
+/// A point's folder, named by its place in the whole sweep (so shards agree).
+fn point_name(k: usize, w: [f64; 3], seed: u64) -> PathBuf {
+    PathBuf::from("points").join(format!("{k:02}-l{}-p{}-f{}-s{seed}", w[0], w[1], w[2]))
+}
+
 fn run_points(
     options: &SweepOptions,
     path: &Path,
     plan: &[([f64; 3], u64)],
+    mine: &[usize],
     folder: &RunFolder,
 ) -> Result<Vec<Point>> {
-    let bar = options.progress.bar("sweep", plan.len());
-    let mut points = Vec::with_capacity(plan.len());
-    for (k, &(w, seed)) in plan.iter().enumerate() {
-        let name =
-            PathBuf::from("points").join(format!("{k:02}-l{}-p{}-f{}-s{seed}", w[0], w[1], w[2]));
+    let bar = options.progress.bar("sweep", mine.len());
+    let mut points = Vec::with_capacity(mine.len());
+    for &k in mine {
+        let (w, seed) = plan[k];
+        let name = point_name(k, w, seed);
         let run = RunOptions {
             scenario: path.display().to_string(),
             overrides: point_overrides(&options.overrides, w, seed)?,
@@ -143,6 +253,94 @@ fn run_points(
     }
     bar.finish_and_clear();
     Ok(points)
+}
+
+/// Joins the folders of every shard of one sweep into `out`: the points' run folders
+/// copied, and `sweep.csv` and `report.md` as one process running all of them writes them.
+pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Swept> {
+    if shards.is_empty() {
+        bail!("name the shard folders to merge");
+    }
+    let records: Vec<ShardRecord> = shards
+        .iter()
+        .map(|dir| {
+            let file = dir.join("shard.json");
+            let text = std::fs::read_to_string(&file).with_context(|| {
+                format!(
+                    "{}: not a shard folder (no shard.json; run `hsome sweep ... --shard K/N`)",
+                    dir.display()
+                )
+            })?;
+            serde_json::from_str(&text)
+                .with_context(|| format!("{}: not a shard record", file.display()))
+        })
+        .collect::<Result<_>>()?;
+    let first = &records[0];
+    let count = first.shard.count;
+    for (dir, r) in shards.iter().zip(&records) {
+        if (&r.points, &r.scenario, &r.overrides, r.shard.count)
+            != (&first.points, &first.scenario, &first.overrides, count)
+        {
+            bail!(
+                "{} is a shard of another sweep than {} (its points, scenario or overrides differ)",
+                dir.display(),
+                shards[0].display()
+            );
+        }
+    }
+    let mut owner: Vec<Option<&Path>> = vec![None; count];
+    for (dir, r) in shards.iter().zip(&records) {
+        let slot = &mut owner[r.shard.index - 1];
+        if let Some(other) = slot {
+            bail!(
+                "shard {}/{count} is given twice: {} and {}",
+                r.shard.index,
+                other.display(),
+                dir.display()
+            );
+        }
+        *slot = Some(dir);
+    }
+    if let Some(missing) = owner.iter().position(Option::is_none) {
+        bail!("shard {}/{count} is missing", missing + 1);
+    }
+    let folder = RunFolder::create(out)?;
+    let result = (|| {
+        let mut points = Vec::with_capacity(first.points.len());
+        for (k, (w, seed, name)) in first.points.iter().enumerate() {
+            let dir = owner[k % count].context("every shard is present")?;
+            let from = dir.join(name);
+            copy_tree(&from, &folder.path(&name.display().to_string()))?;
+            let summary = std::fs::read_to_string(from.join("summary.json"))
+                .with_context(|| format!("reading {}", from.join("summary.json").display()))?;
+            let summary: Value = serde_json::from_str(&summary)
+                .with_context(|| format!("{}: summary.json", from.display()))?;
+            points.push(point(&summary, *w, *seed, name.clone())?);
+        }
+        Ok((write_results(&folder, &points)?, points))
+    })();
+    let (folder, (table, points)) = folder.conclude(result)?;
+    Ok(Swept {
+        folder,
+        points,
+        table,
+    })
+}
+
+/// Copies a folder and everything in it.
+fn copy_tree(from: &Path, to: &Path) -> Result<()> {
+    std::fs::create_dir_all(to).with_context(|| format!("creating {}", to.display()))?;
+    for entry in std::fs::read_dir(from).with_context(|| format!("reading {}", from.display()))? {
+        let entry = entry?;
+        let target = to.join(entry.file_name());
+        if entry.file_type()?.is_dir() {
+            copy_tree(&entry.path(), &target)?;
+        } else {
+            std::fs::copy(entry.path(), &target)
+                .with_context(|| format!("copying {}", entry.path().display()))?;
+        }
+    }
+    Ok(())
 }
 
 /// The scenario's seed after the overrides (the seed a plain `hsome experiment` would use).
@@ -296,4 +494,55 @@ fn per_weights(points: &[Point]) -> String {
         ));
     }
     out
+}
+
+#[cfg(test)]
+mod shard_tests {
+    use super::*;
+
+    #[test]
+    fn a_shard_is_k_of_n_and_owns_every_nth_point() {
+        let s = Shard::parse("2/3").unwrap();
+        assert_eq!(s, Shard { index: 2, count: 3 });
+        assert_eq!((0..9).filter(|&k| s.owns(k)).collect::<Vec<_>>(), [1, 4, 7]);
+        for bad in ["0/3", "4/3", "3", "a/b", "1/0", "1/1000000"] {
+            assert!(Shard::parse(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn a_slurm_array_task_is_a_shard() {
+        fn env<'a>(pairs: &'a [(&'a str, &'a str)]) -> impl Fn(&str) -> Option<String> + 'a {
+            move |name: &str| {
+                pairs
+                    .iter()
+                    .find(|(k, _)| *k == name)
+                    .map(|(_, v)| (*v).to_owned())
+            }
+        }
+        let none: &[(&str, &str)] = &[];
+        assert_eq!(Shard::from_slurm(env(none)).unwrap(), None);
+        let zero_based = [
+            ("SLURM_ARRAY_TASK_ID", "0"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ];
+        assert_eq!(
+            Shard::from_slurm(env(&zero_based)).unwrap(),
+            Some(Shard { index: 1, count: 4 })
+        );
+        let one_based = [
+            ("SLURM_ARRAY_TASK_ID", "4"),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ];
+        assert_eq!(
+            Shard::from_slurm(env(&one_based)).unwrap(),
+            Some(Shard { index: 4, count: 4 })
+        );
+        let broken = [
+            ("SLURM_ARRAY_TASK_ID", "x"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ];
+        assert!(Shard::from_slurm(env(&broken)).is_err());
+    }
 }

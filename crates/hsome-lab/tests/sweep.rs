@@ -101,3 +101,67 @@ fn a_sweep_refuses_bad_weights_and_keys_it_sets_itself() {
         assert!(!out.exists(), "{args:?} left {}", out.display());
     }
 }
+
+#[test]
+fn shards_run_as_separate_processes_merge_into_what_one_process_writes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = |name: &str| tmp.path().join(name).to_str().unwrap().to_owned();
+    let sweep = |out: &str, shard: Option<&str>| {
+        let mut args = vec![
+            "sweep",
+            "double-tap",
+            "--weights",
+            "0.1,0.9,0",
+            "--weights",
+            "1,0,0",
+            "--weights",
+            "0.5,0.5,0",
+            "--seeds",
+            "2026,7",
+            "--set",
+            "trials=1",
+            "--set",
+            "criteria.min_success=1",
+            "--out",
+            out,
+            "--quiet",
+        ];
+        if let Some(s) = shard {
+            args.extend(["--shard", s]);
+        }
+        let o = hsome(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let (whole, one, two, merged) = (dir("whole"), dir("one"), dir("two"), dir("merged"));
+    sweep(&whole, None);
+    // Two processes at the same time, as a job array would run them.
+    std::thread::scope(|s| {
+        s.spawn(|| sweep(&one, Some("1/2")));
+        s.spawn(|| sweep(&two, Some("2/2")));
+    });
+    let o = hsome(&["sweep", "merge", &one, &two, "--out", &merged]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |d: &str, f: &str| std::fs::read(Path::new(d).join(f)).unwrap();
+    assert_eq!(read(&whole, "sweep.csv"), read(&merged, "sweep.csv"));
+    assert_eq!(read(&whole, "report.md"), read(&merged, "report.md"));
+    for entry in std::fs::read_dir(Path::new(&whole).join("points")).unwrap() {
+        let name = entry.unwrap().file_name();
+        let point = Path::new("points").join(&name).join("summary.json");
+        let point = point.to_str().unwrap();
+        assert_eq!(read(&whole, point), read(&merged, point), "{name:?}");
+    }
+    // A shard given twice, or one missing, is refused.
+    for shards in [vec![&one, &one], vec![&one]] {
+        let mut args = vec!["sweep", "merge"];
+        args.extend(shards.iter().map(|s| s.as_str()));
+        let again = dir("again");
+        args.extend(["--out", &again]);
+        let o = hsome(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success() && (err.contains("twice") || err.contains("missing")),
+            "{err}"
+        );
+        assert!(!Path::new(&again).exists());
+    }
+}
