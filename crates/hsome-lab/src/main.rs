@@ -150,9 +150,13 @@ enum SweepCommand {
 }
 
 #[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 struct TuneArgs {
+    #[command(subcommand)]
+    command: Option<TuneCommand>,
     /// A tapping scenario name from scenarios/ or a path to a scenario TOML file.
-    scenario: String,
+    #[arg(required = true)]
+    scenario: Option<String>,
     /// Seeds whose worst success count chooses the weights (comma-separated).
     #[arg(long, value_delimiter = ',', required = true)]
     seeds: Vec<u64>,
@@ -165,8 +169,32 @@ struct TuneArgs {
     /// How many of the best points each refinement searches around.
     #[arg(long, default_value_t = 3)]
     keep: usize,
+    /// Evaluate only shard K of N of the first grid, for `hsome tune merge` to finish
+    /// (default: the whole search, or the Slurm job array task's share when
+    /// SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT are set).
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
     #[command(flatten)]
     run: RunArgs,
+}
+
+#[derive(Debug, Subcommand)]
+enum TuneCommand {
+    /// Join every shard of one tune, finish its refinements and judgement.
+    Merge {
+        /// The shard folders (each has a shard.json).
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// The tune folder (must not exist).
+        #[arg(long)]
+        out: PathBuf,
+        /// Worker threads (default: one per core). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bars.
+        #[arg(long)]
+        quiet: bool,
+    },
 }
 
 #[derive(Debug, Subcommand)]
@@ -326,8 +354,26 @@ fn experiment(args: ExperimentArgs) -> Result<()> {
 }
 
 fn tune(args: TuneArgs) -> Result<()> {
+    if let Some(TuneCommand::Merge {
+        shards,
+        out,
+        threads,
+        quiet,
+    }) = args.command
+    {
+        let tuned = tune::merge(&shards, &out, threads, Progress::new(quiet))?;
+        println!("{}", tuned.table);
+        println!("tune folder: {}", tuned.folder.display());
+        return Ok(());
+    }
+    let shard = match &args.shard {
+        Some(text) => Some(sweep::Shard::parse(text)?),
+        None => sweep::Shard::from_slurm(|name| std::env::var(name).ok())?,
+    };
     let options = tune::TuneOptions {
-        scenario: args.scenario,
+        scenario: args
+            .scenario
+            .ok_or_else(|| anyhow::anyhow!("name a scenario, e.g. `hsome tune single-tap`"))?,
         seeds: args.seeds,
         judge_seeds: args.judge_seeds,
         rounds: args.rounds,
@@ -337,6 +383,7 @@ fn tune(args: TuneArgs) -> Result<()> {
         runs: PathBuf::from("runs"),
         threads: args.run.threads,
         progress: Progress::new(args.run.quiet),
+        shard,
     };
     let tuned = tune::run(&options)?;
     println!("{}", tuned.table);

@@ -17,6 +17,7 @@ use crate::report::save_figures;
 use crate::run_folder::RunFolder;
 use crate::runner::tapping::{self as runner, Taught};
 use crate::runner::timing::Timing;
+use crate::sweep::Shard;
 use anyhow::{Context, Result, bail};
 use hsome_core::{RecallConfig, SelectionWeights};
 use sim_mujoco::tapping::TappingWorld;
@@ -54,6 +55,25 @@ pub struct TuneOptions {
     pub runs: PathBuf,
     pub threads: Option<usize>,
     pub progress: Progress,
+    /// Evaluate only this shard's part of the first grid (`--shard K/N`), for
+    /// [`merge`] to finish; `None` runs the whole search.
+    pub shard: Option<Shard>,
+}
+
+/// What a shard of a tune records (`shard.json`): the search it is part of and its part of
+/// the first grid's evaluations.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+struct TuneShard {
+    shard: Shard,
+    /// The scenario as named, and its text when the shard ran.
+    scenario: String,
+    scenario_text: String,
+    seeds: Vec<u64>,
+    judge_seeds: Vec<u64>,
+    rounds: usize,
+    keep: usize,
+    overrides: Vec<String>,
+    evaluations: Vec<Evaluation>,
 }
 
 /// A finished tune.
@@ -67,7 +87,7 @@ pub struct Tuned {
 }
 
 /// One point's result on every choosing seed.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Evaluation {
     point: Grid,
     /// The refinement that evaluated it (0 = the first grid).
@@ -76,11 +96,11 @@ struct Evaluation {
     per_seed: Vec<SeedResult>,
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 struct SeedResult {
     trials: usize,
     success: usize,
-    outcomes: BTreeMap<&'static str, usize>,
+    outcomes: BTreeMap<String, usize>,
 }
 
 impl Evaluation {
@@ -131,8 +151,141 @@ const OWN_KEYS: [&str; 5] = [
     "reproduction.weights.phi",
 ];
 
-/// Runs the search and the judgement and writes the tune folder.
+/// Runs the search and the judgement and writes the tune folder; with a shard, only that
+/// shard's part of the first grid.
 pub fn run(options: &TuneOptions) -> Result<Tuned> {
+    let (path, plans, world) = prepare(options)?;
+    let pool = pool(options.threads)?;
+    let stem = path
+        .file_stem()
+        .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
+    let folder = match (&options.out, options.shard) {
+        (Some(out), _) => RunFolder::create(out)?,
+        (None, Some(s)) => RunFolder::create_timestamped(
+            &options.runs,
+            &format!("{stem}-tune-shard-{}-of-{}", s.index, s.count),
+        )?,
+        (None, None) => RunFolder::create_timestamped(&options.runs, &format!("{stem}-tune"))?,
+    };
+    let choosing = &plans[..options.seeds.len()];
+    let result = pool.install(|| match options.shard {
+        Some(shard) => search_shard(options, shard, &path, choosing, &world, &folder),
+        None => search(options, &path, choosing, &world, &folder, Vec::new()),
+    });
+    let (folder, (table, best)) = folder.conclude(result)?;
+    Ok(Tuned {
+        folder,
+        best,
+        table,
+    })
+}
+
+/// Joins the folders of every shard of one tune, finishes the search (the refinements,
+/// which need every earlier result) and the judgement, and writes the tune folder one
+/// process would have written (`tune.csv` and `tuned.toml` byte for byte; `report.md`'s
+/// timing differs).
+pub fn merge(
+    shards: &[PathBuf],
+    out: &Path,
+    threads: Option<usize>,
+    progress: Progress,
+) -> Result<Tuned> {
+    if shards.is_empty() {
+        bail!("name the shard folders to merge");
+    }
+    let records: Vec<TuneShard> = shards
+        .iter()
+        .map(|dir| {
+            let file = dir.join("shard.json");
+            let text = std::fs::read_to_string(&file).with_context(|| {
+                format!(
+                    "{}: not a tune shard folder (no shard.json; run `hsome tune ... --shard K/N`)",
+                    dir.display()
+                )
+            })?;
+            serde_json::from_str(&text)
+                .with_context(|| format!("{}: not a tune shard record", file.display()))
+        })
+        .collect::<Result<_>>()?;
+    let first = &records[0];
+    let count = first.shard.count;
+    let same = |r: &TuneShard| {
+        (&r.scenario, &r.scenario_text, &r.seeds, &r.judge_seeds)
+            == (
+                &first.scenario,
+                &first.scenario_text,
+                &first.seeds,
+                &first.judge_seeds,
+            )
+            && (r.rounds, r.keep, &r.overrides, r.shard.count)
+                == (first.rounds, first.keep, &first.overrides, count)
+    };
+    if let Some((dir, _)) = shards.iter().zip(&records).find(|(_, r)| !same(r)) {
+        bail!(
+            "{} is a shard of another tune than {} (its scenario, seeds or settings differ)",
+            dir.display(),
+            shards[0].display()
+        );
+    }
+    let mut seen = vec![false; count];
+    for r in &records {
+        if std::mem::replace(&mut seen[r.shard.index - 1], true) {
+            bail!("shard {}/{count} is given twice", r.shard.index);
+        }
+    }
+    if let Some(missing) = seen.iter().position(|s| !s) {
+        bail!("shard {}/{count} is missing", missing + 1);
+    }
+    let options = TuneOptions {
+        scenario: first.scenario.clone(),
+        seeds: first.seeds.clone(),
+        judge_seeds: first.judge_seeds.clone(),
+        rounds: first.rounds,
+        keep: first.keep,
+        overrides: first
+            .overrides
+            .iter()
+            .map(|o| Override::parse(o).map_err(anyhow::Error::msg))
+            .collect::<Result<_>>()?,
+        out: Some(out.to_path_buf()),
+        runs: PathBuf::from("runs"),
+        threads,
+        progress,
+        shard: None,
+    };
+    let (path, plans, world) = prepare(&options)?;
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    if text != first.scenario_text {
+        bail!(
+            "{} has changed since the shards ran; merge with the scenario they ran",
+            path.display()
+        );
+    }
+    // The first grid, in the order one process evaluates it.
+    let mut evaluated: Vec<Evaluation> = records
+        .iter()
+        .flat_map(|r| r.evaluations.iter().cloned())
+        .collect();
+    let order = grid(FIRST_STEP);
+    evaluated.sort_by_key(|e| order.iter().position(|p| *p == e.point));
+    if evaluated.iter().map(|e| e.point).collect::<Vec<_>>() != order {
+        bail!("the shards do not hold exactly the first grid's points");
+    }
+    let pool = pool(threads)?;
+    let folder = RunFolder::create(out)?;
+    let choosing = &plans[..options.seeds.len()];
+    let result = pool.install(|| search(&options, &path, choosing, &world, &folder, evaluated));
+    let (folder, (table, best)) = folder.conclude(result)?;
+    Ok(Tuned {
+        folder,
+        best,
+        table,
+    })
+}
+
+/// Checks the request and loads every plan and the world, before any folder exists.
+fn prepare(options: &TuneOptions) -> Result<(PathBuf, Vec<Plan<TappingPlan>>, TappingWorld)> {
     if options.seeds.is_empty() {
         bail!("name the seeds that choose, e.g. --seeds 7,11,99");
     }
@@ -163,7 +316,6 @@ pub fn run(options: &TuneOptions) -> Result<Tuned> {
         }
     }
     let path = plan::locate(&options.scenario)?;
-    // Every input is checked, and the world loaded, before the folder exists.
     let plans = options
         .seeds
         .iter()
@@ -171,26 +323,75 @@ pub fn run(options: &TuneOptions) -> Result<Tuned> {
         .map(|&seed| tapping_plan(&path, &options.overrides, seed))
         .collect::<Result<Vec<_>>>()?;
     let (world, _) = runner::load(&plans[0])?;
+    Ok((path, plans, world))
+}
+
+fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     let mut pool = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = options.threads {
+    if let Some(n) = threads {
         pool = pool.num_threads(n);
     }
-    let pool = pool.build().context("starting the worker threads")?;
-    let stem = path
-        .file_stem()
-        .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
-    let folder = match &options.out {
-        Some(out) => RunFolder::create(out)?,
-        None => RunFolder::create_timestamped(&options.runs, &format!("{stem}-tune"))?,
+    pool.build().context("starting the worker threads")
+}
+
+/// A shard's part of the first grid: every `count`-th point, evaluated and recorded.
+fn search_shard(
+    options: &TuneOptions,
+    shard: Shard,
+    path: &Path,
+    plans: &[Plan<TappingPlan>],
+    world: &TappingWorld,
+    folder: &RunFolder,
+) -> Result<(String, [f64; 3])> {
+    let hidden = Progress::hidden();
+    let mut teaching = Timing::default();
+    let taught: Vec<Taught> = plans
+        .iter()
+        .map(|p| runner::teach(p, world, &mut teaching, &hidden))
+        .collect::<Result<_>>()?;
+    let mine: Vec<Grid> = grid(FIRST_STEP)
+        .into_iter()
+        .enumerate()
+        .filter(|(k, _)| k % shard.count == shard.index - 1)
+        .map(|(_, p)| p)
+        .collect();
+    let bar = options.progress.bar("tune", mine.len());
+    let mut evaluations = Vec::with_capacity(mine.len());
+    for point in mine {
+        evaluations.push(evaluate(point, 0, plans, world, &taught)?);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    write_csv(folder, options, &evaluations)?;
+    let record = TuneShard {
+        shard,
+        scenario: options.scenario.clone(),
+        scenario_text: std::fs::read_to_string(path)
+            .with_context(|| format!("reading {}", path.display()))?,
+        seeds: options.seeds.clone(),
+        judge_seeds: options.judge_seeds.clone(),
+        rounds: options.rounds,
+        keep: options.keep,
+        overrides: options.overrides.iter().map(|o| o.raw.clone()).collect(),
+        evaluations,
     };
-    let choosing = &plans[..options.seeds.len()];
-    let result = pool.install(|| search(options, &path, choosing, &world, &folder));
-    let (folder, (table, best)) = folder.conclude(result)?;
-    Ok(Tuned {
-        folder,
+    folder.write("shard.json", serde_json::to_string_pretty(&record)? + "\n")?;
+    let best = record
+        .evaluations
+        .iter()
+        .max_by_key(|e| e.rank())
+        .map_or([0.0; 3], |e| weights_of(e.point));
+    Ok((
+        format!(
+            "shard {}/{}: {} of the first grid's {} points evaluated; join every shard with \
+             `hsome tune merge`",
+            shard.index,
+            shard.count,
+            record.evaluations.len(),
+            grid(FIRST_STEP).len()
+        ),
         best,
-        table,
-    })
+    ))
 }
 
 fn tapping_plan(path: &Path, common: &[Override], seed: u64) -> Result<Plan<TappingPlan>> {
@@ -206,13 +407,15 @@ fn tapping_plan(path: &Path, common: &[Override], seed: u64) -> Result<Plan<Tapp
     }
 }
 
-/// The search, the files and the judgement; returns the summary table and the choice.
+/// The search from the first grid (or from its `evaluated` points, when shards made them),
+/// the files and the judgement; returns the summary table and the choice.
 fn search(
     options: &TuneOptions,
     path: &Path,
     plans: &[Plan<TappingPlan>],
     world: &TappingWorld,
     folder: &RunFolder,
+    mut evaluated: Vec<Evaluation>,
 ) -> Result<(String, [f64; 3])> {
     let hidden = Progress::hidden();
     let started = Instant::now();
@@ -223,9 +426,12 @@ fn search(
         .collect::<Result<_>>()?;
     let teach_seconds = started.elapsed().as_secs_f64();
 
-    let mut evaluated: Vec<Evaluation> = Vec::new();
     let mut step = FIRST_STEP;
-    let mut todo = grid(step);
+    let mut todo = if evaluated.is_empty() {
+        grid(step)
+    } else {
+        Vec::new()
+    };
     let bar = options.progress.bar("tune", todo.len());
     let search_started = Instant::now();
     for round in 0..=options.rounds {
@@ -304,10 +510,14 @@ fn evaluate(
         let mut timing = Timing::default();
         let runs = runner::reproduce_all(plan, world, taught, recall, &mut timing, &hidden)
             .with_context(|| format!("weights {l}, {p}, {f}, seed {}", plan.seed))?;
-        let mut outcomes: BTreeMap<&'static str, usize> =
-            Outcome::ALL.iter().map(|o| (o.name(), 0)).collect();
+        let mut outcomes: BTreeMap<String, usize> = Outcome::ALL
+            .iter()
+            .map(|o| (o.name().to_owned(), 0))
+            .collect();
         for r in &runs {
-            *outcomes.entry(r.result.outcome.name()).or_default() += 1;
+            *outcomes
+                .entry(r.result.outcome.name().to_owned())
+                .or_default() += 1;
         }
         per_seed.push(SeedResult {
             trials: runs.len(),
@@ -521,7 +731,7 @@ fn summary_table(
             s.trials,
             classes
                 .iter()
-                .map(|c| format!(" {} |", s.outcomes[c]))
+                .map(|c| format!(" {} |", s.outcomes[*c]))
                 .collect::<String>()
         );
     }

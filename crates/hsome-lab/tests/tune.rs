@@ -158,3 +158,54 @@ fn a_tune_refuses_bad_requests_before_writing_anything() {
         "{err}"
     );
 }
+
+#[test]
+fn tune_shards_merge_into_what_one_process_writes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = |name: &str| tmp.path().join(name).to_str().unwrap().to_owned();
+    let tune = |out: &str, shard: Option<&str>| {
+        let mut args = vec![
+            "tune",
+            "single-tap",
+            "--seeds",
+            "7",
+            "--judge-seeds",
+            "5",
+            "--rounds",
+            "1",
+            "--keep",
+            "1",
+            "--set",
+            "trials=1",
+            "--set",
+            "criteria.min_success=1",
+            "--out",
+            out,
+            "--quiet",
+        ];
+        if let Some(s) = shard {
+            args.extend(["--shard", s]);
+        }
+        let o = hsome(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let (whole, one, two, merged) = (dir("whole"), dir("one"), dir("two"), dir("merged"));
+    tune(&whole, None);
+    std::thread::scope(|s| {
+        s.spawn(|| tune(&one, Some("1/2")));
+        s.spawn(|| tune(&two, Some("2/2")));
+    });
+    assert!(
+        !Path::new(&one).join("tuned.toml").exists(),
+        "a shard only evaluates"
+    );
+    let o = hsome(&["tune", "merge", &one, &two, "--out", &merged, "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |d: &str, f: &str| std::fs::read(Path::new(d).join(f)).unwrap();
+    for f in ["tune.csv", "tuned.toml", "judge/seed-5/summary.json"] {
+        assert_eq!(read(&whole, f), read(&merged, f), "{f}");
+    }
+    let o = hsome(&["tune", "merge", &one, "--out", &dir("again")]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("missing"), "{err}");
+}
