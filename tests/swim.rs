@@ -39,4 +39,22 @@ fn hsome_swims_the_pool_like_the_cpg_and_a_single_layer_cannot_oscillate() {
         );
     }
     assert_eq!(single.summary["criteria_met"], false, "{}", single.table);
+
+    // What the eyes are for: the blind replay of the clear-water chunk swims into a wall and
+    // stays there; HSOME, which looks, touches walls far less. And HSOME's body keeps the
+    // CPG's rhythm (its spectrum's peak).
+    for t in r.summary["per_trial"].as_array().unwrap() {
+        let per_minute = |c: &str| t[c]["contacts_per_minute"].as_f64().unwrap();
+        assert!(
+            per_minute("hsome") * 5.0 < per_minute("blind_clear"),
+            "HSOME {} vs blind {} contacts per minute",
+            per_minute("hsome"),
+            per_minute("blind_clear")
+        );
+        let tail = |c: &str| t[c]["joint_frequency"][5].as_f64().unwrap();
+        assert!(
+            (tail("hsome") - tail("baseline")).abs() < 0.05 * tail("baseline"),
+            "{t}"
+        );
+    }
 }

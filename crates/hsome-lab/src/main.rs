@@ -366,10 +366,7 @@ fn tune(args: TuneArgs) -> Result<()> {
         println!("tune folder: {}", tuned.folder.display());
         return Ok(());
     }
-    let shard = match &args.shard {
-        Some(text) => Some(sweep::Shard::parse(text)?),
-        None => sweep::Shard::from_slurm(|name| std::env::var(name).ok())?,
-    };
+    let shard = shard(args.shard.as_deref())?;
     let options = tune::TuneOptions {
         scenario: args
             .scenario
@@ -391,6 +388,14 @@ fn tune(args: TuneArgs) -> Result<()> {
     Ok(())
 }
 
+/// `--shard K/N`, or else the Slurm job array task's share, or else none.
+fn shard(arg: Option<&str>) -> Result<Option<sweep::Shard>> {
+    match arg {
+        Some(text) => sweep::Shard::parse(text).map(Some),
+        None => sweep::Shard::from_slurm(|name| std::env::var(name).ok()),
+    }
+}
+
 fn sweep(args: SweepArgs) -> Result<()> {
     if let Some(SweepCommand::Merge { shards, out }) = args.command {
         let merged = sweep::merge(&shards, &out)?;
@@ -398,10 +403,7 @@ fn sweep(args: SweepArgs) -> Result<()> {
         println!("sweep folder: {}", merged.folder.display());
         return Ok(());
     }
-    let shard = match &args.shard {
-        Some(text) => Some(sweep::Shard::parse(text)?),
-        None => sweep::Shard::from_slurm(|name| std::env::var(name).ok())?,
-    };
+    let shard = shard(args.shard.as_deref())?;
     let options = sweep::SweepOptions {
         scenario: args
             .scenario

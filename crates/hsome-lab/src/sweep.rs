@@ -258,23 +258,7 @@ fn run_points(
 /// Joins the folders of every shard of one sweep into `out`: the points' run folders
 /// copied, and `sweep.csv` and `report.md` as one process running all of them writes them.
 pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Swept> {
-    if shards.is_empty() {
-        bail!("name the shard folders to merge");
-    }
-    let records: Vec<ShardRecord> = shards
-        .iter()
-        .map(|dir| {
-            let file = dir.join("shard.json");
-            let text = std::fs::read_to_string(&file).with_context(|| {
-                format!(
-                    "{}: not a shard folder (no shard.json; run `hsome sweep ... --shard K/N`)",
-                    dir.display()
-                )
-            })?;
-            serde_json::from_str(&text)
-                .with_context(|| format!("{}: not a shard record", file.display()))
-        })
-        .collect::<Result<_>>()?;
+    let records: Vec<ShardRecord> = read_shards(shards, "sweep")?;
     let first = &records[0];
     let count = first.shard.count;
     for (dir, r) in shards.iter().zip(&records) {
@@ -288,21 +272,10 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Swept> {
             );
         }
     }
+    check_complete(records.iter().map(|r| r.shard), count)?;
     let mut owner: Vec<Option<&Path>> = vec![None; count];
     for (dir, r) in shards.iter().zip(&records) {
-        let slot = &mut owner[r.shard.index - 1];
-        if let Some(other) = slot {
-            bail!(
-                "shard {}/{count} is given twice: {} and {}",
-                r.shard.index,
-                other.display(),
-                dir.display()
-            );
-        }
-        *slot = Some(dir);
-    }
-    if let Some(missing) = owner.iter().position(Option::is_none) {
-        bail!("shard {}/{count} is missing", missing + 1);
+        owner[r.shard.index - 1] = Some(dir);
     }
     let folder = RunFolder::create(out)?;
     let result = (|| {
@@ -325,6 +298,44 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Swept> {
         points,
         table,
     })
+}
+
+/// Every shard folder's `shard.json`, as a `what` (`sweep` or `tune`) shard record.
+pub(crate) fn read_shards<T: serde::de::DeserializeOwned>(
+    shards: &[PathBuf],
+    what: &str,
+) -> Result<Vec<T>> {
+    if shards.is_empty() {
+        bail!("name the shard folders to merge");
+    }
+    shards
+        .iter()
+        .map(|dir| {
+            let file = dir.join("shard.json");
+            let text = std::fs::read_to_string(&file).with_context(|| {
+                format!(
+                    "{}: not a {what} shard folder (no shard.json; run `hsome {what} ... --shard K/N`)",
+                    dir.display()
+                )
+            })?;
+            serde_json::from_str(&text)
+                .with_context(|| format!("{}: not a {what} shard record", file.display()))
+        })
+        .collect()
+}
+
+/// Each of the `count` shards exactly once.
+pub(crate) fn check_complete(shards: impl Iterator<Item = Shard>, count: usize) -> Result<()> {
+    let mut seen = vec![false; count];
+    for s in shards {
+        if std::mem::replace(&mut seen[s.index - 1], true) {
+            bail!("shard {}/{count} is given twice", s.index);
+        }
+    }
+    match seen.iter().position(|s| !s) {
+        Some(missing) => bail!("shard {}/{count} is missing", missing + 1),
+        None => Ok(()),
+    }
 }
 
 /// Copies a folder and everything in it.

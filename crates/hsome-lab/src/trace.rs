@@ -37,6 +37,8 @@ pub struct SwimRow {
     pub command: [f64; 10],
     pub joints: [f64; 10],
     pub head: [f64; 3],
+    /// The eyes' readings (left, right), m; 0.7 sees nothing.
+    pub eyes: [f64; 2],
     pub touching_wall: bool,
     /// HSOME's winning bottom node and its selection terms (`None` for the CPG).
     pub decision: Option<Decision>,

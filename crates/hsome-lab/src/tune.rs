@@ -17,7 +17,7 @@ use crate::report::save_figures;
 use crate::run_folder::RunFolder;
 use crate::runner::tapping::{self as runner, Taught};
 use crate::runner::timing::Timing;
-use crate::sweep::Shard;
+use crate::sweep::{Shard, check_complete, read_shards};
 use anyhow::{Context, Result, bail};
 use hsome_core::{RecallConfig, SelectionWeights};
 use sim_mujoco::tapping::TappingWorld;
@@ -190,23 +190,7 @@ pub fn merge(
     threads: Option<usize>,
     progress: Progress,
 ) -> Result<Tuned> {
-    if shards.is_empty() {
-        bail!("name the shard folders to merge");
-    }
-    let records: Vec<TuneShard> = shards
-        .iter()
-        .map(|dir| {
-            let file = dir.join("shard.json");
-            let text = std::fs::read_to_string(&file).with_context(|| {
-                format!(
-                    "{}: not a tune shard folder (no shard.json; run `hsome tune ... --shard K/N`)",
-                    dir.display()
-                )
-            })?;
-            serde_json::from_str(&text)
-                .with_context(|| format!("{}: not a tune shard record", file.display()))
-        })
-        .collect::<Result<_>>()?;
+    let records: Vec<TuneShard> = read_shards(shards, "tune")?;
     let first = &records[0];
     let count = first.shard.count;
     let same = |r: &TuneShard| {
@@ -227,15 +211,7 @@ pub fn merge(
             shards[0].display()
         );
     }
-    let mut seen = vec![false; count];
-    for r in &records {
-        if std::mem::replace(&mut seen[r.shard.index - 1], true) {
-            bail!("shard {}/{count} is given twice", r.shard.index);
-        }
-    }
-    if let Some(missing) = seen.iter().position(|s| !s) {
-        bail!("shard {}/{count} is missing", missing + 1);
-    }
+    check_complete(records.iter().map(|r| r.shard), count)?;
     let options = TuneOptions {
         scenario: first.scenario.clone(),
         seeds: first.seeds.clone(),

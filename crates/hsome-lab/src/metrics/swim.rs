@@ -11,6 +11,20 @@ use crate::trace::SwimRow;
 const START_UP_S: f64 = 2.0;
 /// Speed is measured over 1-s windows so the head's sway averages out.
 const SPEED_WINDOW_S: f64 = 1.0;
+/// "Near a wall": the head within this distance of one, m.
+pub(crate) const NEAR_WALL_M: f64 = 0.3;
+/// "Open water": both ends of a speed window at least this far from every wall, m.
+const OPEN_WATER_M: f64 = 1.0;
+/// An eye reads this when nothing is within its range (Webots's lookup table).
+const EYE_CLEAR: f64 = 0.7;
+/// "Turned away": the direction of travel has turned this far away from the side of the eye
+/// that saw the wall, rad.
+const TURN_AWAY_RAD: f64 = 0.3;
+/// A turn that has not come this long after the sighting does not count as a reaction, s.
+const REACTION_LIMIT_S: f64 = 5.0;
+/// A sighting is an eye seeing a wall after it has seen nothing for this long, s (the head's
+/// sway makes a reading near the edge of the range flicker).
+const CLEAR_BEFORE_S: f64 = 1.0;
 
 /// The measures of one swim.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -27,6 +41,29 @@ pub struct SwimMeasures {
     pub periods_touching_wall: usize,
     /// Standard deviation of the tail joint after the start-up, rad: the oscillation.
     pub tail_oscillation: f64,
+    /// Wall-contact episodes per minute of swimming.
+    pub contacts_per_minute: f64,
+    /// Share of the control periods spent touching a wall.
+    pub share_touching: f64,
+    /// Share of the control periods with the head within [`NEAR_WALL_M`] of a wall.
+    pub share_near_wall: f64,
+    /// The head's smallest distance to a wall, m.
+    pub min_clearance: f64,
+    /// Mean speed over the 1-s windows that stay at least 1 m from every wall, m/s
+    /// (`None` when no window does).
+    pub open_water_speed: Option<f64>,
+    /// Times an eye saw a wall after it had seen nothing for a second.
+    pub sightings: usize,
+    /// Sightings after which the direction of travel turned away from that eye's side by
+    /// 0.3 rad within 5 s.
+    pub turned_away: usize,
+    /// Median time from a sighting to that turn, s (`None` without any).
+    pub reaction_delay: Option<f64>,
+    /// Per joint (action order): the dominant oscillation frequency after the start-up, Hz,
+    /// from the spectrum of the measured angle.
+    pub joint_frequency: Vec<f64>,
+    /// Per joint: the amplitude of that frequency's component, rad.
+    pub joint_amplitude: Vec<f64>,
 }
 
 /// One trial: HSOME and the CPG from the same start.
@@ -36,6 +73,10 @@ pub struct SwimTrialResult {
     pub start: [f64; 3],
     pub hsome: SwimMeasures,
     pub baseline: SwimMeasures,
+    /// A blind controller that replays the clear-water chunk for ever.
+    pub blind_clear: SwimMeasures,
+    /// A blind controller that replays the chunks in a seeded random order.
+    pub blind_random: SwimMeasures,
     pub coverage_ratio: f64,
     pub speed_ratio: f64,
     pub success: bool,
@@ -52,22 +93,128 @@ pub(crate) fn measure(
     let touching: Vec<bool> = rows.iter().map(|r| r.touching_wall).collect();
     let skip = ((START_UP_S / dt).round() as usize).min(rows.len());
     let tail: Vec<f64> = rows[skip..].iter().map(|r| r.joints[5]).collect();
+    let window = (SPEED_WINDOW_S / dt).round() as usize;
+    let clearance: Vec<f64> = path.iter().map(|p| area.clearance(*p)).collect();
+    let n = rows.len().max(1) as f64;
+    let wall_contacts = episodes(&touching);
+    let periods_touching_wall = touching.iter().filter(|&&t| t).count();
+    let (sightings, delays) = reactions(rows, &path, dt);
+    let (joint_frequency, joint_amplitude) = (0..rows.first().map_or(0, |r| r.joints.len()))
+        .map(|j| {
+            let angle: Vec<f64> = rows[skip..].iter().map(|r| r.joints[j]).collect();
+            dominant(&angle, dt)
+        })
+        .unzip();
     SwimMeasures {
         coverage: coverage(&path, area, criteria.cell),
-        speed: mean_speed(&path, dt, (SPEED_WINDOW_S / dt).round() as usize),
+        speed: mean_speed(&path, dt, window),
         longest_stuck: longest_stuck(&path, dt, criteria.stuck_radius),
-        wall_contacts: episodes(&touching),
-        periods_touching_wall: touching.iter().filter(|&&t| t).count(),
+        wall_contacts,
+        periods_touching_wall,
         tail_oscillation: oscillation(&tail).0,
+        contacts_per_minute: wall_contacts as f64 / (n * dt / 60.0).max(1e-12),
+        share_touching: periods_touching_wall as f64 / n,
+        share_near_wall: clearance.iter().filter(|&&c| c < NEAR_WALL_M).count() as f64 / n,
+        min_clearance: clearance.iter().copied().fold(f64::INFINITY, f64::min),
+        open_water_speed: open_water_speed(&path, &clearance, dt, window),
+        sightings,
+        turned_away: delays.len(),
+        reaction_delay: median(delays),
+        joint_frequency,
+        joint_amplitude,
     }
+}
+
+/// Sightings, and the delays of those followed by a turn away from the seen side.
+fn reactions(rows: &[SwimRow], path: &[[f64; 2]], dt: f64) -> (usize, Vec<f64>) {
+    let window = ((SPEED_WINDOW_S / dt).round() as usize).max(1);
+    // Direction of travel over the next second, so the head's sway averages out.
+    let travel = |t: usize| -> Option<f64> {
+        let (a, b) = (path.get(t)?, path.get(t + window)?);
+        Some((b[1] - a[1]).atan2(b[0] - a[0]))
+    };
+    let limit = (REACTION_LIMIT_S / dt).round() as usize;
+    let before = ((CLEAR_BEFORE_S / dt).round() as usize).max(1);
+    let mut sightings = 0;
+    let mut delays = Vec::new();
+    for t in before..rows.len() {
+        // Left eye seeing a wall: it is on the left, and away is clockwise (negative).
+        for (eye, away) in [(0usize, -1.0), (1, 1.0)] {
+            let clear = |r: &SwimRow| r.eyes[eye] >= EYE_CLEAR - 1e-9;
+            if clear(&rows[t]) || !rows[t - before..t].iter().all(clear) {
+                continue;
+            }
+            sightings += 1;
+            let Some(from) = travel(t) else { continue };
+            let turned = (t + 1..(t + limit).min(rows.len())).find(|&u| {
+                travel(u).is_some_and(|d| {
+                    let change = (d - from).sin().atan2((d - from).cos());
+                    change * away >= TURN_AWAY_RAD
+                })
+            });
+            if let Some(u) = turned {
+                delays.push((u - t) as f64 * dt);
+            }
+        }
+    }
+    (sightings, delays)
+}
+
+/// Mean speed over the 1-s windows whose ends both lie in open water.
+fn open_water_speed(path: &[[f64; 2]], clearance: &[f64], dt: f64, window: usize) -> Option<f64> {
+    let window = window.max(1);
+    let speeds: Vec<f64> = (0..path.len().saturating_sub(window))
+        .step_by(window)
+        .filter(|&t| clearance[t] >= OPEN_WATER_M && clearance[t + window] >= OPEN_WATER_M)
+        .map(|t| distance(&path[t], &path[t + window]) / (window as f64 * dt))
+        .collect();
+    (!speeds.is_empty()).then(|| speeds.iter().sum::<f64>() / speeds.len() as f64)
+}
+
+/// The strongest non-constant frequency of `signal` (Hz) and its amplitude, from its
+/// discrete Fourier transform; (0, 0) for a signal too short or without oscillation.
+fn dominant(signal: &[f64], dt: f64) -> (f64, f64) {
+    let n = signal.len();
+    if n < 4 {
+        return (0.0, 0.0);
+    }
+    let mean = signal.iter().sum::<f64>() / n as f64;
+    let mut buffer: Vec<rustfft::num_complex::Complex<f64>> = signal
+        .iter()
+        .map(|v| rustfft::num_complex::Complex::new(v - mean, 0.0))
+        .collect();
+    rustfft::FftPlanner::new()
+        .plan_fft_forward(n)
+        .process(&mut buffer);
+    let (k, magnitude) = buffer[1..n / 2]
+        .iter()
+        .enumerate()
+        .map(|(i, c)| (i + 1, c.norm()))
+        .fold((0, 0.0), |best, x| if x.1 > best.1 { x } else { best });
+    if magnitude <= 1e-12 {
+        return (0.0, 0.0);
+    }
+    (k as f64 / (n as f64 * dt), 2.0 * magnitude / n as f64)
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    Some(if v.len().is_multiple_of(2) {
+        0.5 * (v[m - 1] + v[m])
+    } else {
+        v[m]
+    })
 }
 
 /// One trial: HSOME's swim judged against the CPG's from the same start.
 pub(crate) fn compare(
     trial: usize,
     start: [f64; 3],
-    hsome: SwimMeasures,
-    baseline: SwimMeasures,
+    [hsome, baseline, blind_clear, blind_random]: [SwimMeasures; 4],
     criteria: &SwimCriteria,
 ) -> SwimTrialResult {
     let coverage_ratio = hsome.coverage / baseline.coverage.max(1e-12);
@@ -80,6 +227,8 @@ pub(crate) fn compare(
         start,
         hsome,
         baseline,
+        blind_clear,
+        blind_random,
         coverage_ratio,
         speed_ratio,
         success,
@@ -94,6 +243,14 @@ pub struct Area {
 }
 
 impl Area {
+    /// Distance from `p` to the nearest side, m (negative outside).
+    pub fn clearance(&self, p: [f64; 2]) -> f64 {
+        (p[0] - self.x.0)
+            .min(self.x.1 - p[0])
+            .min(p[1] - self.y.0)
+            .min(self.y.1 - p[1])
+    }
+
     fn cells(&self, cell: f64) -> (usize, usize) {
         let n = |(lo, hi): (f64, f64)| (((hi - lo) / cell).ceil().max(1.0)) as usize;
         (n(self.x), n(self.y))
@@ -175,6 +332,37 @@ fn distance(a: &[f64; 2], b: &[f64; 2]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_spectrum_finds_an_oscillations_frequency_and_amplitude() {
+        let dt = 1.0 / 56.0;
+        let signal: Vec<f64> = (0..560)
+            .map(|i| 0.3 + 0.8 * (2.0 * std::f64::consts::PI * 1.4 * i as f64 * dt).sin())
+            .collect();
+        let (f, a) = dominant(&signal, dt);
+        assert!((f - 1.4).abs() < 0.1, "{f} Hz");
+        assert!((a - 0.8).abs() < 0.05, "{a} rad");
+        assert_eq!(dominant(&[0.5; 100], dt), (0.0, 0.0));
+    }
+
+    #[test]
+    fn clearance_and_open_water_speed_use_the_distance_to_the_nearest_wall() {
+        let area = Area {
+            x: (0.0, 4.0),
+            y: (0.0, 4.0),
+        };
+        assert_eq!(area.clearance([1.0, 3.5]), 0.5);
+        // Along y = 2 at 0.5 m/s: open water except within 1 m of the side walls.
+        let dt = 0.1;
+        let path: Vec<[f64; 2]> = (0..80).map(|i| [i as f64 * 0.05, 2.0]).collect();
+        let clearance: Vec<f64> = path.iter().map(|p| area.clearance(*p)).collect();
+        let v = open_water_speed(&path, &clearance, dt, 10).unwrap();
+        assert!((v - 0.5).abs() < 1e-9, "{v}");
+        assert_eq!(
+            open_water_speed(&path[..10], &clearance[..10], dt, 10),
+            None
+        );
+    }
 
     #[test]
     fn coverage_counts_visited_cells() {

@@ -9,7 +9,7 @@ use std::fmt::Write as _;
 
 use super::plots::{Figure, Line, Panel};
 use super::{Written, save_figures, write_inputs};
-use crate::metrics::swim::SwimTrialResult;
+use crate::metrics::swim::{Area, SwimTrialResult};
 use crate::plan::swim::SwimCriteria;
 use crate::plan::{Plan, SwimPlan, Weights};
 use crate::run_folder::RunFolder;
@@ -49,6 +49,20 @@ pub fn write(
     for (i, rows) in run.baseline.iter().enumerate() {
         write_trace(folder, &format!("traces/trial-{i:02}-cpg.csv"), rows)?;
     }
+    for (i, rows) in run.blind_clear.iter().enumerate() {
+        write_trace(
+            folder,
+            &format!("traces/trial-{i:02}-blind-clear.csv"),
+            rows,
+        )?;
+    }
+    for (i, rows) in run.blind_random.iter().enumerate() {
+        write_trace(
+            folder,
+            &format!("traces/trial-{i:02}-blind-random.csv"),
+            rows,
+        )?;
+    }
     let success = run.results.iter().filter(|r| r.success).count();
     let criteria_met = success >= s.criteria.min_success;
     let summary = Summary {
@@ -81,7 +95,12 @@ pub fn write(
     let timing_md = run.timing.markdown(threads);
     folder.write(
         "report.md",
-        report(plan, &summary, &table, &[&timing_md, &figures_md]),
+        report(
+            plan,
+            &summary,
+            &table,
+            &[&avoidance_table(&summary), &timing_md, &figures_md],
+        ),
     )?;
     Ok(Written {
         table,
@@ -105,6 +124,8 @@ fn write_trace(folder: &RunFolder, name: &str, rows: &[SwimRow]) -> Result<()> {
             "head_x",
             "head_y",
             "head_z",
+            "eye_left",
+            "eye_right",
             "touching_wall",
             "node",
             "period_step",
@@ -123,6 +144,7 @@ fn write_trace(folder: &RunFolder, name: &str, rows: &[SwimRow]) -> Result<()> {
                 .chain(&r.command)
                 .chain(&r.joints)
                 .chain(&r.head)
+                .chain(&r.eyes)
                 .map(f64::to_string),
         );
         row.push(u8::from(r.touching_wall).to_string());
@@ -141,6 +163,48 @@ fn write_trace(folder: &RunFolder, name: &str, rows: &[SwimRow]) -> Result<()> {
     out.flush()
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(())
+}
+
+/// Wall avoidance, per trial and controller: whether the skill was learned.
+fn avoidance_table(s: &Summary<'_>) -> String {
+    let mut t = String::from(
+        "## Wall avoidance\n\nPer trial and controller: wall-contact episodes per minute, the \
+         share of time touching a wall and within 0.3 m of one, the head's smallest clearance, \
+         the speed in open water (1 m from every wall), how often the direction of travel \
+         turned away within 5 s of an eye first seeing a wall and the median delay, and the \
+         tail joint's dominant frequency and amplitude. The blind controllers replay chunks \
+         whatever the eyes see.\n\n\
+         | trial | controller | contacts/min | touching | within 0.3 m | min clearance (m) | \
+         open-water speed (m/s) | turned away | reaction (s) | tail Hz / amplitude (rad) |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let opt = |v: Option<f64>, p: usize| v.map_or("—".to_owned(), |v| format!("{v:.p$}"));
+    for r in s.per_trial {
+        for (name, m) in [
+            ("HSOME", &r.hsome),
+            ("CPG", &r.baseline),
+            ("blind, clear-water chunk", &r.blind_clear),
+            ("blind, random chunks", &r.blind_random),
+        ] {
+            let tail = 5.min(m.joint_frequency.len().saturating_sub(1));
+            let _ = writeln!(
+                t,
+                "| {} | {name} | {:.1} | {:.1} % | {:.1} % | {:.2} | {} | {} of {} | {} | {:.2} / {:.2} |",
+                r.trial,
+                m.contacts_per_minute,
+                100.0 * m.share_touching,
+                100.0 * m.share_near_wall,
+                m.min_clearance,
+                opt(m.open_water_speed, 3),
+                m.turned_away,
+                m.sightings,
+                opt(m.reaction_delay, 2),
+                m.joint_frequency.get(tail).copied().unwrap_or(0.0),
+                m.joint_amplitude.get(tail).copied().unwrap_or(0.0),
+            );
+        }
+    }
+    t
 }
 
 fn table(s: &Summary<'_>) -> String {
@@ -227,16 +291,58 @@ fn figures(run: &SwimRun) -> Result<Vec<(String, Figure)>> {
             ..Panel::default()
         }
     };
+    let controllers = |i: usize| {
+        [
+            ("HSOME", &run.hsome[i]),
+            ("CPG", &run.baseline[i]),
+            ("blind, clear chunk", &run.blind_clear[i]),
+            ("blind, random chunks", &run.blind_random[i]),
+        ]
+    };
     let mut panels = Vec::new();
-    for (i, (h, b)) in run.hsome.iter().zip(&run.baseline).enumerate() {
-        panels.push(path_panel(format!("trial {i}: HSOME"), h));
-        panels.push(path_panel(format!("trial {i}: CPG"), b));
+    for i in 0..run.hsome.len() {
+        for (name, rows) in controllers(i) {
+            panels.push(path_panel(format!("trial {i}: {name}"), rows));
+        }
     }
     let paths = Figure {
-        title: "Salamander paths in the aquarium (paper Fig. 10)".into(),
+        title: "Salamander paths in the aquarium (paper Fig. 10), with two blind baselines".into(),
         panels,
-        columns: 2,
+        columns: 4,
         panel_size: (420, 560),
+    };
+
+    // The head's clearance from the walls over time, every controller of each trial.
+    let area = Area {
+        x: run.pool[0],
+        y: run.pool[1],
+    };
+    let clearance = Figure {
+        title: "The head's distance to the nearest wall".into(),
+        panels: (0..run.hsome.len())
+            .map(|i| Panel {
+                title: format!("trial {i}"),
+                x_label: "time (s)".into(),
+                y_label: "clearance (m)".into(),
+                lines: controllers(i)
+                    .into_iter()
+                    .enumerate()
+                    .map(|(c, (name, rows))| Line {
+                        label: name.into(),
+                        points: rows
+                            .iter()
+                            .step_by(5)
+                            .map(|r| [r.time, area.clearance([r.head[0], r.head[1]])])
+                            .collect(),
+                        color: [1, 0, 5, 3][c],
+                        ..Line::default()
+                    })
+                    .collect(),
+                ..Panel::default()
+            })
+            .collect(),
+        columns: 1,
+        panel_size: (1100, 260),
     };
 
     // Fig. 11: the observation and the six spine joints of trial 0 over 20 s, from 5 s
@@ -282,6 +388,7 @@ fn figures(run: &SwimRun) -> Result<Vec<(String, Figure)>> {
     Ok(vec![
         ("fig10-paths".to_owned(), paths),
         ("fig11-joints".to_owned(), joints),
+        ("clearance".to_owned(), clearance),
     ])
 }
 

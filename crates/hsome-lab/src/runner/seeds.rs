@@ -9,6 +9,8 @@ pub enum Stream {
     Som = 2,
     Start = 3,
     SensorNoise = 4,
+    /// The order in which a blind swim replays its chunks.
+    BlindOrder = 5,
 }
 
 /// SplitMix64 of the seed, stream and index: well-mixed, so neighbouring indices give

@@ -20,6 +20,8 @@ use super::{load_world, training_set};
 use crate::metrics::swim::{Area, SwimTrialResult, compare, measure};
 use crate::plan::{Plan, SwimPlan};
 use crate::trace::{Decision, SwimRow};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 #[derive(Debug)]
 pub struct SwimRun {
@@ -29,6 +31,10 @@ pub struct SwimRun {
     pub hierarchy: Hierarchy,
     pub hsome: Vec<Vec<SwimRow>>,
     pub baseline: Vec<Vec<SwimRow>>,
+    /// The blind controllers' swims: the clear-water chunk for ever, and the chunks in a
+    /// seeded random order.
+    pub blind_clear: Vec<Vec<SwimRow>>,
+    pub blind_random: Vec<Vec<SwimRow>>,
     pub results: Vec<SwimTrialResult>,
     pub timing: Timing,
     pub control_period: f64,
@@ -41,6 +47,29 @@ pub struct SwimRun {
 enum Swimmer {
     Hsome,
     Cpg,
+    /// Replays the clear-water chunk (the one whose initial observation is nearest 0) for
+    /// ever, whatever the eyes see.
+    BlindClear,
+    /// Replays a chunk drawn at random (seeded) every period, whatever the eyes see.
+    BlindRandom,
+}
+
+impl Swimmer {
+    const ALL: [Swimmer; 4] = [
+        Swimmer::Hsome,
+        Swimmer::Cpg,
+        Swimmer::BlindClear,
+        Swimmer::BlindRandom,
+    ];
+
+    fn name(self) -> &'static str {
+        match self {
+            Swimmer::Hsome => "HSOME",
+            Swimmer::Cpg => "CPG",
+            Swimmer::BlindClear => "blind, clear-water chunk",
+            Swimmer::BlindRandom => "blind, random chunks",
+        }
+    }
 }
 
 /// One swim's rows, and for HSOME the closed loop's own account (decision and physics time).
@@ -90,8 +119,29 @@ pub fn run(
     let steps = (s.duration / control_period).round() as usize;
     let starts = &s.starts;
     let jobs: Vec<(usize, Swimmer)> = (0..starts.len())
-        .flat_map(|i| [(i, Swimmer::Hsome), (i, Swimmer::Cpg)])
+        .flat_map(|i| Swimmer::ALL.map(|who| (i, who)))
         .collect();
+    let chunks: Vec<Vec<[f64; 10]>> = recording
+        .chunks
+        .iter()
+        .map(|c| {
+            c.demonstration
+                .samples
+                .iter()
+                .map(|x| std::array::from_fn(|k| x.action[k]))
+                .collect()
+        })
+        .collect();
+    let clear = recording
+        .chunks
+        .iter()
+        .enumerate()
+        .min_by(|a, b| {
+            a.1.initial_observation
+                .abs()
+                .total_cmp(&b.1.initial_observation.abs())
+        })
+        .map_or(0, |(k, _)| k);
     // Every trial is two independent swims; run all of them side by side.
     let swims: Vec<Swim> = timing.phase(Reproduce, progress, ("swim", jobs.len()), |bar| {
         jobs.par_iter()
@@ -99,22 +149,24 @@ pub fn run(
                 let out = match who {
                     Swimmer::Hsome => hsome_swim(world, &hierarchy, s.recall, starts[i], steps),
                     Swimmer::Cpg => cpg_swim(world, s, starts[i], steps),
+                    Swimmer::BlindClear => {
+                        blind_swim(world, &chunks, &mut |_| clear, starts[i], steps)
+                    }
+                    Swimmer::BlindRandom => {
+                        let mut rng =
+                            ChaCha8Rng::seed_from_u64(derive(plan.seed, Stream::BlindOrder, i));
+                        let mut pick = |_: usize| rng.random_range(0..chunks.len());
+                        blind_swim(world, &chunks, &mut pick, starts[i], steps)
+                    }
                 };
                 bar.inc(1);
-                out.with_context(|| {
-                    format!(
-                        "trial {i} ({})",
-                        match who {
-                            Swimmer::Hsome => "HSOME",
-                            Swimmer::Cpg => "CPG",
-                        }
-                    )
-                })
+                out.with_context(|| format!("trial {i} ({})", who.name()))
             })
             .collect()
     })?;
 
     let (mut hsome, mut baseline) = (Vec::new(), Vec::new());
+    let (mut blind_clear, mut blind_random) = (Vec::new(), Vec::new());
     for (&(_, who), swim) in jobs.iter().zip(swims) {
         if let Some(o) = swim.outcome {
             timing.hsome_decisions += o.decide_seconds;
@@ -124,15 +176,22 @@ pub fn run(
         match who {
             Swimmer::Hsome => hsome.push(swim.rows),
             Swimmer::Cpg => baseline.push(swim.rows),
+            Swimmer::BlindClear => blind_clear.push(swim.rows),
+            Swimmer::BlindRandom => blind_random.push(swim.rows),
         }
     }
     let [x, y] = world.pool();
     let area = Area { x, y };
     let results = (0..starts.len())
         .map(|i| {
-            let h = measure(&hsome[i], area, &s.criteria, control_period);
-            let b = measure(&baseline[i], area, &s.criteria, control_period);
-            compare(i, starts[i], h, b, &s.criteria)
+            let m = |rows: &[SwimRow]| measure(rows, area, &s.criteria, control_period);
+            let measured = [
+                m(&hsome[i]),
+                m(&baseline[i]),
+                m(&blind_clear[i]),
+                m(&blind_random[i]),
+            ];
+            compare(i, starts[i], measured, &s.criteria)
         })
         .collect();
     Ok(SwimRun {
@@ -141,6 +200,8 @@ pub fn run(
         hierarchy,
         hsome,
         baseline,
+        blind_clear,
+        blind_random,
         results,
         timing,
         control_period,
@@ -160,6 +221,7 @@ fn row(
         command,
         joints: t.joint_angles(),
         head: t.head_position(),
+        eyes: t.eyes().into(),
         touching_wall: t.touching_wall(),
         decision,
     }
@@ -170,6 +232,35 @@ fn placed<'w>(world: &'w SalamanderWorld, start: [f64; 3]) -> Result<SalamanderT
     t.place(start[0], start[1], start[2])
         .with_context(|| format!("start {start:?}"))?;
     Ok(t)
+}
+
+/// A blind controller: every period, the chunk `pick(period)` chooses is replayed step by
+/// step, whatever the eyes see. The eyes are still recorded, for the measures.
+fn blind_swim(
+    world: &SalamanderWorld,
+    chunks: &[Vec<[f64; 10]>],
+    pick: &mut dyn FnMut(usize) -> usize,
+    start: [f64; 3],
+    steps: usize,
+) -> Result<Swim> {
+    let mut t = placed(world, start)?;
+    let mut rows = Vec::with_capacity(steps);
+    let mut chunk = &chunks[pick(0)];
+    for step in 0..steps {
+        let k = step % chunk.len();
+        if k == 0 && step > 0 {
+            chunk = &chunks[pick(step / chunk.len())];
+        }
+        let o = t.observe();
+        let command = chunk[k];
+        t.command(&command)?;
+        t.advance()?;
+        rows.push(row(&t, [o[0], o[1]], command, None));
+    }
+    Ok(Swim {
+        rows,
+        outcome: None,
+    })
 }
 
 /// The baseline: the same CPG and feedback the demonstrator swims with.
