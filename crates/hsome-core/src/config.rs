@@ -225,10 +225,14 @@ impl HierarchyConfig {
         }
         let b = &self.bottom;
         check_lattice("bottom", b.rows, b.cols)?;
-        if b.steps == 0 {
+        if !(1..=MAX_BOTTOM_STEPS).contains(&b.steps) {
             return Err(HsomeError::config(
                 "bottom.steps",
-                "the bottom SOM needs at least one training step",
+                format!(
+                    "the bottom SOM trains for 1 to {MAX_BOTTOM_STEPS} steps (the paper: \
+                     100,000), got {}",
+                    b.steps
+                ),
             ));
         }
         b.schedule().validate("bottom.")?;
@@ -314,6 +318,12 @@ pub(crate) fn span(d: usize, levels: usize) -> u128 {
     s
 }
 
+/// Most nodes of one layer: a 1024x1024 map, whose bottom weights for a 30-dimensional
+/// sample take 250 MB.
+pub const MAX_LAYER_NODES: usize = 1 << 20;
+/// Most training steps of the bottom SOM: 1000 times the paper's, a few minutes here.
+pub const MAX_BOTTOM_STEPS: usize = 100_000_000;
+
 fn check_lattice(field: &str, rows: usize, cols: usize) -> Result<(), HsomeError> {
     if rows == 0 || cols == 0 {
         return Err(HsomeError::config(
@@ -321,10 +331,13 @@ fn check_lattice(field: &str, rows: usize, cols: usize) -> Result<(), HsomeError
             format!("a layer needs at least one row and one column, got {rows}x{cols}"),
         ));
     }
-    if rows.checked_mul(cols).is_none_or(|n| n > (1 << 24)) {
+    if rows.checked_mul(cols).is_none_or(|n| n > MAX_LAYER_NODES) {
         return Err(HsomeError::config(
             field,
-            format!("{rows}x{cols} is too large (at most 2^24 nodes per layer)"),
+            format!(
+                "{rows}x{cols} is too large (at most {MAX_LAYER_NODES} nodes per layer, e.g. \
+                 1024x1024)"
+            ),
         ));
     }
     Ok(())

@@ -103,9 +103,7 @@ struct RunArgs {
 
 impl RunArgs {
     fn overrides(&self, extra: &[String]) -> Result<Vec<Override>> {
-        if self.threads == Some(0) {
-            anyhow::bail!("--threads 0: at least one thread is needed");
-        }
+        check_threads(self.threads)?;
         self.set
             .iter()
             .chain(extra)
@@ -361,6 +359,7 @@ fn tune(args: TuneArgs) -> Result<()> {
         quiet,
     }) = args.command
     {
+        check_threads(threads)?;
         let tuned = tune::merge(&shards, &out, threads, Progress::new(quiet))?;
         println!("{}", tuned.table);
         println!("tune folder: {}", tuned.folder.display());
@@ -386,6 +385,19 @@ fn tune(args: TuneArgs) -> Result<()> {
     println!("{}", tuned.table);
     println!("tune folder: {}", tuned.folder.display());
     Ok(())
+}
+
+/// `--threads`: at least 1 and at most 8 per core (more only adds scheduling).
+fn check_threads(threads: Option<usize>) -> Result<()> {
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    match threads {
+        Some(0) => anyhow::bail!("--threads 0: at least one thread is needed"),
+        Some(n) if n > 8 * cores => anyhow::bail!(
+            "--threads {n}: at most {} on this machine's {cores} cores (8 per core)",
+            8 * cores
+        ),
+        _ => Ok(()),
+    }
 }
 
 /// `--shard K/N`, or else the Slurm job array task's share, or else none.

@@ -276,3 +276,155 @@ fn a_hierarchy_json_of_another_version_or_with_a_bad_index_is_rejected() {
         "{err}"
     );
 }
+
+/// A scenario next to the repository's configs, for any of the shipped scenario files.
+fn shipped(dir: &Path, name: &str) -> PathBuf {
+    let text = std::fs::read_to_string(repo(&format!("scenarios/{name}.toml")))
+        .unwrap()
+        .replace(
+            "\"../configs/",
+            &format!("\"{}/", repo("configs").display()),
+        )
+        .replace("\"../models/", &format!("\"{}/", repo("models").display()));
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn a_typo_in_a_size_count_or_duration_is_refused_at_once_naming_its_key() {
+    // Each of these once crashed, exhausted memory or ran for hours. Now every one fails
+    // before anything is simulated, in well under a second, naming the key.
+    let tmp = tempfile::tempdir().unwrap();
+    let tapping = shipped(tmp.path(), "double-tap");
+    let swim = shipped(tmp.path(), "swim");
+    let cases: [(&Path, &str, &str); 24] = [
+        (&tapping, "trials=1000000000000", "trials"),
+        (
+            &tapping,
+            "reproduction.max_decisions=1000000000",
+            "reproduction.max_decisions",
+        ),
+        (&tapping, "reproduction.settle=1e9", "reproduction.settle"),
+        (
+            &tapping,
+            "reproduction.start_jitter=100",
+            "reproduction.start_jitter",
+        ),
+        (
+            &tapping,
+            "reproduction.angle_noise=1e6",
+            "reproduction.angle_noise",
+        ),
+        (&tapping, "demonstrator.dwell=1e9", "demonstrator.dwell"),
+        (&tapping, "demonstrator.dwell=1e5", "demonstrator.dwell"),
+        (
+            &tapping,
+            "demonstrator.hold_rest=1e7",
+            "demonstrator.hold_rest",
+        ),
+        (&tapping, "demonstrator.settle=1e9", "demonstrator.settle"),
+        (
+            &tapping,
+            "demonstrator.sample_every=100000",
+            "demonstrator.sample_every",
+        ),
+        (&tapping, "demonstrator.taps=1000000", "demonstrator.taps"),
+        (
+            &tapping,
+            "demonstrator.timing_jitter=nan",
+            "demonstrator.timing_jitter",
+        ),
+        (
+            &tapping,
+            "demonstrator.episodes.threshold=nan",
+            "demonstrator.episodes.threshold",
+        ),
+        (&tapping, "criteria.taps=250", "criteria.taps"),
+        (&tapping, "reward.terminal=1e300", "reward.terminal"),
+        (&swim, "demonstrator.duration=1e9", "demonstrator.duration"),
+        (&swim, "demonstrator.duration=-1", "demonstrator.duration"),
+        (&swim, "demonstrator.swims=1000000000", "demonstrator.swims"),
+        (&swim, "demonstrator.chunk=100000", "demonstrator.chunk"),
+        (
+            &swim,
+            "demonstrator.phase_offset=100000",
+            "demonstrator.phase_offset",
+        ),
+        (&swim, "reproduction.duration=1e9", "reproduction.duration"),
+        (&swim, "criteria.cell=1e-9", "criteria.cell"),
+        (
+            &swim,
+            "criteria.stuck_radius=1e300",
+            "criteria.stuck_radius",
+        ),
+        (&swim, "demonstrator.count=100000", "demonstrator.count"),
+    ];
+    for (scenario, set, key) in cases {
+        let started = std::time::Instant::now();
+        let err = experiment_fails(tmp.path(), scenario, &[set]);
+        assert!(
+            err.contains(key) && err.contains("(in --set"),
+            "{set}: {err}"
+        );
+        assert!(
+            started.elapsed().as_secs_f64() < 5.0,
+            "{set} took {:?}",
+            started.elapsed()
+        );
+    }
+    // A push after the last decision would never fire; the thread count has a ceiling.
+    let err = experiment_fails(
+        tmp.path(),
+        &shipped(tmp.path(), "double-tap-push"),
+        &["reproduction.max_decisions=10"],
+    );
+    assert!(
+        err.contains("reproduction.push") && err.contains("at_decision"),
+        "{err}"
+    );
+    let err = fails(&[
+        "experiment",
+        "--scenario",
+        tapping.to_str().unwrap(),
+        "--threads",
+        "100000",
+        "--quiet",
+    ]);
+    assert!(err.contains("--threads 100000"), "{err}");
+}
+
+#[test]
+fn an_oversized_map_or_training_is_refused_naming_its_key() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cases: [(&[(&str, &str)], &str); 2] = [
+        (
+            &[("rows = 12", "rows = 4096"), ("cols = 12", "cols = 4096")],
+            "bottom",
+        ),
+        (
+            &[("steps = 100000", "steps = 10000000000000")],
+            "bottom.steps",
+        ),
+    ];
+    for (edits, key) in cases {
+        let mut config = std::fs::read_to_string(repo("configs/tapping.toml")).unwrap();
+        for (from, to) in edits {
+            assert!(
+                config.contains(from),
+                "configs/tapping.toml has no `{from}`"
+            );
+            config = config.replacen(from, to, 1);
+        }
+        let path = tmp.path().join("big.toml");
+        std::fs::write(&path, config).unwrap();
+        let s = scenario_with(tmp.path(), |t| {
+            t.replace(
+                &format!("\"{}/tapping.toml\"", repo("configs").display()),
+                &format!("\"{}\"", path.display()),
+            )
+        });
+        let err = experiment_fails(tmp.path(), &s, &[]);
+        assert!(err.contains(key), "{edits:?}: {err}");
+    }
+}

@@ -183,12 +183,33 @@ pub(crate) struct Checks<'a> {
 }
 
 impl Checks<'_> {
-    /// A count or size of at least 1.
-    pub fn at_least_one(&self, key: &str, v: usize) -> Result<usize, ConfigError> {
-        if v == 0 {
-            Err(self.file.key_error(key, "must be at least 1"))
-        } else {
+    /// A count or size in `lo..=hi`: every count has a range, so a typo (1e9 for 1) is an
+    /// error at load time, never a run that exhausts the machine.
+    pub fn count(&self, key: &str, v: usize, lo: usize, hi: usize) -> Result<usize, ConfigError> {
+        if (lo..=hi).contains(&v) {
             Ok(v)
+        } else {
+            Err(self
+                .file
+                .key_error(key, format!("must be between {lo} and {hi}, got {v}")))
+        }
+    }
+
+    /// A finite number in `[lo, hi]`, in `unit`.
+    pub fn within(
+        &self,
+        key: &str,
+        v: f64,
+        (lo, hi): (f64, f64),
+        unit: &str,
+    ) -> Result<f64, ConfigError> {
+        if v.is_finite() && (lo..=hi).contains(&v) {
+            Ok(v)
+        } else {
+            Err(self.file.key_error(
+                key,
+                format!("must be a number between {lo} and {hi}{unit}, got {v}"),
+            ))
         }
     }
 

@@ -79,6 +79,9 @@ struct ReproductionFile {
     starts: Vec<[f64; 3]>,
 }
 
+/// Longest swim, demonstrated or reproduced, s.
+const MAX_SWIM_S: f64 = 3600.0;
+
 /// Checks every key of a swim file and builds its plan.
 pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
     let f: SwimFile = file.deserialize()?;
@@ -87,11 +90,14 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
     let c = &f.criteria;
     let weights = check.weights(r.weights)?;
     let duration = check.positive("reproduction.duration", r.duration)?;
-    check.positive("criteria.cell", c.cell)?;
+    check.within("reproduction.duration", duration, (0.0, MAX_SWIM_S), " s")?;
+    check.within("criteria.cell", c.cell, (0.01, 100.0), " m")?;
     check.positive("criteria.stuck_radius", c.stuck_radius)?;
+    check.within("criteria.stuck_radius", c.stuck_radius, (0.0, 100.0), " m")?;
     check.positive("criteria.max_stuck", c.max_stuck)?;
     check.non_negative("criteria.coverage_ratio", c.coverage_ratio)?;
     check.non_negative("criteria.speed_ratio", c.speed_ratio)?;
+    check.count("reproduction.starts", r.starts.len(), 0, 1000)?;
     if r.starts.is_empty() {
         return Err(file
             .key_error(
@@ -107,11 +113,13 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
     }
     check.min_success(c.min_success, r.starts.len(), "trials (starts)")?;
     let t = &f.demonstrator;
-    if t.chunk == 0 || t.count == 0 || t.swims == 0 {
-        return Err(file
-            .key_error("demonstrator", "chunk, count and swims must be at least 1")
-            .into());
-    }
+    check.count("demonstrator.chunk", t.chunk, 1, 10_000)?;
+    check.count("demonstrator.count", t.count, 1, 1000)?;
+    check.count("demonstrator.swims", t.swims, 1, 100)?;
+    check.count("demonstrator.phase_offset", t.phase_offset, 0, t.chunk - 1)?;
+    check.count("demonstrator.warmup_periods", t.warmup_periods, 0, 1000)?;
+    check.positive("demonstrator.duration", t.duration)?;
+    check.within("demonstrator.duration", t.duration, (0.0, MAX_SWIM_S), " s")?;
     // Endogenous rhythm (paper III-F): every chunk-long period is primed anew by the input.
     let recall = RecallConfig {
         period: Some(t.chunk),

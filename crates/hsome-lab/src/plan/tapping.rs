@@ -132,11 +132,21 @@ fn default_settle() -> f64 {
     1.0
 }
 
+/// Most trials of a run.
+const MAX_TRIALS: usize = 10_000;
+/// Most decisions of one reproduction (about 3.3 h of simulated time at 8.3 Hz).
+const MAX_DECISIONS: usize = 100_000;
+/// Most taps a teacher demonstrates or a criterion counts.
+const MAX_TAPS: usize = 20;
+/// Longest segment of a demonstration or settle after the goal, s.
+const MAX_SEGMENT_S: f64 = 60.0;
+
 /// Checks every key of a tapping file and builds its plan.
 pub(super) fn plan(file: ConfigFile) -> Result<Plan<TappingPlan>> {
     let f: TappingFile = file.deserialize()?;
     let check = Checks { file: &file };
     let terminal = check.positive("reward.terminal", f.reward.terminal)?;
+    check.within("reward.terminal", terminal, (0.0, 1e6), "")?;
     let contact_end = check.non_negative("reward.contact_end", f.reward.contact_end)?;
     if contact_end >= terminal {
         return Err(file
@@ -151,14 +161,71 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<TappingPlan>> {
     }
     let mut teacher = f.demonstrator.clone();
     teacher.rewards = f.reward;
+    let trials = check.count("trials", f.trials, 1, MAX_TRIALS)?;
+    let r = &f.reproduction;
+    let max_decisions = check.count(
+        "reproduction.max_decisions",
+        r.max_decisions,
+        1,
+        MAX_DECISIONS,
+    )?;
+    let d = &f.demonstrator;
+    check.count("demonstrator.taps", d.taps, 1, MAX_TAPS)?;
+    check.count("demonstrator.sample_every", d.sample_every, 1, 1000)?;
+    for (key, v) in [
+        ("demonstrator.settle", d.settle),
+        ("demonstrator.approach", d.approach),
+        ("demonstrator.dwell", d.dwell),
+        ("demonstrator.retract", d.retract),
+        ("demonstrator.pause", d.pause),
+        ("demonstrator.to_rest", d.to_rest),
+        ("demonstrator.hold_rest", d.hold_rest),
+    ] {
+        check.within(key, v, (0.0, MAX_SEGMENT_S), " s")?;
+    }
+    check.within(
+        "demonstrator.timing_jitter",
+        d.timing_jitter,
+        (0.0, 0.99),
+        "",
+    )?;
+    check.within("demonstrator.depth_jitter", d.depth_jitter, (0.0, 0.99), "")?;
+    check.within("demonstrator.via_jitter", d.via_jitter, (0.0, 0.5), " rad")?;
+    check.within(
+        "demonstrator.angle_noise",
+        d.angle_noise,
+        (0.0, 0.5),
+        " rad",
+    )?;
+    check.within(
+        "demonstrator.pressure_noise",
+        d.pressure_noise,
+        (0.0, 100.0),
+        " N",
+    )?;
+    check.within(
+        "demonstrator.rest_tolerance",
+        d.rest_tolerance,
+        (0.0, 3.2),
+        " rad",
+    )?;
+    check.within(
+        "demonstrator.episodes.threshold",
+        d.episodes.threshold,
+        (0.0, 1000.0),
+        " N",
+    )?;
+    check.count(
+        "demonstrator.episodes.min_gap",
+        d.episodes.min_gap,
+        0,
+        MAX_DECISIONS,
+    )?;
+    // What the per-key ranges above leave to the teacher's own rules.
     teacher
         .validate()
         .map_err(|e| file.key_error("demonstrator", e.to_string()))?;
-    let trials = check.at_least_one("trials", f.trials)?;
-    let r = &f.reproduction;
-    let max_decisions = check.at_least_one("reproduction.max_decisions", r.max_decisions)?;
-    check.at_least_one("demonstrator.taps", f.demonstrator.taps)?;
-    check.at_least_one("demonstrator.sample_every", f.demonstrator.sample_every)?;
+
     let weights = check.weights(r.weights)?;
     if !(0.0..=1.0).contains(&r.recovery) {
         return Err(file
@@ -170,21 +237,51 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<TappingPlan>> {
     }
     let reproduction = TapReproduction {
         max_decisions,
-        settle: check.non_negative("reproduction.settle", r.settle)?,
-        start_jitter: check.non_negative("reproduction.start_jitter", r.start_jitter)?,
-        angle_noise: check.non_negative("reproduction.angle_noise", r.angle_noise)?,
-        pressure_noise: check.non_negative("reproduction.pressure_noise", r.pressure_noise)?,
+        settle: check.within("reproduction.settle", r.settle, (0.0, MAX_SEGMENT_S), " s")?,
+        start_jitter: check.within(
+            "reproduction.start_jitter",
+            r.start_jitter,
+            (0.0, 0.5),
+            " rad",
+        )?,
+        angle_noise: check.within(
+            "reproduction.angle_noise",
+            r.angle_noise,
+            (0.0, 0.5),
+            " rad",
+        )?,
+        pressure_noise: check.within(
+            "reproduction.pressure_noise",
+            r.pressure_noise,
+            (0.0, 100.0),
+            " N",
+        )?,
         push: r.push.clone(),
     };
-    check.non_negative("criteria.goal_tolerance", f.criteria.goal_tolerance)?;
+    check.count("criteria.taps", f.criteria.taps, 0, MAX_TAPS)?;
+    check.within(
+        "criteria.goal_tolerance",
+        f.criteria.goal_tolerance,
+        (0.0, 3.2),
+        " rad",
+    )?;
     check.min_success(f.criteria.min_success, trials, "trials")?;
+    check.count("reproduction.push", r.push.len(), 0, 1000)?;
     for p in &r.push {
-        if !(p.duration.is_finite() && p.duration >= 0.0) || p.force.iter().any(|f| !f.is_finite())
-        {
+        let fine = p.duration.is_finite()
+            && (0.0..=MAX_SEGMENT_S).contains(&p.duration)
+            && p.force.iter().all(|f| f.is_finite() && f.abs() <= 10_000.0)
+            && p.at_decision < max_decisions;
+        if !fine {
             return Err(file
                 .key_error(
                     "reproduction.push",
-                    "force must be finite and duration >= 0",
+                    format!(
+                        "each push needs a force of at most 10000 N per axis, a duration of \
+                         0 to {MAX_SEGMENT_S} s and at_decision below max_decisions \
+                         ({max_decisions}); got at_decision {}, force {:?}, duration {}",
+                        p.at_decision, p.force, p.duration
+                    ),
                 )
                 .into());
         }
