@@ -310,6 +310,15 @@ fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     pool.build().context("starting the worker threads")
 }
 
+/// Every choosing seed's demonstrations and hierarchies, made once for every point.
+fn teach_all(plans: &[Plan<TappingPlan>], world: &TappingWorld) -> Result<Vec<Taught>> {
+    let mut timing = Timing::default();
+    plans
+        .iter()
+        .map(|p| runner::teach(p, world, &mut timing, &Progress::hidden()))
+        .collect()
+}
+
 /// A shard's part of the first grid: every `count`-th point, evaluated and recorded.
 fn search_shard(
     options: &TuneOptions,
@@ -319,12 +328,7 @@ fn search_shard(
     world: &TappingWorld,
     folder: &RunFolder,
 ) -> Result<(String, [f64; 3])> {
-    let hidden = Progress::hidden();
-    let mut teaching = Timing::default();
-    let taught: Vec<Taught> = plans
-        .iter()
-        .map(|p| runner::teach(p, world, &mut teaching, &hidden))
-        .collect::<Result<_>>()?;
+    let taught = teach_all(plans, world)?;
     let mine: Vec<Grid> = grid(FIRST_STEP)
         .into_iter()
         .enumerate()
@@ -393,13 +397,8 @@ fn search(
     folder: &RunFolder,
     mut evaluated: Vec<Evaluation>,
 ) -> Result<(String, [f64; 3])> {
-    let hidden = Progress::hidden();
     let started = Instant::now();
-    let mut teaching = Timing::default();
-    let taught: Vec<Taught> = plans
-        .iter()
-        .map(|p| runner::teach(p, world, &mut teaching, &hidden))
-        .collect::<Result<_>>()?;
+    let taught = teach_all(plans, world)?;
     let teach_seconds = started.elapsed().as_secs_f64();
 
     let mut step = FIRST_STEP;
@@ -476,7 +475,6 @@ fn evaluate(
 ) -> Result<Evaluation> {
     let [l, p, f] = weights_of(point);
     let weights = SelectionWeights::new(l, p, f)?;
-    let hidden = Progress::hidden();
     let mut per_seed = Vec::with_capacity(plans.len());
     for (plan, taught) in plans.iter().zip(taught) {
         let recall = RecallConfig {
@@ -484,8 +482,15 @@ fn evaluate(
             ..plan.experiment.recall
         };
         let mut timing = Timing::default();
-        let runs = runner::reproduce_all(plan, world, taught, recall, &mut timing, &hidden)
-            .with_context(|| format!("weights {l}, {p}, {f}, seed {}", plan.seed))?;
+        let runs = runner::reproduce_all(
+            plan,
+            world,
+            taught,
+            recall,
+            &mut timing,
+            &Progress::hidden(),
+        )
+        .with_context(|| format!("weights {l}, {p}, {f}, seed {}", plan.seed))?;
         let mut outcomes: BTreeMap<String, usize> = Outcome::ALL
             .iter()
             .map(|o| (o.name().to_owned(), 0))

@@ -213,6 +213,24 @@ impl Checks<'_> {
         }
     }
 
+    /// A finite number in `(0, hi]`, in `unit`.
+    pub fn positive_within(
+        &self,
+        key: &str,
+        v: f64,
+        hi: f64,
+        unit: &str,
+    ) -> Result<f64, ConfigError> {
+        if v.is_finite() && v > 0.0 && v <= hi {
+            Ok(v)
+        } else {
+            Err(self.file.key_error(
+                key,
+                format!("must be a number > 0 and at most {hi}{unit}, got {v}"),
+            ))
+        }
+    }
+
     /// A finite number >= 0.
     pub fn non_negative(&self, key: &str, v: f64) -> Result<f64, ConfigError> {
         if v.is_finite() && v >= 0.0 {

@@ -89,11 +89,9 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
     let r = &f.reproduction;
     let c = &f.criteria;
     let weights = check.weights(r.weights)?;
-    let duration = check.positive("reproduction.duration", r.duration)?;
-    check.within("reproduction.duration", duration, (0.0, MAX_SWIM_S), " s")?;
+    let duration = check.positive_within("reproduction.duration", r.duration, MAX_SWIM_S, " s")?;
     check.within("criteria.cell", c.cell, (0.01, 100.0), " m")?;
-    check.positive("criteria.stuck_radius", c.stuck_radius)?;
-    check.within("criteria.stuck_radius", c.stuck_radius, (0.0, 100.0), " m")?;
+    check.positive_within("criteria.stuck_radius", c.stuck_radius, 100.0, " m")?;
     check.positive("criteria.max_stuck", c.max_stuck)?;
     check.non_negative("criteria.coverage_ratio", c.coverage_ratio)?;
     check.non_negative("criteria.speed_ratio", c.speed_ratio)?;
@@ -118,8 +116,7 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
     check.count("demonstrator.swims", t.swims, 1, 100)?;
     check.count("demonstrator.phase_offset", t.phase_offset, 0, t.chunk - 1)?;
     check.count("demonstrator.warmup_periods", t.warmup_periods, 0, 1000)?;
-    check.positive("demonstrator.duration", t.duration)?;
-    check.within("demonstrator.duration", t.duration, (0.0, MAX_SWIM_S), " s")?;
+    check.positive_within("demonstrator.duration", t.duration, MAX_SWIM_S, " s")?;
     // Endogenous rhythm (paper III-F): every chunk-long period is primed anew by the input.
     let recall = RecallConfig {
         period: Some(t.chunk),

@@ -145,8 +145,7 @@ const MAX_SEGMENT_S: f64 = 60.0;
 pub(super) fn plan(file: ConfigFile) -> Result<Plan<TappingPlan>> {
     let f: TappingFile = file.deserialize()?;
     let check = Checks { file: &file };
-    let terminal = check.positive("reward.terminal", f.reward.terminal)?;
-    check.within("reward.terminal", terminal, (0.0, 1e6), "")?;
+    let terminal = check.positive_within("reward.terminal", f.reward.terminal, 1e6, "")?;
     let contact_end = check.non_negative("reward.contact_end", f.reward.contact_end)?;
     if contact_end >= terminal {
         return Err(file
