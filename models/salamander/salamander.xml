@@ -2,7 +2,7 @@
      change the generator and run `SIM_MUJOCO_BLESS=1 cargo test -p sim-mujoco --test models`.
 
      The Webots salamander (cyberbotics/webots projects/robots/epfl/biorob) swimming in a walled
-     8 x 12 m pool of water 0.25 m deep. Proportions and masses follow Salamander.proto:
+     8 x 12 m pool of water 0.35 m deep. Proportions and masses follow Salamander.proto:
      head, thorax girdle, 3 segments, pelvis girdle, 3 segments; 6 actuated yaw hinges of ±65°;
      4 limbs held folded back. Water is MuJoCo's ellipsoid fluid model (density 1000 kg/m³,
      viscosity 0.0009 Pa·s). MuJoCo has no buoyancy, so gravcomp="1" on every body makes the
@@ -14,7 +14,7 @@
     <!-- Read by SalamanderWorld: each command is held this long (17.86 ms). -->
     <numeric name="control_period" data="0.017857142857142856"/>
   </custom>
-  <option timestep="0.004464285714285714" integrator="implicitfast" density="1000" viscosity="0.0009"/>
+  <option timestep="0.008928571428571428" integrator="RK4" density="1000" viscosity="0.0009"/>
   <visual>
     <global offwidth="640" offheight="480"/>
     <map zfar="100"/>
@@ -48,15 +48,17 @@
     <light pos="0 0 6" dir="0 0 -1" directional="true"/>
     <camera name="overview" pos="0 0 11.4" xyaxes="1 0 0 0 1 0"/>
     <camera name="follow" mode="trackcom" pos="0 -1.2 1.0" xyaxes="1 0 0 0 0.64 0.77"/>
-    <!-- Pool floor at the Webots water depth. The Webots world's land plateau and slope are
-         replaced by the permanent wall the paper added: the robot is always in water. -->
-    <geom name="pool_floor" type="plane" pos="0 0 -0.25" size="4 6 0.05" material="tiles"
+    <!-- The floor lies as far below the body as the Webots aquarium's floor below its robot,
+         which swims at the surface of water 0.25 m deep, so the eyes' lower rays miss it as
+         they do in Webots. The Webots world's land plateau and slope are replaced by the
+         permanent wall the paper added: the robot is always in water. -->
+    <geom name="pool_floor" type="plane" pos="0 0 -0.35" size="4 6 0.05" material="tiles"
           contype="2" conaffinity="1"/>
-    <!-- Walls as in salamander.wbt: 0.02 m thick, 0.7 m high, centred at z = 0.1. -->
-    <geom name="wall_east" class="wall" pos="4.01 0 0.1" size="0.01 6 0.35"/>
-    <geom name="wall_west" class="wall" pos="-4.01 0 0.1" size="0.01 6 0.35"/>
-    <geom name="wall_north" class="wall" pos="0 6.01 0.1" size="4 0.01 0.35"/>
-    <geom name="wall_south" class="wall" pos="0 -6.01 0.1" size="4 0.01 0.35"/>
+    <!-- Walls 0.02 m thick from the floor up to z = 0.45, the top of salamander.wbt's. -->
+    <geom name="wall_east" class="wall" pos="4.01 0 0.05" size="0.01 6 0.4"/>
+    <geom name="wall_west" class="wall" pos="-4.01 0 0.05" size="0.01 6 0.4"/>
+    <geom name="wall_north" class="wall" pos="0 6.01 0.05" size="4 0.01 0.4"/>
+    <geom name="wall_south" class="wall" pos="0 -6.01 0.05" size="4 0.01 0.4"/>
     <body name="head" pos="0 0 -0.1" gravcomp="1" childclass="body">
       <!-- Six root joints instead of a free joint, so the hydrostatics MuJoCo lacks can be
            springs: the Webots robot floats (buoyancy acts on its immersed volume), which
@@ -71,12 +73,23 @@
       <joint name="root_pitch" type="hinge" axis="0 1 0" stiffness="20.3"/>
       <joint name="root_roll" type="hinge" axis="1 0 0" stiffness="0.061"/>
       <geom name="head" type="ellipsoid" size="0.045 0.026 0.022" pos="-0.026 0 0" mass="0.18"/>
-      <!-- Webots ds_left/ds_right at (0, ±0.02, 0.03) on the head, yawed 45° outwards. A MuJoCo
-           rangefinder casts along its site's +z and ignores its own body; the rays start at
-           the snout and point forward-outwards, so no other part of the body is ever ahead
-           of them (the spine cannot bend the body in front of the head). -->
-      <site name="ds_left" pos="0 0.02 0.03" zaxis="1 1 0" size="0.005" rgba="1 0 0 1"/>
-      <site name="ds_right" pos="0 -0.02 0.03" zaxis="1 -1 0" size="0.005" rgba="1 0 0 1"/>
+      <!-- Webots ds_left/ds_right at (0, ±0.02, 0.03) on the head, yawed 45° outwards, each
+           with 6 rays over a 0.8 rad cone: one site per ray. A MuJoCo rangefinder casts along
+           its site's +z and ignores its own body; the rays start at the snout and point
+           forward-outwards, so no other part of the body is ever ahead of them (the spine
+           cannot bend the body in front of the head). -->
+      <site name="ds_left" pos="0 0.02 0.03" zaxis="0.707107 0.707107 0" size="0.005" rgba="1 0 0 1"/>
+      <site name="ds_left_1" pos="0 0.02 0.03" zaxis="0.651288 0.651288 0.389418" size="0.002" rgba="1 0 0 1"/>
+      <site name="ds_left_2" pos="0 0.02 0.03" zaxis="0.389405 0.913172 0.120337" size="0.002" rgba="1 0 0 1"/>
+      <site name="ds_left_3" pos="0 0.02 0.03" zaxis="0.489436 0.813141 -0.315046" size="0.002" rgba="1 0 0 1"/>
+      <site name="ds_left_4" pos="0 0.02 0.03" zaxis="0.813141 0.489436 -0.315046" size="0.002" rgba="1 0 0 1"/>
+      <site name="ds_left_5" pos="0 0.02 0.03" zaxis="0.913172 0.389405 0.120337" size="0.002" rgba="1 0 0 1"/>
+      <site name="ds_right" pos="0 -0.02 0.03" zaxis="0.707107 -0.707107 0" size="0.005" rgba="1 0 0 1"/>
+      <site name="ds_right_1" pos="0 -0.02 0.03" zaxis="0.651288 -0.651288 0.389418" size="0.002" rgba="1 0 0 1"/>
+      <site name="ds_right_2" pos="0 -0.02 0.03" zaxis="0.913172 -0.389405 0.120337" size="0.002" rgba="1 0 0 1"/>
+      <site name="ds_right_3" pos="0 -0.02 0.03" zaxis="0.813141 -0.489436 -0.315046" size="0.002" rgba="1 0 0 1"/>
+      <site name="ds_right_4" pos="0 -0.02 0.03" zaxis="0.489436 -0.813141 -0.315046" size="0.002" rgba="1 0 0 1"/>
+      <site name="ds_right_5" pos="0 -0.02 0.03" zaxis="0.389405 -0.913172 0.120337" size="0.002" rgba="1 0 0 1"/>
       <site name="gps" pos="0 0 0" size="0.004"/>
       <body name="thorax" pos="-0.108 0 0" gravcomp="1">
         <geom name="thorax_joint" type="cylinder" size="0.032 0.028" mass="0.0837411"/>
@@ -152,7 +165,17 @@
   </actuator>
   <sensor>
     <rangefinder name="ds_left" site="ds_left" cutoff="0.7"/>
+    <rangefinder name="ds_left_1" site="ds_left_1" cutoff="0.7"/>
+    <rangefinder name="ds_left_2" site="ds_left_2" cutoff="0.7"/>
+    <rangefinder name="ds_left_3" site="ds_left_3" cutoff="0.7"/>
+    <rangefinder name="ds_left_4" site="ds_left_4" cutoff="0.7"/>
+    <rangefinder name="ds_left_5" site="ds_left_5" cutoff="0.7"/>
     <rangefinder name="ds_right" site="ds_right" cutoff="0.7"/>
+    <rangefinder name="ds_right_1" site="ds_right_1" cutoff="0.7"/>
+    <rangefinder name="ds_right_2" site="ds_right_2" cutoff="0.7"/>
+    <rangefinder name="ds_right_3" site="ds_right_3" cutoff="0.7"/>
+    <rangefinder name="ds_right_4" site="ds_right_4" cutoff="0.7"/>
+    <rangefinder name="ds_right_5" site="ds_right_5" cutoff="0.7"/>
     <framepos name="gps" objtype="site" objname="gps"/>
   </sensor>
   <keyframe>

@@ -107,6 +107,46 @@ pub struct BottomConfig {
     /// Relative weight of each channel in the bottom SOM's distance (default 1 each).
     #[serde(default)]
     pub channel_weights: ChannelWeights,
+    /// How a channel's weight is shared among its dimensions (default the paper's plain
+    /// concatenation, every dimension weighted alike).
+    #[serde(default)]
+    pub weighting: Weighting,
+}
+
+/// How the bottom SOM's distance weighs a channel's dimensions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Weighting {
+    /// Every dimension of a channel gets the channel's weight, so a channel weighs as many
+    /// times as it has dimensions (the paper's concatenated sample).
+    #[default]
+    PerDimension,
+    /// A channel's weight is shared equally among its dimensions, so each channel (the
+    /// observation, the action, the reward) weighs its `channel_weights` value in total,
+    /// whatever its dimension: with 2 observation and 10 action values, each observation
+    /// dimension weighs 5 times an action dimension.
+    Balanced,
+}
+
+impl BottomConfig {
+    /// The weight of each dimension of a sample with `observation` and `action` values and
+    /// one reward, in the bottom SOM's distance (observation first, as samples are laid out).
+    pub fn dimension_weights(&self, observation: usize, action: usize) -> Vec<f64> {
+        let cw = self.channel_weights;
+        let share = |n: usize| match self.weighting {
+            Weighting::PerDimension => 1.0,
+            Weighting::Balanced => 1.0 / n.max(1) as f64,
+        };
+        let (o, a, r) = (
+            cw.observation * share(observation),
+            cw.action * share(action),
+            cw.reward,
+        );
+        std::iter::repeat_n(o, observation)
+            .chain(std::iter::repeat_n(a, action))
+            .chain([r])
+            .collect()
+    }
 }
 
 fn default_rows() -> usize {
@@ -136,6 +176,7 @@ impl Default for BottomConfig {
             decay: default_decay(),
             seed: 0,
             channel_weights: ChannelWeights::default(),
+            weighting: Weighting::default(),
         }
     }
 }

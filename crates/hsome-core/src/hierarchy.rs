@@ -116,18 +116,7 @@ impl Hierarchy {
                 scaling.scale_into(values.copied(), &mut data);
             }
         }
-        let cw = config.bottom.channel_weights;
-        let distance_weights: Vec<f64> = (0..dim)
-            .map(|k| {
-                if k < no {
-                    cw.observation
-                } else if k < no + na {
-                    cw.action
-                } else {
-                    cw.reward
-                }
-            })
-            .collect();
+        let distance_weights = config.bottom.dimension_weights(no, na);
         let b = &config.bottom;
         let mut som = Som::new(b.rows, b.cols, dim, b.seed)?;
         // A second, independent stream for the sample draws.
@@ -551,7 +540,11 @@ impl Hierarchy {
         }
         let dim = self.sample_dim();
         let s = &self.stored.scaling;
-        let cw = self.stored.config.bottom.channel_weights;
+        let weights = self
+            .stored
+            .config
+            .bottom
+            .dimension_weights(self.obs_dim, self.act_dim);
         let mut best = (f64::INFINITY, 0);
         for (j, w) in self.stored.bottom_weights.chunks_exact(dim).enumerate() {
             let mut dist = 0.0;
@@ -561,15 +554,8 @@ impl Hierarchy {
                 .chain([&reward])
                 .enumerate()
             {
-                let c = if k < self.obs_dim {
-                    cw.observation
-                } else if k < self.obs_dim + self.act_dim {
-                    cw.action
-                } else {
-                    cw.reward
-                };
                 let x = (v - s.offset[k]) / s.scale[k];
-                dist += c * (x - w[k]) * (x - w[k]);
+                dist += weights[k] * (x - w[k]) * (x - w[k]);
             }
             if dist < best.0 {
                 best = (dist, j);

@@ -55,7 +55,7 @@ mod stm;
 
 pub use config::{
     BottomConfig, ChannelWeights, DEFAULT_DISCOUNT, DEFAULT_STM_CAPACITY, HierarchyConfig,
-    LayerShape,
+    LayerShape, Weighting,
 };
 pub use demonstration::{Demonstration, Sample, TrainingSet};
 pub use error::HsomeError;

@@ -152,6 +152,11 @@ pub struct RecallConfig {
     /// whose counter is a positive multiple of `period`, so each period is primed anew by
     /// the input. `None` never resets.
     pub period: Option<usize>,
+    /// With a period: also reset the STM early, before a step whose observation lies
+    /// farther than this (Euclidean, in the observation's own units) from the one that
+    /// primed the current period, so a new input re-primes without waiting for the period
+    /// to end (the paper's "delayed reaction to obstacles"). `None` waits for the period.
+    pub reprime_threshold: Option<f64>,
     /// Which reading of the historical match.
     pub historical_match: HistoricalMatch,
     /// Where the discounted reward counts.
@@ -165,6 +170,7 @@ impl RecallConfig {
             weights,
             recovery: 0.0,
             period: None,
+            reprime_threshold: None,
             historical_match: HistoricalMatch::default(),
             reward: RewardScope::default(),
         }
@@ -180,6 +186,18 @@ impl RecallConfig {
         if self.period == Some(0) {
             return Err(HsomeError::Recall(
                 "period must be at least 1 step (or absent)".into(),
+            ));
+        }
+        if let Some(t) = self.reprime_threshold
+            && !(t.is_finite() && t > 0.0)
+        {
+            return Err(HsomeError::Recall(format!(
+                "the re-priming threshold must be a finite number > 0 (or absent), got {t}"
+            )));
+        }
+        if self.reprime_threshold.is_some() && self.period.is_none() {
+            return Err(HsomeError::Recall(
+                "re-priming needs a period (the endogenous rhythmic mode)".into(),
             ));
         }
         if let RewardScope::Successors { radius } = self.reward
@@ -230,6 +248,8 @@ pub struct Recall<'h> {
     step: usize,
     period_step: usize,
     scaled_obs: Vec<f64>,
+    /// The observation that primed the current period (its first step's).
+    primed_obs: Vec<f64>,
     distance: Vec<f64>,
     im: Vec<f64>,
     hm: Vec<f64>,
@@ -286,6 +306,7 @@ impl<'h> Recall<'h> {
             step: 0,
             period_step: 0,
             scaled_obs: vec![0.0; hierarchy.obs_dim],
+            primed_obs: vec![0.0; hierarchy.obs_dim],
             distance: vec![0.0; n0],
             im: vec![0.0; n0],
             hm: vec![0.0; n0],
@@ -392,10 +413,13 @@ impl<'h> Recall<'h> {
             });
         }
         if let Some(p) = self.cfg.period
-            && self.period_step == p
+            && (self.period_step == p || (self.period_step > 0 && self.moved_away(observation)))
         {
             self.memory.reset();
             self.period_step = 0;
+        }
+        if self.period_step == 0 {
+            self.primed_obs.copy_from_slice(observation);
         }
         let scaling = &h.stored.scaling;
         for (k, (s, &o)) in self.scaled_obs.iter_mut().zip(observation).enumerate() {
@@ -465,6 +489,13 @@ impl<'h> Recall<'h> {
             activation_potential: last.activation_potential,
             level_winners: &self.memory.winners,
         })
+    }
+
+    /// Whether `observation` lies beyond the re-priming threshold from the priming one.
+    fn moved_away(&self, observation: &[f64]) -> bool {
+        self.cfg
+            .reprime_threshold
+            .is_some_and(|t| crate::som::squared_distance(observation, &self.primed_obs) > t * t)
     }
 
     /// IM: Euclidean distance in scaled observation space, mapped linearly to 1 at the

@@ -132,3 +132,90 @@ fn without_period_resets_later_periods_are_not_primed() {
         "without resets the stale memory must disturb some period"
     );
 }
+
+/// One reproduction whose input switches from pattern `from`'s signal to pattern `to`'s at
+/// step `at` and then holds it; returns each step's (period step, command).
+fn switch(
+    h: &Hierarchy,
+    threshold: Option<f64>,
+    from: usize,
+    to: usize,
+    at: usize,
+) -> Vec<(usize, [f64; 2])> {
+    let weights = SelectionWeights::new(0.01, 0.99, 0.0).unwrap();
+    let cfg = RecallConfig {
+        period: Some(PERIOD),
+        reprime_threshold: threshold,
+        ..RecallConfig::new(weights)
+    };
+    let mut recall = Recall::new(h, cfg).unwrap();
+    (0..2 * PERIOD)
+        .map(|t| {
+            let signal = SIGNALS[if t < at { from } else { to }];
+            let view = recall.step(&[signal]).unwrap();
+            (
+                view.period_step,
+                [view.command[0].round(), view.command[1].round()],
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn a_new_input_re_primes_the_period_at_once() {
+    let h = hierarchy();
+    let p = patterns();
+    let (from, to, at) = (0, 2, 3);
+    let got = switch(&h, Some(0.5), from, to, at);
+    // The first pattern until the switch, then the second from its first step, for a whole
+    // period counted from the switch.
+    for (t, &(period_step, command)) in got.iter().enumerate() {
+        let (want_step, want) = if t < at {
+            (t, p[from][t])
+        } else {
+            ((t - at) % PERIOD, p[to][(t - at) % PERIOD])
+        };
+        assert_eq!((period_step, command), (want_step, want), "step {t}");
+    }
+}
+
+#[test]
+fn without_re_priming_the_period_ends_first_and_small_changes_never_re_prime() {
+    let h = hierarchy();
+    let p = patterns();
+    let (from, to, at) = (0, 2, 3);
+    // The signal moves by 2; a threshold of 2.5 ignores it, as no threshold does.
+    for threshold in [None, Some(2.5)] {
+        let got = switch(&h, threshold, from, to, at);
+        for (t, &(period_step, command)) in got.iter().enumerate() {
+            let want = if t < PERIOD {
+                p[from][t]
+            } else {
+                p[to][t - PERIOD]
+            };
+            assert_eq!(
+                (period_step, command),
+                (t % PERIOD, want),
+                "step {t}, threshold {threshold:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn re_priming_needs_a_period_and_a_positive_threshold() {
+    let h = hierarchy();
+    let weights = SelectionWeights::new(0.01, 0.99, 0.0).unwrap();
+    for (period, threshold) in [
+        (None, Some(1.0)),
+        (Some(PERIOD), Some(0.0)),
+        (Some(PERIOD), Some(f64::NAN)),
+    ] {
+        let cfg = RecallConfig {
+            period,
+            reprime_threshold: threshold,
+            ..RecallConfig::new(weights)
+        };
+        assert!(Recall::new(&h, cfg).is_err(), "{period:?} {threshold:?}");
+    }
+}

@@ -15,6 +15,7 @@ pub(crate) struct Names<'a> {
 /// Where a sensor's values live in `sensordata`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct SensorSlot {
+    pub id: usize,
     pub adr: usize,
     pub dim: usize,
 }
@@ -52,6 +53,7 @@ impl<'a> Names<'a> {
     pub(crate) fn sensor(&self, name: &str) -> Result<SensorSlot, SimError> {
         let id = self.id("sensor", MjtObjBase::mjOBJ_SENSOR, name)?;
         Ok(SensorSlot {
+            id,
             adr: self.model.sensor_adr()[id] as usize,
             dim: self.model.sensor_dim()[id] as usize,
         })

@@ -39,10 +39,10 @@ fn chunks_span_a_wall_on_the_right_to_a_wall_on_the_left() {
     assert_eq!(rec.chunks.len(), teacher.count);
     // Right - left: negative when only the right eye sees a wall, positive for the left.
     // Chunks start at phase 0, where the head is turned 0.48 rad to the right, so the right
-    // eye sees walls sooner and the range is lopsided (measured [-0.46, +0.19]; see
+    // eye sees walls sooner and the range is lopsided (measured [-0.36, +0.15]; see
     // `SwimTeacher::phase_offset`). Both sides must still be well represented.
     assert!(initial[0] < -0.3, "{initial:?}");
-    assert!(initial[teacher.count - 1] > 0.15, "{initial:?}");
+    assert!(initial[teacher.count - 1] > 0.1, "{initial:?}");
     assert!(
         initial.iter().filter(|&&o| o > 0.05).count() >= 2,
         "{initial:?}"
@@ -101,8 +101,15 @@ fn every_chunk_is_one_whole_period_from_the_same_phase() {
         };
         assert!(from_start(part[0].phase) < 1e-6, "{}", part[0].phase);
         assert!((from_start(part[teacher.chunk - 1].phase) - step).abs() < 1e-6);
-        // The spine's last targets lead into its first as smoothly as any step inside it.
-        let spine = |s: &sim_mujoco::demonstrator::SwimStep| s.command[..6].to_vec();
+        // The wave's last targets lead into its first as smoothly as any step inside it. The
+        // wave is the targets less the eyes' steering offset (right - left), which a wall
+        // coming into view changes within a chunk.
+        let spine = |s: &sim_mujoco::demonstrator::SwimStep| {
+            s.command[..6]
+                .iter()
+                .map(|c| c - s.observation[0])
+                .collect::<Vec<f64>>()
+        };
         let jump = |a: &[f64], b: &[f64]| {
             a.iter()
                 .zip(b)

@@ -6,8 +6,8 @@ use std::sync::OnceLock;
 
 use sim_mujoco::cpg::{Cpg, CpgParams, spine_offset};
 use sim_mujoco::salamander::{
-    ACTION_CHANNELS, CONTROL_PERIOD, OBSERVATION, STEPS_PER_PERIOD, SalamanderParams,
-    SalamanderTrial, SalamanderWorld, default_model_path,
+    ACTION_CHANNELS, CONTROL_PERIOD, EYE_RANGE, EYE_RAYS, OBSERVATION, STEPS_PER_PERIOD,
+    SalamanderParams, SalamanderTrial, SalamanderWorld, default_model_path, eye_ray_directions,
 };
 use sim_mujoco::{SimError, World};
 
@@ -293,6 +293,72 @@ fn place_moves_the_robot_and_refuses_spots_outside_the_pool() {
     );
     assert!((t.heading() - 0.3).abs() < 1e-12);
     assert!(t.swimming());
-    assert!(t.place(3.5, 0.0, 0.0).is_err());
+    // The straight body must lie inside: 3.5 m east facing the east wall fits (the snout is
+    // 0.48 m from it), facing west the tail would stick out.
+    t.place(3.5, 0.0, 0.0).unwrap();
+    assert!(t.place(3.5, 0.0, std::f64::consts::PI).is_err());
+    assert!(t.place(3.95, 0.0, 0.0).is_err());
     assert!(t.place(0.0, f64::NAN, 0.0).is_err());
+}
+
+/// What Webots's generic 6-ray sensor reads facing a flat wall `gap` m ahead of the eye: each
+/// ray's distance to the wall (or the range), weighed by exp(-(theta / aperture)^2) and
+/// normalised, where theta is the ray's angle off the eye's axis.
+fn webots_reading(gap: f64, yaw: f64) -> f64 {
+    let (c, s) = (yaw.cos(), yaw.sin());
+    let rays = eye_ray_directions();
+    let weight = |d: &[f64; 3]| (-(d[0].clamp(-1.0, 1.0).acos() / 0.8).powi(2)).exp();
+    let total: f64 = rays.iter().map(weight).sum();
+    rays.iter()
+        .map(|d| {
+            // Forward component in the head frame, the eye yawed by `yaw`.
+            let forward = c * d[0] - s * d[1];
+            weight(d) / total * (gap / forward).min(EYE_RANGE)
+        })
+        .sum()
+}
+
+#[test]
+fn six_ray_eyes_read_as_webots_averages_its_cone() {
+    let one = SalamanderWorld::load(&default_model_path()).unwrap();
+    assert_eq!(one.eye_rays(), 1);
+    let six = SalamanderWorld::load(&default_model_path())
+        .unwrap()
+        .with_eye_rays(EYE_RAYS)
+        .unwrap();
+    assert!(
+        SalamanderWorld::load(&default_model_path())
+            .unwrap()
+            .with_eye_rays(3)
+            .is_err()
+    );
+    // Open water: clear, the floor beyond the lower rays' reach as in Webots.
+    assert_eq!(six.trial().unwrap().eyes(), (EYE_RANGE, EYE_RANGE));
+    let quarter = std::f64::consts::FRAC_PI_4;
+    for gap in [0.3, 0.45, 0.55, 0.65] {
+        let reading = |w: &SalamanderWorld| {
+            let mut t = w.trial().unwrap();
+            // Facing the north wall (inner face at y = 6), body straight.
+            t.place(0.0, 6.0 - gap, std::f64::consts::FRAC_PI_2)
+                .unwrap();
+            t.eyes()
+        };
+        let (l1, r1) = reading(&one);
+        let (l6, r6) = reading(&six);
+        let axis = (gap / quarter.cos()).min(EYE_RANGE);
+        let cone = webots_reading(gap, quarter);
+        eprintln!(
+            "gap {gap}: one ray {l1:.4} {r1:.4} (axis {axis:.4}); six {l6:.4} {r6:.4} (Webots {cone:.4})"
+        );
+        for v in [l1, r1] {
+            assert!((v - axis).abs() < 1e-6, "gap {gap}: {v} vs {axis}");
+        }
+        for v in [l6, r6] {
+            assert!((v - cone).abs() < 1e-6, "gap {gap}: {v} vs {cone}");
+        }
+    }
+    // At 0.55 m the axis misses the wall but the cone's inner rays see it.
+    let mut t = six.trial().unwrap();
+    t.place(0.0, 5.45, std::f64::consts::FRAC_PI_2).unwrap();
+    assert!(t.eyes().0 < EYE_RANGE - 0.01, "{:?}", t.eyes());
 }

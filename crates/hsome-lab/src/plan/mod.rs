@@ -11,7 +11,7 @@ pub(crate) mod tapping;
 pub use file::Override;
 use file::{ConfigError, ConfigFile};
 pub(crate) use hierarchy::load_hierarchy_config;
-pub(crate) use swim::SwimPlan;
+pub(crate) use swim::{RANDOM_START_CLEARANCE, SwimPlan};
 pub(crate) use tapping::TappingPlan;
 
 use anyhow::{Context, Result, bail};

@@ -1,7 +1,7 @@
 //! The swimming scenario: its file's keys and the plan they make.
 
 use super::file::ConfigFile;
-use super::{Checks, Common, ExperimentKind, Plan, Weights, WorldFile, assemble};
+use super::{Checks, Common, ExperimentKind, Plan, Weights, assemble};
 use anyhow::Result;
 use hsome_core::{HistoricalMatch, RecallConfig};
 use serde::{Deserialize, Serialize};
@@ -48,6 +48,11 @@ pub struct SwimPlan {
     /// Starting placements `[x, y, yaw]` (m, m, rad); each is one trial, swum by HSOME and by
     /// the CPG baseline alike.
     pub starts: Vec<[f64; 3]>,
+    /// Further trials from seeded random placements anywhere in the pool, the straight body
+    /// at least [`RANDOM_START_CLEARANCE`] m from every wall, any heading.
+    pub random_starts: usize,
+    /// Rays per eye: 1 (the axis) or 6 (Webots's cone, weighted as Webots does).
+    pub eye_rays: usize,
     /// What counts as success.
     pub criteria: SwimCriteria,
 }
@@ -62,11 +67,25 @@ struct SwimFile {
     description: String,
     seed: u64,
     hierarchy: String,
-    world: WorldFile,
+    world: SwimWorldFile,
     #[serde(default)]
     demonstrator: SwimTeacher,
     reproduction: ReproductionFile,
     criteria: SwimCriteria,
+}
+
+/// The aquarium's `[world]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SwimWorldFile {
+    /// The MJCF file, relative to the scenario file.
+    model: String,
+    #[serde(default = "default_eye_rays")]
+    eye_rays: usize,
+}
+
+fn default_eye_rays() -> usize {
+    1
 }
 
 #[derive(Debug, Deserialize)]
@@ -77,7 +96,14 @@ struct ReproductionFile {
     historical_match: HistoricalMatch,
     duration: f64,
     starts: Vec<[f64; 3]>,
+    #[serde(default)]
+    random_starts: usize,
+    #[serde(default)]
+    reprime_threshold: Option<f64>,
 }
+
+/// How far from every wall a random start's straight body lies at least, m.
+pub const RANDOM_START_CLEARANCE: f64 = 0.5;
 
 /// Longest swim, demonstrated or reproduced, s.
 const MAX_SWIM_S: f64 = 3600.0;
@@ -96,11 +122,26 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
     check.non_negative("criteria.coverage_ratio", c.coverage_ratio)?;
     check.non_negative("criteria.speed_ratio", c.speed_ratio)?;
     check.count("reproduction.starts", r.starts.len(), 0, 1000)?;
-    if r.starts.is_empty() {
+    check.count("reproduction.random_starts", r.random_starts, 0, 1000)?;
+    if r.starts.is_empty() && r.random_starts == 0 {
         return Err(file
             .key_error(
                 "reproduction.starts",
-                "needs at least one start [x, y, yaw]",
+                "needs at least one start [x, y, yaw] (or reproduction.random_starts > 0)",
+            )
+            .into());
+    }
+    if let Some(t) = r.reprime_threshold {
+        check.positive_within("reproduction.reprime_threshold", t, 1e6, "")?;
+    }
+    if !matches!(f.world.eye_rays, 1 | 6) {
+        return Err(file
+            .key_error(
+                "world.eye_rays",
+                format!(
+                    "rays per eye: 1 (the eye's axis) or 6 (Webots's cone), got {}",
+                    f.world.eye_rays
+                ),
             )
             .into());
     }
@@ -109,7 +150,8 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
             .key_error("reproduction.starts", "every start must be finite")
             .into());
     }
-    check.min_success(c.min_success, r.starts.len(), "trials (starts)")?;
+    let trials = r.starts.len() + r.random_starts;
+    check.min_success(c.min_success, trials, "trials (starts and random starts)")?;
     let t = &f.demonstrator;
     check.count("demonstrator.chunk", t.chunk, 1, 10_000)?;
     check.count("demonstrator.count", t.count, 1, 1000)?;
@@ -120,6 +162,7 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
     // Endogenous rhythm (paper III-F): every chunk-long period is primed anew by the input.
     let recall = RecallConfig {
         period: Some(t.chunk),
+        reprime_threshold: r.reprime_threshold,
         historical_match: r.historical_match,
         ..RecallConfig::new(weights)
     };
@@ -128,6 +171,8 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
         recall,
         duration,
         starts: r.starts.clone(),
+        random_starts: r.random_starts,
+        eye_rays: f.world.eye_rays,
         criteria: c.clone(),
     };
     let common = Common {

@@ -11,6 +11,8 @@ pub enum Stream {
     SensorNoise = 4,
     /// The order in which a blind swim replays its chunks.
     BlindOrder = 5,
+    /// A swim's random start placement.
+    SwimStart = 6,
 }
 
 /// SplitMix64 of the seed, stream and index: well-mixed, so neighbouring indices give

@@ -18,7 +18,7 @@ use super::timing::Phase::{Demonstrate, Reproduce, Train};
 use super::timing::Timing;
 use super::{load_world, training_set};
 use crate::metrics::swim::{Area, SwimTrialResult, compare, measure};
-use crate::plan::{Plan, SwimPlan};
+use crate::plan::{Plan, RANDOM_START_CLEARANCE, SwimPlan};
 use crate::trace::{Decision, SwimRow};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -80,7 +80,42 @@ struct Swim {
 
 /// Loads the plan's world; a missing or malformed model is an error naming the file.
 pub fn load(plan: &Plan<SwimPlan>) -> Result<(SalamanderWorld, f64)> {
-    load_world(plan, SalamanderWorld::load)
+    let rays = plan.experiment.eye_rays;
+    load_world(plan, |path| {
+        SalamanderWorld::load(path)?.with_eye_rays(rays)
+    })
+}
+
+/// The plan's starts, then its random ones: each drawn from its own seeded stream,
+/// uniformly over the pool and every heading, until the straight body lies at least
+/// [`RANDOM_START_CLEARANCE`] m from every wall.
+pub fn starts(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Result<Vec<[f64; 3]>> {
+    const ATTEMPTS: usize = 10_000;
+    let s = &plan.experiment;
+    let [(x0, x1), (y0, y1)] = world.pool();
+    let mut out = s.starts.clone();
+    for k in 0..s.random_starts {
+        let mut rng = ChaCha8Rng::seed_from_u64(derive(plan.seed, Stream::SwimStart, k));
+        let start = (0..ATTEMPTS)
+            .map(|_| {
+                [
+                    rng.random_range(x0..x1),
+                    rng.random_range(y0..y1),
+                    rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+                ]
+            })
+            .find(|&[x, y, yaw]| world.fits(x, y, yaw, RANDOM_START_CLEARANCE))
+            .with_context(|| {
+                format!(
+                    "{}: key `reproduction.random_starts`: no placement {RANDOM_START_CLEARANCE} \
+                     m from the walls of the pool x [{x0}, {x1}], y [{y0}, {y1}] in \
+                     {ATTEMPTS} draws",
+                    plan.path.display()
+                )
+            })?;
+        out.push(start);
+    }
+    Ok(out)
 }
 
 /// Runs every phase of a swim plan in `world`.
@@ -117,7 +152,7 @@ pub fn run(
 
     let control_period = world.trial()?.control_period();
     let steps = (s.duration / control_period).round() as usize;
-    let starts = &s.starts;
+    let starts = &starts(plan, world)?;
     let jobs: Vec<(usize, Swimmer)> = (0..starts.len())
         .flat_map(|i| Swimmer::ALL.map(|who| (i, who)))
         .collect();

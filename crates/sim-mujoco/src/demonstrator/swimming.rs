@@ -15,6 +15,7 @@ use std::f64::consts::PI;
 use hsome_core::Demonstration;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::cpg::{Cpg, CpgParams, spine_offset};
@@ -226,23 +227,14 @@ impl SwimTeacher {
                 )
             })
             .collect();
-        // The swims are independent trials on the shared model: run them side by side and
-        // join them in order, so the result does not depend on the scheduling.
-        let swims: Vec<Result<Vec<SwimStep>, SimError>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = starts
-                .iter()
-                .enumerate()
-                .map(|(swim, &start)| scope.spawn(move || self.swim(world, swim, start, steps)))
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| {
-                    h.join().unwrap_or_else(|_| {
-                        Err(invalid("swim", "a swim thread panicked".to_owned()))
-                    })
-                })
-                .collect()
-        });
+        // The swims are independent trials on the shared model: run them side by side (on
+        // rayon's pool, so `--threads` bounds them) and join them in order, so the result
+        // does not depend on the scheduling.
+        let swims: Vec<Result<Vec<SwimStep>, SimError>> = starts
+            .par_iter()
+            .enumerate()
+            .map(|(swim, &start)| self.swim(world, swim, start, steps))
+            .collect();
         let mut log = Vec::with_capacity(self.swims * steps);
         // (initial observation, first log index) of every whole chunk after the warm-up.
         let mut candidates: Vec<(f64, usize)> = Vec::new();

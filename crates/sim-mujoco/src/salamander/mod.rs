@@ -11,9 +11,10 @@ use std::path::{Path, PathBuf};
 use mujoco_rs::prelude::{MjData, MjModel, MjtObjBase};
 
 pub use model::{
-    CONTROL_PERIOD, CONTROL_PERIOD_NUMERIC, CPG_FREQUENCY, DEFAULT_SUBSTEPS, EYE_LEFT, EYE_RANGE,
-    EYE_RIGHT, GPS, HEAD, LEG_FOLD, LEG_JOINTS, SPINE_JOINTS, SPINE_LIMIT, STEPS_PER_PERIOD,
-    SalamanderParams, WALL_PREFIX,
+    CONTROL_PERIOD, CONTROL_PERIOD_NUMERIC, CPG_FREQUENCY, DEFAULT_SUBSTEPS, EYE_APERTURE,
+    EYE_GAUSSIAN_WIDTH, EYE_LEFT, EYE_RANGE, EYE_RAYS, EYE_RIGHT, GPS, HEAD, INTEGRATOR, LEG_FOLD,
+    LEG_JOINTS, SPINE_JOINTS, SPINE_LIMIT, STEPS_PER_PERIOD, SalamanderParams, WALL_PREFIX,
+    eye_ray_directions, eye_ray_name, eye_ray_weight,
 };
 
 use crate::error::SimError;
@@ -38,6 +39,14 @@ pub const ACTION_CHANNELS: [&str; 10] = [
     "spine_1", "spine_2", "spine_3", "spine_4", "spine_5", "spine_6", "leg_1", "leg_2", "leg_3",
     "leg_4",
 ];
+/// How far the snout lies ahead of the head's origin, m (the head ellipsoid's front).
+const SNOUT: f64 = 0.019;
+/// How far the tail's end lies behind the head's origin, m (Salamander.proto: -0.804).
+const TAIL_END: f64 = 0.804;
+/// Half the widest part of the body (the girdles' boxes), m.
+const BODY_HALF_WIDTH: f64 = 0.032;
+/// The least gap between a placed body and a wall, m.
+pub const PLACE_CLEARANCE: f64 = 0.05;
 /// Webots switches to swimming when the GPS height drops below this (m) ...
 const SWIM_BELOW: f64 = -0.015;
 /// ... and back to walking when it rises above this.
@@ -54,8 +63,8 @@ pub fn default_model_path() -> PathBuf {
 struct Ids {
     actuators: [usize; 10],
     joints: [JointSlot; 10],
-    eye_left: SensorSlot,
-    eye_right: SensorSlot,
+    /// Left and right eye.
+    eyes: [Eye; 2],
     gps: SensorSlot,
     head: usize,
     yaw: JointSlot,
@@ -77,6 +86,53 @@ pub struct SalamanderWorld {
     ids: Ids,
     source: PathBuf,
     substeps: usize,
+    eye_rays: usize,
+}
+
+/// One eye's rays: where each reading lives and its weight in the eye's reading.
+#[derive(Debug)]
+struct Eye {
+    /// `sensordata` address and normalised weight of each ray, the axis first.
+    rays: Vec<(usize, f64)>,
+}
+
+impl Eye {
+    /// The eye's axis sensor `name` and the cone rays `name_1`, `name_2`, … the model has,
+    /// each weighed as Webots weighs a ray by its angle off the axis.
+    fn find(model: &MjModel, names: &Names<'_>, name: &str) -> Result<Self, SimError> {
+        let direction = |sensor: &str| -> Result<(usize, [f64; 3]), SimError> {
+            let slot = names.sensor(sensor)?;
+            // A rangefinder's object is its site.
+            let [w, x, y, z] = usize::try_from(model.sensor_objid()[slot.id])
+                .ok()
+                .and_then(|site| model.site_quat().get(site).copied())
+                .unwrap_or([1.0, 0.0, 0.0, 0.0]);
+            // The site's +z axis, along which a rangefinder casts.
+            let dir = [
+                2.0 * (x * z + w * y),
+                2.0 * (y * z - w * x),
+                1.0 - 2.0 * (x * x + y * y),
+            ];
+            Ok((slot.adr, dir))
+        };
+        let (axis_adr, axis) = direction(name)?;
+        let mut rays = vec![(axis_adr, eye_ray_weight(0.0))];
+        for i in 1.. {
+            let ray = eye_ray_name(name, i);
+            if model.name_to_id(MjtObjBase::mjOBJ_SENSOR, &ray).is_none() {
+                break;
+            }
+            let (adr, dir) = direction(&ray)?;
+            let cos = (0..3)
+                .map(|k| axis[k] * dir[k])
+                .sum::<f64>()
+                .clamp(-1.0, 1.0);
+            rays.push((adr, eye_ray_weight(cos.acos())));
+        }
+        let total: f64 = rays.iter().map(|r| r.1).sum();
+        rays.iter_mut().for_each(|r| r.1 /= total);
+        Ok(Self { rays })
+    }
 }
 
 impl SalamanderWorld {
@@ -93,7 +149,13 @@ impl SalamanderWorld {
             "generated salamander aquarium {} x {} m",
             params.pool_x, params.pool_y
         );
-        let model = load_mjcf_str(&xml, &label)?;
+        Self::from_mjcf_str(&xml, &label)
+    }
+
+    /// Loads an aquarium from MJCF text (`label` names it in errors): a variant of the
+    /// generated file, such as the integrators `examples/physics_study.rs` compares.
+    pub fn from_mjcf_str(xml: &str, label: &str) -> Result<Self, SimError> {
+        let model = load_mjcf_str(xml, label)?;
         Self::from_model(model, label.into())
     }
 
@@ -137,8 +199,10 @@ impl SalamanderWorld {
         let ids = Ids {
             actuators,
             joints,
-            eye_left: names.sensor(EYE_LEFT)?,
-            eye_right: names.sensor(EYE_RIGHT)?,
+            eyes: [
+                Eye::find(&model, &names, EYE_LEFT)?,
+                Eye::find(&model, &names, EYE_RIGHT)?,
+            ],
             gps: names.sensor(GPS)?,
             head,
             yaw: names.joint("root_yaw")?,
@@ -163,7 +227,30 @@ impl SalamanderWorld {
             ids,
             source,
             substeps,
+            eye_rays: 1,
         })
+    }
+
+    /// Reads each eye from `rays` rays: 1 (its axis only) or all the model has (Webots's
+    /// weighted average over its cone, [`EYE_RAYS`] in the committed model).
+    pub fn with_eye_rays(mut self, rays: usize) -> Result<Self, SimError> {
+        let have = self.ids.eyes[0].rays.len().min(self.ids.eyes[1].rays.len());
+        if rays != 1 && rays != have {
+            return Err(SimError::InvalidParameter {
+                name: "eye_rays",
+                reason: format!(
+                    "{} has {have} ray(s) per eye; read 1 (the axis) or {have}, not {rays}",
+                    self.source.display()
+                ),
+            });
+        }
+        self.eye_rays = rays;
+        Ok(self)
+    }
+
+    /// How many rays each eye's reading averages (see [`SalamanderWorld::with_eye_rays`]).
+    pub fn eye_rays(&self) -> usize {
+        self.eye_rays
     }
 
     /// The MuJoCo model, shared by all trials.
@@ -179,6 +266,22 @@ impl SalamanderWorld {
     /// The water inside the walls: (x_min, x_max), (y_min, y_max) of the walls' inner faces, m.
     pub fn pool(&self) -> [(f64, f64); 2] {
         self.ids.pool
+    }
+
+    /// Whether a straight body with its head origin at (x, y), facing `yaw`, lies at least
+    /// `clearance` m (plus half its width) inside every wall: its snout and its tail's end,
+    /// which bound it, both do.
+    pub fn fits(&self, x: f64, y: f64, yaw: f64, clearance: f64) -> bool {
+        if !(x.is_finite() && y.is_finite() && yaw.is_finite() && clearance.is_finite()) {
+            return false;
+        }
+        let [(x0, x1), (y0, y1)] = self.ids.pool;
+        let m = clearance + BODY_HALF_WIDTH;
+        let (c, s) = (yaw.cos(), yaw.sin());
+        [SNOUT, -TAIL_END].iter().all(|&along| {
+            let (px, py) = (x + along * c, y + along * s);
+            px >= x0 + m && px <= x1 - m && py >= y0 + m && py <= y1 - m
+        })
     }
 
     /// Physics steps per control period.
@@ -270,9 +373,10 @@ pub struct SalamanderTrial<'w> {
 }
 
 impl SalamanderTrial<'_> {
-    fn eye(&self, slot: SensorSlot) -> f64 {
-        let raw = self.physics.data.sensordata()[slot.adr];
-        // MuJoCo reads -1 when the ray hits nothing; Webots's lookup table reads 0.7.
+    /// One ray's distance as Webots's generic sensor takes it: the hit distance within range,
+    /// the range when the ray hits nothing (MuJoCo reads -1).
+    fn ray(&self, adr: usize) -> f64 {
+        let raw = self.physics.data.sensordata()[adr];
         if raw < 0.0 {
             EYE_RANGE
         } else {
@@ -280,12 +384,19 @@ impl SalamanderTrial<'_> {
         }
     }
 
+    fn eye(&self, eye: &Eye) -> f64 {
+        if self.world.eye_rays == 1 {
+            return self.ray(eye.rays[0].0);
+        }
+        // The weights sum to 1 only to rounding; a clear view must read the range exactly.
+        let sum: f64 = eye.rays.iter().map(|&(adr, w)| w * self.ray(adr)).sum();
+        sum.min(EYE_RANGE)
+    }
+
     /// The two eye readings (left, right), m in [0, 0.7]; 0.7 means nothing within range.
     pub fn eyes(&self) -> (f64, f64) {
-        (
-            self.eye(self.world.ids.eye_left),
-            self.eye(self.world.ids.eye_right),
-        )
+        let [l, r] = &self.world.ids.eyes;
+        (self.eye(l), self.eye(r))
     }
 
     /// Right minus left eye reading: the paper's observation and the CPG's spineOffset.
@@ -307,19 +418,16 @@ impl SalamanderTrial<'_> {
     }
 
     /// Moves the robot, at rest with a straight spine, to head position (x, y) facing `yaw`
-    /// (rad, about the vertical), keeping the depth. The whole body must stay `margin` m
-    /// inside the walls (0.9 m fits the 0.82 m body at any heading).
+    /// (rad, about the vertical), keeping the depth. The straight body must lie at least
+    /// [`PLACE_CLEARANCE`] m inside every wall (see [`SalamanderWorld::fits`]).
     pub fn place(&mut self, x: f64, y: f64, yaw: f64) -> Result<(), SimError> {
-        const MARGIN: f64 = 0.9;
-        let [(x0, x1), (y0, y1)] = self.world.ids.pool;
-        let inside =
-            |v: f64, lo: f64, hi: f64| v.is_finite() && v >= lo + MARGIN && v <= hi - MARGIN;
-        if !(inside(x, x0, x1) && inside(y, y0, y1) && yaw.is_finite()) {
+        if !self.world.fits(x, y, yaw, PLACE_CLEARANCE) {
+            let [(x0, x1), (y0, y1)] = self.world.ids.pool;
             return Err(SimError::InvalidParameter {
                 name: "salamander placement",
                 reason: format!(
-                    "({x}, {y}) facing {yaw} rad is not {MARGIN} m inside the pool \
-                     x [{x0}, {x1}], y [{y0}, {y1}]"
+                    "a straight body with its head at ({x}, {y}) facing {yaw} rad is not \
+                     {PLACE_CLEARANCE} m inside the pool x [{x0}, {x1}], y [{y0}, {y1}]"
                 ),
             });
         }

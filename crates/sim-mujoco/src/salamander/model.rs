@@ -25,6 +25,51 @@ pub const GPS: &str = "gps";
 pub const HEAD: &str = "head";
 /// Rangefinder range: Webots's lookup table maps 0..0.7 m to 0..0.7 and reads 0.7 when clear.
 pub const EYE_RANGE: f64 = 0.7;
+/// Rays per eye (Salamander.proto `numberOfRays 6`): one along the eye's axis (the sensor
+/// named [`EYE_LEFT`] or [`EYE_RIGHT`]) and five on a cone around it (`ds_left_1` … `_5`).
+pub const EYE_RAYS: usize = 6;
+/// Opening angle of an eye's cone of rays, rad (Salamander.proto `aperture 0.8`).
+pub const EYE_APERTURE: f64 = 0.8;
+/// Width of the Gaussian that weighs an eye's rays (Webots's default `gaussianWidth 1`).
+pub const EYE_GAUSSIAN_WIDTH: f64 = 1.0;
+/// Depth of the Webots aquarium's water: its floor lies this far below the robot, which
+/// swims at the surface.
+const WEBOTS_WATER_DEPTH: f64 = 0.25;
+/// Top of the pool walls, m (salamander.wbt: 0.7 m high, centred at z = 0.1).
+const WALL_TOP: f64 = 0.45;
+
+/// The name of ray `i` of the eye whose axis sensor is `eye` (ray 0 is the axis itself).
+pub fn eye_ray_name(eye: &str, i: usize) -> String {
+    if i == 0 {
+        eye.to_owned()
+    } else {
+        format!("{eye}_{i}")
+    }
+}
+
+/// The directions of Webots's 6 rays in the sensor's frame (x along the axis, y left, z up):
+/// the axis, then 5 rays half the aperture off it, the first pointing up and the rest 72°
+/// apart, so the set is symmetric left to right (Webots's `WbDistanceSensor::setupRayDirs`).
+pub fn eye_ray_directions() -> [[f64; 3]; EYE_RAYS] {
+    let mut out = [[1.0, 0.0, 0.0]; EYE_RAYS];
+    let theta = EYE_APERTURE / 2.0;
+    for (k, d) in out.iter_mut().enumerate().skip(1) {
+        let alpha = std::f64::consts::FRAC_PI_2
+            + (k - 1) as f64 * 2.0 * std::f64::consts::PI / (EYE_RAYS - 1) as f64;
+        *d = [
+            theta.cos(),
+            -theta.sin() * alpha.cos(),
+            theta.sin() * alpha.sin(),
+        ];
+    }
+    out
+}
+
+/// Webots's weight of a ray `theta` rad off the eye's axis, before normalising:
+/// `exp(-(theta / (aperture * gaussianWidth))^2)`.
+pub fn eye_ray_weight(theta: f64) -> f64 {
+    (-(theta / (EYE_APERTURE * EYE_GAUSSIAN_WIDTH)).powi(2)).exp()
+}
 /// Limb angle that folds a leg back along the flank (Webots's swim target is
 /// `phase - fmod(phase, 2π) - π/2`, i.e. -π/2 modulo a full turn).
 pub const LEG_FOLD: f64 = -std::f64::consts::FRAC_PI_2;
@@ -38,8 +83,13 @@ pub const CPG_FREQUENCY: f64 = 1.4;
 /// CPG is exactly the paper's 40 steps and every 40-step chunk is a whole period (Webots's
 /// own 32 ms gives 22.3 steps; see docs/worlds.md for why the step, not the frequency, moved).
 pub const CONTROL_PERIOD: f64 = 1.0 / (CPG_FREQUENCY * STEPS_PER_PERIOD as f64);
-/// Physics steps per default control period: 4.46 ms, next to Webots's 4 ms basicTimeStep.
-pub const DEFAULT_SUBSTEPS: usize = 4;
+/// Physics steps per default control period: 8.93 ms with the RK4 integrator, which keeps
+/// the converged swim (straight speed within 0.7 %, path within 0.4 % of RK4 at a quarter of
+/// the step) at a third of the cost of implicitfast at 4.46 ms (`examples/physics_study.rs`,
+/// docs/worlds.md).
+pub const DEFAULT_SUBSTEPS: usize = 2;
+/// The integrator the aquarium is simulated with (see [`DEFAULT_SUBSTEPS`]).
+pub const INTEGRATOR: &str = "RK4";
 /// Name of the MJCF `<numeric>` that carries the control period, so a loaded file knows it.
 pub const CONTROL_PERIOD_NUMERIC: &str = "control_period";
 
@@ -56,8 +106,8 @@ pub struct SalamanderParams {
     pub start_yaw: f64,
     /// Depth of the body's mid-plane below the water surface (z = 0), m.
     pub depth: f64,
-    /// Physics timestep, s; must divide `control_period` (default a quarter of it, 4.46 ms,
-    /// next to Webots's basicTimeStep of 4 ms).
+    /// Physics timestep, s; must divide `control_period` (default half of it, 8.93 ms; see
+    /// [`DEFAULT_SUBSTEPS`]).
     pub timestep: f64,
     /// Control period, s: how long each command is held (default [`CONTROL_PERIOD`]).
     pub control_period: f64,
@@ -83,8 +133,8 @@ impl Default for SalamanderParams {
     }
 }
 
-/// Water depth of the Webots aquarium: floor at z = -0.25, surface at z = 0.
-const POOL_DEPTH: f64 = 0.25;
+/// The deepest the body may swim, m: the Webots water's depth, less half the body's height.
+const MAX_DEPTH: f64 = 0.21;
 
 /// One rigid piece of the body chain.
 struct Piece {
@@ -174,8 +224,8 @@ impl SalamanderParams {
         for (name, v, lo, hi) in [
             ("pool_x", self.pool_x, 2.0, 200.0),
             ("pool_y", self.pool_y, 2.0, 200.0),
-            ("depth", self.depth, 0.04, POOL_DEPTH - 0.04),
-            ("timestep", self.timestep, 1e-4, 0.008),
+            ("depth", self.depth, 0.04, MAX_DEPTH),
+            ("timestep", self.timestep, 1e-4, 0.02),
             ("control_period", self.control_period, 1e-3, 0.2),
             ("spine_kp", self.spine_kp, 0.01, 1e4),
             ("spine_kv", self.spine_kv, 0.0, 100.0),
@@ -215,6 +265,7 @@ impl SalamanderParams {
         self.check()?;
         let mut x = String::new();
         let (hx, hy) = (self.pool_x / 2.0, self.pool_y / 2.0);
+        let floor = self.depth + WEBOTS_WATER_DEPTH;
         // Writing to a String cannot fail; results are ignored on purpose.
         let _ = write!(
             x,
@@ -234,7 +285,7 @@ impl SalamanderParams {
     <!-- Read by SalamanderWorld: each command is held this long ({per_ms} ms). -->
     <numeric name="{CONTROL_PERIOD_NUMERIC}" data="{period}"/>
   </custom>
-  <option timestep="{dt}" integrator="implicitfast" density="1000" viscosity="0.0009"/>
+  <option timestep="{dt}" integrator="{INTEGRATOR}" density="1000" viscosity="0.0009"/>
   <visual>
     <global offwidth="640" offheight="480"/>
     <map zfar="100"/>
@@ -268,15 +319,17 @@ impl SalamanderParams {
     <light pos="0 0 6" dir="0 0 -1" directional="true"/>
     <camera name="overview" pos="0 0 {camz}" xyaxes="1 0 0 0 1 0"/>
     <camera name="follow" mode="trackcom" pos="0 -1.2 1.0" xyaxes="1 0 0 0 0.64 0.77"/>
-    <!-- Pool floor at the Webots water depth. The Webots world's land plateau and slope are
-         replaced by the permanent wall the paper added: the robot is always in water. -->
-    <geom name="pool_floor" type="plane" pos="0 0 -{depth_pool}" size="{fx} {fy} 0.05" material="tiles"
+    <!-- The floor lies as far below the body as the Webots aquarium's floor below its robot,
+         which swims at the surface of water 0.25 m deep, so the eyes' lower rays miss it as
+         they do in Webots. The Webots world's land plateau and slope are replaced by the
+         permanent wall the paper added: the robot is always in water. -->
+    <geom name="pool_floor" type="plane" pos="0 0 -{floor}" size="{fx} {fy} 0.05" material="tiles"
           contype="2" conaffinity="1"/>
-    <!-- Walls as in salamander.wbt: 0.02 m thick, 0.7 m high, centred at z = 0.1. -->
-    <geom name="{WALL_PREFIX}east" class="wall" pos="{hx_w} 0 0.1" size="0.01 {hy} 0.35"/>
-    <geom name="{WALL_PREFIX}west" class="wall" pos="-{hx_w} 0 0.1" size="0.01 {hy} 0.35"/>
-    <geom name="{WALL_PREFIX}north" class="wall" pos="0 {hy_w} 0.1" size="{hx} 0.01 0.35"/>
-    <geom name="{WALL_PREFIX}south" class="wall" pos="0 -{hy_w} 0.1" size="{hx} 0.01 0.35"/>
+    <!-- Walls 0.02 m thick from the floor up to z = 0.45, the top of salamander.wbt's. -->
+    <geom name="{WALL_PREFIX}east" class="wall" pos="{hx_w} 0 {wall_z}" size="0.01 {hy} {wall_h}"/>
+    <geom name="{WALL_PREFIX}west" class="wall" pos="-{hx_w} 0 {wall_z}" size="0.01 {hy} {wall_h}"/>
+    <geom name="{WALL_PREFIX}north" class="wall" pos="0 {hy_w} {wall_z}" size="{hx} 0.01 {wall_h}"/>
+    <geom name="{WALL_PREFIX}south" class="wall" pos="0 -{hy_w} {wall_z}" size="{hx} 0.01 {wall_h}"/>
     <body name="{HEAD}" pos="{sx} {sy} -{depth}" gravcomp="1" childclass="body">
       <!-- Six root joints instead of a free joint, so the hydrostatics MuJoCo lacks can be
            springs: the Webots robot floats (buoyancy acts on its immersed volume), which
@@ -291,17 +344,20 @@ impl SalamanderParams {
       <joint name="root_pitch" type="hinge" axis="0 1 0" stiffness="20.3"/>
       <joint name="root_roll" type="hinge" axis="1 0 0" stiffness="0.061"/>
       <geom name="head" type="ellipsoid" size="0.045 0.026 0.022" pos="-0.026 0 0" mass="0.18"/>
-      <!-- Webots ds_left/ds_right at (0, ±0.02, 0.03) on the head, yawed 45° outwards. A MuJoCo
-           rangefinder casts along its site's +z and ignores its own body; the rays start at
-           the snout and point forward-outwards, so no other part of the body is ever ahead
-           of them (the spine cannot bend the body in front of the head). -->
-      <site name="{EYE_LEFT}" pos="0 0.02 0.03" zaxis="1 1 0" size="0.005" rgba="1 0 0 1"/>
-      <site name="{EYE_RIGHT}" pos="0 -0.02 0.03" zaxis="1 -1 0" size="0.005" rgba="1 0 0 1"/>
-      <site name="{GPS}" pos="0 0 0" size="0.004"/>
+      <!-- Webots ds_left/ds_right at (0, ±0.02, 0.03) on the head, yawed 45° outwards, each
+           with 6 rays over a 0.8 rad cone: one site per ray. A MuJoCo rangefinder casts along
+           its site's +z and ignores its own body; the rays start at the snout and point
+           forward-outwards, so no other part of the body is ever ahead of them (the spine
+           cannot bend the body in front of the head). -->
+{eye_sites}      <site name="{GPS}" pos="0 0 0" size="0.004"/>
 "#,
             px = num(self.pool_x),
             py = num(self.pool_y),
-            depth_pool = num(POOL_DEPTH),
+            depth_pool = num(floor),
+            floor = num(floor),
+            wall_z = num((WALL_TOP - floor) / 2.0),
+            wall_h = num((WALL_TOP + floor) / 2.0),
+            eye_sites = eye_sites(),
             // Full precision, so the period is an exact multiple of the timestep once parsed.
             dt = self.timestep,
             period = self.control_period,
@@ -394,19 +450,57 @@ impl SalamanderParams {
             x,
             r#"  </actuator>
   <sensor>
-    <rangefinder name="{EYE_LEFT}" site="{EYE_LEFT}" cutoff="{EYE_RANGE}"/>
-    <rangefinder name="{EYE_RIGHT}" site="{EYE_RIGHT}" cutoff="{EYE_RANGE}"/>
-    <framepos name="{GPS}" objtype="site" objname="{GPS}"/>
+{eye_sensors}    <framepos name="{GPS}" objtype="site" objname="{GPS}"/>
   </sensor>
   <keyframe>
     <key name="start" qpos="0 0 0 {yaw} 0 0{joints}"
          ctrl="0 0 0 0 0 0  {fold} {fold} {fold} {fold}"/>
   </keyframe>
 </mujoco>"#,
+            eye_sensors = eye_sensors(),
             yaw = num(self.start_yaw),
             fold = num(LEG_FOLD),
             joints = key_joints,
         );
         Ok(x)
     }
+}
+
+/// The eyes' sites on the head: each ray of each eye, its +z along the ray (the eye's axis
+/// yawed 45° outwards, Webots's `rotation 0 0 1 ±0.785`).
+fn eye_sites() -> String {
+    let mut x = String::new();
+    for (eye, y, yaw) in [
+        (EYE_LEFT, 0.02, std::f64::consts::FRAC_PI_4),
+        (EYE_RIGHT, -0.02, -std::f64::consts::FRAC_PI_4),
+    ] {
+        let (c, s) = (yaw.cos(), yaw.sin());
+        for (i, d) in eye_ray_directions().iter().enumerate() {
+            let z = [c * d[0] - s * d[1], s * d[0] + c * d[1], d[2]];
+            let _ = writeln!(
+                x,
+                r#"      <site name="{n}" pos="0 {y} 0.03" zaxis="{z}" size="{size}" rgba="1 0 0 1"/>"#,
+                n = eye_ray_name(eye, i),
+                y = num(y),
+                z = vec(&z.map(|v| (v * 1e6).round() / 1e6)),
+                size = if i == 0 { "0.005" } else { "0.002" },
+            );
+        }
+    }
+    x
+}
+
+/// One rangefinder per ray of each eye.
+fn eye_sensors() -> String {
+    let mut x = String::new();
+    for eye in [EYE_LEFT, EYE_RIGHT] {
+        for i in 0..EYE_RAYS {
+            let n = eye_ray_name(eye, i);
+            let _ = writeln!(
+                x,
+                r#"    <rangefinder name="{n}" site="{n}" cutoff="{EYE_RANGE}"/>"#
+            );
+        }
+    }
+    x
 }
