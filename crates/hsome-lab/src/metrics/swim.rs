@@ -219,9 +219,16 @@ pub(crate) fn compare(
 ) -> SwimTrialResult {
     let coverage_ratio = hsome.coverage / baseline.coverage.max(1e-12);
     let speed_ratio = hsome.speed / baseline.speed.max(1e-12);
+    let blind = blind_clear
+        .contacts_per_minute
+        .min(blind_random.contacts_per_minute);
+    let avoids = criteria
+        .contact_ratio
+        .is_none_or(|r| hsome.contacts_per_minute <= r * blind);
     let success = coverage_ratio >= criteria.coverage_ratio
         && speed_ratio >= criteria.speed_ratio
-        && hsome.longest_stuck <= criteria.max_stuck;
+        && hsome.longest_stuck <= criteria.max_stuck
+        && avoids;
     SwimTrialResult {
         trial,
         start,

@@ -25,6 +25,11 @@ pub struct SwimCriteria {
     /// Stuck = staying within this radius of where the stretch began, m.
     #[serde(default = "default_stuck_radius")]
     pub stuck_radius: f64,
+    /// If set, HSOME's wall-contact episodes per minute must also be at most this fraction
+    /// of the better (fewer contacts) blind baseline's from the same start: avoidance, not
+    /// only coverage.
+    #[serde(default)]
+    pub contact_ratio: Option<f64>,
 }
 
 fn default_cell() -> f64 {
@@ -85,7 +90,7 @@ struct SwimWorldFile {
 }
 
 fn default_eye_rays() -> usize {
-    1
+    sim_mujoco::salamander::EYE_RAYS
 }
 
 #[derive(Debug, Deserialize)]
@@ -121,6 +126,9 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
     check.positive("criteria.max_stuck", c.max_stuck)?;
     check.non_negative("criteria.coverage_ratio", c.coverage_ratio)?;
     check.non_negative("criteria.speed_ratio", c.speed_ratio)?;
+    if let Some(r) = c.contact_ratio {
+        check.within("criteria.contact_ratio", r, (0.0, 1.0), "")?;
+    }
     check.count("reproduction.starts", r.starts.len(), 0, 1000)?;
     check.count("reproduction.random_starts", r.random_starts, 0, 1000)?;
     if r.starts.is_empty() && r.random_starts == 0 {

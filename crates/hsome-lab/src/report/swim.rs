@@ -232,9 +232,12 @@ fn table(s: &Summary<'_>) -> String {
         );
     }
     let c = s.criteria;
+    let contacts = c.contact_ratio.map_or(String::new(), |r| {
+        format!(", wall contacts per minute at most {r}× the better blind baseline's")
+    });
     let _ = writeln!(
         t,
-        "\n{} of {} trials met the criteria (coverage >= {}× and speed >= {}× the CPG's, no stuck interval over {} s); {} needed: {}.",
+        "\n{} of {} trials met the criteria (coverage >= {}× and speed >= {}× the CPG's, no stuck interval over {} s{contacts}); {} needed: {}.",
         s.success,
         s.trials,
         c.coverage_ratio,

@@ -236,12 +236,14 @@ impl SalamanderWorld {
     pub fn with_eye_rays(mut self, rays: usize) -> Result<Self, SimError> {
         let have = self.ids.eyes[0].rays.len().min(self.ids.eyes[1].rays.len());
         if rays != 1 && rays != have {
+            let choice = if have == 1 {
+                "its eyes have only the axis ray: read 1".to_owned()
+            } else {
+                format!("its eyes have {have} rays: read 1 (the axis) or {have}")
+            };
             return Err(SimError::InvalidParameter {
                 name: "eye_rays",
-                reason: format!(
-                    "{} has {have} ray(s) per eye; read 1 (the axis) or {have}, not {rays}",
-                    self.source.display()
-                ),
+                reason: format!("{}: {choice}, not {rays}", self.source.display()),
             });
         }
         self.eye_rays = rays;
