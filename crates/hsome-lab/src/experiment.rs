@@ -41,6 +41,9 @@ pub struct Finished {
 
 /// Runs a scenario and writes its run folder.
 pub fn run(options: &RunOptions) -> Result<Finished> {
+    if let Some(out) = &options.out {
+        RunFolder::check(out)?;
+    }
     let path = plan::locate(&options.scenario)?;
     // Everything that can be wrong with the input is found before a folder exists.
     let plan = plan::load(&path, &options.overrides)?;

@@ -6,6 +6,7 @@ pub mod bench;
 pub mod demo_csv;
 pub mod experiment;
 pub(crate) mod metrics;
+pub(crate) mod output;
 pub mod own_data;
 pub mod plan;
 pub(crate) mod report;
@@ -14,3 +15,21 @@ pub(crate) mod runner;
 pub mod sweep;
 pub(crate) mod trace;
 pub mod tune;
+
+/// An error and its causes on one line, each said once. Many errors repeat their cause in
+/// their own message (`cannot read x: No such file`, with the OS error as the cause); the
+/// plain `{:#}` chain would print that cause twice.
+pub fn error_text(err: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in err.chain() {
+        let part = cause.to_string();
+        if text.contains(&part) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(&part);
+    }
+    text
+}

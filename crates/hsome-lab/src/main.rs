@@ -242,7 +242,7 @@ fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("hsome: error: {err:#}");
+            eprintln!("hsome: error: {}", hsome_lab::error_text(&err));
             ExitCode::FAILURE
         }
     }

@@ -2,19 +2,32 @@
 //! train`) and replay it under a sequence of observations (`hsome recall`).
 
 use crate::demo_csv;
+use crate::output;
 use crate::plan::load_hierarchy_config;
 use anyhow::{Context, Result, bail};
 use hsome_core::{Hierarchy, Recall, RecallConfig, SelectionWeights};
 use std::path::Path;
 
 /// `hsome train`: demonstrations (a CSV file or a folder of them) to a saved hierarchy.
+/// The model is written whole or not at all, and never over one of the inputs.
 pub fn train(config: &Path, demos: &Path, out: &Path) -> Result<Hierarchy> {
+    output::refuse_input_as_output("--out", out, &[("--config", config), ("--demos", demos)])?;
+    output::check_parent(&output::resolve(out, "--out")?, "--out")?;
     let config = load_hierarchy_config(config, &[])?;
     let set = demo_csv::read(demos)?;
     let hierarchy = Hierarchy::train(&config, &set)
         .with_context(|| format!("training on {}", demos.display()))?;
-    hierarchy.save(out)?;
+    create_parent(out)?;
+    output::write_atomically(out, hierarchy.to_json_string().as_bytes())?;
     Ok(hierarchy)
+}
+
+fn create_parent(out: &Path) -> Result<()> {
+    match out.parent() {
+        Some(parent) if !parent.as_os_str().is_empty() => std::fs::create_dir_all(parent)
+            .with_context(|| format!("creating {}", parent.display())),
+        _ => Ok(()),
+    }
 }
 
 /// Parses `λ,ψ,φ` selection weights.
@@ -41,18 +54,28 @@ pub fn recall(
     config: RecallConfig,
     out: &Path,
 ) -> Result<usize> {
-    let hierarchy = Hierarchy::load(model)?;
+    output::refuse_input_as_output(
+        "--out",
+        out,
+        &[("--model", model), ("--observations", observations)],
+    )?;
+    output::check_parent(&output::resolve(out, "--out")?, "--out")?;
+    let json = std::fs::read_to_string(model)
+        .with_context(|| format!("--model {}: cannot read it", model.display()))?;
+    let hierarchy =
+        Hierarchy::from_json_str(&json).with_context(|| format!("--model {}", model.display()))?;
     let rows = demo_csv::read_observations(observations, hierarchy.observation_names())
         .with_context(|| format!("the observations for {}", model.display()))?;
     let mut recall = Recall::new(&hierarchy, config)?;
-    let mut writer =
-        csv::Writer::from_path(out).with_context(|| format!("creating {}", out.display()))?;
+    let mut table = csv::Writer::from_writer(Vec::new());
     let mut header = vec!["step".to_owned(), "node".to_owned()];
     header.extend(hierarchy.action_names().iter().map(|n| format!("act.{n}")));
     header.extend(["im", "hm", "dr", "ap"].map(String::from));
-    writer.write_record(&header)?;
+    table.write_record(&header)?;
     for (t, observation) in rows.iter().enumerate() {
-        let step = recall.step(observation)?;
+        let step = recall
+            .step(observation)
+            .with_context(|| format!("{}: observation row {}", observations.display(), t + 1))?;
         let mut row = vec![t.to_string(), step.winner.to_string()];
         row.extend(step.command.iter().map(f64::to_string));
         row.extend(
@@ -64,10 +87,12 @@ pub fn recall(
             ]
             .map(|v| v.to_string()),
         );
-        writer.write_record(&row)?;
+        table.write_record(&row)?;
     }
-    writer
-        .flush()
-        .with_context(|| format!("writing {}", out.display()))?;
+    // The whole table is in memory (a row per observation row, which is already there), so
+    // the file is written at once, whole or not at all.
+    let bytes = table.into_inner().context("assembling the replay table")?;
+    create_parent(out)?;
+    output::write_atomically(out, &bytes)?;
     Ok(rows.len())
 }

@@ -144,6 +144,9 @@ pub fn run(options: &SweepOptions) -> Result<Swept> {
     if options.weights.is_empty() {
         bail!("name at least one weight triple, e.g. --weights 0.45,0.25,0.3");
     }
+    if let Some(out) = &options.out {
+        RunFolder::check(out)?;
+    }
     for o in &options.overrides {
         let key = o.key();
         if OWN_KEYS.contains(&key.as_str()) || key == "reproduction.weights" {
@@ -258,6 +261,7 @@ fn run_points(
 /// Joins the folders of every shard of one sweep into `out`: the points' run folders
 /// copied, and `sweep.csv` and `report.md` as one process running all of them writes them.
 pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Swept> {
+    RunFolder::check(out)?;
     let records: Vec<ShardRecord> = read_shards(shards, "sweep")?;
     let first = &records[0];
     let count = first.shard.count;

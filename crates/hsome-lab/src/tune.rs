@@ -154,6 +154,9 @@ const OWN_KEYS: [&str; 5] = [
 /// Runs the search and the judgement and writes the tune folder; with a shard, only that
 /// shard's part of the first grid.
 pub fn run(options: &TuneOptions) -> Result<Tuned> {
+    if let Some(out) = &options.out {
+        RunFolder::check(out)?;
+    }
     let (path, plans, world) = prepare(options)?;
     let pool = pool(options.threads)?;
     let stem = path
@@ -190,6 +193,7 @@ pub fn merge(
     threads: Option<usize>,
     progress: Progress,
 ) -> Result<Tuned> {
+    RunFolder::check(out)?;
     let records: Vec<TuneShard> = read_shards(shards, "tune")?;
     let first = &records[0];
     let count = first.shard.count;

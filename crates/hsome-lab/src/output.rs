@@ -1,0 +1,214 @@
+//! Where outputs go. An output path is resolved and checked before any work (so a bad
+//! `--out` costs nothing), an output that is one of the command's inputs is refused (writing
+//! it would destroy the input), and an output file is written whole or not at all: into a
+//! temporary file beside it, renamed over it only once everything is on disk, so a full disk
+//! or a kill never leaves a truncated file under the output's name.
+
+use anyhow::{Context, Result, bail};
+use std::fs;
+use std::io::Write;
+use std::path::{Component, Path, PathBuf};
+
+/// The absolute path `path` names, whether or not it exists yet: its nearest existing
+/// ancestor canonicalised (symbolic links and `..` resolved by the file system), followed by
+/// the names that do not exist yet. `what` names the path in errors (e.g. `--out`).
+pub(crate) fn resolve(path: &Path, what: &str) -> Result<PathBuf> {
+    let shown = || format!("{what} {}", path.display());
+    if path.as_os_str().is_empty() {
+        bail!("{what}: the path is empty");
+    }
+    match path.components().next_back() {
+        Some(Component::Normal(_)) => {}
+        _ => bail!(
+            "{}: the path must end in a name to create (not `/`, `.` or `..`)",
+            shown()
+        ),
+    }
+    let absolute = if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        std::env::current_dir()
+            .context("reading the current folder")?
+            .join(path)
+    };
+    // Walk up to the deepest ancestor that exists; everything below it is yet to be created.
+    let mut existing = absolute.as_path();
+    let mut missing = Vec::new();
+    while fs::symlink_metadata(existing).is_err() {
+        // `file_name` is `None` at a `..`: one below a folder that does not exist has no
+        // meaning the file system could give it.
+        let (Some(name), Some(parent)) = (existing.file_name(), existing.parent()) else {
+            bail!("{}: `..` after a folder that does not exist", shown());
+        };
+        missing.push(name.to_owned());
+        existing = parent;
+    }
+    let mut resolved =
+        fs::canonicalize(existing).with_context(|| format!("{}: resolving", shown()))?;
+    for name in missing.iter().rev() {
+        resolved.push(name);
+    }
+    Ok(resolved)
+}
+
+/// The folder an output will be created in must exist or be creatable: its nearest existing
+/// ancestor must be a folder.
+pub(crate) fn check_parent(resolved: &Path, what: &str) -> Result<()> {
+    let mut ancestor = resolved.parent();
+    while let Some(a) = ancestor {
+        match fs::metadata(a) {
+            Ok(m) if m.is_dir() => return Ok(()),
+            Ok(_) => bail!(
+                "{what} {}: {} is a file, not a folder",
+                resolved.display(),
+                a.display()
+            ),
+            Err(_) => ancestor = a.parent(),
+        }
+    }
+    Ok(())
+}
+
+/// Refuses an output `out` (given as `flag`) that is one of `inputs` (flag and path), or lies
+/// inside an input folder: writing it would replace what the command reads.
+pub(crate) fn refuse_input_as_output(
+    flag: &str,
+    out: &Path,
+    inputs: &[(&str, &Path)],
+) -> Result<()> {
+    let target = resolve(out, flag)?;
+    for (input_flag, input) in inputs {
+        let Ok(source) = fs::canonicalize(input) else {
+            continue;
+        };
+        if target == source || same_file(&target, &source) {
+            bail!(
+                "{flag} {} is the {input_flag} input {}; writing it would replace the input \
+                 (choose another {flag})",
+                out.display(),
+                input.display()
+            );
+        }
+        if source.is_dir() && target.starts_with(&source) {
+            bail!(
+                "{flag} {} is inside the {input_flag} folder {}; choose a path outside it",
+                out.display(),
+                input.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Two names of one file (hard links), by device and inode.
+fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (fs::metadata(a), fs::metadata(b)) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
+    }
+}
+
+/// Writes `contents` to `path` whole or not at all.
+pub(crate) fn write_atomically(path: &Path, contents: &[u8]) -> Result<()> {
+    write_atomically_with(path, |w| w.write_all(contents))
+}
+
+/// Writes what `fill` writes to `path` whole or not at all: into a temporary file in the
+/// same folder (so the rename cannot cross file systems), synced, then renamed over `path`.
+/// On any error the temporary file is removed and `path` is as it was; the error names
+/// `path`.
+pub(crate) fn write_atomically_with(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<()> {
+    let name = path
+        .file_name()
+        .with_context(|| format!("{}: not a file name", path.display()))?;
+    let mut temp_name = std::ffi::OsString::from(".");
+    temp_name.push(name);
+    temp_name.push(format!(".{}.tmp", std::process::id()));
+    let temp = path.with_file_name(temp_name);
+    let written = (|| {
+        let file = fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&temp)?;
+        let mut out = std::io::BufWriter::new(file);
+        fill(&mut out)?;
+        let file = out
+            .into_inner()
+            .map_err(std::io::IntoInnerError::into_error)?;
+        // A full disk may only show when the data reaches it.
+        file.sync_all()?;
+        fs::rename(&temp, path)
+    })();
+    if let Err(err) = written {
+        let _ = fs::remove_file(&temp);
+        return Err(err).with_context(|| format!("writing {}", path.display()));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_write_leaves_the_old_file_and_no_temporary() {
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("model.json");
+        fs::write(&path, "old").unwrap();
+        let err = write_atomically_with(&path, |w| {
+            w.write_all(b"half")?;
+            Err(std::io::Error::from(std::io::ErrorKind::StorageFull))
+        })
+        .unwrap_err();
+        assert!(format!("{err:#}").contains("model.json"), "{err:#}");
+        assert_eq!(fs::read_to_string(&path).unwrap(), "old");
+        assert_eq!(
+            fs::read_dir(tmp.path()).unwrap().count(),
+            1,
+            "no temporary left"
+        );
+        write_atomically(&path, b"new").unwrap();
+        assert_eq!(fs::read_to_string(&path).unwrap(), "new");
+        assert_eq!(fs::read_dir(tmp.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn paths_resolve_before_they_exist_and_dot_dot_is_not_a_name() {
+        let tmp = tempfile::tempdir().unwrap();
+        let base = fs::canonicalize(tmp.path()).unwrap();
+        assert_eq!(
+            resolve(&tmp.path().join("a/b"), "--out").unwrap(),
+            base.join("a/b")
+        );
+        fs::create_dir(tmp.path().join("a")).unwrap();
+        assert_eq!(
+            resolve(&tmp.path().join("a/../c"), "--out").unwrap(),
+            base.join("c")
+        );
+        for bad in ["new/..", "..", "/"] {
+            let err = resolve(&tmp.path().join(bad), "--out").unwrap_err();
+            assert!(err.to_string().contains("--out"), "{bad}: {err}");
+        }
+        assert!(resolve(&tmp.path().join("new/../c"), "--out").is_err());
+    }
+
+    #[test]
+    fn an_output_that_is_an_input_is_refused() {
+        let tmp = tempfile::tempdir().unwrap();
+        let input = tmp.path().join("demos.csv");
+        fs::write(&input, "x").unwrap();
+        let err = refuse_input_as_output("--out", &input, &[("--demos", &input)]).unwrap_err();
+        assert!(err.to_string().contains("--demos"), "{err}");
+        let link = tmp.path().join("link.csv");
+        fs::hard_link(&input, &link).unwrap();
+        assert!(refuse_input_as_output("--out", &link, &[("--demos", &input)]).is_err());
+        let other = tmp.path().join("model.json");
+        refuse_input_as_output("--out", &other, &[("--demos", &input)]).unwrap();
+        let inside = tmp.path().join("m.json");
+        assert!(refuse_input_as_output("--out", &inside, &[("--demos", tmp.path())]).is_err());
+    }
+}
