@@ -261,7 +261,7 @@ impl HierarchyConfig {
         if !(self.discount.is_finite() && self.discount > 0.0 && self.discount <= 1.0) {
             return Err(HsomeError::config(
                 "discount",
-                format!("must be in (0, 1], got {}", self.discount),
+                format!("must be in (0, 1], got {}", crate::readable(self.discount)),
             ));
         }
         let b = &self.bottom;
@@ -283,10 +283,14 @@ impl HierarchyConfig {
             ("action", w.action),
             ("reward", w.reward),
         ] {
-            if !(v.is_finite() && v >= 0.0) {
+            // A weight near f64::MAX turns every distance into infinity.
+            if !(v.is_finite() && (0.0..=1e6).contains(&v)) {
                 return Err(HsomeError::config(
                     format!("bottom.channel_weights.{name}"),
-                    format!("must be a finite number >= 0, got {v}"),
+                    format!(
+                        "must be a number between 0 and 1e6, got {}",
+                        crate::readable(v)
+                    ),
                 ));
             }
         }

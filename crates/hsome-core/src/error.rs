@@ -110,3 +110,12 @@ impl HsomeError {
         HsomeError::Format(message.into())
     }
 }
+
+/// A number as an error message shows it: `1e300`, not three hundred digits.
+pub fn readable(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e6).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}

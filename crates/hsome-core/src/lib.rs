@@ -55,10 +55,10 @@ mod stm;
 
 pub use config::{
     BottomConfig, ChannelWeights, DEFAULT_DISCOUNT, DEFAULT_STM_CAPACITY, HierarchyConfig,
-    LayerShape, Weighting,
+    LayerShape, MAX_BOTTOM_STEPS, MAX_LAYER_NODES, Weighting,
 };
 pub use demonstration::{Demonstration, Sample, TrainingSet};
-pub use error::HsomeError;
+pub use error::{HsomeError, readable};
 pub use hierarchy::Hierarchy;
 pub use io::FORMAT_VERSION;
 pub use recall::{HistoricalMatch, Recall, RecallConfig, RewardScope, SelectionWeights, StepView};

@@ -97,10 +97,18 @@ impl Schedule {
 
     /// Checks every value; `prefix` names the configuration section in error messages.
     pub fn validate(&self, prefix: &str) -> Result<(), HsomeError> {
-        if !(self.learning_rate.is_finite() && self.learning_rate > 0.0) {
+        // Above 1 an update moves a node past its sample, further each time: the weights
+        // run off to infinity.
+        if !(self.learning_rate.is_finite()
+            && self.learning_rate > 0.0
+            && self.learning_rate <= 1.0)
+        {
             return Err(HsomeError::config(
                 format!("{prefix}learning_rate"),
-                format!("must be a finite number > 0, got {}", self.learning_rate),
+                format!(
+                    "must be a number > 0 and at most 1, got {}",
+                    self.learning_rate
+                ),
             ));
         }
         match self.neighbourhood {
@@ -109,7 +117,10 @@ impl Schedule {
                 if !(sigma.is_finite() && sigma > 0.0) {
                     return Err(HsomeError::config(
                         format!("{prefix}neighbourhood.sigma"),
-                        format!("must be a finite number > 0, got {sigma}"),
+                        format!(
+                            "must be a finite number > 0, got {}",
+                            crate::readable(sigma)
+                        ),
                     ));
                 }
             }
@@ -119,7 +130,10 @@ impl Schedule {
         {
             return Err(HsomeError::config(
                 format!("{prefix}decay.time_constant"),
-                format!("must be a finite number of steps > 0, got {time_constant}"),
+                format!(
+                    "must be a finite number of steps > 0, got {}",
+                    crate::readable(time_constant)
+                ),
             ));
         }
         Ok(())

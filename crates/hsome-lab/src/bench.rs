@@ -65,11 +65,52 @@ impl SomBench {
 
     /// Trains a map on uniform random data and times the training alone.
     pub fn run(&self) -> Result<SomSpeed> {
+        self.check()?;
         if self.single_precision {
             self.run_as::<f32>()
         } else {
             self.run_as::<f64>()
         }
+    }
+
+    /// Every flag in a range, so that a typo is an error naming it, never a division by
+    /// zero steps or a machine out of memory.
+    fn check(&self) -> Result<()> {
+        let within = |flag: &str, v: usize, hi: usize| {
+            if (1..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(anyhow::anyhow!("{flag} {v}: expected 1 to {hi}"))
+            }
+        };
+        within("--steps", self.steps, hsome_core::MAX_BOTTOM_STEPS)?;
+        within("--dim", self.dim, 10_000)?;
+        within("--samples", self.samples, 10_000_000)?;
+        if self.samples.saturating_mul(self.dim) > 100_000_000 {
+            bail!(
+                "--samples {} x --dim {}: at most 100,000,000 random values",
+                self.samples,
+                self.dim
+            );
+        }
+        let nodes = self.rows.saturating_mul(self.cols);
+        if nodes > hsome_core::MAX_LAYER_NODES {
+            bail!(
+                "--map {}x{}: at most {} nodes",
+                self.rows,
+                self.cols,
+                hsome_core::MAX_LAYER_NODES
+            );
+        }
+        if nodes.saturating_mul(self.dim) > 100_000_000 {
+            bail!(
+                "--map {}x{} with --dim {}: at most 100,000,000 weights",
+                self.rows,
+                self.cols,
+                self.dim
+            );
+        }
+        Ok(())
     }
 
     fn run_as<F: SomFloat>(&self) -> Result<SomSpeed> {

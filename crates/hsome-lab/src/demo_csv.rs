@@ -215,9 +215,18 @@ fn csv_files(path: &Path) -> Result<Vec<PathBuf>> {
     Ok(files)
 }
 
+/// Largest magnitude a value may have. Each channel is scaled by its range, and a range
+/// near `f64::MAX` (1e308 and -1e308 in one column) overflows; no sensor reads beyond this,
+/// so a larger value is a typo or a unit error, refused where it is.
+pub const MAX_MAGNITUDE: f64 = 1e12;
+
 fn number(path: &Path, line: u64, column: &str, text: &str) -> Result<f64> {
     match text.parse::<f64>() {
-        Ok(v) if v.is_finite() => Ok(v),
+        Ok(v) if v.is_finite() && v.abs() <= MAX_MAGNITUDE => Ok(v),
+        Ok(v) if v.is_finite() => bail!(
+            "{}: line {line}: column `{column}`: {v:e} is beyond the ±{MAX_MAGNITUDE:e} a value may have",
+            path.display()
+        ),
         Ok(v) => bail!(
             "{}: line {line}: column `{column}`: {v} is not a finite number",
             path.display()

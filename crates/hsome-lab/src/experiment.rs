@@ -11,7 +11,7 @@ use crate::run_folder::RunFolder;
 use crate::runner::{swim, tapping};
 use anyhow::{Context, Result};
 use progress::Progress;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// What `hsome experiment` was asked to do.
 #[derive(Debug, Clone)]
@@ -39,6 +39,42 @@ pub struct Finished {
     pub criteria_met: bool,
 }
 
+/// A plan with its world loaded and checked against it.
+enum Prepared<'a> {
+    Tapping(
+        &'a Plan<plan::TappingPlan>,
+        Box<sim_mujoco::tapping::TappingWorld>,
+        f64,
+    ),
+    Swim(
+        &'a Plan<plan::SwimPlan>,
+        Box<sim_mujoco::salamander::SalamanderWorld>,
+        f64,
+    ),
+}
+
+/// Loads the plan's world and makes the checks that need it.
+fn prepare(plan: &AnyPlan) -> Result<Prepared<'_>> {
+    Ok(match plan {
+        AnyPlan::Tapping(t) => {
+            let (w, secs) = tapping::load(t)?;
+            plan::tapping::check_world(t, &w)?;
+            Prepared::Tapping(t, Box::new(w), secs)
+        }
+        AnyPlan::Swim(s) => {
+            let (w, secs) = swim::load(s)?;
+            plan::swim::check_world(s, &w)?;
+            Prepared::Swim(s, Box::new(w), secs)
+        }
+    })
+}
+
+/// Everything `run` checks before it creates a folder: the scenario with its overrides,
+/// the hierarchy configuration, the world's model and what needs the world.
+pub(crate) fn check(path: &Path, overrides: &[Override]) -> Result<()> {
+    prepare(&plan::load(path, overrides)?).map(|_| ())
+}
+
 /// Runs a scenario and writes its run folder.
 pub fn run(options: &RunOptions) -> Result<Finished> {
     if let Some(out) = &options.out {
@@ -52,29 +88,8 @@ pub fn run(options: &RunOptions) -> Result<Finished> {
         pool = pool.num_threads(n);
     }
     let pool = pool.build().context("starting the worker threads")?;
-    // A plan with its world loaded: the model is read before any folder exists too.
-    enum Prepared<'a> {
-        Tapping(
-            &'a Plan<plan::TappingPlan>,
-            Box<sim_mujoco::tapping::TappingWorld>,
-            f64,
-        ),
-        Swim(
-            &'a Plan<plan::SwimPlan>,
-            Box<sim_mujoco::salamander::SalamanderWorld>,
-            f64,
-        ),
-    }
-    let prepared = match &plan {
-        AnyPlan::Tapping(t) => {
-            let (w, secs) = tapping::load(t)?;
-            Prepared::Tapping(t, Box::new(w), secs)
-        }
-        AnyPlan::Swim(s) => {
-            let (w, secs) = swim::load(s)?;
-            Prepared::Swim(s, Box::new(w), secs)
-        }
-    };
+    // The model is read and checked before any folder exists too.
+    let prepared = prepare(&plan)?;
     let name = match &prepared {
         Prepared::Tapping(t, ..) => &t.name,
         Prepared::Swim(s, ..) => &s.name,

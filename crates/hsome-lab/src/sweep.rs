@@ -170,9 +170,15 @@ pub fn run(options: &SweepOptions) -> Result<Swept> {
             seeds.iter().map(move |&s| (w, s))
         })
         .collect();
-    // Every point's input is checked before the sweep folder exists.
-    for (w, seed) in &plan {
-        plan::load(&path, &point_overrides(&options.overrides, *w, *seed)?)?;
+    // Every point's input is checked before the sweep folder exists; the points differ
+    // only in seed and weights, so the world is loaded and checked for the first alone.
+    for (k, (w, seed)) in plan.iter().enumerate() {
+        let overrides = point_overrides(&options.overrides, *w, *seed)?;
+        if k == 0 {
+            experiment::check(&path, &overrides)?;
+        } else {
+            plan::load(&path, &overrides)?;
+        }
     }
     let stem = path
         .file_stem()

@@ -303,6 +303,9 @@ fn prepare(options: &TuneOptions) -> Result<(PathBuf, Vec<Plan<TappingPlan>>, Ta
         .map(|&seed| tapping_plan(&path, &options.overrides, seed))
         .collect::<Result<Vec<_>>>()?;
     let (world, _) = runner::load(&plans[0])?;
+    for p in &plans {
+        plan::tapping::check_world(p, &world)?;
+    }
     Ok((path, plans, world))
 }
 

@@ -291,107 +291,374 @@ fn shipped(dir: &Path, name: &str) -> PathBuf {
     path
 }
 
+/// A hierarchy configuration beside the repository's, with `from` replaced by `to`.
+fn config_with(dir: &Path, name: &str, from: &str, to: &str) -> PathBuf {
+    let text = std::fs::read_to_string(repo("configs/abstract.toml")).unwrap();
+    assert!(text.contains(from), "configs/abstract.toml has no `{from}`");
+    let path = dir.join(name);
+    std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+    path
+}
+
+/// The tapping model with `from` replaced by `to`, beside the repository's.
+fn model_with(dir: &Path, name: &str, from: &str, to: &str) -> PathBuf {
+    let text = std::fs::read_to_string(repo("models/tapping/tapping.xml")).unwrap();
+    assert!(text.contains(from), "tapping.xml has no `{from}`");
+    let path = dir.join(name);
+    std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+    path
+}
+
+/// One bad input: the command's arguments, and what its error must name.
+struct Case {
+    args: Vec<String>,
+    names: Vec<String>,
+}
+
+impl Case {
+    /// The error must name `what` too.
+    fn naming(mut self, what: &str) -> Case {
+        self.names.push(what.to_owned());
+        self
+    }
+}
+
+fn case(args: &[&str], names: &[&str]) -> Case {
+    Case {
+        args: args.iter().map(|a| (*a).to_owned()).collect(),
+        names: names.iter().map(|n| (*n).to_owned()).collect(),
+    }
+}
+
 #[test]
-fn a_typo_in_a_size_count_or_duration_is_refused_at_once_naming_its_key() {
-    // Each of these once crashed, exhausted memory or ran for hours. Now every one fails
-    // before anything is simulated, in well under a second, naming the key.
+fn every_bad_input_in_the_catalogue_is_refused_at_once_naming_where_it_is() {
+    // Each of these once crashed, exhausted memory, ran for hours, failed late or exited 0
+    // with every trial lost. Now every one fails before anything is simulated, in well under
+    // a second, naming the file and the key (or the line and column, or the flag).
     let tmp = tempfile::tempdir().unwrap();
     let tapping = shipped(tmp.path(), "double-tap");
+    let push = shipped(tmp.path(), "double-tap-push");
     let swim = shipped(tmp.path(), "swim");
-    let cases: [(&Path, &str, &str); 24] = [
-        (&tapping, "trials=1000000000000", "trials"),
-        (
+    let with_set = |scenario: &Path, set: &str, key: &str| -> Case {
+        Case {
+            args: vec![
+                "--scenario".into(),
+                scenario.display().to_string(),
+                "--set".into(),
+                set.into(),
+            ],
+            names: vec![key.into(), format!("(in --set {set}")],
+        }
+    };
+    let folder_model = tmp.path().join("a-folder.xml");
+    std::fs::create_dir(&folder_model).unwrap();
+    let timestep_0 = model_with(
+        tmp.path(),
+        "dt0.xml",
+        "timestep=\"0.002\"",
+        "timestep=\"0\"",
+    );
+    let timestep_1e9 = model_with(
+        tmp.path(),
+        "dt-huge.xml",
+        "timestep=\"0.002\"",
+        "timestep=\"1e9\"",
+    );
+    let mut experiments: Vec<Case> = vec![
+        with_set(&tapping, "trials=1000000000000", "trials"),
+        with_set(
             &tapping,
             "reproduction.max_decisions=1000000000",
             "reproduction.max_decisions",
         ),
-        (&tapping, "reproduction.settle=1e9", "reproduction.settle"),
-        (
+        with_set(&tapping, "reproduction.settle=1e9", "reproduction.settle"),
+        with_set(
             &tapping,
             "reproduction.start_jitter=100",
             "reproduction.start_jitter",
         ),
-        (
+        with_set(
             &tapping,
             "reproduction.angle_noise=1e6",
             "reproduction.angle_noise",
         ),
-        (&tapping, "demonstrator.dwell=1e9", "demonstrator.dwell"),
-        (&tapping, "demonstrator.dwell=1e5", "demonstrator.dwell"),
-        (
+        with_set(
+            &tapping,
+            "reproduction.recovery=nan",
+            "reproduction.recovery",
+        ),
+        with_set(&tapping, "demonstrator.dwell=1e9", "demonstrator.dwell"),
+        with_set(&tapping, "demonstrator.dwell=1e5", "demonstrator.dwell"),
+        with_set(
             &tapping,
             "demonstrator.hold_rest=1e7",
             "demonstrator.hold_rest",
         ),
-        (&tapping, "demonstrator.settle=1e9", "demonstrator.settle"),
-        (
+        with_set(&tapping, "demonstrator.settle=1e9", "demonstrator.settle"),
+        with_set(&tapping, "demonstrator.approach=0", "demonstrator.approach"),
+        with_set(&tapping, "demonstrator.to_rest=0", "demonstrator.to_rest"),
+        with_set(
             &tapping,
             "demonstrator.sample_every=100000",
             "demonstrator.sample_every",
         ),
-        (&tapping, "demonstrator.taps=1000000", "demonstrator.taps"),
-        (
+        with_set(&tapping, "demonstrator.taps=1000000", "demonstrator.taps"),
+        with_set(
             &tapping,
             "demonstrator.timing_jitter=nan",
             "demonstrator.timing_jitter",
         ),
-        (
+        with_set(
             &tapping,
             "demonstrator.episodes.threshold=nan",
             "demonstrator.episodes.threshold",
         ),
-        (&tapping, "criteria.taps=250", "criteria.taps"),
-        (&tapping, "reward.terminal=1e300", "reward.terminal"),
-        (&swim, "demonstrator.duration=1e9", "demonstrator.duration"),
-        (&swim, "demonstrator.duration=-1", "demonstrator.duration"),
-        (&swim, "demonstrator.swims=1000000000", "demonstrator.swims"),
-        (&swim, "demonstrator.chunk=100000", "demonstrator.chunk"),
-        (
+        with_set(&tapping, "criteria.taps=250", "criteria.taps"),
+        with_set(&tapping, "reward.terminal=1e300", "reward.terminal"),
+        // A push on a body the model lacks once ran, and lost every trial as "diverged".
+        with_set(
+            &push,
+            "reproduction.push=[{at_decision = 3, body = \"l_forarm\", force = [0.0, 0.0, 1.0], \
+             duration = 0.1}]",
+            "reproduction.push",
+        ),
+        // A push after the last decision would never fire.
+        case(
+            &[
+                "--scenario",
+                push.to_str().unwrap(),
+                "--set",
+                "reproduction.max_decisions=10",
+            ],
+            &[
+                "double-tap-push.toml:40:1: key `reproduction.push`",
+                "at_decision",
+            ],
+        ),
+        // MuJoCo's own words for a folder were "file size over 2GB" and "empty file".
+        with_set(
+            &tapping,
+            &format!("world.model={}", folder_model.display()),
+            "world.model",
+        )
+        .naming("a folder, not an MJCF file"),
+        // A physics step of 0 never ended a control period.
+        with_set(
+            &tapping,
+            &format!("world.model={}", timestep_0.display()),
+            "world.model",
+        )
+        .naming("timestep=\"0\""),
+        with_set(
+            &tapping,
+            &format!("world.model={}", timestep_1e9.display()),
+            "world.model",
+        )
+        .naming("timestep"),
+        with_set(&swim, "demonstrator.duration=1e9", "demonstrator.duration"),
+        with_set(&swim, "demonstrator.duration=-1", "demonstrator.duration"),
+        with_set(&swim, "demonstrator.swims=1000000000", "demonstrator.swims"),
+        with_set(&swim, "demonstrator.chunk=100000", "demonstrator.chunk"),
+        // Not a whole number of CPG periods: found once the world is loaded.
+        with_set(&swim, "demonstrator.chunk=41", "demonstrator.chunk"),
+        with_set(
             &swim,
             "demonstrator.phase_offset=100000",
             "demonstrator.phase_offset",
         ),
-        (&swim, "reproduction.duration=1e9", "reproduction.duration"),
-        (&swim, "criteria.cell=1e-9", "criteria.cell"),
-        (
+        with_set(
+            &swim,
+            "demonstrator.warmup_periods=100000",
+            "demonstrator.warmup_periods",
+        ),
+        with_set(&swim, "demonstrator.count=100000", "demonstrator.count"),
+        with_set(&swim, "reproduction.duration=1e9", "reproduction.duration"),
+        // Outside the pool: once found after the demonstrations had been swum.
+        with_set(
+            &swim,
+            "reproduction.starts=[[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [100.0, 0.0, 0.0]]",
+            "reproduction.starts",
+        ),
+        with_set(&swim, "criteria.cell=1e-9", "criteria.cell"),
+        with_set(
             &swim,
             "criteria.stuck_radius=1e300",
             "criteria.stuck_radius",
         ),
-        (&swim, "demonstrator.count=100000", "demonstrator.count"),
+        with_set(&swim, "criteria.max_stuck=1e9", "criteria.max_stuck"),
+        with_set(
+            &swim,
+            "criteria.coverage_ratio=1e300",
+            "criteria.coverage_ratio",
+        ),
     ];
-    for (scenario, set, key) in cases {
+    let thread_cap = case(
+        &[
+            "--scenario",
+            tapping.to_str().unwrap(),
+            "--threads",
+            "100000",
+        ],
+        &["--threads 100000"],
+    );
+    experiments.push(thread_cap);
+    let n_experiments = experiments.len();
+    for (i, c) in experiments.iter().enumerate() {
+        let out = tmp.path().join(format!("run-{i}"));
+        let mut args: Vec<&str> = vec!["experiment"];
+        args.extend(c.args.iter().map(String::as_str));
+        let out_text = out.display().to_string();
+        args.extend(["--out", &out_text, "--quiet"]);
         let started = std::time::Instant::now();
-        let err = experiment_fails(tmp.path(), scenario, &[set]);
+        let err = fails(&args);
+        for name in &c.names {
+            assert!(err.contains(name.as_str()), "{args:?}: `{name}` in {err}");
+        }
         assert!(
-            err.contains(key) && err.contains("(in --set"),
-            "{set}: {err}"
+            !c.args.iter().any(|a| a.contains("--set")) || err.contains(".toml"),
+            "{args:?}: the file is named: {err}"
+        );
+        assert!(!out.exists(), "{args:?} left {}", out.display());
+        assert!(
+            !tmp.path().join(format!("run-{i}.partial")).exists(),
+            "{args:?}: refused before any folder"
         );
         assert!(
             started.elapsed().as_secs_f64() < 5.0,
-            "{set} took {:?}",
+            "{args:?} took {:?}",
             started.elapsed()
         );
     }
-    // A push after the last decision would never fire; the thread count has a ceiling.
-    let err = experiment_fails(
+
+    // The other commands: hierarchy configurations, demonstration CSVs, models, benches.
+    let demos = tmp.path().join("demos.csv");
+    std::fs::write(
+        &demos,
+        "demo,step,obs.x,act.dx,reward\n0,0,0,1,0\n0,1,1,1,0\n0,2,2,0,1\n",
+    )
+    .unwrap();
+    let csv = |name: &str, text: &str| {
+        let path = tmp.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    let tiny = csv(
+        "tiny.csv",
+        "demo,step,obs.x,act.dx,reward\n0,0,0,1,0\n0,1,-1e308,1,1\n",
+    );
+    let both = csv(
+        "both.csv",
+        "demo,step,obs.x,act.dx,reward\n0,0,1e308,1,0\n0,1,-1e308,1,1\n",
+    );
+    let huge_lr = config_with(
         tmp.path(),
-        &shipped(tmp.path(), "double-tap-push"),
-        &["reproduction.max_decisions=10"],
+        "lr.toml",
+        "learning_rate = 0.9",
+        "learning_rate = 1e300",
     );
+    let huge_weight = config_with(
+        tmp.path(),
+        "cw.toml",
+        "[bottom]",
+        "[bottom.channel_weights]\nobservation = 1e308\n\n[bottom]",
+    );
+    let model = tmp.path().join("m.json");
+    let not_json = csv("not-json.json", "{\"format_version\": 1, \"config\": ");
+    let abstract_config = repo("configs/abstract.toml");
+    let missing = tmp.path().join("missing.csv");
+    let train = |config: &Path, demos: &Path| -> Vec<String> {
+        [
+            "train",
+            "--config",
+            config.to_str().unwrap(),
+            "--demos",
+            demos.to_str().unwrap(),
+            "--out",
+            model.to_str().unwrap(),
+        ]
+        .map(String::from)
+        .to_vec()
+    };
+    let recall = |model: &Path| -> Vec<String> {
+        [
+            "recall",
+            "--model",
+            model.to_str().unwrap(),
+            "--observations",
+            demos.to_str().unwrap(),
+            "--out",
+            tmp.path().join("replay.csv").to_str().unwrap(),
+        ]
+        .map(String::from)
+        .to_vec()
+    };
+    let shown = |p: &Path| p.display().to_string();
+    let others: Vec<(Vec<String>, Vec<String>)> = vec![
+        (
+            train(&abstract_config, &tiny),
+            vec![shown(&tiny), "line 3".into(), "column `obs.x`".into()],
+        ),
+        (
+            train(&abstract_config, &both),
+            vec![shown(&both), "line 2".into(), "column `obs.x`".into()],
+        ),
+        (
+            train(&huge_lr, &demos),
+            vec![shown(&huge_lr), "key `bottom.learning_rate`".into()],
+        ),
+        (
+            train(&huge_weight, &demos),
+            vec![
+                shown(&huge_weight),
+                "key `bottom.channel_weights.observation`".into(),
+            ],
+        ),
+        (
+            train(&abstract_config, &demos)
+                .into_iter()
+                .map(|a| if a == shown(&model) { shown(&demos) } else { a })
+                .collect(),
+            vec!["--out".into(), "--demos".into(), shown(&demos)],
+        ),
+        (
+            train(&abstract_config, &missing),
+            vec![shown(&missing), "no such file".into()],
+        ),
+        (
+            recall(&not_json),
+            vec!["--model".into(), shown(&not_json), "line 1".into()],
+        ),
+        (
+            recall(tmp.path()),
+            vec!["--model".into(), shown(tmp.path())],
+        ),
+        (
+            ["bench", "som", "--steps", "0"].map(String::from).to_vec(),
+            vec!["--steps 0".into()],
+        ),
+        (
+            ["bench", "som", "--map", "4096x4096"]
+                .map(String::from)
+                .to_vec(),
+            vec!["--map 4096x4096".into()],
+        ),
+    ];
+    for (args, names) in &others {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let err = fails(&args);
+        for name in names {
+            assert!(err.contains(name.as_str()), "{args:?}: `{name}` in {err}");
+        }
+        // The operating system's reason, where there is one, is said once.
+        assert!(err.matches("os error").count() <= 1, "{err}");
+        assert!(!err.contains("inf µs"), "{err}");
+    }
+    assert!(!model.exists(), "no model from a refused training");
     assert!(
-        err.contains("reproduction.push") && err.contains("at_decision"),
-        "{err}"
+        n_experiments + others.len() >= 40,
+        "the catalogue has {} cases",
+        n_experiments + others.len()
     );
-    let err = fails(&[
-        "experiment",
-        "--scenario",
-        tapping.to_str().unwrap(),
-        "--threads",
-        "100000",
-        "--quiet",
-    ]);
-    assert!(err.contains("--threads 100000"), "{err}");
 }
 
 #[test]

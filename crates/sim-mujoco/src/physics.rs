@@ -20,7 +20,31 @@ pub fn load_mjcf(path: &Path) -> Result<MjModel, SimError> {
     if text.contains('\0') {
         return Err(load_error("the path contains a NUL byte".into()));
     }
-    MjModel::from_xml(path).map_err(|e| load_error(e.to_string()))
+    // MuJoCo's own words for these ("file size over 2GB", "empty file") mislead.
+    match std::fs::metadata(path) {
+        Err(_) => return Err(load_error("no such file".into())),
+        Ok(m) if m.is_dir() => return Err(load_error("this is a folder, not an MJCF file".into())),
+        Ok(_) => {}
+    }
+    let model = MjModel::from_xml(path).map_err(|e| load_error(e.to_string()))?;
+    check_timestep(&model).map_err(load_error)?;
+    Ok(model)
+}
+
+/// Shortest and longest physics step a world may take, s: below, a control period takes
+/// millions of steps (0 never ends one); above, contacts and joints go unstable.
+const TIMESTEP_RANGE: (f64, f64) = (1e-5, 0.1);
+
+fn check_timestep(model: &MjModel) -> Result<(), String> {
+    let dt = model.ffi().opt.timestep;
+    let (lo, hi) = TIMESTEP_RANGE;
+    if dt.is_finite() && (lo..=hi).contains(&dt) {
+        Ok(())
+    } else {
+        Err(format!(
+            "<option timestep=\"{dt}\">: the physics step must be between {lo} and {hi} s"
+        ))
+    }
 }
 
 /// Loads MJCF held in memory (a generated world). `label` names it in errors.
@@ -32,7 +56,9 @@ pub fn load_mjcf_str(xml: &str, label: &str) -> Result<MjModel, SimError> {
     if xml.contains('\0') {
         return Err(load_error("the MJCF text contains a NUL byte".into()));
     }
-    MjModel::from_xml_string(xml).map_err(|e| load_error(e.to_string()))
+    let model = MjModel::from_xml_string(xml).map_err(|e| load_error(e.to_string()))?;
+    check_timestep(&model).map_err(load_error)?;
+    Ok(model)
 }
 
 /// For every body of `model`, whether it is `root` or one of its descendants.

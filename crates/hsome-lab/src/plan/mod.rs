@@ -16,7 +16,7 @@ pub(crate) use tapping::TappingPlan;
 
 use anyhow::{Context, Result, bail};
 use file::relative_to;
-use hsome_core::{HierarchyConfig, SelectionWeights};
+use hsome_core::{HierarchyConfig, SelectionWeights, readable};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -59,8 +59,6 @@ impl From<SelectionWeights> for Weights {
 pub(crate) struct Plan<E> {
     /// The scenario's name (its file stem).
     pub name: String,
-    /// The scenario file.
-    pub path: PathBuf,
     /// Its text with the overrides applied: what the run folder stores as `scenario.toml`.
     pub resolved: String,
     /// One line saying what the scenario shows.
@@ -75,6 +73,17 @@ pub(crate) struct Plan<E> {
     pub model: PathBuf,
     /// The experiment's own part.
     pub experiment: E,
+    /// The file as read, so that the checks that need the world ([`Plan::key_error`]) name
+    /// the line and key as the load-time checks do.
+    file: ConfigFile,
+}
+
+impl<E> Plan<E> {
+    /// An error about `key` of the scenario, located like every load-time error: for the
+    /// checks that need the loaded world (a push's body, a swim start inside the pool).
+    pub(crate) fn key_error(&self, key: &str, message: impl Into<String>) -> anyhow::Error {
+        self.file.key_error(key, message).into()
+    }
 }
 
 /// A plan of either experiment.
@@ -172,8 +181,8 @@ pub(crate) fn assemble<E>(file: ConfigFile, common: Common<'_>, experiment: E) -
         hierarchy_path,
         model: relative_to(&path, common.model),
         experiment,
-        resolved: file.text,
-        path,
+        resolved: file.text.clone(),
+        file,
     })
 }
 
@@ -208,7 +217,10 @@ impl Checks<'_> {
         } else {
             Err(self.file.key_error(
                 key,
-                format!("must be a number between {lo} and {hi}{unit}, got {v}"),
+                format!(
+                    "must be a number between {lo} and {hi}{unit}, got {}",
+                    readable(v)
+                ),
             ))
         }
     }
@@ -226,7 +238,10 @@ impl Checks<'_> {
         } else {
             Err(self.file.key_error(
                 key,
-                format!("must be a number > 0 and at most {hi}{unit}, got {v}"),
+                format!(
+                    "must be a number > 0 and at most {hi}{unit}, got {}",
+                    readable(v)
+                ),
             ))
         }
     }
@@ -236,20 +251,10 @@ impl Checks<'_> {
         if v.is_finite() && v >= 0.0 {
             Ok(v)
         } else {
-            Err(self
-                .file
-                .key_error(key, format!("must be a finite number >= 0, got {v}")))
-        }
-    }
-
-    /// A finite number > 0.
-    pub fn positive(&self, key: &str, v: f64) -> Result<f64, ConfigError> {
-        if v.is_finite() && v > 0.0 {
-            Ok(v)
-        } else {
-            Err(self
-                .file
-                .key_error(key, format!("must be a finite number > 0, got {v}")))
+            Err(self.file.key_error(
+                key,
+                format!("must be a finite number >= 0, got {}", readable(v)),
+            ))
         }
     }
 

@@ -5,7 +5,9 @@ use super::{Checks, Common, ExperimentKind, Plan, Weights, assemble};
 use anyhow::Result;
 use hsome_core::{HistoricalMatch, RecallConfig};
 use serde::{Deserialize, Serialize};
+use sim_mujoco::SimError;
 use sim_mujoco::demonstrator::SwimTeacher;
+use sim_mujoco::salamander::SalamanderWorld;
 
 /// What a swim trial must achieve relative to the CPG baseline from the same start.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -118,9 +120,14 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
     let duration = check.positive_within("reproduction.duration", r.duration, MAX_SWIM_S, " s")?;
     check.within("criteria.cell", c.cell, (0.01, 100.0), " m")?;
     check.positive_within("criteria.stuck_radius", c.stuck_radius, 100.0, " m")?;
-    check.positive("criteria.max_stuck", c.max_stuck)?;
-    check.non_negative("criteria.coverage_ratio", c.coverage_ratio)?;
-    check.non_negative("criteria.speed_ratio", c.speed_ratio)?;
+    check.positive_within("criteria.max_stuck", c.max_stuck, MAX_SWIM_S, " s")?;
+    check.within(
+        "criteria.coverage_ratio",
+        c.coverage_ratio,
+        (0.0, 100.0),
+        "",
+    )?;
+    check.within("criteria.speed_ratio", c.speed_ratio, (0.0, 100.0), "")?;
     check.count("reproduction.starts", r.starts.len(), 0, 1000)?;
     check.count("reproduction.random_starts", r.random_starts, 0, 1000)?;
     if r.starts.is_empty() && r.random_starts == 0 {
@@ -182,4 +189,31 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
         model: &f.world.model,
     };
     assemble(file, common, experiment)
+}
+
+/// The checks that need the world, made once it is loaded and before anything is swum: the
+/// teacher's chunk against the CPG's period at the world's control period, and every start
+/// inside the pool by the world's own placement rule.
+pub(crate) fn check_world(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Result<()> {
+    if let Err(e) = plan.experiment.teacher.check(world) {
+        let key = match &e {
+            SimError::InvalidParameter { name, .. } => match *name {
+                "swim chunk" => "demonstrator.chunk",
+                "swim duration" => "demonstrator.duration",
+                "swim phase_offset" => "demonstrator.phase_offset",
+                "swim teacher" => "demonstrator",
+                // The CPG is fixed; what it disagrees with is the model's control period.
+                _ => "world.model",
+            },
+            _ => "world.model",
+        };
+        return Err(plan.key_error(key, e.to_string()));
+    }
+    let mut trial = world.trial()?;
+    for (i, &[x, y, yaw]) in plan.experiment.starts.iter().enumerate() {
+        if let Err(e) = trial.place(x, y, yaw) {
+            return Err(plan.key_error("reproduction.starts", format!("start {i}: {e}")));
+        }
+    }
+    Ok(())
 }

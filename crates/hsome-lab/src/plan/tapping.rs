@@ -7,6 +7,7 @@ use hsome_core::{HistoricalMatch, RecallConfig, RewardScope};
 use serde::{Deserialize, Serialize};
 use sim_mujoco::closed_loop::Push;
 use sim_mujoco::demonstrator::{TapRewards, TapTeacher};
+use sim_mujoco::tapping::TappingWorld;
 
 /// How hierarchies are trained for the trials of a tapping scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -173,14 +174,19 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<TappingPlan>> {
     check.count("demonstrator.sample_every", d.sample_every, 1, 1000)?;
     for (key, v) in [
         ("demonstrator.settle", d.settle),
-        ("demonstrator.approach", d.approach),
         ("demonstrator.dwell", d.dwell),
         ("demonstrator.retract", d.retract),
         ("demonstrator.pause", d.pause),
-        ("demonstrator.to_rest", d.to_rest),
         ("demonstrator.hold_rest", d.hold_rest),
     ] {
         check.within(key, v, (0.0, MAX_SEGMENT_S), " s")?;
+    }
+    // The arm has to get onto the skin and back to rest: these two take time.
+    for (key, v) in [
+        ("demonstrator.approach", d.approach),
+        ("demonstrator.to_rest", d.to_rest),
+    ] {
+        check.positive_within(key, v, MAX_SEGMENT_S, " s")?;
     }
     check.within(
         "demonstrator.timing_jitter",
@@ -220,10 +226,19 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<TappingPlan>> {
         0,
         MAX_DECISIONS,
     )?;
-    // What the per-key ranges above leave to the teacher's own rules.
-    teacher
-        .validate()
-        .map_err(|e| file.key_error("demonstrator", e.to_string()))?;
+    // The per-key checks above cover the teacher's own rules; should these ever grow
+    // apart, the error still names the key where the teacher names one.
+    teacher.validate().map_err(|e| {
+        let key = match &e {
+            sim_mujoco::SimError::InvalidParameter { name, .. }
+                if name.chars().all(|c| c.is_ascii_lowercase() || c == '_') =>
+            {
+                format!("demonstrator.{name}")
+            }
+            _ => "demonstrator".to_owned(),
+        };
+        file.key_error(&key, e.to_string())
+    })?;
 
     let weights = check.weights(r.weights)?;
     if !(0.0..=1.0).contains(&r.recovery) {
@@ -320,4 +335,18 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<TappingPlan>> {
         model: &f.world.model,
     };
     assemble(file, common, experiment)
+}
+
+/// The checks that need the world, made once it is loaded and before anything runs: every
+/// push names a body of the model (else it would fail each trial as if the arm diverged).
+pub(crate) fn check_world(plan: &Plan<TappingPlan>, world: &TappingWorld) -> Result<()> {
+    for (i, p) in plan.experiment.reproduction.push.iter().enumerate() {
+        if let Err(e) = world.check_body(&p.body) {
+            return Err(plan.key_error(
+                "reproduction.push",
+                format!("push {i} (at_decision {}): {e}", p.at_decision),
+            ));
+        }
+    }
+    Ok(())
 }

@@ -9,7 +9,7 @@ pub(crate) mod tapping;
 pub(crate) mod timing;
 
 use crate::plan::Plan;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use hsome_core::{Demonstration, TrainingSet};
 use sim_mujoco::{Channel, SimError, channel_names};
 use std::path::Path;
@@ -21,8 +21,7 @@ fn load_world<E, W>(
     load: impl Fn(&Path) -> Result<W, SimError>,
 ) -> Result<(W, f64)> {
     let started = Instant::now();
-    let world =
-        load(&plan.model).with_context(|| format!("{}: key `world.model`", plan.path.display()))?;
+    let world = load(&plan.model).map_err(|e| plan.key_error("world.model", e.to_string()))?;
     Ok((world, started.elapsed().as_secs_f64()))
 }
 

@@ -179,6 +179,11 @@ impl TappingWorld {
         Names::new(&self.model, &self.source.display().to_string())
     }
 
+    /// Checks that the model has a body named `name`, as a push needs.
+    pub fn check_body(&self, name: &str) -> Result<(), SimError> {
+        self.names().body(name).map(|_| ())
+    }
+
     /// The MuJoCo model, shared by all trials.
     pub fn model(&self) -> &MjModel {
         &self.model
