@@ -14,6 +14,8 @@ usage: cargo xtask <command> [args...]
 commands:
   setup                 fetch and check MuJoCo 3.17.0 (once; later runs download nothing)
   test                  setup, then cargo fmt --check, clippy -D warnings, and every test
+  fuzz [--cases N]      setup, then the file readers' fuzz properties with N cases each
+                        (default 100000; `cargo xtask test` runs 5000)
   experiment <args...>  setup, then the release `hsome experiment <args...>`
                         (e.g. `cargo xtask experiment double-tap`)
   hsome <args...>       setup, then any release `hsome` subcommand
@@ -32,6 +34,7 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }),
         Some("test") => test(&rest),
+        Some("fuzz") => fuzz(&rest),
         Some("experiment") => hsome(&prefixed("experiment", rest)),
         Some("hsome") => hsome(&rest),
         Some("help" | "-h" | "--help") => {
@@ -150,6 +153,41 @@ fn test(extra: &[OsString]) -> Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// A long fuzzing campaign: the readers' properties (`crates/hsome-lab/src/fuzz.rs`) with
+/// `--cases N` cases each, through proptest's `PROPTEST_CASES`.
+fn fuzz(args: &[OsString]) -> Result<ExitCode> {
+    let mut cases: u64 = 100_000;
+    let mut args = args.iter().map(|a| a.to_string_lossy());
+    while let Some(arg) = args.next() {
+        match arg.as_ref() {
+            "--cases" => {
+                let n = args.next().context("--cases needs a number")?;
+                cases = n
+                    .parse()
+                    .ok()
+                    .filter(|&n| n >= 1)
+                    .with_context(|| format!("--cases {n}: expected a whole number >= 1"))?;
+            }
+            other => bail!("fuzz: unknown argument `{other}` (expected --cases N)"),
+        }
+    }
+    let root = workspace_root()?;
+    let mujoco = setup()?;
+    let mut command = cargo(&mujoco, &root);
+    command
+        .args([
+            "test",
+            "--release",
+            "--package",
+            "hsome-lab",
+            "--lib",
+            "fuzz::",
+        ])
+        .env("PROPTEST_CASES", cases.to_string());
+    eprintln!("xtask: fuzzing each reader with {cases} cases");
+    Ok(exit_code(run(command, "cargo test (fuzz)")?))
 }
 
 fn hsome(args: &[OsString]) -> Result<ExitCode> {

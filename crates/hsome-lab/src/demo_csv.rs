@@ -18,13 +18,15 @@ pub fn write(path: &Path, set: &TrainingSet) -> Result<()> {
     header.extend(set.observation_names().iter().map(|n| format!("{OBS}{n}")));
     header.extend(set.action_names().iter().map(|n| format!("{ACT}{n}")));
     header.push("reward".to_owned());
-    out.write_record(&header)?;
+    out.write_record(&header)
+        .with_context(|| format!("writing {}", path.display()))?;
     for (d, demo) in set.demonstrations().iter().enumerate() {
         for (t, s) in demo.samples.iter().enumerate() {
             let mut row = vec![d.to_string(), t.to_string()];
             row.extend(s.observation.iter().chain(&s.action).map(f64::to_string));
             row.push(s.reward.to_string());
-            out.write_record(&row)?;
+            out.write_record(&row)
+                .with_context(|| format!("writing {}", path.display()))?;
         }
     }
     out.flush()
@@ -108,7 +110,19 @@ struct Table {
 }
 
 fn read_file(path: &Path) -> Result<Table> {
-    let mut reader = open(path)?;
+    read_table(path, open(path)?)
+}
+
+/// Reads CSV text as one training set, as if it were the file `path`.
+#[cfg(test)]
+pub(crate) fn parse(path: &Path, text: &str) -> Result<TrainingSet> {
+    let reader = reader_builder().from_reader(std::io::Cursor::new(text.as_bytes().to_vec()));
+    let table = read_table(path, reader)?;
+    TrainingSet::new(table.obs_names, table.act_names, table.demos)
+        .with_context(|| format!("{}", path.display()))
+}
+
+fn read_table<R: std::io::Read>(path: &Path, mut reader: csv::Reader<R>) -> Result<Table> {
     let header = reader
         .headers()
         .with_context(|| format!("{}: reading the header", path.display()))?
@@ -189,9 +203,14 @@ fn read_file(path: &Path) -> Result<Table> {
     })
 }
 
+fn reader_builder() -> csv::ReaderBuilder {
+    let mut builder = csv::ReaderBuilder::new();
+    builder.trim(csv::Trim::All);
+    builder
+}
+
 fn open(path: &Path) -> Result<csv::Reader<std::fs::File>> {
-    csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
+    reader_builder()
         .from_path(path)
         .with_context(|| format!("cannot read {}", path.display()))
 }

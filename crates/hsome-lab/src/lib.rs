@@ -5,6 +5,8 @@
 pub mod bench;
 pub mod demo_csv;
 pub mod experiment;
+#[cfg(test)]
+mod fuzz;
 pub(crate) mod metrics;
 pub(crate) mod output;
 pub mod own_data;

@@ -7,7 +7,17 @@ use std::path::Path;
 
 /// Reads and validates a hierarchy configuration; errors name the file, line and key.
 pub fn load_hierarchy_config(path: &Path, overrides: &[Override]) -> Result<HierarchyConfig> {
-    let file = ConfigFile::read(path, overrides)?;
+    checked(ConfigFile::read(path, overrides)?)
+}
+
+/// Checks a configuration's text as if read from `path`.
+#[cfg(test)]
+pub fn hierarchy_config_from_text(path: &Path, text: &str) -> Result<HierarchyConfig> {
+    checked(ConfigFile::from_text(path, text, &[])?)
+}
+
+fn checked(file: ConfigFile) -> Result<HierarchyConfig> {
+    let path = &file.path;
     let config: HierarchyConfig = file.deserialize()?;
     match config.validate() {
         Ok(()) => Ok(config),

@@ -10,6 +10,8 @@ pub(crate) mod tapping;
 
 pub use file::Override;
 use file::{ConfigError, ConfigFile};
+#[cfg(test)]
+pub(crate) use hierarchy::hierarchy_config_from_text;
 pub(crate) use hierarchy::load_hierarchy_config;
 pub(crate) use swim::{RANDOM_START_CLEARANCE, SwimPlan};
 pub(crate) use tapping::TappingPlan;
@@ -144,7 +146,17 @@ pub(crate) fn locate(name_or_path: &str) -> Result<PathBuf> {
 
 /// Reads, overrides and checks a scenario file.
 pub(crate) fn load(path: &Path, overrides: &[Override]) -> Result<AnyPlan> {
-    let file = ConfigFile::read(path, overrides)?;
+    from_file(ConfigFile::read(path, overrides)?)
+}
+
+/// Checks a scenario's text as if read from `path` (paths in it resolve against `path`'s
+/// folder).
+#[cfg(test)]
+pub(crate) fn load_text(path: &Path, text: &str) -> Result<AnyPlan> {
+    from_file(ConfigFile::from_text(path, text, &[])?)
+}
+
+fn from_file(file: ConfigFile) -> Result<AnyPlan> {
     match file.top_level_str("experiment") {
         Some("tapping") => Ok(AnyPlan::Tapping(Box::new(tapping::plan(file)?))),
         Some("swim") => Ok(AnyPlan::Swim(Box::new(swim::plan(file)?))),

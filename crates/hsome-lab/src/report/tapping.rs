@@ -190,7 +190,8 @@ fn write_trace(
         .map(String::from),
     );
     header.extend((0..height).map(|l| format!("winner.{l}")));
-    out.write_record(&header)?;
+    out.write_record(&header)
+        .with_context(|| format!("writing {}", path.display()))?;
     for r in rows {
         let mut row = vec![r.time.to_string(), r.decision.to_string()];
         row.extend(r.observation.iter().map(f64::to_string));
@@ -208,7 +209,8 @@ fn write_trace(
         }));
         row.extend([r.im, r.hm, r.dr, r.ap, r.hm_runner_up].map(|v| v.to_string()));
         row.extend(r.level_winners.iter().map(i64::to_string));
-        out.write_record(&row)?;
+        out.write_record(&row)
+            .with_context(|| format!("writing {}", path.display()))?;
     }
     out.flush()
         .with_context(|| format!("writing {}", path.display()))?;
