@@ -305,9 +305,9 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Bench(BenchCommand::Sim { seconds }) => {
-            if !(seconds.is_finite() && seconds > 0.0) {
+            if !(seconds.is_finite() && seconds > 0.0 && seconds <= 3600.0) {
                 anyhow::bail!(
-                    "--seconds {seconds}: expected a positive number of simulated seconds"
+                    "--seconds {seconds}: expected simulated seconds above 0 and at most 3600"
                 );
             }
             for s in bench::sim(seconds)? {

@@ -69,14 +69,15 @@ pub(crate) fn check_parent(resolved: &Path, what: &str) -> Result<()> {
     Ok(())
 }
 
-/// Refuses an output `out` (given as `flag`) that is one of `inputs` (flag and path), or lies
-/// inside an input folder: writing it would replace what the command reads.
-pub(crate) fn refuse_input_as_output(
-    flag: &str,
-    out: &Path,
-    inputs: &[(&str, &Path)],
-) -> Result<()> {
+/// Refuses an output file `out` (given as `flag`) before any work: one that is one of
+/// `inputs` (flag and path) under any name, since writing it would replace what the command
+/// reads; one that is a folder; one whose folder cannot be.
+pub(crate) fn check_output_file(flag: &str, out: &Path, inputs: &[(&str, &Path)]) -> Result<()> {
     let target = resolve(out, flag)?;
+    check_parent(&target, flag)?;
+    if target.is_dir() {
+        bail!("{flag} {}: this is a folder; name a file", out.display());
+    }
     for (input_flag, input) in inputs {
         let Ok(source) = fs::canonicalize(input) else {
             continue;
@@ -85,13 +86,6 @@ pub(crate) fn refuse_input_as_output(
             bail!(
                 "{flag} {} is the {input_flag} input {}; writing it would replace the input \
                  (choose another {flag})",
-                out.display(),
-                input.display()
-            );
-        }
-        if source.is_dir() && target.starts_with(&source) {
-            bail!(
-                "{flag} {} is inside the {input_flag} folder {}; choose a path outside it",
                 out.display(),
                 input.display()
             );
@@ -197,18 +191,20 @@ mod tests {
     }
 
     #[test]
-    fn an_output_that_is_an_input_is_refused() {
+    fn an_output_that_is_an_input_or_a_folder_is_refused() {
         let tmp = tempfile::tempdir().unwrap();
         let input = tmp.path().join("demos.csv");
         fs::write(&input, "x").unwrap();
-        let err = refuse_input_as_output("--out", &input, &[("--demos", &input)]).unwrap_err();
+        let err = check_output_file("--out", &input, &[("--demos", &input)]).unwrap_err();
         assert!(err.to_string().contains("--demos"), "{err}");
         let link = tmp.path().join("link.csv");
         fs::hard_link(&input, &link).unwrap();
-        assert!(refuse_input_as_output("--out", &link, &[("--demos", &input)]).is_err());
+        assert!(check_output_file("--out", &link, &[("--demos", &input)]).is_err());
         let other = tmp.path().join("model.json");
-        refuse_input_as_output("--out", &other, &[("--demos", &input)]).unwrap();
-        let inside = tmp.path().join("m.json");
-        assert!(refuse_input_as_output("--out", &inside, &[("--demos", tmp.path())]).is_err());
+        check_output_file("--out", &other, &[("--demos", &input)]).unwrap();
+        // Beside the demonstrations in their folder is fine: only `*.csv` files are read.
+        check_output_file("--out", &other, &[("--demos", tmp.path())]).unwrap();
+        let err = check_output_file("--out", tmp.path(), &[]).unwrap_err();
+        assert!(err.to_string().contains("folder"), "{err}");
     }
 }

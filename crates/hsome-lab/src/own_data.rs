@@ -11,8 +11,7 @@ use std::path::Path;
 /// `hsome train`: demonstrations (a CSV file or a folder of them) to a saved hierarchy.
 /// The model is written whole or not at all, and never over one of the inputs.
 pub fn train(config: &Path, demos: &Path, out: &Path) -> Result<Hierarchy> {
-    output::refuse_input_as_output("--out", out, &[("--config", config), ("--demos", demos)])?;
-    output::check_parent(&output::resolve(out, "--out")?, "--out")?;
+    output::check_output_file("--out", out, &[("--config", config), ("--demos", demos)])?;
     let config = load_hierarchy_config(config, &[])?;
     let set = demo_csv::read(demos)?;
     let hierarchy = Hierarchy::train(&config, &set)
@@ -54,12 +53,11 @@ pub fn recall(
     config: RecallConfig,
     out: &Path,
 ) -> Result<usize> {
-    output::refuse_input_as_output(
+    output::check_output_file(
         "--out",
         out,
         &[("--model", model), ("--observations", observations)],
     )?;
-    output::check_parent(&output::resolve(out, "--out")?, "--out")?;
     let json = std::fs::read_to_string(model)
         .with_context(|| format!("--model {}: cannot read it", model.display()))?;
     let hierarchy =

@@ -633,6 +633,25 @@ fn every_bad_input_in_the_catalogue_is_refused_at_once_naming_where_it_is() {
             vec!["--model".into(), shown(tmp.path())],
         ),
         (
+            train(&abstract_config, &demos)
+                .into_iter()
+                .map(|a| {
+                    if a == shown(&model) {
+                        shown(tmp.path())
+                    } else {
+                        a
+                    }
+                })
+                .collect(),
+            vec!["--out".into(), shown(tmp.path()), "a folder".into()],
+        ),
+        (
+            ["bench", "sim", "--seconds", "1e9"]
+                .map(String::from)
+                .to_vec(),
+            vec!["--seconds 1000000000".into()],
+        ),
+        (
             ["bench", "som", "--steps", "0"].map(String::from).to_vec(),
             vec!["--steps 0".into()],
         ),
