@@ -71,12 +71,24 @@ pub(crate) fn check_parent(resolved: &Path, what: &str) -> Result<()> {
 
 /// Refuses an output file `out` (given as `flag`) before any work: one that is one of
 /// `inputs` (flag and path) under any name, since writing it would replace what the command
-/// reads; one that is a folder; one whose folder cannot be.
-pub(crate) fn check_output_file(flag: &str, out: &Path, inputs: &[(&str, &Path)]) -> Result<()> {
+/// reads; one that exists but is not a regular file (a folder, or a device that the rename
+/// would replace); one whose folder cannot be. Returns the file to write: `out` with its
+/// symbolic links resolved, so that the rename replaces the file a link points to and not
+/// the link.
+pub(crate) fn check_output_file(
+    flag: &str,
+    out: &Path,
+    inputs: &[(&str, &Path)],
+) -> Result<PathBuf> {
     let target = resolve(out, flag)?;
     check_parent(&target, flag)?;
-    if target.is_dir() {
-        bail!("{flag} {}: this is a folder; name a file", out.display());
+    match fs::metadata(&target) {
+        Ok(m) if m.is_dir() => bail!("{flag} {}: this is a folder; name a file", out.display()),
+        Ok(m) if !m.is_file() => bail!(
+            "{flag} {}: not a regular file (a device or a pipe); name a file",
+            out.display()
+        ),
+        _ => {}
     }
     for (input_flag, input) in inputs {
         let Ok(source) = fs::canonicalize(input) else {
@@ -91,7 +103,7 @@ pub(crate) fn check_output_file(flag: &str, out: &Path, inputs: &[(&str, &Path)]
             );
         }
     }
-    Ok(())
+    Ok(target)
 }
 
 /// Two names of one file (hard links), by device and inode.
@@ -202,6 +214,8 @@ mod tests {
         assert!(check_output_file("--out", &link, &[("--demos", &input)]).is_err());
         let other = tmp.path().join("model.json");
         check_output_file("--out", &other, &[("--demos", &input)]).unwrap();
+        let err = check_output_file("--out", Path::new("/dev/null"), &[]).unwrap_err();
+        assert!(err.to_string().contains("not a regular file"), "{err}");
         // Beside the demonstrations in their folder is fine: only `*.csv` files are read.
         check_output_file("--out", &other, &[("--demos", tmp.path())]).unwrap();
         let err = check_output_file("--out", tmp.path(), &[]).unwrap_err();

@@ -11,13 +11,14 @@ use std::path::Path;
 /// `hsome train`: demonstrations (a CSV file or a folder of them) to a saved hierarchy.
 /// The model is written whole or not at all, and never over one of the inputs.
 pub fn train(config: &Path, demos: &Path, out: &Path) -> Result<Hierarchy> {
-    output::check_output_file("--out", out, &[("--config", config), ("--demos", demos)])?;
+    let file =
+        output::check_output_file("--out", out, &[("--config", config), ("--demos", demos)])?;
     let config = load_hierarchy_config(config, &[])?;
     let set = demo_csv::read(demos)?;
     let hierarchy = Hierarchy::train(&config, &set)
         .with_context(|| format!("training on {}", demos.display()))?;
-    create_parent(out)?;
-    output::write_atomically(out, hierarchy.to_json_string().as_bytes())?;
+    create_parent(&file)?;
+    output::write_atomically(&file, hierarchy.to_json_string().as_bytes())?;
     Ok(hierarchy)
 }
 
@@ -53,7 +54,7 @@ pub fn recall(
     config: RecallConfig,
     out: &Path,
 ) -> Result<usize> {
-    output::check_output_file(
+    let file = output::check_output_file(
         "--out",
         out,
         &[("--model", model), ("--observations", observations)],
@@ -90,7 +91,7 @@ pub fn recall(
     // The whole table is in memory (a row per observation row, which is already there), so
     // the file is written at once, whole or not at all.
     let bytes = table.into_inner().context("assembling the replay table")?;
-    create_parent(out)?;
-    output::write_atomically(out, &bytes)?;
+    create_parent(&file)?;
+    output::write_atomically(&file, &bytes)?;
     Ok(rows.len())
 }

@@ -207,3 +207,27 @@ fn train_and_recall_refuse_to_write_over_their_inputs() {
         .collect();
     assert!(names.iter().all(|n| !n.contains(".tmp")), "{names:?}");
 }
+
+#[test]
+fn a_model_written_through_a_link_replaces_the_file_it_points_to() {
+    let tmp = tempfile::tempdir().unwrap();
+    let demos = tmp.path().join("demos.csv");
+    std::fs::write(&demos, DEMOS).unwrap();
+    let real = tmp.path().join("real.json");
+    std::fs::write(&real, "an older model").unwrap();
+    let link = tmp.path().join("link.json");
+    std::os::unix::fs::symlink(&real, &link).unwrap();
+    let trained = train(&demos, &link);
+    assert!(trained.status.success(), "{}", stderr(&trained));
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert!(
+        std::fs::read_to_string(&real)
+            .unwrap()
+            .contains("format_version")
+    );
+}
