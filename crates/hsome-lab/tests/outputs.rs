@@ -231,3 +231,42 @@ fn a_model_written_through_a_link_replaces_the_file_it_points_to() {
             .contains("format_version")
     );
 }
+
+#[test]
+fn sweeps_tunes_and_their_merges_claim_their_folders_the_same_way() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("folder");
+    let partial = tmp.path().join("folder.partial");
+    std::fs::create_dir(&partial).unwrap();
+    std::fs::write(partial.join("error.txt"), "kept\n").unwrap();
+    let scenario = repo("scenarios/single-tap.toml");
+    let (scenario, out_text) = (scenario.to_str().unwrap(), out.to_str().unwrap());
+    let shard = tmp.path().to_str().unwrap();
+    for args in [
+        vec![
+            "sweep",
+            scenario,
+            "--weights",
+            "0.45,0.25,0.3",
+            "--out",
+            out_text,
+        ],
+        vec!["sweep", "merge", shard, "--out", out_text],
+        vec!["tune", scenario, "--seeds", "7", "--out", out_text],
+        vec!["tune", "merge", shard, "--out", out_text],
+    ] {
+        let started = Instant::now();
+        let result = hsome(&args).output().unwrap();
+        let message = stderr(&result);
+        assert!(!result.status.success(), "{args:?}");
+        assert!(
+            message.contains("folder.partial exists") && message.contains("error.txt"),
+            "{args:?}: {message}"
+        );
+        assert!(started.elapsed() < Duration::from_secs(5), "{args:?}");
+    }
+    assert_eq!(
+        std::fs::read_to_string(partial.join("error.txt")).unwrap(),
+        "kept\n"
+    );
+}
