@@ -61,6 +61,8 @@ impl From<SelectionWeights> for Weights {
 pub(crate) struct Plan<E> {
     /// The scenario's name (its file stem).
     pub name: String,
+    /// The scenario file.
+    pub path: PathBuf,
     /// Its text with the overrides applied: what the run folder stores as `scenario.toml`.
     pub resolved: String,
     /// One line saying what the scenario shows.
@@ -194,6 +196,7 @@ pub(crate) fn assemble<E>(file: ConfigFile, common: Common<'_>, experiment: E) -
         model: relative_to(&path, common.model),
         experiment,
         resolved: file.text.clone(),
+        path,
         file,
     })
 }
