@@ -10,13 +10,15 @@ pub(crate) mod tapping;
 
 pub use file::Override;
 use file::{ConfigError, ConfigFile};
+#[cfg(test)]
+pub(crate) use hierarchy::hierarchy_config_from_text;
 pub(crate) use hierarchy::load_hierarchy_config;
 pub(crate) use swim::{RANDOM_START_CLEARANCE, SwimPlan};
 pub(crate) use tapping::TappingPlan;
 
 use anyhow::{Context, Result, bail};
 use file::relative_to;
-use hsome_core::{HierarchyConfig, SelectionWeights};
+use hsome_core::{HierarchyConfig, SelectionWeights, readable};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -75,6 +77,17 @@ pub(crate) struct Plan<E> {
     pub model: PathBuf,
     /// The experiment's own part.
     pub experiment: E,
+    /// The file as read, so that the checks that need the world ([`Plan::key_error`]) name
+    /// the line and key as the load-time checks do.
+    file: ConfigFile,
+}
+
+impl<E> Plan<E> {
+    /// An error about `key` of the scenario, located like every load-time error: for the
+    /// checks that need the loaded world (a push's body, a swim start inside the pool).
+    pub(crate) fn key_error(&self, key: &str, message: impl Into<String>) -> anyhow::Error {
+        self.file.key_error(key, message).into()
+    }
 }
 
 /// A plan of either experiment.
@@ -135,7 +148,17 @@ pub(crate) fn locate(name_or_path: &str) -> Result<PathBuf> {
 
 /// Reads, overrides and checks a scenario file.
 pub(crate) fn load(path: &Path, overrides: &[Override]) -> Result<AnyPlan> {
-    let file = ConfigFile::read(path, overrides)?;
+    from_file(ConfigFile::read(path, overrides)?)
+}
+
+/// Checks a scenario's text as if read from `path` (paths in it resolve against `path`'s
+/// folder).
+#[cfg(test)]
+pub(crate) fn load_text(path: &Path, text: &str) -> Result<AnyPlan> {
+    from_file(ConfigFile::from_text(path, text, &[])?)
+}
+
+fn from_file(file: ConfigFile) -> Result<AnyPlan> {
     match file.top_level_str("experiment") {
         Some("tapping") => Ok(AnyPlan::Tapping(Box::new(tapping::plan(file)?))),
         Some("swim") => Ok(AnyPlan::Swim(Box::new(swim::plan(file)?))),
@@ -172,8 +195,9 @@ pub(crate) fn assemble<E>(file: ConfigFile, common: Common<'_>, experiment: E) -
         hierarchy_path,
         model: relative_to(&path, common.model),
         experiment,
-        resolved: file.text,
+        resolved: file.text.clone(),
         path,
+        file,
     })
 }
 
@@ -208,7 +232,10 @@ impl Checks<'_> {
         } else {
             Err(self.file.key_error(
                 key,
-                format!("must be a number between {lo} and {hi}{unit}, got {v}"),
+                format!(
+                    "must be a number between {lo} and {hi}{unit}, got {}",
+                    readable(v)
+                ),
             ))
         }
     }
@@ -226,7 +253,10 @@ impl Checks<'_> {
         } else {
             Err(self.file.key_error(
                 key,
-                format!("must be a number > 0 and at most {hi}{unit}, got {v}"),
+                format!(
+                    "must be a number > 0 and at most {hi}{unit}, got {}",
+                    readable(v)
+                ),
             ))
         }
     }
@@ -236,20 +266,10 @@ impl Checks<'_> {
         if v.is_finite() && v >= 0.0 {
             Ok(v)
         } else {
-            Err(self
-                .file
-                .key_error(key, format!("must be a finite number >= 0, got {v}")))
-        }
-    }
-
-    /// A finite number > 0.
-    pub fn positive(&self, key: &str, v: f64) -> Result<f64, ConfigError> {
-        if v.is_finite() && v > 0.0 {
-            Ok(v)
-        } else {
-            Err(self
-                .file
-                .key_error(key, format!("must be a finite number > 0, got {v}")))
+            Err(self.file.key_error(
+                key,
+                format!("must be a finite number >= 0, got {}", readable(v)),
+            ))
         }
     }
 
