@@ -73,9 +73,10 @@ pub struct LayerShape {
 }
 
 impl LayerShape {
-    /// `rows * cols`.
+    /// `rows * cols` (saturating: a shape read from a file is checked against
+    /// [`MAX_LAYER_NODES`] before it is used, but asking must never overflow).
     pub fn nodes(&self) -> usize {
-        self.rows * self.cols
+        self.rows.saturating_mul(self.cols)
     }
 }
 
@@ -369,7 +370,7 @@ pub const MAX_LAYER_NODES: usize = 1 << 20;
 /// Most training steps of the bottom SOM: 1000 times the paper's, a few minutes here.
 pub const MAX_BOTTOM_STEPS: usize = 100_000_000;
 
-fn check_lattice(field: &str, rows: usize, cols: usize) -> Result<(), HsomeError> {
+pub(crate) fn check_lattice(field: &str, rows: usize, cols: usize) -> Result<(), HsomeError> {
     if rows == 0 || cols == 0 {
         return Err(HsomeError::config(
             field,

@@ -190,6 +190,10 @@ impl Hierarchy {
         let file: FileV1 = serde_json::from_str(json)?;
         let d = file.config.stm_capacity;
         file.config.validate()?;
+        crate::config::check_lattice("bottom", file.bottom.rows, file.bottom.cols)?;
+        for (i, level) in file.levels.iter().enumerate() {
+            crate::config::check_lattice(&format!("levels[{i}]"), level.rows, level.cols)?;
+        }
         let bottom_shape = LayerShape {
             rows: file.bottom.rows,
             cols: file.bottom.cols,

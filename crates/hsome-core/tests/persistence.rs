@@ -136,6 +136,19 @@ fn inconsistent_content_is_rejected_with_a_reason() {
             "bit",
         ),
         (
+            "a bottom lattice whose size overflows",
+            Box::new(|v| {
+                v["bottom"]["rows"] = json!(u64::MAX / 2);
+                v["bottom"]["cols"] = json!(3);
+            }),
+            "too large",
+        ),
+        (
+            "a level lattice whose size overflows",
+            Box::new(|v| v["levels"][0]["rows"] = json!(u64::MAX)),
+            "too large",
+        ),
+        (
             "activation wider than D",
             Box::new(|v| v["levels"][0]["nodes"][0][0][1] = json!(1 << 9)),
             "bit pattern",

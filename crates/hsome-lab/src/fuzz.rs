@@ -18,10 +18,16 @@ const CI_CASES: u32 = 5000;
 /// a few milliseconds; a mutant that took this long would be a hang in waiting.
 const LIMIT: Duration = Duration::from_secs(2);
 
+/// The ordinary test run draws the same cases every time, so CI cannot pass or fail by
+/// chance; a campaign (`PROPTEST_CASES` set) draws new ones unless `PROPTEST_RNG_SEED` fixes
+/// them.
 fn config() -> ProptestConfig {
     let mut config = ProptestConfig::default();
     if std::env::var_os("PROPTEST_CASES").is_none() {
         config.cases = CI_CASES;
+        if std::env::var_os("PROPTEST_RNG_SEED").is_none() {
+            config.rng_seed = proptest::test_runner::RngSeed::Fixed(2026);
+        }
     }
     config
 }
