@@ -362,3 +362,33 @@ fn six_ray_eyes_read_as_webots_averages_its_cone() {
     t.place(0.0, 5.45, std::f64::consts::FRAC_PI_2).unwrap();
     assert!(t.eyes().0 < EYE_RANGE - 0.01, "{:?}", t.eyes());
 }
+
+#[test]
+fn the_eyes_mean_is_an_optional_third_observation() {
+    use sim_mujoco::salamander::{OBSERVATION_WITH_MEAN, Observation};
+    let paper = SalamanderWorld::load(&default_model_path()).unwrap();
+    let with_mean = SalamanderWorld::load(&default_model_path())
+        .unwrap()
+        .with_eye_rays(EYE_RAYS)
+        .unwrap()
+        .with_observation(Observation::DifferenceAndMean);
+    assert_eq!(paper.observation_channels(), &OBSERVATION);
+    assert_eq!(with_mean.observation_channels(), &OBSERVATION_WITH_MEAN);
+    // Facing a corner squarely (the north-east one, 0.4 m from each wall): both eyes see a
+    // wall, their difference is small and their mean is well below the clear 0.7.
+    let mut t = with_mean.trial().unwrap();
+    t.place(3.6, 5.6, std::f64::consts::FRAC_PI_4).unwrap();
+    let (l, r) = t.eyes();
+    let o = t.observe();
+    assert_eq!(o.len(), 3);
+    assert_eq!(t.observation_channels().len(), 3);
+    assert!(
+        (o[0] - (r - l)).abs() < 1e-12 && (o[2] - 0.5 * (l + r)).abs() < 1e-12,
+        "{o:?}"
+    );
+    assert!(o[0].abs() < 0.1 && o[2] < 0.6, "{o:?}");
+    // In open water the mean reads clear.
+    let t = with_mean.trial().unwrap();
+    assert_eq!(t.observe(), vec![0.0, 1.0, EYE_RANGE]);
+    assert_eq!(paper.trial().unwrap().observe(), vec![0.0, 1.0]);
+}

@@ -7,7 +7,7 @@ use hsome_core::{HistoricalMatch, RecallConfig};
 use serde::{Deserialize, Serialize};
 use sim_mujoco::SimError;
 use sim_mujoco::demonstrator::SwimTeacher;
-use sim_mujoco::salamander::SalamanderWorld;
+use sim_mujoco::salamander::{Observation, SalamanderWorld};
 
 /// What a swim trial must achieve relative to the CPG baseline from the same start.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -60,6 +60,8 @@ pub struct SwimPlan {
     pub random_starts: usize,
     /// Rays per eye: 1 (the axis) or 6 (Webots's cone, weighted as Webots does).
     pub eye_rays: usize,
+    /// What the salamander observes: the paper's eyes' difference, or also their mean.
+    pub observation: Observation,
     /// What counts as success.
     pub criteria: SwimCriteria,
 }
@@ -89,6 +91,8 @@ struct SwimWorldFile {
     model: String,
     #[serde(default = "default_eye_rays")]
     eye_rays: usize,
+    #[serde(default)]
+    observation: Observation,
 }
 
 fn default_eye_rays() -> usize {
@@ -188,6 +192,7 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
         starts: r.starts.clone(),
         random_starts: r.random_starts,
         eye_rays: f.world.eye_rays,
+        observation: f.world.observation,
         criteria: c.clone(),
     };
     let common = Common {

@@ -135,7 +135,8 @@ fn write_trace(folder: &RunFolder, name: &str, rows: &[SwimRow]) -> Result<()> {
         ]
         .map(String::from),
     );
-    out.write_record(&header)?;
+    out.write_record(&header)
+        .with_context(|| format!("writing {}", path.display()))?;
     for r in rows {
         let mut row = vec![r.time.to_string()];
         row.extend(
@@ -158,7 +159,8 @@ fn write_trace(folder: &RunFolder, name: &str, rows: &[SwimRow]) -> Result<()> {
             ]),
             None => row.extend(std::iter::repeat_n(String::new(), 5)),
         }
-        out.write_record(&row)?;
+        out.write_record(&row)
+            .with_context(|| format!("writing {}", path.display()))?;
     }
     out.flush()
         .with_context(|| format!("writing {}", path.display()))?;

@@ -10,7 +10,7 @@ use sim_mujoco::World;
 use sim_mujoco::closed_loop::{LoopObserver, LoopOutcome, LoopPlan, reproduce};
 use sim_mujoco::cpg::{Cpg, spine_offset};
 use sim_mujoco::demonstrator::SwimRecording;
-use sim_mujoco::salamander::{ACTION_CHANNELS, OBSERVATION, SalamanderTrial, SalamanderWorld};
+use sim_mujoco::salamander::{ACTION_CHANNELS, SalamanderTrial, SalamanderWorld};
 
 use super::progress::Progress;
 use super::seeds::{Stream, derive};
@@ -80,9 +80,11 @@ struct Swim {
 
 /// Loads the plan's world; a missing or malformed model is an error naming the file.
 pub fn load(plan: &Plan<SwimPlan>) -> Result<(SalamanderWorld, f64)> {
-    let rays = plan.experiment.eye_rays;
+    let (rays, observation) = (plan.experiment.eye_rays, plan.experiment.observation);
     load_world(plan, |path| {
-        SalamanderWorld::load(path)?.with_eye_rays(rays)
+        Ok(SalamanderWorld::load(path)?
+            .with_eye_rays(rays)?
+            .with_observation(observation))
     })
 }
 
@@ -138,7 +140,11 @@ pub fn run(
     })?;
 
     let (training, hierarchy) = timing.phase(Train, progress, ("train", 1), |_| {
-        let training = training_set(&OBSERVATION, &ACTION_CHANNELS, recording.demonstrations())?;
+        let training = training_set(
+            world.observation_channels(),
+            &ACTION_CHANNELS,
+            recording.demonstrations(),
+        )?;
         let mut config = plan.hierarchy.clone();
         config.bottom.seed = derive(plan.seed, Stream::Som, 0);
         let hierarchy = Hierarchy::train(&config, &training).with_context(|| {

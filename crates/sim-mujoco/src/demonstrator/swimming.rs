@@ -94,8 +94,9 @@ pub struct SwimStep {
     pub step: usize,
     /// Simulated time at the observation, s.
     pub time: f64,
-    /// [proximity difference right − left, swim flag], before the command.
-    pub observation: [f64; 2],
+    /// The world's observation before the command: [proximity difference right − left, swim
+    /// flag] (and the eyes' mean with `Observation::DifferenceAndMean`).
+    pub observation: Vec<f64>,
     /// The CPG's 10 targets from that observation (6 spine, 4 limbs).
     pub command: [f64; 10],
     /// The measured joint angles at the observation.
@@ -318,8 +319,7 @@ impl SwimTeacher {
         let mut log = Vec::with_capacity(steps);
         for step in 0..steps {
             let (left, right) = trial.eyes();
-            let o = trial.observe();
-            let observation = [o[0], o[1]];
+            let observation = trial.observe();
             let (time, joints, head, heading) = (
                 trial.time(),
                 trial.joint_angles(),

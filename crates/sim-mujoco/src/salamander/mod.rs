@@ -34,6 +34,38 @@ pub const OBSERVATION: [Channel; 2] = [
         kind: ChannelKind::Flag,
     },
 ];
+/// [`OBSERVATION`] and the mean of the two eyes' readings, `(left + right) / 2` m: it tells
+/// a corner (both eyes near a wall, their difference near 0) from open water (both clear).
+pub const OBSERVATION_WITH_MEAN: [Channel; 3] = [
+    OBSERVATION[0],
+    OBSERVATION[1],
+    Channel {
+        name: "proximity_mean",
+        kind: ChannelKind::Range,
+    },
+];
+
+/// What the salamander observes (`[world] observation`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Observation {
+    /// The paper's [`OBSERVATION`]: the eyes' difference and the swimming mode.
+    #[default]
+    Difference,
+    /// [`OBSERVATION_WITH_MEAN`]: also the eyes' mean reading (this project's extension).
+    DifferenceAndMean,
+}
+
+impl Observation {
+    /// The channels [`World::observe`] returns.
+    pub fn channels(self) -> &'static [Channel] {
+        match self {
+            Observation::Difference => &OBSERVATION,
+            Observation::DifferenceAndMean => &OBSERVATION_WITH_MEAN,
+        }
+    }
+}
+
 /// Action channel names, in [`World::command`] order.
 pub const ACTION_CHANNELS: [&str; 10] = [
     "spine_1", "spine_2", "spine_3", "spine_4", "spine_5", "spine_6", "leg_1", "leg_2", "leg_3",
@@ -87,6 +119,7 @@ pub struct SalamanderWorld {
     source: PathBuf,
     substeps: usize,
     eye_rays: usize,
+    observation: Observation,
 }
 
 /// One eye's rays: where each reading lives and its weight in the eye's reading.
@@ -228,7 +261,19 @@ impl SalamanderWorld {
             source,
             substeps,
             eye_rays: 1,
+            observation: Observation::default(),
         })
+    }
+
+    /// Observes `observation` (the paper's by default).
+    pub fn with_observation(mut self, observation: Observation) -> Self {
+        self.observation = observation;
+        self
+    }
+
+    /// The channels a trial of this world observes.
+    pub fn observation_channels(&self) -> &'static [Channel] {
+        self.observation.channels()
     }
 
     /// Reads each eye from `rays` rays: 1 (its axis only) or all the model has (Webots's
@@ -517,7 +562,7 @@ impl SalamanderTrial<'_> {
 
 impl World for SalamanderTrial<'_> {
     fn observation_channels(&self) -> &'static [Channel] {
-        &OBSERVATION
+        self.world.observation_channels()
     }
 
     fn action_channels(&self) -> &'static [&'static str] {
@@ -525,7 +570,12 @@ impl World for SalamanderTrial<'_> {
     }
 
     fn observe(&self) -> Vec<f64> {
-        vec![self.proximity_diff(), f64::from(u8::from(self.swimming))]
+        let (l, r) = self.eyes();
+        let mut o = vec![r - l, f64::from(u8::from(self.swimming))];
+        if self.world.observation == Observation::DifferenceAndMean {
+            o.push(0.5 * (l + r));
+        }
+        o
     }
 
     /// Targets beyond the joint limits are clamped to them, as Webots's controller does.
