@@ -80,6 +80,10 @@ struct ExperimentArgs {
     /// Seed of the run (same as --set seed=S).
     #[arg(long)]
     seed: Option<u64>,
+    /// Run even if the run's estimated memory or physics steps exceed this machine (same as
+    /// --set allow_large_run=true).
+    #[arg(long)]
+    force: bool,
     #[command(flatten)]
     run: RunArgs,
 }
@@ -333,6 +337,9 @@ fn experiment(args: ExperimentArgs) -> Result<()> {
     }
     if let Some(seed) = args.seed {
         sets.push(format!("seed={seed}"));
+    }
+    if args.force {
+        sets.push("allow_large_run=true".to_owned());
     }
     let options = RunOptions {
         scenario,

@@ -479,6 +479,34 @@ fn every_bad_input_in_the_catalogue_is_refused_at_once_naming_where_it_is() {
             "reproduction.starts=[[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [100.0, 0.0, 0.0]]",
             "reproduction.starts",
         ),
+        // Every key within its range, but together beyond the machine: refused with the
+        // estimate before anything is swum.
+        case(
+            &[
+                "--scenario",
+                swim.to_str().unwrap(),
+                "--set",
+                "reproduction.random_starts=1000",
+                "--set",
+                "reproduction.duration=3600",
+            ],
+            &["swim.toml", "key `allow_large_run`", "GiB", "--force"],
+        ),
+        case(
+            &[
+                "--scenario",
+                tapping.to_str().unwrap(),
+                "--set",
+                "trials=10000",
+                "--set",
+                "demonstrator.taps=20",
+                "--set",
+                "demonstrator.dwell=60",
+                "--set",
+                "demonstrator.pause=60",
+            ],
+            &["double-tap.toml", "key `allow_large_run`", "--force"],
+        ),
         with_set(&swim, "criteria.cell=1e-9", "criteria.cell"),
         with_set(
             &swim,

@@ -3,6 +3,7 @@
 //! the key), resolves the paths it names, and returns a [`Plan`] that the runners consume:
 //! they never see TOML. Every key is documented in `docs/scenarios.md`.
 
+pub(crate) mod cost;
 mod file;
 mod hierarchy;
 pub(crate) mod swim;
@@ -77,6 +78,8 @@ pub(crate) struct Plan<E> {
     pub model: PathBuf,
     /// The experiment's own part.
     pub experiment: E,
+    /// Run even when the cost estimate exceeds the machine ([`cost::check`]).
+    pub allow_large_run: bool,
     /// The file as read, so that the checks that need the world ([`Plan::key_error`]) name
     /// the line and key as the load-time checks do.
     file: ConfigFile,
@@ -121,6 +124,7 @@ pub(crate) struct Common<'a> {
     pub seed: u64,
     pub hierarchy: &'a str,
     pub model: &'a str,
+    pub allow_large_run: bool,
 }
 
 /// Finds a scenario: an existing path as it is, otherwise `scenarios/<name>.toml`.
@@ -195,6 +199,7 @@ pub(crate) fn assemble<E>(file: ConfigFile, common: Common<'_>, experiment: E) -
         hierarchy_path,
         model: relative_to(&path, common.model),
         experiment,
+        allow_large_run: common.allow_large_run,
         resolved: file.text.clone(),
         path,
         file,

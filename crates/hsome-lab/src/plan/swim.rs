@@ -75,6 +75,8 @@ struct SwimFile {
     #[serde(default)]
     description: String,
     seed: u64,
+    #[serde(default)]
+    allow_large_run: bool,
     hierarchy: String,
     world: SwimWorldFile,
     #[serde(default)]
@@ -200,6 +202,7 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
         seed: f.seed,
         hierarchy: &f.hierarchy,
         model: &f.world.model,
+        allow_large_run: f.allow_large_run,
     };
     assemble(file, common, experiment)
 }
@@ -208,6 +211,7 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
 /// teacher's chunk against the CPG's period at the world's control period, and every start
 /// inside the pool by the world's own placement rule.
 pub(crate) fn check_world(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Result<()> {
+    super::cost::check(plan, super::cost::swim(plan, world)?)?;
     if let Err(e) = plan.experiment.teacher.check(world) {
         let key = match &e {
             SimError::InvalidParameter { name, .. } => match *name {

@@ -91,6 +91,8 @@ struct TappingFile {
     #[serde(default)]
     description: String,
     seed: u64,
+    #[serde(default)]
+    allow_large_run: bool,
     trials: usize,
     hierarchy: String,
     #[serde(default)]
@@ -333,6 +335,7 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<TappingPlan>> {
         seed: f.seed,
         hierarchy: &f.hierarchy,
         model: &f.world.model,
+        allow_large_run: f.allow_large_run,
     };
     assemble(file, common, experiment)
 }
@@ -340,6 +343,7 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<TappingPlan>> {
 /// The checks that need the world, made once it is loaded and before anything runs: every
 /// push names a body of the model (else it would fail each trial as if the arm diverged).
 pub(crate) fn check_world(plan: &Plan<TappingPlan>, world: &TappingWorld) -> Result<()> {
+    super::cost::check(plan, super::cost::tapping(plan, world)?)?;
     for (i, p) in plan.experiment.reproduction.push.iter().enumerate() {
         if let Err(e) = world.check_body(&p.body) {
             return Err(plan.key_error(
