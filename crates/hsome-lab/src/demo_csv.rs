@@ -65,7 +65,15 @@ pub fn read(path: &Path) -> Result<TrainingSet> {
 }
 
 /// Reads the `obs.<name>` columns of a CSV in the order of `names`; other columns are ignored.
-pub fn read_observations(path: &Path, names: &[String]) -> Result<Vec<Vec<f64>>> {
+/// One row of `hsome recall`'s input: its episode (the `demo` column, when the file has
+/// one) and the model's observation values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObservationRow {
+    pub episode: Option<String>,
+    pub values: Vec<f64>,
+}
+
+pub fn read_observations(path: &Path, names: &[String]) -> Result<Vec<ObservationRow>> {
     let mut reader = open(path)?;
     let header = reader
         .headers()
@@ -87,15 +95,17 @@ pub fn read_observations(path: &Path, names: &[String]) -> Result<Vec<Vec<f64>>>
                 })
         })
         .collect::<Result<_>>()?;
+    let demo = header.iter().position(|h| h.trim() == "demo");
     let mut rows = Vec::new();
     for record in reader.records() {
         let record = record.with_context(|| format!("{}: malformed CSV", path.display()))?;
         let line = line_of(&record);
-        let row = columns
+        let values = columns
             .iter()
             .map(|&c| number(path, line, &header[c], record.get(c).unwrap_or("")))
             .collect::<Result<_>>()?;
-        rows.push(row);
+        let episode = demo.map(|c| record.get(c).unwrap_or("").trim().to_owned());
+        rows.push(ObservationRow { episode, values });
     }
     if rows.is_empty() {
         bail!("{}: no observation rows", path.display());
@@ -357,7 +367,9 @@ mod tests {
         let path = tmp.path().join("o.csv");
         std::fs::write(&path, "t,obs.b,obs.a\n0,2,1\n1,4,3\n").unwrap();
         let rows = read_observations(&path, &["a".into(), "b".into()]).unwrap();
-        assert_eq!(rows, vec![vec![1.0, 2.0], vec![3.0, 4.0]]);
+        let values: Vec<Vec<f64>> = rows.iter().map(|r| r.values.clone()).collect();
+        assert_eq!(values, vec![vec![1.0, 2.0], vec![3.0, 4.0]]);
+        assert!(rows.iter().all(|r| r.episode.is_none()));
         let err = read_observations(&path, &["c".into()])
             .unwrap_err()
             .to_string();

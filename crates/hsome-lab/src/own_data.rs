@@ -67,15 +67,29 @@ pub fn recall(
         .with_context(|| format!("the observations for {}", model.display()))?;
     let mut recall = Recall::new(&hierarchy, config)?;
     let mut table = csv::Writer::from_writer(Vec::new());
-    let mut header = vec!["step".to_owned(), "node".to_owned()];
+    let episodes = rows.iter().any(|r| r.episode.is_some());
+    let mut header = Vec::new();
+    if episodes {
+        header.push("demo".to_owned());
+    }
+    header.extend(["step".to_owned(), "node".to_owned()]);
     header.extend(hierarchy.action_names().iter().map(|n| format!("act.{n}")));
     header.extend(["im", "hm", "dr", "ap"].map(String::from));
     table.write_record(&header)?;
     for (t, observation) in rows.iter().enumerate() {
+        // Each episode (a new value of the `demo` column) is its own reproduction: the
+        // short-term memory starts empty, as in the experiments' trials.
+        if t > 0 && observation.episode != rows[t - 1].episode {
+            recall.reset();
+        }
         let step = recall
-            .step(observation)
+            .step(&observation.values)
             .with_context(|| format!("{}: observation row {}", observations.display(), t + 1))?;
-        let mut row = vec![t.to_string(), step.winner.to_string()];
+        let mut row = Vec::new();
+        if let Some(e) = &observation.episode {
+            row.push(e.clone());
+        }
+        row.extend([step.step.to_string(), step.winner.to_string()]);
         row.extend(step.command.iter().map(f64::to_string));
         row.extend(
             [

@@ -73,10 +73,55 @@ fn replay(dir: &Path, model: &Path, observations: &Path, weights: &str) -> Vec<f
     );
     let text = std::fs::read_to_string(&replay).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("step,node,act.dx,im,hm,dr,ap"));
+    let header = lines.next().unwrap();
+    // A `demo` column in the observations is carried into the replay, first.
+    let with_demo = std::fs::read_to_string(observations)
+        .unwrap()
+        .starts_with("demo,");
+    let want = if with_demo {
+        "demo,step,node,act.dx,im,hm,dr,ap"
+    } else {
+        "step,node,act.dx,im,hm,dr,ap"
+    };
+    assert_eq!(header, want);
+    let column = header.split(',').position(|h| h == "act.dx").unwrap();
     lines
-        .map(|l| l.split(',').nth(2).unwrap().parse::<f64>().unwrap().round())
+        .map(|l| {
+            l.split(',')
+                .nth(column)
+                .unwrap()
+                .parse::<f64>()
+                .unwrap()
+                .round()
+        })
         .collect()
+}
+
+#[test]
+fn each_episode_of_the_observations_starts_with_an_empty_memory() {
+    // Two episodes of the chain in one file: each new `demo` value is a new reproduction,
+    // so the second gives back the demonstration as the first does.
+    let tmp = tempfile::tempdir().unwrap();
+    let (_, model) = trained(tmp.path());
+    let second = CHAIN.lines().skip(1).map(|l| format!("1{}\n", &l[1..]));
+    let two: String = CHAIN
+        .lines()
+        .map(|l| format!("{l}\n"))
+        .chain(second)
+        .collect();
+    let episodes = tmp.path().join("two.csv");
+    std::fs::write(&episodes, &two).unwrap();
+    let twice: Vec<f64> = DEMONSTRATED.iter().chain(&DEMONSTRATED).copied().collect();
+    assert_eq!(replay(tmp.path(), &model, &episodes, "0.1,0.9,0"), twice);
+    // Ablation: the same rows as one episode (no `demo` column) carry the first half's
+    // history into the second, and the second half goes wrong.
+    let one: String = two
+        .lines()
+        .map(|l| format!("{}\n", l.split_once(',').unwrap().1))
+        .collect();
+    let single = tmp.path().join("one.csv");
+    std::fs::write(&single, one).unwrap();
+    assert_ne!(replay(tmp.path(), &model, &single, "0.1,0.9,0"), twice);
 }
 
 #[test]
