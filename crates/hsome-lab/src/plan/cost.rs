@@ -5,10 +5,9 @@
 //! `allow_large_run = true` (`hsome experiment --force`).
 
 use anyhow::Result;
-use sim_mujoco::World;
 use sim_mujoco::demonstrator::{SwimStep, TapRecord};
 use sim_mujoco::salamander::SalamanderWorld;
-use sim_mujoco::tapping::{TappingPose, TappingWorld};
+use sim_mujoco::tapping::TappingWorld;
 
 use super::{Plan, SwimPlan, TappingPlan};
 use crate::trace::{SwimRow, TraceRow};
@@ -33,7 +32,7 @@ const ROW_HEAP: f64 = 64.0;
 pub(crate) fn tapping(plan: &Plan<TappingPlan>, world: &TappingWorld) -> Result<Cost> {
     let e = &plan.experiment;
     let t = &e.teacher;
-    let period = world.trial(TappingPose::Retract).control_period();
+    let period = world.control_period();
     let segments = t.taps as f64 * (t.approach + t.dwell + t.retract + t.pause);
     let demo_seconds = (t.settle + segments + t.to_rest + t.hold_rest) * (1.0 + t.timing_jitter);
     let demo_steps = demo_seconds / period;
@@ -53,7 +52,7 @@ pub(crate) fn tapping(plan: &Plan<TappingPlan>, world: &TappingWorld) -> Result<
 /// The swim: the teacher's logs and, per trial, four swims traced every control period.
 pub(crate) fn swim(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Result<Cost> {
     let e = &plan.experiment;
-    let period = world.trial()?.control_period();
+    let period = world.control_period();
     let demo_steps = e.teacher.swims as f64 * e.teacher.duration / period;
     let trials = (e.starts.len() + e.random_starts) as f64;
     let swim_steps = trials * 4.0 * e.duration / period;

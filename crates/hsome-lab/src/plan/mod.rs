@@ -62,8 +62,6 @@ impl From<SelectionWeights> for Weights {
 pub(crate) struct Plan<E> {
     /// The scenario's name (its file stem).
     pub name: String,
-    /// The scenario file.
-    pub path: PathBuf,
     /// Its text with the overrides applied: what the run folder stores as `scenario.toml`.
     pub resolved: String,
     /// One line saying what the scenario shows.
@@ -201,7 +199,6 @@ pub(crate) fn assemble<E>(file: ConfigFile, common: Common<'_>, experiment: E) -
         experiment,
         allow_large_run: common.allow_large_run,
         resolved: file.text.clone(),
-        path,
         file,
     })
 }

@@ -7,7 +7,7 @@ use hsome_core::{HistoricalMatch, RecallConfig};
 use serde::{Deserialize, Serialize};
 use sim_mujoco::SimError;
 use sim_mujoco::demonstrator::SwimTeacher;
-use sim_mujoco::salamander::{Observation, SalamanderWorld};
+use sim_mujoco::salamander::{EYE_RAYS, Observation, SalamanderWorld};
 
 /// What a swim trial must achieve relative to the CPG baseline from the same start.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -98,7 +98,7 @@ struct SwimWorldFile {
 }
 
 fn default_eye_rays() -> usize {
-    sim_mujoco::salamander::EYE_RAYS
+    EYE_RAYS
 }
 
 #[derive(Debug, Deserialize)]
@@ -155,12 +155,12 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
     if let Some(t) = r.reprime_threshold {
         check.positive_within("reproduction.reprime_threshold", t, 1e6, "")?;
     }
-    if !matches!(f.world.eye_rays, 1 | 6) {
+    if !matches!(f.world.eye_rays, 1 | EYE_RAYS) {
         return Err(file
             .key_error(
                 "world.eye_rays",
                 format!(
-                    "rays per eye: 1 (the eye's axis) or 6 (Webots's cone), got {}",
+                    "rays per eye: 1 (the eye's axis) or {EYE_RAYS} (Webots's cone), got {}",
                     f.world.eye_rays
                 ),
             )

@@ -107,12 +107,13 @@ pub fn starts(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Result<Vec<[f64
                 ]
             })
             .find(|&[x, y, yaw]| world.fits(x, y, yaw, RANDOM_START_CLEARANCE))
-            .with_context(|| {
-                format!(
-                    "{}: key `reproduction.random_starts`: no placement {RANDOM_START_CLEARANCE} \
-                     m from the walls of the pool x [{x0}, {x1}], y [{y0}, {y1}] in \
-                     {ATTEMPTS} draws",
-                    plan.path.display()
+            .ok_or_else(|| {
+                plan.key_error(
+                    "reproduction.random_starts",
+                    format!(
+                        "no placement {RANDOM_START_CLEARANCE} m from the walls of the pool \
+                         x [{x0}, {x1}], y [{y0}, {y1}] in {ATTEMPTS} draws"
+                    ),
                 )
             })?;
         out.push(start);
@@ -156,7 +157,7 @@ pub fn run(
         Ok((training, hierarchy))
     })?;
 
-    let control_period = world.trial()?.control_period();
+    let control_period = world.control_period();
     let steps = (s.duration / control_period).round() as usize;
     let starts = &starts(plan, world)?;
     let jobs: Vec<(usize, Swimmer)> = (0..starts.len())

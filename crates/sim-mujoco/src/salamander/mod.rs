@@ -336,6 +336,11 @@ impl SalamanderWorld {
         self.substeps
     }
 
+    /// How long each command is held, s: [`Self::substeps`] physics steps.
+    pub fn control_period(&self) -> f64 {
+        self.substeps as f64 * self.model.ffi().opt.timestep
+    }
+
     fn names(&self) -> Names<'_> {
         Names::new(&self.model, &self.source.display().to_string())
     }
@@ -611,6 +616,6 @@ impl World for SalamanderTrial<'_> {
     }
 
     fn control_period(&self) -> f64 {
-        self.world.substeps as f64 * self.world.model.ffi().opt.timestep
+        self.world.control_period()
     }
 }

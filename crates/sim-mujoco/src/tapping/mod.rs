@@ -199,6 +199,11 @@ impl TappingWorld {
         self.substeps
     }
 
+    /// How long each command is held, s: [`Self::substeps`] physics steps.
+    pub fn control_period(&self) -> f64 {
+        self.substeps as f64 * self.model.ffi().opt.timestep
+    }
+
     /// Taxel grid shape: (rings along the arm, columns around it).
     pub fn taxel_grid(&self) -> (usize, usize) {
         (self.ids.rings, self.ids.columns)
@@ -436,6 +441,6 @@ impl World for TappingTrial<'_> {
     }
 
     fn control_period(&self) -> f64 {
-        self.world.substeps as f64 * self.world.model.ffi().opt.timestep
+        self.world.control_period()
     }
 }
