@@ -116,3 +116,78 @@ pub fn run(options: &RunOptions) -> Result<Finished> {
         criteria_met: written.criteria_met,
     })
 }
+
+/// What `hsome rerun` found: the new run, and whether its `summary.json` equals the
+/// original's byte for byte.
+#[derive(Debug)]
+pub struct Rerun {
+    pub finished: Finished,
+    /// The first line where the two `summary.json` differ (line number, original, rerun),
+    /// or `None` when they are identical.
+    pub difference: Option<(usize, String, String)>,
+}
+
+/// Runs a finished run folder's own `scenario.toml` again, into `options.out` (or a new
+/// timestamped folder), and compares the two `summary.json`.
+pub fn rerun(folder: &Path, options: &RunOptions) -> Result<Rerun> {
+    let scenario = folder.join("scenario.toml");
+    let summary = folder.join("summary.json");
+    for (file, what) in [(&scenario, "its scenario"), (&summary, "its summary")] {
+        if !file.is_file() {
+            anyhow::bail!(
+                "{}: not a finished run folder ({} {} is missing)",
+                folder.display(),
+                what,
+                file.display()
+            );
+        }
+    }
+    let original = std::fs::read_to_string(&summary)
+        .with_context(|| format!("reading {}", summary.display()))?;
+    let finished = run(&RunOptions {
+        scenario: scenario.display().to_string(),
+        ..options.clone()
+    })?;
+    let again_path = finished.folder.join("summary.json");
+    let again = std::fs::read_to_string(&again_path)
+        .with_context(|| format!("reading {}", again_path.display()))?;
+    Ok(Rerun {
+        difference: first_difference(&original, &again),
+        finished,
+    })
+}
+
+/// The first line (1-based) where two texts differ, with both lines; a missing line is "".
+fn first_difference(a: &str, b: &str) -> Option<(usize, String, String)> {
+    if a == b {
+        return None;
+    }
+    let (mut left, mut right) = (a.lines(), b.lines());
+    (1..).find_map(|n| match (left.next(), right.next()) {
+        (None, None) => Some((n, String::new(), "(only line endings differ)".to_owned())),
+        (l, r) if l != r => Some((
+            n,
+            l.unwrap_or_default().to_owned(),
+            r.unwrap_or_default().to_owned(),
+        )),
+        _ => None,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::first_difference;
+
+    #[test]
+    fn the_first_differing_line_is_found() {
+        assert_eq!(first_difference("a\nb\n", "a\nb\n"), None);
+        assert_eq!(
+            first_difference("a\nb\nc", "a\nx\nc"),
+            Some((2, "b".into(), "x".into()))
+        );
+        assert_eq!(
+            first_difference("a\n", "a\nb\n"),
+            Some((2, String::new(), "b".into()))
+        );
+    }
+}

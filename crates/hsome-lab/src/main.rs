@@ -24,6 +24,9 @@ struct Cli {
 enum Command {
     /// Run one of the paper's experiments from a scenario file (double-tap, single-tap, swim).
     Experiment(ExperimentArgs),
+    /// Run a finished run folder's own scenario again and check that its summary.json is
+    /// reproduced byte for byte.
+    Rerun(RerunArgs),
     /// Run a scenario for several selection weights and seeds; tabulate what each gave.
     Sweep(SweepArgs),
     /// Search a tapping scenario's selection weights for the best worst-seed success, and
@@ -84,8 +87,26 @@ struct ExperimentArgs {
     /// --set allow_large_run=true).
     #[arg(long)]
     force: bool,
+    /// Exit with 0 even when the scenario's [criteria] are not met (default: exit code 3).
+    #[arg(long)]
+    no_criteria_exit: bool,
     #[command(flatten)]
     run: RunArgs,
+}
+
+#[derive(Debug, Args)]
+struct RerunArgs {
+    /// A finished run folder (it holds scenario.toml and summary.json).
+    folder: PathBuf,
+    /// The new run's folder (must not exist); default a new timestamped folder under runs/.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads for the trials (default: one per core). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress bars.
+    #[arg(long)]
+    quiet: bool,
 }
 
 /// What every command that runs scenarios takes.
@@ -242,9 +263,14 @@ struct SomArgs {
     precision: String,
 }
 
+/// The run finished and wrote its folder, but the scenario's `[criteria]` were not met.
+const CRITERIA_NOT_MET: u8 = 3;
+/// `hsome rerun` finished, but its `summary.json` differs from the original's.
+const NOT_REPRODUCED: u8 = 4;
+
 fn main() -> ExitCode {
     match run(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(err) => {
             eprintln!("hsome: error: {}", hsome_lab::error_text(&err));
             ExitCode::FAILURE
@@ -252,9 +278,10 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(cli: Cli) -> Result<()> {
-    match cli.command {
-        Command::Experiment(args) => experiment(args),
+fn run(cli: Cli) -> Result<ExitCode> {
+    let done = match cli.command {
+        Command::Experiment(args) => return experiment(args),
+        Command::Rerun(args) => return rerun(args),
         Command::Sweep(args) => sweep(args),
         Command::Tune(args) => tune(args),
         Command::Train { config, demos, out } => {
@@ -322,10 +349,11 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-    }
+    };
+    done.map(|()| ExitCode::SUCCESS)
 }
 
-fn experiment(args: ExperimentArgs) -> Result<()> {
+fn experiment(args: ExperimentArgs) -> Result<ExitCode> {
     let scenario = match (args.scenario, args.scenario_path) {
         (_, Some(path)) => path.display().to_string(),
         (Some(name), None) => name,
@@ -352,10 +380,47 @@ fn experiment(args: ExperimentArgs) -> Result<()> {
     let finished = experiment::run(&options)?;
     println!("{}", finished.table);
     println!("run folder: {}", finished.folder.display());
-    if !finished.criteria_met {
-        println!("the scenario's [criteria] were not met");
+    if finished.criteria_met || args.no_criteria_exit {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        eprintln!(
+            "hsome: the scenario's [criteria] were not met (exit code {CRITERIA_NOT_MET}; \
+             --no-criteria-exit exits with 0)"
+        );
+        Ok(ExitCode::from(CRITERIA_NOT_MET))
     }
-    Ok(())
+}
+
+fn rerun(args: RerunArgs) -> Result<ExitCode> {
+    check_threads(args.threads)?;
+    let options = RunOptions {
+        scenario: String::new(),
+        overrides: Vec::new(),
+        out: args.out,
+        runs: PathBuf::from("runs"),
+        threads: args.threads,
+        progress: Progress::new(args.quiet),
+    };
+    let rerun = experiment::rerun(&args.folder, &options)?;
+    println!("{}", rerun.finished.table);
+    println!("run folder: {}", rerun.finished.folder.display());
+    match rerun.difference {
+        None => {
+            println!(
+                "reproduced: summary.json is identical to {}'s",
+                args.folder.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Some((line, original, again)) => {
+            eprintln!(
+                "hsome: not reproduced: summary.json differs from {}'s at line {line}:\n  \
+                 original: {original}\n  rerun:    {again}",
+                args.folder.display()
+            );
+            Ok(ExitCode::from(NOT_REPRODUCED))
+        }
+    }
 }
 
 fn tune(args: TuneArgs) -> Result<()> {

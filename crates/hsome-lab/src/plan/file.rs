@@ -5,7 +5,7 @@ use serde::de::DeserializeOwned;
 use std::fmt;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
-use toml_edit::{Document, DocumentMut, Item, Table, Value};
+use toml_edit::{Document, Item, Table, Value};
 
 /// A `--set key.path=value` override of one scenario key.
 #[derive(Debug, Clone)]
@@ -42,6 +42,20 @@ impl Override {
 
     pub fn key(&self) -> String {
         self.path.join(".")
+    }
+
+    /// This override with `prefix.` taken off its key, if its key lies below `prefix`
+    /// (`hierarchy.bottom.rows=10` within `hierarchy` sets `bottom.rows`). It keeps the text
+    /// that was typed, which errors quote.
+    pub fn within(&self, prefix: &str) -> Option<Override> {
+        match self.path.split_first() {
+            Some((first, rest)) if first == prefix && !rest.is_empty() => Some(Override {
+                path: rest.to_vec(),
+                raw: self.raw.clone(),
+                value: self.value.clone(),
+            }),
+            _ => None,
+        }
     }
 }
 
@@ -88,6 +102,8 @@ pub struct ConfigFile {
     pub text: String,
     /// Keeps the spans of every key, which `DocumentMut` drops.
     doc: Document<String>,
+    /// The file as written, before the overrides.
+    written: Document<String>,
     overrides: Vec<Override>,
 }
 
@@ -105,7 +121,7 @@ impl ConfigFile {
     }
 
     pub fn from_text(path: &Path, text: &str, overrides: &[Override]) -> Result<Self, ConfigError> {
-        let mut doc: DocumentMut = text.parse().map_err(|err: toml_edit::TomlError| {
+        let written = Document::parse(text.to_owned()).map_err(|err: toml_edit::TomlError| {
             let (line, column) = err.span().map_or((1, 1), |s| line_column(text, s.start));
             ConfigError {
                 file: path.to_path_buf(),
@@ -114,6 +130,7 @@ impl ConfigFile {
                 message: format!("invalid TOML: {}", err.message().trim()),
             }
         })?;
+        let mut doc = written.clone().into_mut();
         for o in overrides {
             set(doc.as_table_mut(), &o.path, o.value.clone()).map_err(|message| ConfigError {
                 file: path.to_path_buf(),
@@ -139,6 +156,7 @@ impl ConfigFile {
             path: path.to_path_buf(),
             text: resolved,
             doc,
+            written,
             overrides: overrides.to_vec(),
         })
     }
@@ -173,6 +191,28 @@ impl ConfigFile {
         }
     }
 
+    /// Whether an override sets `key`.
+    pub fn overridden(&self, key: &str) -> bool {
+        self.overrides.iter().any(|o| o.key() == key)
+    }
+
+    /// The count the file as written (before the overrides) gives at `key`: an integer's
+    /// value or an array's length; `None` if it has no such key.
+    pub fn written_count(&self, key: &str) -> Option<usize> {
+        let path: Vec<&str> = key.split('.').collect();
+        let (last, parents) = path.split_last()?;
+        let mut table: &dyn toml_edit::TableLike = self.written.as_table();
+        for key in parents {
+            table = table.get(key)?.as_table_like()?;
+        }
+        let item = table.get(last)?;
+        match (item.as_integer(), item.as_array()) {
+            (Some(n), _) => usize::try_from(n).ok(),
+            (None, Some(array)) => Some(array.len()),
+            (None, None) => None,
+        }
+    }
+
     /// The string value of a top-level key, if the file has one.
     pub fn top_level_str(&self, key: &str) -> Option<&str> {
         self.doc.as_table().get(key).and_then(Item::as_str)
@@ -181,7 +221,7 @@ impl ConfigFile {
     fn origin_of(&self, span: Range<usize>) -> Origin {
         for o in &self.overrides {
             let path: Vec<&str> = o.path.iter().map(String::as_str).collect();
-            if let Some(s) = self.span_of(&path)
+            if let Some(s) = self.entry_span(&path)
                 && s.start <= span.start
                 && span.start < s.end.max(s.start + 1)
             {
@@ -192,14 +232,29 @@ impl ConfigFile {
         Origin::File { line, column }
     }
 
+    /// The span of a key and its value together (an unknown key is blamed on the key, a
+    /// bad value on the value).
+    fn entry_span(&self, path: &[&str]) -> Option<Range<usize>> {
+        let (key, item) = self.entry(path)?;
+        match (key.span(), item.span()) {
+            (Some(k), Some(v)) => Some(k.start.min(v.start)..k.end.max(v.end)),
+            (k, v) => k.or(v),
+        }
+    }
+
+    /// The span of a key's value (of the key, for a table).
     fn span_of(&self, path: &[&str]) -> Option<Range<usize>> {
+        let (key, item) = self.entry(path)?;
+        item.span().or_else(|| key.span())
+    }
+
+    fn entry(&self, path: &[&str]) -> Option<(&toml_edit::Key, &Item)> {
         let (last, parents) = path.split_last()?;
         let mut table: &dyn toml_edit::TableLike = self.doc.as_table();
         for key in parents {
             table = table.get(key)?.as_table_like()?;
         }
-        let (key, item) = table.get_key_value(last)?;
-        item.span().or_else(|| key.span())
+        table.get_key_value(last)
     }
 }
 
@@ -215,7 +270,10 @@ fn set(table: &mut Table, path: &[String], value: Value) -> Result<(), String> {
             .ok_or_else(|| format!("`{key}` is a value, not a table"))?;
     }
     match here.get_mut(last) {
-        Some(item) if item.is_table_like() => Err(format!("`{last}` is a table, not a value")),
+        // An inline table (`weights = { ... }`) is a value and may be replaced by another.
+        Some(item) if item.is_table() || (item.is_inline_table() && !value.is_inline_table()) => {
+            Err(format!("`{last}` is a table, not a value"))
+        }
         Some(item) => {
             // Keep the original key's decoration (comments) while replacing the value.
             let decor = item.as_value().map(|v| v.decor().clone());
@@ -327,6 +385,17 @@ mod tests {
     }
 
     #[test]
+    fn an_unknown_key_from_an_override_is_blamed_on_the_override() {
+        let err = read(TEXT, &["demonstrator.tapz=3"]).unwrap_err();
+        assert_eq!(
+            err.origin,
+            Origin::Override("demonstrator.tapz=3".into()),
+            "{err}"
+        );
+        assert!(err.message.contains("unknown field `tapz`"), "{err}");
+    }
+
+    #[test]
     fn key_error_points_at_the_value() {
         let file = ConfigFile::from_text(Path::new("s.toml"), TEXT, &[]).unwrap();
         let err = file.key_error("demonstrator.taps", "must be at least 1");
@@ -334,6 +403,32 @@ mod tests {
             err.to_string(),
             "s.toml:5:8: key `demonstrator.taps`: must be at least 1"
         );
+    }
+
+    #[test]
+    fn an_inline_table_is_replaced_by_an_inline_table() {
+        let text = "[r]\nw = { a = 1, b = 2 }\n";
+        let sets = [Override::parse("r.w={ a = 3, b = 4 }").unwrap()];
+        let file = ConfigFile::from_text(Path::new("s.toml"), text, &sets).unwrap();
+        assert!(file.text.contains("a = 3, b = 4"), "{}", file.text);
+        let scalar = [Override::parse("r.w=3").unwrap()];
+        let err = ConfigFile::from_text(Path::new("s.toml"), text, &scalar).unwrap_err();
+        assert!(err.message.contains("is a table"), "{err}");
+    }
+
+    #[test]
+    fn an_override_below_a_prefix_loses_the_prefix_and_keeps_its_text() {
+        let o = Override::parse("hierarchy.bottom.rows=10").unwrap();
+        let inner = o.within("hierarchy").unwrap();
+        assert_eq!(inner.key(), "bottom.rows");
+        assert_eq!(inner.raw, "hierarchy.bottom.rows=10");
+        assert!(
+            Override::parse("hierarchy=x.toml")
+                .unwrap()
+                .within("hierarchy")
+                .is_none()
+        );
+        assert!(o.within("bottom").is_none());
     }
 
     #[test]

@@ -78,12 +78,36 @@ pub(crate) struct Plan<E> {
     pub experiment: E,
     /// Run even when the cost estimate exceeds the machine ([`cost::check`]).
     pub allow_large_run: bool,
+    /// How the success criterion was scaled to fewer trials than written for, if it was.
+    pub scaled_from: Option<ScaledFrom>,
     /// The file as read, so that the checks that need the world ([`Plan::key_error`]) name
     /// the line and key as the load-time checks do.
     file: ConfigFile,
 }
 
 impl<E> Plan<E> {
+    /// The scenario as a run folder stores it beside copies of its hierarchy configuration
+    /// and model: the resolved text, with its `name`, its success criterion as run, and
+    /// `hierarchy` and `world.model` naming those copies (paths relative to the folder), so
+    /// the folder runs again as it is.
+    pub(crate) fn self_contained(&self, hierarchy: &str, model: &str) -> Result<String> {
+        let quoted = |s: &str| toml_edit::Value::from(s).to_string();
+        let mut sets = vec![
+            format!("name={}", quoted(&self.name)),
+            format!("{HIERARCHY_KEY}={}", quoted(hierarchy)),
+            format!("world.model={}", quoted(model)),
+        ];
+        // The criterion as run, which the folder's own trial count no longer scales.
+        if let Some(scaled) = self.scaled_from {
+            sets.push(format!("criteria.min_success={}", scaled.scaled));
+        }
+        let overrides = sets
+            .iter()
+            .map(|text| Override::parse(text).map_err(anyhow::Error::msg))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(ConfigFile::from_text(&self.file.path, &self.resolved, &overrides)?.text)
+    }
+
     /// An error about `key` of the scenario, located like every load-time error: for the
     /// checks that need the loaded world (a push's body, a swim start inside the pool).
     pub(crate) fn key_error(&self, key: &str, message: impl Into<String>) -> anyhow::Error {
@@ -118,6 +142,7 @@ pub(crate) struct WorldFile {
 
 /// The keys every scenario has, as the file writes them.
 pub(crate) struct Common<'a> {
+    pub name: Option<&'a str>,
     pub description: &'a str,
     pub seed: u64,
     pub hierarchy: &'a str,
@@ -134,9 +159,7 @@ pub(crate) fn locate(name_or_path: &str) -> Result<PathBuf> {
     let file = format!("{name_or_path}.toml");
     let candidates = [
         PathBuf::from("scenarios").join(&file),
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../scenarios")
-            .join(&file),
+        project_scenarios().join(&file),
     ];
     match candidates.iter().find(|p| p.is_file()) {
         Some(found) => Ok(found.clone()),
@@ -148,22 +171,41 @@ pub(crate) fn locate(name_or_path: &str) -> Result<PathBuf> {
     }
 }
 
-/// Reads, overrides and checks a scenario file.
-pub(crate) fn load(path: &Path, overrides: &[Override]) -> Result<AnyPlan> {
-    from_file(ConfigFile::read(path, overrides)?)
+/// The project's own `scenarios/` folder (where the binary was built).
+fn project_scenarios() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
 }
+
+/// Reads, overrides and checks a scenario file. Overrides of `hierarchy.<key>` apply to the
+/// hierarchy configuration the scenario names; the rest to the scenario.
+pub(crate) fn load(path: &Path, overrides: &[Override]) -> Result<AnyPlan> {
+    let (nested, own): (Vec<_>, Vec<_>) = overrides
+        .iter()
+        .cloned()
+        .partition(|o| o.within(HIERARCHY_KEY).is_some());
+    let nested: Vec<Override> = nested
+        .iter()
+        .filter_map(|o| o.within(HIERARCHY_KEY))
+        .collect();
+    from_file(ConfigFile::read(path, &own)?, &nested)
+}
+
+/// The scenario key naming the hierarchy configuration; `--set hierarchy.<key>=…` reaches
+/// into that file.
+const HIERARCHY_KEY: &str = "hierarchy";
 
 /// Checks a scenario's text as if read from `path` (paths in it resolve against `path`'s
 /// folder).
 #[cfg(test)]
 pub(crate) fn load_text(path: &Path, text: &str) -> Result<AnyPlan> {
-    from_file(ConfigFile::from_text(path, text, &[])?)
+    from_file(ConfigFile::from_text(path, text, &[])?, &[])
 }
 
-fn from_file(file: ConfigFile) -> Result<AnyPlan> {
+/// `hierarchy` holds the overrides of the hierarchy configuration, prefix removed.
+fn from_file(file: ConfigFile, hierarchy: &[Override]) -> Result<AnyPlan> {
     match file.top_level_str("experiment") {
-        Some("tapping") => Ok(AnyPlan::Tapping(Box::new(tapping::plan(file)?))),
-        Some("swim") => Ok(AnyPlan::Swim(Box::new(swim::plan(file)?))),
+        Some("tapping") => Ok(AnyPlan::Tapping(Box::new(tapping::plan(file, hierarchy)?))),
+        Some("swim") => Ok(AnyPlan::Swim(Box::new(swim::plan(file, hierarchy)?))),
         Some(other) => Err(file
             .key_error(
                 "experiment",
@@ -180,27 +222,87 @@ fn from_file(file: ConfigFile) -> Result<AnyPlan> {
 }
 
 /// The plan's common part around the experiment's own, with the hierarchy configuration
-/// read and the model's path resolved.
-pub(crate) fn assemble<E>(file: ConfigFile, common: Common<'_>, experiment: E) -> Result<Plan<E>> {
+/// read (with `hierarchy_sets` applied to it) and the model's path resolved.
+pub(crate) fn assemble<E>(
+    file: ConfigFile,
+    common: Common<'_>,
+    experiment: E,
+    hierarchy_sets: &[Override],
+) -> Result<Plan<E>> {
     let path = file.path.clone();
-    let hierarchy_path = relative_to(&path, common.hierarchy);
-    let hierarchy = load_hierarchy_config(&hierarchy_path, &[])
-        .with_context(|| format!("{}: the hierarchy it names", path.display()))?;
-    Ok(Plan {
-        name: path.file_stem().map_or_else(
+    let name = match common.name {
+        Some(name) => check_name(&file, name)?.to_owned(),
+        None => path.file_stem().map_or_else(
             || "scenario".to_owned(),
             |s| s.to_string_lossy().into_owned(),
         ),
+    };
+    let hierarchy_path = resolve_path(&file, HIERARCHY_KEY, common.hierarchy)?;
+    let hierarchy = load_hierarchy_config(&hierarchy_path, hierarchy_sets)
+        .with_context(|| format!("{}: the hierarchy it names", path.display()))?;
+    Ok(Plan {
+        name,
         description: common.description.to_owned(),
         seed: common.seed,
         hierarchy,
         hierarchy_path,
-        model: relative_to(&path, common.model),
+        model: resolve_path(&file, "world.model", common.model)?,
         experiment,
         allow_large_run: common.allow_large_run,
+        scaled_from: None,
         resolved: file.text.clone(),
         file,
     })
+}
+
+/// Longest scenario name.
+const MAX_NAME: usize = 100;
+
+/// A scenario's `name` becomes a folder name under `runs/`: letters, digits, `-`, `_` and
+/// `.`, not starting with a `.`.
+fn check_name<'a>(file: &ConfigFile, name: &'a str) -> Result<&'a str, ConfigError> {
+    let allowed = |c: char| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.');
+    if !name.is_empty()
+        && name.len() <= MAX_NAME
+        && !name.starts_with('.')
+        && name.chars().all(allowed)
+    {
+        Ok(name)
+    } else {
+        Err(file.key_error(
+            "name",
+            format!(
+                "`{name}`: expected 1 to {MAX_NAME} letters, digits, `-`, `_` or `.`, not \
+                 starting with `.` (it names the run's folder)"
+            ),
+        ))
+    }
+}
+
+/// Resolves a path that key `key` of a scenario names: beside the scenario file, or, when
+/// nothing is there, beside the project's own scenarios, so that a copy of one of them
+/// runs from any folder.
+fn resolve_path(file: &ConfigFile, key: &str, written: &str) -> Result<PathBuf, ConfigError> {
+    let beside = relative_to(&file.path, written);
+    if beside.exists() || Path::new(written).is_absolute() {
+        return Ok(beside);
+    }
+    let scenarios = project_scenarios();
+    let project = std::fs::canonicalize(&scenarios)
+        .unwrap_or(scenarios)
+        .join(written);
+    if project.exists() {
+        return Ok(project);
+    }
+    Err(file.key_error(
+        key,
+        format!(
+            "`{written}` does not exist: looked for {} (beside the scenario) and {} (beside \
+             the project's scenarios)",
+            beside.display(),
+            project.display()
+        ),
+    ))
 }
 
 /// The checks a plan's keys share; each error names the key and what was expected.
@@ -281,15 +383,59 @@ impl Checks<'_> {
             .map_err(|e| self.file.key_error("reproduction.weights", e.to_string()))
     }
 
-    /// `criteria.min_success` cannot exceed the trials there are.
-    pub fn min_success(&self, min: usize, trials: usize, what: &str) -> Result<usize, ConfigError> {
+    /// `criteria.min_success` for the `trials` run. When the overrides run fewer trials
+    /// than the file was written for (`written`) and leave `criteria.min_success` alone, it
+    /// is scaled in proportion, rounded up, and the scaling is reported: a quick look with
+    /// `--trials 2` needs no second override. Otherwise it cannot exceed the trials there
+    /// are.
+    pub fn min_success(
+        &self,
+        min: usize,
+        trials: usize,
+        written: usize,
+        what: &str,
+    ) -> Result<(usize, Option<ScaledFrom>), ConfigError> {
+        if trials < written && !self.file.overridden("criteria.min_success") {
+            let scaled = (min * trials).div_ceil(written);
+            let from = (scaled != min).then_some(ScaledFrom {
+                min_success: min,
+                trials: written,
+                scaled,
+            });
+            return Ok((scaled, from));
+        }
         if min > trials {
             Err(self.file.key_error(
                 "criteria.min_success",
                 format!("{min} successes cannot happen in {trials} {what}"),
             ))
         } else {
-            Ok(min)
+            Ok((min, None))
         }
+    }
+}
+
+/// The success criterion as the scenario wrote it, when fewer trials were run than it was
+/// written for and it was scaled to them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct ScaledFrom {
+    /// `criteria.min_success` as written.
+    pub min_success: usize,
+    /// The trials the scenario was written for.
+    pub trials: usize,
+    /// What `criteria.min_success` became.
+    pub scaled: usize,
+}
+
+impl ScaledFrom {
+    /// What the report says of it.
+    pub(crate) fn note(this: Option<&ScaledFrom>) -> String {
+        this.map_or_else(String::new, |s| {
+            format!(
+                " (scaled from {} of {}: fewer trials were run than the scenario was written \
+                 for)",
+                s.min_success, s.trials
+            )
+        })
     }
 }

@@ -1,6 +1,6 @@
 //! The swimming scenario: its file's keys and the plan they make.
 
-use super::file::ConfigFile;
+use super::file::{ConfigFile, Override};
 use super::{Checks, Common, ExperimentKind, Plan, Weights, assemble};
 use anyhow::Result;
 use hsome_core::{HistoricalMatch, RecallConfig};
@@ -73,6 +73,8 @@ struct SwimFile {
     #[allow(dead_code, reason = "read by `plan::load` to choose this file's shape")]
     experiment: ExperimentKind,
     #[serde(default)]
+    name: Option<String>,
+    #[serde(default)]
     description: String,
     seed: u64,
     #[serde(default)]
@@ -122,7 +124,7 @@ pub const RANDOM_START_CLEARANCE: f64 = 0.5;
 const MAX_SWIM_S: f64 = 3600.0;
 
 /// Checks every key of a swim file and builds its plan.
-pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
+pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<SwimPlan>> {
     let f: SwimFile = file.deserialize()?;
     let check = Checks { file: &file };
     let r = &f.reproduction;
@@ -172,7 +174,19 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
             .into());
     }
     let trials = r.starts.len() + r.random_starts;
-    check.min_success(c.min_success, trials, "trials (starts and random starts)")?;
+    let written = match (
+        file.written_count("reproduction.starts"),
+        file.written_count("reproduction.random_starts"),
+    ) {
+        (Some(starts), random) => starts + random.unwrap_or(0),
+        (None, _) => trials,
+    };
+    let (min_success, scaled_from) = check.min_success(
+        c.min_success,
+        trials,
+        written,
+        "trials (starts and random starts)",
+    )?;
     let t = &f.demonstrator;
     check.count("demonstrator.chunk", t.chunk, 1, 10_000)?;
     check.count("demonstrator.count", t.count, 1, 1000)?;
@@ -195,16 +209,22 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
         random_starts: r.random_starts,
         eye_rays: f.world.eye_rays,
         observation: f.world.observation,
-        criteria: c.clone(),
+        criteria: SwimCriteria {
+            min_success,
+            ..c.clone()
+        },
     };
     let common = Common {
+        name: f.name.as_deref(),
         description: &f.description,
         seed: f.seed,
         hierarchy: &f.hierarchy,
         model: &f.world.model,
         allow_large_run: f.allow_large_run,
     };
-    assemble(file, common, experiment)
+    let mut plan = assemble(file, common, experiment, hierarchy)?;
+    plan.scaled_from = scaled_from;
+    Ok(plan)
 }
 
 /// The checks that need the world, made once it is loaded and before anything is swum: the

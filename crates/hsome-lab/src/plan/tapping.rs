@@ -1,6 +1,6 @@
 //! The tapping scenario: its file's keys and the plan they make.
 
-use super::file::ConfigFile;
+use super::file::{ConfigFile, Override};
 use super::{Checks, Common, ExperimentKind, Plan, Weights, WorldFile, assemble};
 use anyhow::Result;
 use hsome_core::{HistoricalMatch, RecallConfig, RewardScope};
@@ -89,6 +89,8 @@ struct TappingFile {
     #[allow(dead_code, reason = "read by `plan::load` to choose this file's shape")]
     experiment: ExperimentKind,
     #[serde(default)]
+    name: Option<String>,
+    #[serde(default)]
     description: String,
     seed: u64,
     #[serde(default)]
@@ -145,7 +147,7 @@ const MAX_TAPS: usize = 20;
 const MAX_SEGMENT_S: f64 = 60.0;
 
 /// Checks every key of a tapping file and builds its plan.
-pub(super) fn plan(file: ConfigFile) -> Result<Plan<TappingPlan>> {
+pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<TappingPlan>> {
     let f: TappingFile = file.deserialize()?;
     let check = Checks { file: &file };
     let terminal = check.positive_within("reward.terminal", f.reward.terminal, 1e6, "")?;
@@ -281,7 +283,9 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<TappingPlan>> {
         (0.0, 3.2),
         " rad",
     )?;
-    check.min_success(f.criteria.min_success, trials, "trials")?;
+    let written = file.written_count("trials").unwrap_or(trials);
+    let (min_success, scaled_from) =
+        check.min_success(f.criteria.min_success, trials, written, "trials")?;
     check.count("reproduction.push", r.push.len(), 0, 1000)?;
     for p in &r.push {
         let fine = p.duration.is_finite()
@@ -328,16 +332,22 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<TappingPlan>> {
         teacher,
         recall,
         reproduction,
-        criteria: f.criteria.clone(),
+        criteria: TappingCriteria {
+            min_success,
+            ..f.criteria.clone()
+        },
     };
     let common = Common {
+        name: f.name.as_deref(),
         description: &f.description,
         seed: f.seed,
         hierarchy: &f.hierarchy,
         model: &f.world.model,
         allow_large_run: f.allow_large_run,
     };
-    assemble(file, common, experiment)
+    let mut plan = assemble(file, common, experiment, hierarchy)?;
+    plan.scaled_from = scaled_from;
+    Ok(plan)
 }
 
 /// The checks that need the world, made once it is loaded and before anything runs: every

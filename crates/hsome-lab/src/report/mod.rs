@@ -14,16 +14,29 @@ use crate::plan::Plan;
 use crate::run_folder::RunFolder;
 use plots::Figure;
 
-/// The scenario and hierarchy configuration as run, and the demonstrations.
+/// The run folder's copy of the hierarchy configuration as run.
+const HIERARCHY_FILE: &str = "hierarchy.toml";
+/// The run folder's copy of the world's model.
+const MODEL_FILE: &str = "model.xml";
+
+/// The inputs as run, so that the folder runs again as it is (`hsome rerun`): the
+/// scenario, naming the folder's copies of the hierarchy configuration (overrides applied)
+/// and of the model; and the demonstrations.
 pub(crate) fn write_inputs<E>(
     folder: &RunFolder,
     plan: &Plan<E>,
     demonstrations: &TrainingSet,
 ) -> Result<()> {
-    folder.write("scenario.toml", &plan.resolved)?;
+    folder.write(
+        "scenario.toml",
+        plan.self_contained(HIERARCHY_FILE, MODEL_FILE)?,
+    )?;
     let hierarchy =
         toml::to_string_pretty(&plan.hierarchy).context("writing the hierarchy configuration")?;
-    folder.write("hierarchy.toml", hierarchy)?;
+    folder.write(HIERARCHY_FILE, hierarchy)?;
+    let model = folder.path(MODEL_FILE);
+    std::fs::copy(&plan.model, &model)
+        .with_context(|| format!("copying {} to {}", plan.model.display(), model.display()))?;
     demo_csv::write(&folder.path("demonstrations.csv"), demonstrations)
 }
 

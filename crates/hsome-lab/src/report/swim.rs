@@ -11,7 +11,7 @@ use super::plots::{Figure, Line, Panel};
 use super::{Written, save_figures, write_inputs};
 use crate::metrics::swim::{Area, SwimTrialResult};
 use crate::plan::swim::SwimCriteria;
-use crate::plan::{Plan, SwimPlan, Weights};
+use crate::plan::{Plan, ScaledFrom, SwimPlan, Weights};
 use crate::run_folder::RunFolder;
 use crate::runner::swim::SwimRun;
 use crate::trace::SwimRow;
@@ -91,7 +91,7 @@ pub fn write(
     let simulated = s.duration * 2.0 * run.results.len() as f64;
     run.timing.write(folder, threads, simulated)?;
     let figures_md = save_figures(folder, &figures(run)?)?;
-    let table = table(&summary);
+    let table = table(&summary, plan.scaled_from.as_ref());
     let timing_md = run.timing.markdown(threads);
     folder.write(
         "report.md",
@@ -209,7 +209,7 @@ fn avoidance_table(s: &Summary<'_>) -> String {
     t
 }
 
-fn table(s: &Summary<'_>) -> String {
+fn table(s: &Summary<'_>, scaled: Option<&ScaledFrom>) -> String {
     let mut t = String::new();
     let _ = writeln!(
         t,
@@ -239,13 +239,14 @@ fn table(s: &Summary<'_>) -> String {
     });
     let _ = writeln!(
         t,
-        "\n{} of {} trials met the criteria (coverage >= {}× and speed >= {}× the CPG's, no stuck interval over {} s{contacts}); {} needed: {}.",
+        "\n{} of {} trials met the criteria (coverage >= {}× and speed >= {}× the CPG's, no stuck interval over {} s{contacts}); {} needed{}: {}.",
         s.success,
         s.trials,
         c.coverage_ratio,
         c.speed_ratio,
         c.max_stuck,
         c.min_success,
+        ScaledFrom::note(scaled),
         if s.criteria_met { "met" } else { "NOT met" }
     );
     t

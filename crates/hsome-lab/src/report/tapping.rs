@@ -12,7 +12,7 @@ use super::plots::{Figure, Line, Panel};
 use super::{Written, save_figures, write_inputs};
 use crate::metrics::tapping::{Outcome, TrialResult};
 use crate::plan::tapping::{Reward, TappingCriteria, Training};
-use crate::plan::{Plan, TappingPlan, Weights};
+use crate::plan::{Plan, ScaledFrom, TappingPlan, Weights};
 use crate::run_folder::RunFolder;
 use crate::runner::tapping::TappingRun;
 use crate::trace::TraceRow;
@@ -136,7 +136,7 @@ pub fn write(
         .sum();
     run.timing.write(folder, threads, simulated)?;
     let figures_md = save_figures(folder, &figures(run)?)?;
-    let table = outcome_table(&summary);
+    let table = outcome_table(&summary, plan.scaled_from.as_ref());
     let timing_md = run.timing.markdown(threads);
     folder.write(
         "report.md",
@@ -217,7 +217,7 @@ fn write_trace(
     Ok(())
 }
 
-fn outcome_table(s: &Summary<'_>) -> String {
+fn outcome_table(s: &Summary<'_>, scaled: Option<&ScaledFrom>) -> String {
     let mut t = String::new();
     let _ = writeln!(t, "| outcome | trials |\n|---|---|");
     for (name, n) in &s.outcomes {
@@ -225,7 +225,7 @@ fn outcome_table(s: &Summary<'_>) -> String {
     }
     let _ = writeln!(
         t,
-        "\n{} of {} trials met the criteria ({} taps, rest within {} rad{}); {} needed: {}.",
+        "\n{} of {} trials met the criteria ({} taps, rest within {} rad{}); {} needed{}: {}.",
         s.success,
         s.trials,
         s.criteria.taps,
@@ -236,6 +236,7 @@ fn outcome_table(s: &Summary<'_>) -> String {
             ""
         },
         s.criteria.min_success,
+        ScaledFrom::note(scaled),
         if s.criteria_met { "met" } else { "NOT met" }
     );
     let _ = writeln!(t, "tap counts: {:?}", s.tap_counts);
