@@ -6,6 +6,7 @@
 pub use crate::runner::progress;
 
 use crate::plan::{self, AnyPlan, Override, Plan};
+use crate::provenance::Provenance;
 use crate::report;
 use crate::run_folder::RunFolder;
 use crate::runner::{swim, tapping};
@@ -99,15 +100,17 @@ pub fn run(options: &RunOptions) -> Result<Finished> {
         None => RunFolder::create_timestamped(&options.runs, name)?,
     };
     let threads = pool.current_num_threads();
-    let result = pool.install(|| match &prepared {
-        Prepared::Tapping(t, world, secs) => {
-            let run = tapping::run(t, world, *secs, &options.progress)?;
-            report::tapping::write(&folder, t, &run, threads)
-        }
-        Prepared::Swim(s, world, secs) => {
-            let run = swim::run(s, world, *secs, &options.progress)?;
-            report::swim::write(&folder, s, &run, threads)
-        }
+    let result = write_provenance(&folder, threads).and_then(|()| {
+        pool.install(|| match &prepared {
+            Prepared::Tapping(t, world, secs) => {
+                let run = tapping::run(t, world, *secs, &options.progress)?;
+                report::tapping::write(&folder, t, &run, threads)
+            }
+            Prepared::Swim(s, world, secs) => {
+                let run = swim::run(s, world, *secs, &options.progress)?;
+                report::swim::write(&folder, s, &run, threads)
+            }
+        })
     });
     let (folder, written) = folder.conclude(result)?;
     Ok(Finished {
@@ -115,6 +118,12 @@ pub fn run(options: &RunOptions) -> Result<Finished> {
         table: written.table,
         criteria_met: written.criteria_met,
     })
+}
+
+fn write_provenance(folder: &RunFolder, threads: usize) -> Result<()> {
+    let text = serde_json::to_string_pretty(&Provenance::now(threads))
+        .context("writing provenance.json")?;
+    folder.write("provenance.json", text + "\n").map(|_| ())
 }
 
 /// What `hsome rerun` found: the new run, and whether its `summary.json` equals the

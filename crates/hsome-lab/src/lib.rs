@@ -11,6 +11,7 @@ pub(crate) mod metrics;
 pub(crate) mod output;
 pub mod own_data;
 pub mod plan;
+pub(crate) mod provenance;
 pub(crate) mod report;
 pub(crate) mod run_folder;
 pub(crate) mod runner;

@@ -61,6 +61,16 @@ fn a_copied_scenario_runs_and_its_run_folder_reproduces_itself() {
         "the run folder's scenario names its own copies:\n{stored}"
     );
     assert!(first.join("model.xml").is_file());
+    let provenance: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(first.join("provenance.json")).unwrap()).unwrap();
+    assert_eq!(provenance["mujoco"], "3.17.0", "{provenance}");
+    assert_eq!(provenance["command_line"][1], "experiment", "{provenance}");
+    assert!(provenance["threads"].as_u64().unwrap() >= 1, "{provenance}");
+    let commit = &provenance["git_commit"];
+    assert!(
+        commit.is_null() || commit.as_str().unwrap().len() == 40,
+        "{provenance}"
+    );
 
     // Moved elsewhere, the folder still runs: it needs nothing outside itself.
     let moved = tmp.path().join("elsewhere/first");

@@ -29,6 +29,11 @@ pub use world::{Channel, ChannelKind, World, channel_names};
 
 use std::path::PathBuf;
 
+/// The version of the MuJoCo library this process runs on, as MuJoCo says it.
+pub fn mujoco_version() -> &'static str {
+    mujoco_rs::mujoco_version()
+}
+
 /// The repository's `models/` directory (where the committed MJCF files are).
 pub fn models_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
