@@ -27,7 +27,8 @@ enum Command {
     /// Run a finished run folder's own scenario again and check that its summary.json is
     /// reproduced byte for byte.
     Rerun(RerunArgs),
-    /// Run a scenario for several selection weights and seeds; tabulate what each gave.
+    /// Run a scenario for several selection weights, values of any keys and seeds; tabulate
+    /// what each gave.
     Sweep(SweepArgs),
     /// Search a tapping scenario's selection weights for the best worst-seed success, and
     /// judge the choice on seeds that did not make it.
@@ -145,9 +146,14 @@ struct SweepArgs {
     /// A scenario name from scenarios/ or a path to a scenario TOML file.
     #[arg(required = true)]
     scenario: Option<String>,
-    /// Selection weights λ,ψ,φ to try (repeatable), e.g. --weights 0.45,0.25,0.3.
-    #[arg(long = "weights", value_name = "λ,ψ,φ", required = true)]
+    /// Selection weights λ,ψ,φ to try (repeatable), e.g. --weights 0.45,0.25,0.3; default
+    /// the scenario's.
+    #[arg(long = "weights", value_name = "λ,ψ,φ")]
     weights: Vec<String>,
+    /// Any scenario key (or hierarchy.<key>) and the values to try (repeatable; every
+    /// combination is run), e.g. --grid hierarchy.bottom.rows=8,12,16.
+    #[arg(long = "grid", value_name = "KEY=V1,V2,...")]
+    grid: Vec<String>,
     /// Seeds to run each weight triple with (comma-separated; default: the scenario's).
     #[arg(long, value_delimiter = ',')]
     seeds: Vec<u64>,
@@ -496,6 +502,11 @@ fn sweep(args: SweepArgs) -> Result<()> {
             .weights
             .iter()
             .map(|w| own_data::parse_weights(w))
+            .collect::<Result<_>>()?,
+        grid: args
+            .grid
+            .iter()
+            .map(|g| sweep::GridAxis::parse(g))
             .collect::<Result<_>>()?,
         seeds: args.seeds,
         overrides: args.run.overrides(&[])?,

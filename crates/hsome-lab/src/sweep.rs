@@ -1,7 +1,7 @@
-//! `hsome sweep`: one scenario run for every pair of selection weights and seed, and a table
-//! of what each gave. The paper found its weights "by trial and error" (V-A2); this makes the
-//! trial and error one command, and keeps the weights' calibration seed apart from the seeds
-//! that judge them.
+//! `hsome sweep`: one scenario run for every combination of selection weights, values of
+//! any other keys (`--grid`) and seed, and a table of what each gave. The paper found its
+//! weights "by trial and error" (V-A2); this makes the trial and error one command, and keeps
+//! the calibration seed apart from the seeds that judge the choice.
 
 use crate::experiment::{self, RunOptions, progress::Progress};
 use crate::plan::{self, Override};
@@ -18,8 +18,10 @@ use std::path::{Path, PathBuf};
 pub struct SweepOptions {
     /// A scenario name (looked up in `scenarios/`) or a path.
     pub scenario: String,
-    /// The selection weights to try, in order.
+    /// The selection weights to try, in order; empty means the scenario's own.
     pub weights: Vec<SelectionWeights>,
+    /// Further keys to sweep, each over its values: every combination is a setting.
+    pub grid: Vec<GridAxis>,
     /// The seeds to run each weight triple with; empty means the scenario's own seed.
     pub seeds: Vec<u64>,
     /// `--set` overrides applied to every point (they may not set the weights or the seed).
@@ -35,7 +37,74 @@ pub struct SweepOptions {
     pub shard: Option<Shard>,
 }
 
-/// One of `count` deterministic parts of a sweep: point `k` (in the order weights x seeds)
+/// One key a sweep varies (`--grid key=v1,v2,...`), with the values as typed.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct GridAxis {
+    pub key: String,
+    pub values: Vec<String>,
+}
+
+/// Most values of one grid key, and most points of a whole sweep.
+const MAX_VALUES: usize = 1000;
+const MAX_POINTS: usize = 100_000;
+
+impl GridAxis {
+    /// Parses `key=v1,v2,...`. Values are TOML as for `--set`; a comma inside brackets,
+    /// braces or quotes belongs to its value (`--grid start=[0,0],[1,1]`).
+    pub fn parse(text: &str) -> Result<GridAxis> {
+        let Some((key, values)) = text.split_once('=') else {
+            bail!("--grid {text}: expected key=v1,v2,...");
+        };
+        let key = key.trim().to_owned();
+        let values = split_values(values)
+            .with_context(|| format!("--grid {text}: unbalanced brackets or quotes"))?;
+        if values.iter().any(String::is_empty) || values.len() > MAX_VALUES {
+            bail!("--grid {text}: expected 1 to {MAX_VALUES} values, none of them empty");
+        }
+        // The key is checked like a --set key, so a malformed path fails here.
+        Override::parse(&format!("{key}={}", values[0]))
+            .map_err(|e| anyhow::anyhow!("{}", e.replacen("--set", "--grid", 1)))?;
+        Ok(GridAxis { key, values })
+    }
+}
+
+/// Splits at the commas outside brackets, braces and quotes.
+fn split_values(text: &str) -> Option<Vec<String>> {
+    let (mut values, mut current, mut depth, mut quote) = (Vec::new(), String::new(), 0i32, None);
+    for c in text.chars() {
+        match (quote, c) {
+            (Some(q), c) if c == q => quote = None,
+            (Some(_), _) => {}
+            (None, '"' | '\'') => quote = Some(c),
+            (None, '[' | '{') => depth += 1,
+            (None, ']' | '}') => depth -= 1,
+            (None, ',') if depth == 0 => {
+                values.push(current.trim().to_owned());
+                current.clear();
+                continue;
+            }
+            _ => {}
+        }
+        if depth < 0 {
+            return None;
+        }
+        current.push(c);
+    }
+    values.push(current.trim().to_owned());
+    (depth == 0 && quote.is_none()).then_some(values)
+}
+
+/// One point of a sweep: the weights (`None`: the scenario's), the grid's values in the
+/// order of its keys, and the seed.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+struct Setting {
+    weights: Option<[f64; 3]>,
+    grid: Vec<(String, String)>,
+    seed: u64,
+}
+
+/// One of `count` deterministic parts of a sweep: point `k` (in the order weights x grid x
+/// seeds)
 /// belongs to shard `k % count`. Shards run anywhere (a Slurm job array, GNU parallel) and
 /// [`merge`] joins their folders into what one process would have written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -100,8 +169,8 @@ impl Shard {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 struct ShardRecord {
     shard: Shard,
-    /// Every point of the whole sweep, in order: weights, seed and folder name.
-    points: Vec<([f64; 3], u64, PathBuf)>,
+    /// Every point of the whole sweep, in order, with its folder name.
+    points: Vec<(Setting, PathBuf)>,
     /// The scenario file's resolved text, and the overrides, as run.
     scenario: String,
     overrides: Vec<String>,
@@ -110,7 +179,10 @@ struct ShardRecord {
 /// One point of the sweep, as its run's `summary.json` reported it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Point {
+    /// The weights the run used (its `summary.json`'s).
     pub weights: [f64; 3],
+    /// The grid keys' values, as typed, in the order of the keys.
+    pub grid: Vec<(String, String)>,
     pub seed: u64,
     pub trials: usize,
     pub success: usize,
@@ -130,51 +202,25 @@ pub struct Swept {
     pub table: String,
 }
 
-/// Keys a sweep sets itself on every point.
-const OWN_KEYS: [&str; 4] = [
-    "seed",
-    "reproduction.weights.lambda",
-    "reproduction.weights.psi",
-    "reproduction.weights.phi",
-];
-
 /// Runs the scenario at every point and writes the sweep folder: `sweep.csv`, `report.md`
 /// and each point's complete run folder under `points/`.
 pub fn run(options: &SweepOptions) -> Result<Swept> {
-    if options.weights.is_empty() {
-        bail!("name at least one weight triple, e.g. --weights 0.45,0.25,0.3");
-    }
     if let Some(out) = &options.out {
         RunFolder::check(out)?;
     }
-    for o in &options.overrides {
-        let key = o.key();
-        if OWN_KEYS.contains(&key.as_str()) || key == "reproduction.weights" {
-            bail!(
-                "--set {}: the sweep sets `{key}` itself (use --weights / --seeds)",
-                o.raw
-            );
-        }
-    }
+    check_keys(options)?;
     let path = plan::locate(&options.scenario)?;
     let seeds = if options.seeds.is_empty() {
         vec![scenario_seed(&path, &options.overrides)?]
     } else {
         options.seeds.clone()
     };
-    let plan: Vec<([f64; 3], u64)> = options
-        .weights
-        .iter()
-        .flat_map(|w| {
-            let w = [w.lambda_im(), w.psi_hm(), w.phi_dr()];
-            seeds.iter().map(move |&s| (w, s))
-        })
-        .collect();
-    // Every point's input is checked before the sweep folder exists; the points differ
-    // only in seed and weights, so the world is loaded and checked for the first alone.
-    for (k, (w, seed)) in plan.iter().enumerate() {
-        let overrides = point_overrides(&options.overrides, *w, *seed)?;
-        if k == 0 {
+    let plan = settings(options, &seeds)?;
+    // Every point's input is checked before the sweep folder exists. The world is loaded
+    // and checked for the first point, and for any point whose grid names another model.
+    for (k, setting) in plan.iter().enumerate() {
+        let overrides = point_overrides(&options.overrides, setting)?;
+        if k == 0 || setting.grid.iter().any(|(key, _)| key == "world.model") {
             experiment::check(&path, &overrides)?;
         } else {
             plan::load(&path, &overrides)?;
@@ -196,7 +242,7 @@ pub fn run(options: &SweepOptions) -> Result<Swept> {
     let names: Vec<PathBuf> = plan
         .iter()
         .enumerate()
-        .map(|(k, (w, seed))| point_name(k, *w, *seed))
+        .map(|(k, setting)| point_name(k, setting))
         .collect();
     let mine: Vec<usize> = (0..plan.len())
         .filter(|&k| options.shard.is_none_or(|s| s.owns(k)))
@@ -205,11 +251,7 @@ pub fn run(options: &SweepOptions) -> Result<Swept> {
         if let Some(shard) = options.shard {
             let record = ShardRecord {
                 shard,
-                points: plan
-                    .iter()
-                    .zip(&names)
-                    .map(|((w, s), n)| (*w, *s, n.clone()))
-                    .collect(),
+                points: plan.iter().cloned().zip(names.iter().cloned()).collect(),
                 scenario: std::fs::read_to_string(&path)
                     .with_context(|| format!("reading {}", path.display()))?,
                 overrides: options.overrides.iter().map(|o| o.raw.clone()).collect(),
@@ -217,7 +259,7 @@ pub fn run(options: &SweepOptions) -> Result<Swept> {
             folder.write("shard.json", serde_json::to_string_pretty(&record)? + "\n")?;
         }
         let points = run_points(options, &path, &plan, &mine, &folder)?;
-        Ok((write_results(&folder, &points)?, points))
+        Ok((write_results(&folder, &options.grid, &points)?, points))
     })();
     let (folder, (table, points)) = folder.conclude(result)?;
     Ok(Swept {
@@ -227,41 +269,154 @@ pub fn run(options: &SweepOptions) -> Result<Swept> {
     })
 }
 
-/// A point's folder, named by its place in the whole sweep (so shards agree).
-fn point_name(k: usize, w: [f64; 3], seed: u64) -> PathBuf {
-    PathBuf::from("points").join(format!("{k:02}-l{}-p{}-f{}-s{seed}", w[0], w[1], w[2]))
+/// The sweep sets the seed, the weights it is given and its grid keys itself: `--set` may
+/// not, and a key may not be on the grid twice.
+fn check_keys(options: &SweepOptions) -> Result<()> {
+    let is_weights = |key: &str| key.starts_with("reproduction.weights");
+    for o in &options.overrides {
+        let key = o.key();
+        if key == "seed" || (is_weights(&key) && !options.weights.is_empty()) {
+            bail!(
+                "--set {}: the sweep sets `{key}` itself (use --weights / --seeds)",
+                o.raw
+            );
+        }
+        if options.grid.iter().any(|a| a.key == key) {
+            bail!("--set {}: `{key}` is on the --grid too", o.raw);
+        }
+    }
+    for (i, axis) in options.grid.iter().enumerate() {
+        if axis.key == "seed" {
+            bail!("--grid {}: sweep seeds with --seeds", axis.key);
+        }
+        if is_weights(&axis.key) && !options.weights.is_empty() {
+            bail!(
+                "--grid {}: the weights are swept by --weights; give one or the other",
+                axis.key
+            );
+        }
+        if options.grid[..i].iter().any(|a| a.key == axis.key) {
+            bail!("--grid {}: the key is on the grid twice", axis.key);
+        }
+    }
+    Ok(())
+}
+
+/// Every point in order: weights, then the grid's keys (the last fastest), then seeds.
+fn settings(options: &SweepOptions, seeds: &[u64]) -> Result<Vec<Setting>> {
+    let weights: Vec<Option<[f64; 3]>> = if options.weights.is_empty() {
+        vec![None]
+    } else {
+        options
+            .weights
+            .iter()
+            .map(|w| Some([w.lambda_im(), w.psi_hm(), w.phi_dr()]))
+            .collect()
+    };
+    let combinations = options
+        .grid
+        .iter()
+        .try_fold(weights.len() * seeds.len(), |n: usize, axis| {
+            n.checked_mul(axis.values.len())
+        });
+    match combinations {
+        Some(n) if n <= MAX_POINTS => {}
+        _ => bail!("the sweep has more than {MAX_POINTS} points; sweep fewer values at once"),
+    }
+    let mut grids: Vec<Vec<(String, String)>> = vec![Vec::new()];
+    for axis in &options.grid {
+        grids = grids
+            .iter()
+            .flat_map(|g| {
+                axis.values.iter().map(move |v| {
+                    let mut g = g.clone();
+                    g.push((axis.key.clone(), v.clone()));
+                    g
+                })
+            })
+            .collect();
+    }
+    Ok(weights
+        .iter()
+        .flat_map(|w| {
+            grids.iter().flat_map(move |g| {
+                seeds.iter().map(move |&seed| Setting {
+                    weights: *w,
+                    grid: g.clone(),
+                    seed,
+                })
+            })
+        })
+        .collect())
+}
+
+/// A point's folder, named by its place in the whole sweep (so shards agree), its weights,
+/// grid values (as file-name characters) and seed.
+fn point_name(k: usize, setting: &Setting) -> PathBuf {
+    let mut name = format!("{k:02}");
+    if let Some(w) = setting.weights {
+        name.push_str(&format!("-l{}-p{}-f{}", w[0], w[1], w[2]));
+    }
+    for (_, value) in &setting.grid {
+        let safe: String = value
+            .chars()
+            .filter(|c| !c.is_whitespace() && *c != '"')
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_') {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .take(24)
+            .collect();
+        name.push('-');
+        name.push_str(&safe);
+    }
+    name.push_str(&format!("-s{}", setting.seed));
+    PathBuf::from("points").join(name)
 }
 
 fn run_points(
     options: &SweepOptions,
     path: &Path,
-    plan: &[([f64; 3], u64)],
+    plan: &[Setting],
     mine: &[usize],
     folder: &RunFolder,
 ) -> Result<Vec<Point>> {
     let bar = options.progress.bar("sweep", mine.len());
     let mut points = Vec::with_capacity(mine.len());
     for &k in mine {
-        let (w, seed) = plan[k];
-        let name = point_name(k, w, seed);
+        let setting = &plan[k];
+        let name = point_name(k, setting);
         let run = RunOptions {
             scenario: path.display().to_string(),
-            overrides: point_overrides(&options.overrides, w, seed)?,
+            overrides: point_overrides(&options.overrides, setting)?,
             out: Some(folder.path(&name.display().to_string())),
             runs: options.runs.clone(),
             threads: options.threads,
             progress: Progress::hidden(),
         };
-        let finished =
-            experiment::run(&run).with_context(|| format!("weights {w:?}, seed {seed}"))?;
+        let finished = experiment::run(&run).with_context(|| describe(setting))?;
         let summary = std::fs::read_to_string(finished.folder.join("summary.json"))
             .context("reading a point's summary.json")?;
         let summary: Value = serde_json::from_str(&summary).context("a point's summary.json")?;
-        points.push(point(&summary, w, seed, name)?);
+        points.push(point(&summary, setting, name)?);
         bar.inc(1);
     }
     bar.finish_and_clear();
     Ok(points)
+}
+
+/// A point as errors name it.
+fn describe(setting: &Setting) -> String {
+    let mut parts = Vec::new();
+    if let Some(w) = setting.weights {
+        parts.push(format!("weights {w:?}"));
+    }
+    parts.extend(setting.grid.iter().map(|(k, v)| format!("{k}={v}")));
+    parts.push(format!("seed {}", setting.seed));
+    parts.join(", ")
 }
 
 /// Joins the folders of every shard of one sweep into `out`: the points' run folders
@@ -290,7 +445,7 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Swept> {
     let folder = RunFolder::create(out)?;
     let result = (|| {
         let mut points = Vec::with_capacity(first.points.len());
-        for (k, (w, seed, name)) in first.points.iter().enumerate() {
+        for (k, (setting, name)) in first.points.iter().enumerate() {
             let dir = owner[k % count].context("every shard is present")?;
             let from = dir.join(name);
             copy_tree(&from, &folder.path(&name.display().to_string()))?;
@@ -298,9 +453,18 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Swept> {
                 .with_context(|| format!("reading {}", from.join("summary.json").display()))?;
             let summary: Value = serde_json::from_str(&summary)
                 .with_context(|| format!("{}: summary.json", from.display()))?;
-            points.push(point(&summary, *w, *seed, name.clone())?);
+            points.push(point(&summary, setting, name.clone())?);
         }
-        Ok((write_results(&folder, &points)?, points))
+        let keys: Vec<GridAxis> = first.points.first().map_or_else(Vec::new, |(s, _)| {
+            s.grid
+                .iter()
+                .map(|(key, _)| GridAxis {
+                    key: key.clone(),
+                    values: Vec::new(),
+                })
+                .collect()
+        });
+        Ok((write_results(&folder, &keys, &points)?, points))
     })();
     let (folder, (table, points)) = folder.conclude(result)?;
     Ok(Swept {
@@ -370,13 +534,16 @@ fn scenario_seed(path: &Path, overrides: &[Override]) -> Result<u64> {
     Ok(loaded.seed())
 }
 
-fn point_overrides(common: &[Override], w: [f64; 3], seed: u64) -> Result<Vec<Override>> {
-    let own = [
-        format!("seed={seed}"),
-        format!("reproduction.weights.lambda={:?}", w[0]),
-        format!("reproduction.weights.psi={:?}", w[1]),
-        format!("reproduction.weights.phi={:?}", w[2]),
-    ];
+fn point_overrides(common: &[Override], setting: &Setting) -> Result<Vec<Override>> {
+    let mut own = vec![format!("seed={}", setting.seed)];
+    if let Some(w) = setting.weights {
+        own.extend([
+            format!("reproduction.weights.lambda={:?}", w[0]),
+            format!("reproduction.weights.psi={:?}", w[1]),
+            format!("reproduction.weights.phi={:?}", w[2]),
+        ]);
+    }
+    own.extend(setting.grid.iter().map(|(k, v)| format!("{k}={v}")));
     let mut all = common.to_vec();
     for text in &own {
         all.push(Override::parse(text).map_err(anyhow::Error::msg)?);
@@ -384,12 +551,17 @@ fn point_overrides(common: &[Override], w: [f64; 3], seed: u64) -> Result<Vec<Ov
     Ok(all)
 }
 
-fn point(summary: &Value, weights: [f64; 3], seed: u64, folder: PathBuf) -> Result<Point> {
+fn point(summary: &Value, setting: &Setting, folder: PathBuf) -> Result<Point> {
     let count = |key: &str| {
         summary[key]
             .as_u64()
             .map(|n| n as usize)
             .with_context(|| format!("summary.json has no count `{key}`"))
+    };
+    let weight = |key: &str| {
+        summary["weights"][key]
+            .as_f64()
+            .with_context(|| format!("summary.json has no weight `{key}`"))
     };
     let outcomes = summary["outcomes"]
         .as_object()
@@ -400,8 +572,9 @@ fn point(summary: &Value, weights: [f64; 3], seed: u64, folder: PathBuf) -> Resu
         })
         .unwrap_or_default();
     Ok(Point {
-        weights,
-        seed,
+        weights: [weight("lambda")?, weight("psi")?, weight("phi")?],
+        grid: setting.grid.clone(),
+        seed: setting.seed,
         trials: count("trials")?,
         success: count("success")?,
         criteria_met: summary["criteria_met"].as_bool().unwrap_or(false),
@@ -410,31 +583,28 @@ fn point(summary: &Value, weights: [f64; 3], seed: u64, folder: PathBuf) -> Resu
     })
 }
 
-/// Writes `sweep.csv` and `report.md`; returns the markdown table.
-fn write_results(folder: &RunFolder, points: &[Point]) -> Result<String> {
+/// Writes `sweep.csv` and `report.md`; returns the markdown table. `grid` names the grid's
+/// keys, in order.
+fn write_results(folder: &RunFolder, grid: &[GridAxis], points: &[Point]) -> Result<String> {
     let classes: BTreeSet<&str> = points
         .iter()
         .flat_map(|p| p.outcomes.iter().map(|(k, _)| k.as_str()))
         .collect();
     let mut csv = csv::Writer::from_writer(Vec::new());
-    let mut header = vec![
-        "lambda",
-        "psi",
-        "phi",
-        "seed",
-        "trials",
-        "success",
-        "criteria_met",
-    ];
+    let mut header = vec!["lambda", "psi", "phi"];
+    header.extend(grid.iter().map(|a| a.key.as_str()));
+    header.extend(["seed", "trials", "success", "criteria_met"]);
     header.extend(classes.iter().copied());
     header.push("run");
     csv.write_record(&header)?;
+    let keys: String = grid.iter().map(|a| format!(" {} |", a.key)).collect();
     let mut table = format!(
-        "| λ | ψ | φ | seed | success | criteria met |{}\n|---|---|---|---|---|---|{}\n",
+        "| λ | ψ | φ |{keys} seed | success | criteria met |{}\n|---|---|---|{}---|---|---|{}\n",
         classes
             .iter()
             .map(|c| format!(" {c} |"))
             .collect::<String>(),
+        "---|".repeat(grid.len()),
         "---|".repeat(classes.len())
     );
     for p in points {
@@ -453,19 +623,26 @@ fn write_results(folder: &RunFolder, points: &[Point]) -> Result<String> {
             p.weights[0].to_string(),
             p.weights[1].to_string(),
             p.weights[2].to_string(),
+        ];
+        row.extend(p.grid.iter().map(|(_, v)| v.clone()));
+        row.extend([
             p.seed.to_string(),
             p.trials.to_string(),
             p.success.to_string(),
             p.criteria_met.to_string(),
-        ];
+        ]);
         row.extend(class_counts.iter().cloned());
         row.push(p.folder.display().to_string());
         csv.write_record(&row)?;
         table.push_str(&format!(
-            "| {} | {} | {} | {} | {} of {} | {} |{}\n",
+            "| {} | {} | {} |{} {} | {} of {} | {} |{}\n",
             p.weights[0],
             p.weights[1],
             p.weights[2],
+            p.grid
+                .iter()
+                .map(|(_, v)| format!(" {v} |"))
+                .collect::<String>(),
             p.seed,
             p.success,
             p.trials,
@@ -476,41 +653,47 @@ fn write_results(folder: &RunFolder, points: &[Point]) -> Result<String> {
                 .collect::<String>()
         ));
     }
-    table.push_str(&per_weights(points));
+    table.push_str(&per_setting(grid, points));
     let csv = csv.into_inner().context("writing sweep.csv")?;
     folder.write("sweep.csv", csv)?;
     folder.write(
         "report.md",
         format!(
-            "# Weight sweep\n\nOne run per row; each row's complete run folder is in \
+            "# Sweep\n\nOne run per row; each row's complete run folder is in \
              `points/` (column `run` of sweep.csv).\n\n{table}"
         ),
     )?;
     Ok(table)
 }
 
-/// With more than one seed: each weight triple's successes over all its seeds.
-fn per_weights(points: &[Point]) -> String {
-    let mut groups: Vec<([f64; 3], Vec<&Point>)> = Vec::new();
+/// With more than one seed: each setting's (weights and grid values) successes over all its
+/// seeds.
+fn per_setting(grid: &[GridAxis], points: &[Point]) -> String {
+    type Group<'a> = (([f64; 3], &'a [(String, String)]), Vec<&'a Point>);
+    let mut groups: Vec<Group<'_>> = Vec::new();
     for p in points {
-        match groups.iter_mut().find(|(w, _)| *w == p.weights) {
+        let key = (p.weights, p.grid.as_slice());
+        match groups.iter_mut().find(|(k, _)| *k == key) {
             Some((_, g)) => g.push(p),
-            None => groups.push((p.weights, vec![p])),
+            None => groups.push((key, vec![p])),
         }
     }
     if groups.iter().all(|(_, g)| g.len() < 2) {
         return String::new();
     }
-    let mut out = String::from(
-        "\nOver the seeds:\n\n| λ | ψ | φ | success | fewest | most |\n|---|---|---|---|---|---|\n",
+    let keys: String = grid.iter().map(|a| format!(" {} |", a.key)).collect();
+    let mut out = format!(
+        "\nOver the seeds:\n\n| λ | ψ | φ |{keys} success | fewest | most |\n|---|---|---|{}---|---|---|\n",
+        "---|".repeat(grid.len())
     );
-    for (w, g) in &groups {
+    for ((w, values), g) in &groups {
         let success: usize = g.iter().map(|p| p.success).sum();
         let trials: usize = g.iter().map(|p| p.trials).sum();
         let fewest = g.iter().map(|p| p.success).min().unwrap_or(0);
         let most = g.iter().map(|p| p.success).max().unwrap_or(0);
+        let values: String = values.iter().map(|(_, v)| format!(" {v} |")).collect();
         out.push_str(&format!(
-            "| {} | {} | {} | {success} of {trials} | {fewest} | {most} |\n",
+            "| {} | {} | {} |{values} {success} of {trials} | {fewest} | {most} |\n",
             w[0], w[1], w[2]
         ));
     }
@@ -520,6 +703,30 @@ fn per_weights(points: &[Point]) -> String {
 #[cfg(test)]
 mod shard_tests {
     use super::*;
+
+    #[test]
+    fn grid_values_split_at_the_commas_between_them() {
+        let axis = GridAxis::parse("reproduction.starts=[[0,0,0]],[[1,1,0]]").unwrap();
+        assert_eq!(axis.values, ["[[0,0,0]]", "[[1,1,0]]"]);
+        let axis = GridAxis::parse("description=\"a,b\",c").unwrap();
+        assert_eq!(axis.values, ["\"a,b\"", "c"]);
+        assert_eq!(
+            GridAxis::parse("hierarchy.bottom.rows=8, 12")
+                .unwrap()
+                .values,
+            ["8", "12"]
+        );
+        for bad in [
+            "rows",
+            "rows=",
+            "rows=1,,2",
+            "rows=[1,2",
+            "a..b=1",
+            "rows=1]",
+        ] {
+            assert!(GridAxis::parse(bad).is_err(), "{bad}");
+        }
+    }
 
     #[test]
     fn a_shard_is_k_of_n_and_owns_every_nth_point() {

@@ -79,16 +79,76 @@ fn a_sweep_runs_each_weight_triple_with_each_seed() {
 }
 
 #[test]
+fn a_grid_sweeps_any_key_hierarchy_keys_included() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("sweep");
+    let o = hsome(&[
+        "sweep",
+        "double-tap",
+        "--grid",
+        "hierarchy.bottom.rows=6,12",
+        "--grid",
+        "reproduction.recovery=0,0.5",
+        "--set",
+        "trials=1",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut rows = csv::Reader::from_path(out.join("sweep.csv")).unwrap();
+    let header = rows.headers().unwrap().clone();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let rows: Vec<csv::StringRecord> = rows.records().map(Result::unwrap).collect();
+    let settings: Vec<(&str, &str)> = rows
+        .iter()
+        .map(|r| {
+            (
+                &r[col("hierarchy.bottom.rows")],
+                &r[col("reproduction.recovery")],
+            )
+        })
+        .collect();
+    // Every combination, the last key fastest.
+    assert_eq!(
+        settings,
+        [("6", "0"), ("6", "0.5"), ("12", "0"), ("12", "0.5")]
+    );
+    for r in &rows {
+        // Each point ran with its values: the hierarchy it trained and the scenario it ran.
+        let run = out.join(&r[col("run")]);
+        let hierarchy = std::fs::read_to_string(run.join("hierarchy.toml")).unwrap();
+        let rows_line = format!("rows = {}", &r[col("hierarchy.bottom.rows")]);
+        assert!(hierarchy.contains(&rows_line), "{hierarchy}");
+        let scenario = std::fs::read_to_string(run.join("scenario.toml")).unwrap();
+        let recovery = format!("recovery = {}", &r[col("reproduction.recovery")]);
+        assert!(scenario.contains(&recovery), "{scenario}");
+    }
+}
+
+#[test]
 fn a_sweep_refuses_bad_weights_and_keys_it_sets_itself() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("sweep");
-    let cases: [(&[&str], &str); 3] = [
+    let cases: [(&[&str], &str); 7] = [
         (&["--weights", "0.5,0.5,0.5"], "sum"),
         (&["--weights", "0.5,0.5"], "three numbers"),
         (
             &["--weights", "0.1,0.9,0", "--set", "seed=3"],
             "sets `seed` itself",
         ),
+        (&["--grid", "seed=1,2"], "--seeds"),
+        (
+            &[
+                "--weights",
+                "0.1,0.9,0",
+                "--grid",
+                "reproduction.weights.psi=0.5",
+            ],
+            "one or the other",
+        ),
+        (&["--grid", "hierarchy.bottom.rowz=6,8"], "rowz"),
+        (&["--grid", "trials=1,[2"], "unbalanced"),
     ];
     for (extra, expected) in cases {
         let mut args = vec!["sweep", "double-tap", "--out", out.to_str().unwrap()];
