@@ -243,3 +243,25 @@ fn unmet_criteria_exit_with_their_own_code_unless_asked_not_to() {
     let out = double_tap(&scenario, &tmp.path().join("b"), &data_only);
     assert!(out.status.success(), "{}", stderr(&out));
 }
+
+#[test]
+fn progress_shows_as_lines_when_stderr_is_not_a_terminal() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = hsome(&[
+        "experiment",
+        "double-tap",
+        "--trials",
+        "1",
+        "--out",
+        tmp.path().join("run").to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let err = stderr(&out);
+    for phase in ["demonstrate", "train", "reproduce"] {
+        assert!(err.contains(&format!("hsome: {phase}: 1/1 after")), "{err}");
+    }
+    assert!(
+        !err.contains('\r') && !err.contains('\u{1b}'),
+        "no bar drawing: {err}"
+    );
+}

@@ -1,35 +1,159 @@
-//! Progress bars for the phases of a run, drawn only when stderr is a terminal.
+//! Progress of the phases of a run: bars when stderr is a terminal, and otherwise lines (a
+//! phase's start and end, and between them one every few seconds), so a run under a batch
+//! system, its stderr in a file, is not silent.
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::io::IsTerminal;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::{IsTerminal, Write};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
+/// Least time between two lines of one phase, but for its last.
+const LINE_EVERY: Duration = Duration::from_secs(5);
+
+/// How progress is shown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    Bars,
+    Lines,
+    Hidden,
+}
 
 #[derive(Debug, Clone, Copy)]
 pub struct Progress {
-    visible: bool,
+    mode: Mode,
 }
 
 impl Progress {
-    /// Bars when stderr is a terminal (and `quiet` is false), nothing otherwise.
+    /// Bars when stderr is a terminal, lines when it is not, nothing when `quiet`.
     pub fn new(quiet: bool) -> Self {
-        Self {
-            visible: !quiet && std::io::stderr().is_terminal(),
-        }
+        let mode = match (quiet, std::io::stderr().is_terminal()) {
+            (true, _) => Mode::Hidden,
+            (false, true) => Mode::Bars,
+            (false, false) => Mode::Lines,
+        };
+        Self { mode }
     }
 
     pub fn hidden() -> Self {
-        Self { visible: false }
+        Self { mode: Mode::Hidden }
     }
 
-    pub fn bar(&self, phase: &str, len: usize) -> ProgressBar {
-        if !self.visible {
-            return ProgressBar::with_draw_target(Some(len as u64), ProgressDrawTarget::hidden());
+    /// The progress of `phase`, of `len` steps.
+    pub fn bar(&self, phase: &str, len: usize) -> Bar {
+        let shown = match self.mode {
+            Mode::Hidden => Shown::Hidden,
+            Mode::Bars => {
+                let bar = ProgressBar::new(len as u64);
+                let style =
+                    ProgressStyle::with_template("{prefix:>12} [{bar:32}] {pos}/{len} {elapsed}")
+                        .unwrap_or_else(|_| ProgressStyle::default_bar())
+                        .progress_chars("=> ");
+                bar.set_style(style);
+                bar.set_prefix(phase.to_owned());
+                Shown::Bar(bar)
+            }
+            Mode::Lines => Shown::Lines(Lines {
+                phase: phase.to_owned(),
+                started: Instant::now(),
+                len: AtomicU64::new(len as u64),
+                pos: AtomicU64::new(0),
+                printed: Mutex::new(None),
+                done: AtomicU64::new(0),
+            }),
+        };
+        if let Shown::Lines(lines) = &shown {
+            lines.print(0);
         }
-        let bar = ProgressBar::new(len as u64);
-        let style = ProgressStyle::with_template("{prefix:>12} [{bar:32}] {pos}/{len} {elapsed}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> ");
-        bar.set_style(style);
-        bar.set_prefix(phase.to_owned());
-        bar
+        Bar { shown }
+    }
+}
+
+/// One phase's progress; shared by the threads that do its steps.
+#[derive(Debug)]
+pub struct Bar {
+    shown: Shown,
+}
+
+#[derive(Debug)]
+enum Shown {
+    Hidden,
+    Bar(ProgressBar),
+    Lines(Lines),
+}
+
+#[derive(Debug)]
+struct Lines {
+    phase: String,
+    started: Instant,
+    len: AtomicU64,
+    pos: AtomicU64,
+    /// When the last line was printed.
+    printed: Mutex<Option<Instant>>,
+    /// 1 once the last line is printed.
+    done: AtomicU64,
+}
+
+impl Lines {
+    fn print(&self, pos: u64) {
+        let len = self.len.load(Ordering::Relaxed);
+        let last = pos >= len;
+        let Ok(mut printed) = self.printed.lock() else {
+            return;
+        };
+        let due = printed.is_none_or(|at| at.elapsed() >= LINE_EVERY);
+        if !(due || last) || self.done.load(Ordering::Relaxed) == 1 {
+            return;
+        }
+        if last {
+            self.done.store(1, Ordering::Relaxed);
+        }
+        *printed = Some(Instant::now());
+        // Progress is a courtesy: a closed stderr must not stop the run.
+        let _ = writeln!(
+            std::io::stderr(),
+            "hsome: {}: {pos}/{len} after {:.1} s",
+            self.phase,
+            self.started.elapsed().as_secs_f64()
+        );
+    }
+}
+
+impl Bar {
+    /// `n` more steps done.
+    pub fn inc(&self, n: u64) {
+        match &self.shown {
+            Shown::Hidden => {}
+            Shown::Bar(bar) => bar.inc(n),
+            Shown::Lines(lines) => lines.print(lines.pos.fetch_add(n, Ordering::Relaxed) + n),
+        }
+    }
+
+    /// `n` more steps to do.
+    pub fn inc_length(&self, n: u64) {
+        match &self.shown {
+            Shown::Hidden => {}
+            Shown::Bar(bar) => bar.inc_length(n),
+            Shown::Lines(lines) => {
+                lines.len.fetch_add(n, Ordering::Relaxed);
+            }
+        }
+    }
+
+    /// The phase is done; a bar stays drawn.
+    pub fn finish(&self) {
+        match &self.shown {
+            Shown::Hidden => {}
+            Shown::Bar(bar) => bar.finish(),
+            Shown::Lines(lines) => lines.print(lines.len.load(Ordering::Relaxed)),
+        }
+    }
+
+    /// The phase is done; a bar is removed.
+    pub fn finish_and_clear(&self) {
+        match &self.shown {
+            Shown::Bar(bar) => bar.finish_and_clear(),
+            _ => self.finish(),
+        }
     }
 }

@@ -3,11 +3,10 @@
 //! results and is deterministic.
 
 use anyhow::Result;
-use indicatif::ProgressBar;
 use serde::Serialize;
 use std::time::Instant;
 
-use super::progress::Progress;
+use super::progress::{Bar, Progress};
 use crate::run_folder::RunFolder;
 
 /// The timed phases of a run, in order (loading the world is timed where it happens).
@@ -39,7 +38,7 @@ impl Timing {
         phase: Phase,
         progress: &Progress,
         (label, len): (&str, usize),
-        work: impl FnOnce(&ProgressBar) -> Result<T>,
+        work: impl FnOnce(&Bar) -> Result<T>,
     ) -> Result<T> {
         let started = Instant::now();
         let bar = progress.bar(label, len);
