@@ -1,5 +1,7 @@
-//! Bakes the source's git commit, and whether the tree had uncommitted changes, into the
-//! binary for the runs' `provenance.json`. Without git (a source archive) both are unknown.
+//! Bakes into the binary the source's git commit, and whether the tree had uncommitted
+//! changes, for the runs' `provenance.json` (without git, a source archive, both are
+//! unknown); and the MuJoCo library's folder as its run path, so `hsome` starts without
+//! `LD_LIBRARY_PATH`, copied anywhere on the machine.
 
 use std::path::Path;
 use std::process::Command;
@@ -12,6 +14,11 @@ fn git(args: &[&str]) -> Option<String> {
 }
 
 fn main() {
+    // `.cargo/config.toml` (or the user's own environment) names MuJoCo's folder, absolute.
+    println!("cargo:rerun-if-env-changed=MUJOCO_DYNAMIC_LINK_DIR");
+    if let Ok(dir) = std::env::var("MUJOCO_DYNAMIC_LINK_DIR") {
+        println!("cargo:rustc-link-arg=-Wl,-rpath,{dir}");
+    }
     let manifest = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_else(|_| ".".to_owned());
     let root = Path::new(&manifest).join("../..");
     let root = root.to_string_lossy();

@@ -7,6 +7,10 @@
 #   cargo xtask hsome sweep merge runs/sweep-shards/* --out runs/single-tap-sweep
 #
 # Each task needs the repository and `cargo xtask setup` done once on the shared file system.
+# Instead of `cargo xtask hsome`, a task may run the binary itself (`target/release/hsome`,
+# built once with `cargo xtask hsome --version`, or a copy of it): it finds MuJoCo by the
+# run path baked in at build time, so no LD_LIBRARY_PATH is needed as long as the
+# repository's target/mujoco/ stays where it was built.
 #SBATCH --job-name=hsome-sweep
 #SBATCH --array=0-7
 #SBATCH --cpus-per-task=2

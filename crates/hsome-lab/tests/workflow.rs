@@ -265,3 +265,16 @@ fn progress_shows_as_lines_when_stderr_is_not_a_terminal() {
         "no bar drawing: {err}"
     );
 }
+
+#[test]
+fn the_binary_finds_mujoco_without_ld_library_path() {
+    // The run path baked in at build time names MuJoCo's folder, so a job script can copy
+    // the binary and run it as it is.
+    let out = Command::new(env!("CARGO_BIN_EXE_hsome"))
+        .args(["bench", "sim", "--seconds", "0.05"])
+        .env_remove("LD_LIBRARY_PATH")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("real time"));
+}
