@@ -222,4 +222,8 @@
     <touch name="skin_r5_c6" site="skin_r5_c6"/>
     <touch name="skin_r5_c7" site="skin_r5_c7"/>
   </sensor>
+  <keyframe>
+    <key name="start" qpos="0.35 0.1 -1.570796327 -1.3 0" ctrl="0.35 0.1 -1.570796327 -1.3 0"/>
+    <key name="rest" qpos="1.3 0.5 -1.570796327 -0.5 0" ctrl="1.3 0.5 -1.570796327 -0.5 0"/>
+  </keyframe>
 </mujoco>

@@ -4,6 +4,7 @@
 
 use std::fmt::Write as _;
 
+use super::poses::TappingPose;
 use crate::error::SimError;
 use crate::mjcf::{num, vec};
 
@@ -237,7 +238,19 @@ impl TappingParams {
                 let _ = writeln!(x, r#"    <touch name="{n}" site="{n}"/>"#);
             }
         }
-        let _ = writeln!(x, "  </sensor>\n</mujoco>");
+        // The model opens at qpos0, all angles 0: the arm straight forward, through the
+        // receiver. Keyframe 0 is the demonstrations' start, so a viewer's "load key" shows
+        // where a trial begins; the controls hold the pose.
+        let _ = writeln!(x, "  </sensor>\n  <keyframe>");
+        for pose in [TappingPose::Start, TappingPose::Rest] {
+            let q = vec(&pose.joints());
+            let _ = writeln!(
+                x,
+                r#"    <key name="{}" qpos="{q}" ctrl="{q}"/>"#,
+                pose.name()
+            );
+        }
+        let _ = writeln!(x, "  </keyframe>\n</mujoco>");
         Ok(x)
     }
 
