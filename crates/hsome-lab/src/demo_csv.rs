@@ -4,6 +4,7 @@
 //! form, so a saved and reloaded set is bit-identical.
 
 use anyhow::{Context, Result, bail};
+use hsome_core::readable;
 use hsome_core::{Demonstration, Sample, TrainingSet};
 use std::path::{Path, PathBuf};
 
@@ -23,8 +24,8 @@ pub fn write(path: &Path, set: &TrainingSet) -> Result<()> {
     for (d, demo) in set.demonstrations().iter().enumerate() {
         for (t, s) in demo.samples.iter().enumerate() {
             let mut row = vec![d.to_string(), t.to_string()];
-            row.extend(s.observation.iter().chain(&s.action).map(f64::to_string));
-            row.push(s.reward.to_string());
+            row.extend(s.observation.iter().chain(&s.action).copied().map(readable));
+            row.push(readable(s.reward));
             out.write_record(&row)
                 .with_context(|| format!("writing {}", path.display()))?;
         }

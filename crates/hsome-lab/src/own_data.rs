@@ -5,6 +5,7 @@ use crate::demo_csv;
 use crate::output;
 use crate::plan::load_hierarchy_config;
 use anyhow::{Context, Result, bail};
+use hsome_core::readable;
 use hsome_core::{Hierarchy, Recall, RecallConfig, SelectionWeights};
 use std::path::Path;
 
@@ -90,7 +91,7 @@ pub fn recall(
             row.push(e.clone());
         }
         row.extend([step.step.to_string(), step.winner.to_string()]);
-        row.extend(step.command.iter().map(f64::to_string));
+        row.extend(step.command.iter().copied().map(readable));
         row.extend(
             [
                 step.input_match,
@@ -98,7 +99,7 @@ pub fn recall(
                 step.discounted_reward,
                 step.activation_potential,
             ]
-            .map(|v| v.to_string()),
+            .map(readable),
         );
         table.write_record(&row)?;
     }

@@ -2,9 +2,11 @@
 //! demonstration chunks, the hierarchy, one trace per swim (HSOME and CPG), `summary.json`,
 //! `timing.json`, `report.md` and the paper's Fig. 10 (paths) and Fig. 11 (joints).
 
+use crate::trace;
 use anyhow::{Context, Result};
+use hsome_core::readable;
 use serde::Serialize;
-use sim_mujoco::salamander::{ACTION_CHANNELS, OBSERVATION};
+use sim_mujoco::salamander::{ACTION_CHANNELS, OBSERVATION, ROOT_JOINTS};
 use std::fmt::Write as _;
 
 use super::plots::{Figure, Line, Panel};
@@ -43,25 +45,17 @@ pub fn write(
     let s = &plan.experiment;
     write_inputs(folder, plan, &run.training)?;
     folder.write("hierarchy.json", run.hierarchy.to_json_string())?;
-    for (i, rows) in run.hsome.iter().enumerate() {
-        write_trace(folder, &format!("traces/trial-{i:02}-hsome.csv"), rows)?;
-    }
-    for (i, rows) in run.baseline.iter().enumerate() {
-        write_trace(folder, &format!("traces/trial-{i:02}-cpg.csv"), rows)?;
-    }
-    for (i, rows) in run.blind_clear.iter().enumerate() {
-        write_trace(
-            folder,
-            &format!("traces/trial-{i:02}-blind-clear.csv"),
-            rows,
-        )?;
-    }
-    for (i, rows) in run.blind_random.iter().enumerate() {
-        write_trace(
-            folder,
-            &format!("traces/trial-{i:02}-blind-random.csv"),
-            rows,
-        )?;
+    let controllers = [
+        ("hsome", &run.hsome),
+        ("cpg", &run.baseline),
+        ("blind-clear", &run.blind_clear),
+        ("blind-random", &run.blind_random),
+    ];
+    for (controller, traces) in controllers {
+        for (i, rows) in traces.iter().enumerate() {
+            let name = format!("traces/trial-{i:02}-{controller}.csv");
+            write_trace(folder, &name, (i, controller), rows)?;
+        }
     }
     let success = run.results.iter().filter(|r| r.success).count();
     let criteria_met = success >= s.criteria.min_success;
@@ -108,22 +102,31 @@ pub fn write(
     })
 }
 
-fn write_trace(folder: &RunFolder, name: &str, rows: &[SwimRow]) -> Result<()> {
+/// `(trial, controller)` fill the first two columns, so traces can be concatenated.
+fn write_trace(
+    folder: &RunFolder,
+    name: &str,
+    (trial, controller): (usize, &str),
+    rows: &[SwimRow],
+) -> Result<()> {
     let path = folder.path(name);
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
     let mut out =
         csv::Writer::from_path(&path).with_context(|| format!("creating {}", path.display()))?;
-    let mut header = vec!["time".to_owned()];
+    let mut header = vec![
+        "trial".to_owned(),
+        "controller".to_owned(),
+        "time".to_owned(),
+    ];
     header.extend(OBSERVATION.iter().map(|c| format!("obs.{}", c.name)));
     header.extend(ACTION_CHANNELS.iter().map(|c| format!("cmd.{c}")));
     header.extend(ACTION_CHANNELS.iter().map(|c| format!("q.{c}")));
+    header.extend(["head_x", "head_y", "head_z"].map(String::from));
+    header.extend(ROOT_JOINTS.map(String::from));
     header.extend(
         [
-            "head_x",
-            "head_y",
-            "head_z",
             "eye_left",
             "eye_right",
             "touching_wall",
@@ -138,24 +141,30 @@ fn write_trace(folder: &RunFolder, name: &str, rows: &[SwimRow]) -> Result<()> {
     out.write_record(&header)
         .with_context(|| format!("writing {}", path.display()))?;
     for r in rows {
-        let mut row = vec![r.time.to_string()];
+        let mut row = vec![
+            trial.to_string(),
+            controller.to_owned(),
+            trace::time_text(r.time),
+        ];
         row.extend(
             r.observation
                 .iter()
                 .chain(&r.command)
                 .chain(&r.joints)
                 .chain(&r.head)
+                .chain(&r.root)
                 .chain(&r.eyes)
-                .map(f64::to_string),
+                .copied()
+                .map(readable),
         );
         row.push(u8::from(r.touching_wall).to_string());
         match r.decision {
             Some(d) => row.extend([
                 d.node.to_string(),
                 d.period_step.to_string(),
-                d.im.to_string(),
-                d.hm.to_string(),
-                d.ap.to_string(),
+                readable(d.im),
+                readable(d.hm),
+                readable(d.ap),
             ]),
             None => row.extend(std::iter::repeat_n(String::new(), 5)),
         }

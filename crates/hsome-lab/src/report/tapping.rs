@@ -2,7 +2,9 @@
 //! demonstrations, the trained hierarchies, one trace per trial, `summary.json` (results
 //! only, deterministic), `timing.json`, `report.md` and the figures.
 
+use crate::trace;
 use anyhow::{Context, Result};
+use hsome_core::readable;
 use serde::Serialize;
 use sim_mujoco::tapping::{ACTION_CHANNELS, OBSERVATION};
 use std::collections::BTreeMap;
@@ -76,6 +78,7 @@ pub fn write(
         write_trace(
             folder,
             &format!("traces/trial-{i:02}.csv"),
+            i,
             trace,
             height,
             steps,
@@ -153,10 +156,12 @@ fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
     (n > 0).then(|| sum / n as f64)
 }
 
-/// `steps[node]`: the steps of the trial's demonstration that `node` encodes.
+/// `steps[node]`: the steps of the trial's demonstration that `node` encodes; `trial` fills
+/// the first column, so traces can be concatenated.
 fn write_trace(
     folder: &RunFolder,
     name: &str,
+    trial: usize,
     rows: &[TraceRow],
     height: usize,
     steps: &[Vec<usize>],
@@ -167,7 +172,7 @@ fn write_trace(
     }
     let mut out =
         csv::Writer::from_path(&path).with_context(|| format!("creating {}", path.display()))?;
-    let mut header = vec!["time".to_owned(), "decision".to_owned()];
+    let mut header = vec!["trial".to_owned(), "time".to_owned(), "decision".to_owned()];
     header.extend(OBSERVATION.iter().map(|c| format!("obs.{}", c.name)));
     header.extend(ACTION_CHANNELS.iter().map(|c| format!("cmd.{c}")));
     header.extend(ACTION_CHANNELS.iter().map(|c| format!("q.{c}")));
@@ -193,21 +198,26 @@ fn write_trace(
     out.write_record(&header)
         .with_context(|| format!("writing {}", path.display()))?;
     for r in rows {
-        let mut row = vec![r.time.to_string(), r.decision.to_string()];
-        row.extend(r.observation.iter().map(f64::to_string));
-        row.extend(r.command.iter().chain(&r.joints).map(f64::to_string));
+        let mut row = vec![
+            trial.to_string(),
+            trace::time_text(r.time),
+            r.decision.to_string(),
+        ];
+        row.extend(r.observation.iter().copied().map(readable));
+        row.extend(r.command.iter().chain(&r.joints).copied().map(readable));
         row.extend(
             [r.fingertip, r.skin]
                 .iter()
                 .chain(&r.fingertip_position)
-                .map(f64::to_string),
+                .copied()
+                .map(readable),
         );
         row.push(u8::from(r.stray_contact).to_string());
         row.push(r.node.to_string());
         row.push(steps.get(r.node).map_or_else(String::new, |s| {
             s.iter().map(usize::to_string).collect::<Vec<_>>().join(" ")
         }));
-        row.extend([r.im, r.hm, r.dr, r.ap, r.hm_runner_up].map(|v| v.to_string()));
+        row.extend([r.im, r.hm, r.dr, r.ap, r.hm_runner_up].map(readable));
         row.extend(r.level_winners.iter().map(i64::to_string));
         out.write_record(&row)
             .with_context(|| format!("writing {}", path.display()))?;

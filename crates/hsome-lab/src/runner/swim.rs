@@ -263,6 +263,7 @@ fn row(
         command,
         joints: t.joint_angles(),
         head: t.head_position(),
+        root: t.root_pose(),
         eyes: t.eyes().into(),
         touching_wall: t.touching_wall(),
         decision,

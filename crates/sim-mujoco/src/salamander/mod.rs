@@ -84,6 +84,17 @@ const SWIM_BELOW: f64 = -0.015;
 /// ... and back to walking when it rises above this.
 const WALK_ABOVE: f64 = -0.003;
 
+/// The joints that place the body in the pool (the model's first six): position, then yaw,
+/// pitch and roll.
+pub const ROOT_JOINTS: [&str; 6] = [
+    "root_x",
+    "root_y",
+    "root_z",
+    "root_yaw",
+    "root_pitch",
+    "root_roll",
+];
+
 /// Where the default aquarium model lives in the repository.
 pub fn default_model_path() -> PathBuf {
     crate::models_dir()
@@ -102,6 +113,8 @@ struct Ids {
     yaw: JointSlot,
     root_x: JointSlot,
     root_y: JointSlot,
+    /// The six root joints, in [`ROOT_JOINTS`]' order.
+    root: [JointSlot; 6],
     /// Inner faces of the walls: (x_min, x_max), (y_min, y_max), m.
     pool: [(f64, f64); 2],
     /// Geom index -> is a pool wall.
@@ -241,6 +254,14 @@ impl SalamanderWorld {
             yaw: names.joint("root_yaw")?,
             root_x: names.joint("root_x")?,
             root_y: names.joint("root_y")?,
+            root: [
+                names.joint(ROOT_JOINTS[0])?,
+                names.joint(ROOT_JOINTS[1])?,
+                names.joint(ROOT_JOINTS[2])?,
+                names.joint(ROOT_JOINTS[3])?,
+                names.joint(ROOT_JOINTS[4])?,
+                names.joint(ROOT_JOINTS[5])?,
+            ],
             pool: pool_interior(&model, &wall),
             wall,
             robot_body,
@@ -462,6 +483,14 @@ impl SalamanderTrial<'_> {
         let s = self.physics.data.sensordata();
         let a = self.world.ids.gps.adr;
         [s[a], s[a + 1], s[a + 2]]
+    }
+
+    /// The body's root joints ([`ROOT_JOINTS`]: m, m, m, rad, rad, rad): with
+    /// [`SalamanderTrial::joint_angles`] the whole `qpos`, so a recorded swim can be
+    /// replayed.
+    pub fn root_pose(&self) -> [f64; 6] {
+        let q = self.physics.data.qpos();
+        self.world.ids.root.map(|j| q[j.qpos])
     }
 
     /// Heading of the head's +x axis about the vertical, rad (unwrapped).
