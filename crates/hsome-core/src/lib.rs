@@ -44,6 +44,7 @@
 
 mod config;
 mod demonstration;
+mod diagnostics;
 mod error;
 mod hierarchy;
 mod io;
@@ -58,6 +59,7 @@ pub use config::{
     LayerShape, MAX_BOTTOM_STEPS, MAX_LAYER_NODES, Weighting,
 };
 pub use demonstration::{Demonstration, Sample, TrainingSet};
+pub use diagnostics::{MapDiagnostics, diagnose};
 pub use error::{HsomeError, readable};
 pub use hierarchy::Hierarchy;
 pub use io::FORMAT_VERSION;
