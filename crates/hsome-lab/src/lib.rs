@@ -3,6 +3,7 @@
 //! is the map.
 
 pub mod bench;
+pub mod compare;
 pub mod demo_csv;
 pub mod experiment;
 #[cfg(test)]
@@ -11,7 +12,7 @@ pub(crate) mod metrics;
 pub(crate) mod output;
 pub mod own_data;
 pub mod plan;
-pub(crate) mod report;
+pub mod report;
 pub(crate) mod run_folder;
 pub(crate) mod runner;
 pub mod sweep;

@@ -5,7 +5,7 @@ use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
 use hsome_lab::experiment::{self, RunOptions, progress::Progress};
 use hsome_lab::plan::Override;
-use hsome_lab::{bench, own_data, sweep, tune};
+use hsome_lab::{bench, compare, own_data, report, sweep, tune};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -59,6 +59,21 @@ enum Command {
         /// Where to write the chosen nodes, commands and IM, HM, DR, AP (CSV).
         #[arg(long)]
         out: PathBuf,
+    },
+    /// Redraw a run folder's figures from its own files (traces, summary.json, som.json).
+    Plot {
+        /// A run folder written by `hsome experiment`.
+        folder: PathBuf,
+        /// Where to write the figures (default: the run folder itself).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Two run folders side by side: which inputs differ, their outcomes and measures.
+    Compare {
+        /// The first run folder.
+        a: PathBuf,
+        /// The second run folder.
+        b: PathBuf,
     },
     /// Measure speed.
     #[command(subcommand)]
@@ -281,6 +296,16 @@ fn run(cli: Cli) -> Result<()> {
             };
             let steps = own_data::recall(&model, &observations, config, &out)?;
             println!("replayed {steps} steps; wrote {}", out.display());
+            Ok(())
+        }
+        Command::Plot { folder, out } => {
+            for file in report::plot(&folder, out.as_deref())? {
+                println!("wrote {}", file.display());
+            }
+            Ok(())
+        }
+        Command::Compare { a, b } => {
+            print!("{}", compare::compare(&a, &b)?);
             Ok(())
         }
         Command::Bench(BenchCommand::Som(args)) => {

@@ -452,7 +452,7 @@ fn search(
     let judged = judge(options, &tuned_path, folder)?;
     let figures = save_figures(
         folder,
-        &[("simplex".to_owned(), simplex_figure(&evaluated, &best))],
+        vec![("simplex".to_owned(), simplex_figure(&evaluated, &best))],
     )?;
     let table = summary_table(options, &evaluated, &best, &judged, plans);
     let timing = format!(

@@ -2,17 +2,20 @@
 //! `report.md`. One file per experiment writes its summary, traces and report.
 
 pub(crate) mod plots;
+pub(crate) mod stored;
 pub(crate) mod swim;
 pub(crate) mod tapping;
 
-use anyhow::{Context, Result};
-use hsome_core::TrainingSet;
+use anyhow::{Context, Result, bail};
+use hsome_core::{MapDiagnostics, TrainingSet};
+use serde::Serialize;
 use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 
 use crate::demo_csv;
 use crate::plan::Plan;
 use crate::run_folder::RunFolder;
-use plots::Figure;
+use plots::{Cell, Figure, Marker, Panel, Shape, colour};
 
 /// The scenario and hierarchy configuration as run, and the demonstrations.
 pub(crate) fn write_inputs<E>(
@@ -27,18 +30,270 @@ pub(crate) fn write_inputs<E>(
     demo_csv::write(&folder.path("demonstrations.csv"), demonstrations)
 }
 
-/// Saves each figure as SVG and PNG and returns its section of `report.md`.
-pub(crate) fn save_figures(folder: &RunFolder, figures: &[(String, Figure)]) -> Result<String> {
+/// A figure, the stem of its files, and its caption in `report.md`.
+pub(crate) struct Drawn {
+    pub stem: String,
+    pub figure: Figure,
+    pub caption: String,
+}
+
+/// Draws the figures of the run folder `folder` from its files (`summary.json` says which
+/// experiment it holds) into the folder `out`, as SVG and PNG, and returns their section of
+/// `report.md`. A run and `hsome plot` both draw through here, so a redraw is the run's.
+pub(crate) fn draw_figures(folder: &Path, out: &Path) -> Result<(String, Vec<PathBuf>)> {
+    let summary = stored::json(folder, "summary.json")?;
+    let mut figures = match summary["experiment"].as_str() {
+        Some("tapping") => tapping::figures(folder)?,
+        Some("swim") => swim::figures(folder)?,
+        other => bail!(
+            "{}: `experiment` is {other:?}, expected \"tapping\" or \"swim\"",
+            folder.join("summary.json").display()
+        ),
+    };
+    figures.push(som_figure(folder)?);
+    save_drawn(out, &figures)
+}
+
+/// Saves each figure as SVG and PNG in `out`; returns their section of `report.md` and the
+/// files.
+fn save_drawn(out: &Path, figures: &[Drawn]) -> Result<(String, Vec<PathBuf>)> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut md = String::from("## Figures\n\n");
-    for (stem, figure) in figures {
-        figure.save(&folder.path(stem))?;
+    let mut files = Vec::new();
+    for Drawn {
+        stem,
+        figure,
+        caption,
+    } in figures
+    {
+        files.extend(figure.save(&out.join(stem))?);
         let _ = writeln!(
             md,
-            "### {}\n\n![{}]({stem}.png)\n\n([SVG]({stem}.svg))\n",
-            figure.title, figure.title
+            "### {}\n\n![{}]({stem}.png)\n\n{caption}{}([SVG]({stem}.svg))\n",
+            figure.title,
+            figure.title,
+            if caption.is_empty() { "" } else { " " }
         );
     }
-    Ok(md)
+    Ok((md, files))
+}
+
+/// Saves figures drawn from a run's memory (the tuner's), with no caption.
+pub(crate) fn save_figures(folder: &RunFolder, figures: Vec<(String, Figure)>) -> Result<String> {
+    let drawn: Vec<Drawn> = figures
+        .into_iter()
+        .map(|(stem, figure)| Drawn {
+            stem,
+            figure,
+            caption: String::new(),
+        })
+        .collect();
+    Ok(save_drawn(&folder.path(""), &drawn)?.0)
+}
+
+/// Writes a CSV file of `header` and `rows`, creating its folder.
+pub(crate) fn write_csv(
+    path: &Path,
+    header: &[String],
+    rows: impl Iterator<Item = Vec<String>>,
+) -> Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let mut out =
+        csv::Writer::from_path(path).with_context(|| format!("creating {}", path.display()))?;
+    out.write_record(header)
+        .with_context(|| format!("writing {}", path.display()))?;
+    for row in rows {
+        out.write_record(&row)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    out.flush()
+        .with_context(|| format!("writing {}", path.display()))
+}
+
+#[derive(Debug, Serialize)]
+struct SomFile<'a> {
+    /// Medians over the maps.
+    median: SomMedian,
+    maps: Vec<SomMap<'a>>,
+}
+
+#[derive(Debug, Serialize)]
+struct SomMedian {
+    quantisation_error: f64,
+    topographic_error: f64,
+    nodes_hit: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct SomMap<'a> {
+    map: &'a str,
+    nodes_hit: usize,
+    #[serde(flatten)]
+    diagnostics: &'a MapDiagnostics,
+}
+
+/// `som.json` (every bottom map's diagnostics, U-matrix and hits, and their medians) and
+/// `som.csv` (one row of numbers per map).
+pub(crate) fn write_som(folder: &RunFolder, maps: &[(String, MapDiagnostics)]) -> Result<()> {
+    let median = |f: &dyn Fn(&MapDiagnostics) -> f64| {
+        let mut v: Vec<f64> = maps.iter().map(|(_, d)| f(d)).collect();
+        plots::quantile(&mut v, 0.5).unwrap_or(f64::NAN)
+    };
+    let file = SomFile {
+        median: SomMedian {
+            quantisation_error: median(&|d| d.quantisation_error),
+            topographic_error: median(&|d| d.topographic_error),
+            nodes_hit: median(&|d| d.nodes_hit() as f64),
+        },
+        maps: maps
+            .iter()
+            .map(|(name, d)| SomMap {
+                map: name,
+                nodes_hit: d.nodes_hit(),
+                diagnostics: d,
+            })
+            .collect(),
+    };
+    folder.write("som.json", serde_json::to_string_pretty(&file)? + "\n")?;
+    let header = [
+        "map",
+        "rows",
+        "cols",
+        "samples",
+        "quantisation_error",
+        "topographic_error",
+        "nodes_hit",
+    ]
+    .map(String::from);
+    write_csv(
+        &folder.path("som.csv"),
+        &header,
+        maps.iter().map(|(name, d)| {
+            vec![
+                name.clone(),
+                d.rows.to_string(),
+                d.cols.to_string(),
+                d.samples.to_string(),
+                d.quantisation_error.to_string(),
+                d.topographic_error.to_string(),
+                d.nodes_hit().to_string(),
+            ]
+        }),
+    )
+}
+
+/// The first bottom map of `som.json`: its U-matrix, with the nodes its demonstrations use.
+fn som_figure(folder: &Path) -> Result<Drawn> {
+    let som = stored::json(folder, "som.json")?;
+    let maps = stored::array(&som, "maps", "som.json")?;
+    let Some(map) = maps.first() else {
+        bail!("{}: no maps", folder.join("som.json").display());
+    };
+    let rows = stored::number(map, "rows", "som.json")? as usize;
+    let cols = stored::number(map, "cols", "som.json")? as usize;
+    let values = |key: &str| -> Result<Vec<f64>> {
+        let v: Vec<f64> = stored::array(map, key, "som.json")?
+            .iter()
+            .filter_map(serde_json::Value::as_f64)
+            .collect();
+        if v.len() != rows * cols {
+            bail!(
+                "som.json: `{key}` has {} values, a {rows}x{cols} map {}",
+                v.len(),
+                rows * cols
+            );
+        }
+        Ok(v)
+    };
+    let u = values("u_matrix")?;
+    let hits = values("hits")?;
+    let name = map["map"].as_str().unwrap_or("map");
+    let at = |j: usize| [(j % cols) as f64 + 0.5, (j / cols) as f64 + 0.5];
+    let most = hits.iter().copied().fold(1.0, f64::max);
+    let size = 520.0 / rows.max(cols) as f64;
+    let mut markers = Vec::new();
+    for (j, &h) in hits.iter().enumerate().filter(|(_, h)| **h > 0.0) {
+        let diameter = 4.0 + 0.8 * size * (h / most).sqrt();
+        markers.push(Marker {
+            at: at(j),
+            shape: Shape::Circle,
+            color: colour::WHITE,
+            size: diameter,
+            ..Marker::default()
+        });
+        markers.push(Marker {
+            label: format!("samples matched best (circle area grows with the count; most {most})"),
+            at: at(j),
+            shape: Shape::Circle,
+            color: colour::BLACK,
+            size: diameter,
+            hollow: true,
+        });
+    }
+    let (lo, hi) = u
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    let panel = Panel {
+        title: format!(
+            "{name}: quantisation error {:.4}, topographic error {:.3}",
+            stored::number(map, "quantisation_error", "som.json")?,
+            stored::number(map, "topographic_error", "som.json")?
+        ),
+        x_label: "lattice column".into(),
+        y_label: "lattice row".into(),
+        cells: (0..rows * cols)
+            .map(|j| {
+                let [x, y] = at(j);
+                Cell {
+                    corners: [[x - 0.5, y - 0.5], [x + 0.5, y + 0.5]],
+                    value: u[j],
+                }
+            })
+            .collect(),
+        dot_range: (lo.min(hi), hi),
+        scale_label: "U-matrix: mean distance to the neighbouring nodes".into(),
+        markers,
+        x_range: Some((0.0, cols as f64)),
+        y_range: Some((0.0, rows as f64)),
+        equal_aspect: true,
+        ..Panel::default()
+    };
+    Ok(Drawn {
+        stem: "som".into(),
+        figure: Figure {
+            title: "Bottom SOM: U-matrix and the nodes the demonstrations use".into(),
+            panels: vec![panel],
+            columns: 1,
+            panel_size: (640, 600),
+        },
+        caption: format!(
+            "Map {name} of {} (`som.json`, `som.csv`). Colour: each node's mean distance to \
+             its up to eight lattice neighbours in the map's scaled training space (bright = \
+             a border between clusters); circles: how many demonstration samples each node \
+             matches best.",
+            maps.len()
+        ),
+    })
+}
+
+/// `hsome plot`: redraws the run folder `folder`'s figures from its files into `out`
+/// (default: the folder itself); returns the figures' files.
+///
+/// # Errors
+/// If `folder` is not a run folder, or a file the figures need is missing or malformed.
+pub fn plot(folder: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>> {
+    if !folder.join("summary.json").is_file() {
+        bail!(
+            "{}: not a run folder (expected the summary.json that `hsome experiment` writes)",
+            folder.display()
+        );
+    }
+    let out = out.unwrap_or(folder);
+    Ok(draw_figures(folder, out)?.1)
 }
 
 /// What a report writer hands back to the command that ran the experiment.

@@ -1,26 +1,50 @@
-//! Figures in the spirit of the paper's (line plots with ±1.96σ envelopes, paths in a pool),
-//! described as data and drawn twice: SVG for papers, PNG for a quick look. Text uses a
-//! font compiled into the binary, so the PNG looks the same on every machine.
+//! Figures described as data and drawn twice: SVG for papers and a PNG at twice the
+//! resolution for a quick look or a slide. One legend per figure, above the panels and off
+//! the data; colours from the Okabe-Ito palette, which stays distinguishable with the
+//! common colour-vision deficiencies and in greyscale by its dashes and markers. Text uses
+//! a font compiled into the binary, so the PNG looks the same on every machine.
 
 use anyhow::{Context, Result, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 const FONT: &str = "sans-serif";
-const PALETTE: [RGBColor; 6] = [
-    RGBColor(34, 139, 34),  // green: demonstrations, as in the paper
-    RGBColor(31, 90, 200),  // blue: reproductions
-    RGBColor(200, 40, 40),  // red: highlights
-    RGBColor(230, 140, 20), // orange
-    RGBColor(120, 60, 170), // purple
-    RGBColor(90, 90, 90),   // grey
+/// The Okabe-Ito colours, by the role each plays in this project's figures.
+const PALETTE: [RGBColor; 9] = [
+    RGBColor(0, 158, 115),   // bluish green: demonstrations, as in the paper
+    RGBColor(0, 114, 178),   // blue: reproductions, HSOME
+    RGBColor(213, 94, 0),    // vermilion: highlights
+    RGBColor(230, 159, 0),   // orange
+    RGBColor(204, 121, 167), // reddish purple
+    RGBColor(140, 140, 140), // grey: context
+    RGBColor(86, 180, 233),  // sky blue
+    RGBColor(0, 0, 0),       // black
+    RGBColor(255, 255, 255), // white: marks on a heat map
 ];
+/// Colour indices of [`PALETTE`] by role.
+pub mod colour {
+    pub const DEMONSTRATION: usize = 0;
+    pub const REPRODUCTION: usize = 1;
+    pub const HIGHLIGHT: usize = 2;
+    pub const ORANGE: usize = 3;
+    pub const PURPLE: usize = 4;
+    pub const GREY: usize = 5;
+    pub const SKY: usize = 6;
+    pub const BLACK: usize = 7;
+    pub const WHITE: usize = 8;
+}
+/// The PNG is drawn at this multiple of the SVG's size.
+const PNG_SCALE: u32 = 2;
+const TITLE_HEIGHT: u32 = 36;
+const LEGEND_ROW: u32 = 22;
 
-/// One curve, optionally with an envelope (x, low, high) drawn beneath it.
+/// One curve, optionally with a band (x, low, high) drawn beneath it.
 #[derive(Debug, Clone, Default)]
 pub struct Line {
+    /// The legend's entry; lines with the same label share one entry.
     pub label: String,
     pub points: Vec<[f64; 2]>,
     pub color: usize,
@@ -32,6 +56,58 @@ pub struct Line {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Dot {
     pub at: [f64; 2],
+    pub value: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Shape {
+    #[default]
+    Circle,
+    Square,
+}
+
+/// A symbol at a point (a path's start or end, a count), `size` pixels across.
+#[derive(Debug, Clone, Default)]
+pub struct Marker {
+    /// The legend's entry; markers with the same label share one entry.
+    pub label: String,
+    pub at: [f64; 2],
+    pub shape: Shape,
+    pub color: usize,
+    pub size: f64,
+    /// Drawn as an outline, not filled.
+    pub hollow: bool,
+}
+
+/// A path's start (a hollow circle) and end (a filled square), black; none for no points.
+pub fn start_and_end(points: &[[f64; 2]]) -> Vec<Marker> {
+    let (Some(&start), Some(&end)) = (points.first(), points.last()) else {
+        return Vec::new();
+    };
+    vec![
+        Marker {
+            label: "start".into(),
+            at: start,
+            shape: Shape::Circle,
+            color: colour::BLACK,
+            size: 11.0,
+            hollow: true,
+        },
+        Marker {
+            label: "end".into(),
+            at: end,
+            shape: Shape::Square,
+            color: colour::BLACK,
+            size: 8.0,
+            hollow: false,
+        },
+    ]
+}
+
+/// A rectangle of a heat map, coloured by `value` on the panel's viridis scale.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cell {
+    pub corners: [[f64; 2]; 2],
     pub value: f64,
 }
 
@@ -47,12 +123,19 @@ pub struct Panel {
     /// Fixed axis ranges; `None` fits the data.
     pub x_range: Option<(f64, f64)>,
     pub y_range: Option<(f64, f64)>,
-    /// Dots, and the values their colours span (viridis, dark to bright).
+    /// Dots and cells, and the values their colours span (viridis, dark to bright).
     pub dots: Vec<Dot>,
+    pub cells: Vec<Cell>,
     pub dot_range: (f64, f64),
+    /// What the colours of the dots and cells mean, for the figure's colour scale (none if
+    /// empty).
+    pub scale_label: String,
+    pub markers: Vec<Marker>,
+    /// One metre (or unit) is as long on the x axis as on the y axis.
+    pub equal_aspect: bool,
 }
 
-/// Panels on a grid, `columns` wide, each `panel_size` pixels.
+/// Panels on a grid, `columns` wide, each `panel_size` pixels (in the SVG).
 #[derive(Debug, Clone)]
 pub struct Figure {
     pub title: String,
@@ -61,68 +144,369 @@ pub struct Figure {
     pub panel_size: (u32, u32),
 }
 
+/// One entry of a figure's legend.
+#[derive(Debug, Clone, PartialEq)]
+enum Entry {
+    Line {
+        label: String,
+        color: usize,
+        dashed: bool,
+        band: bool,
+    },
+    Marker {
+        label: String,
+        color: usize,
+        shape: Shape,
+        hollow: bool,
+    },
+    Scale {
+        label: String,
+        range: (f64, f64),
+    },
+}
+
+impl Entry {
+    fn label(&self) -> &str {
+        match self {
+            Entry::Line { label, .. }
+            | Entry::Marker { label, .. }
+            | Entry::Scale { label, .. } => label,
+        }
+    }
+
+    /// Width in pixels at scale 1: the sample, a gap, the text, and the space after it.
+    fn width(&self) -> u32 {
+        let text = text_width(self.label(), 13);
+        let sample = match self {
+            Entry::Scale { range, .. } => {
+                text_width(&number(range.0), 12) + text_width(&number(range.1), 12) + 100
+            }
+            _ => 26,
+        };
+        sample + 6 + text + 22
+    }
+}
+
+fn text_width(text: &str, size: u32) -> u32 {
+    register_font();
+    (FONT, f64::from(size))
+        .into_font()
+        .box_size(text)
+        .map_or(text.chars().count() as u32 * size / 2, |(w, _)| w)
+}
+
+/// A number for an axis or scale: short, without trailing zeros.
+fn number(v: f64) -> String {
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
+}
+
 impl Figure {
-    /// Writes `<stem>.svg` and `<stem>.png`.
+    /// Writes `<stem>.svg` and `<stem>.png` (the PNG at twice the SVG's pixel size).
     pub fn save(&self, stem: &Path) -> Result<[PathBuf; 2]> {
         register_font();
         let columns = self.columns.max(1);
         let rows = self.panels.len().div_ceil(columns).max(1);
-        let size = (
-            self.panel_size.0 * columns as u32,
-            self.panel_size.1 * rows as u32 + 40,
-        );
+        let width = self.panel_size.0 * columns as u32;
+        let legend = self.legend_rows(width);
+        let top = TITLE_HEIGHT + LEGEND_ROW * legend.len() as u32 + 6;
+        let size = (width, self.panel_size.1 * rows as u32 + top);
         let svg = stem.with_extension("svg");
         let png = stem.with_extension("png");
-        self.draw(
-            SVGBackend::new(&svg, size).into_drawing_area(),
+        let layout = Layout {
             rows,
             columns,
-        )
-        .with_context(|| format!("drawing {}", svg.display()))?;
+            top,
+            legend: &legend,
+        };
+        self.draw(SVGBackend::new(&svg, size).into_drawing_area(), &layout, 1)
+            .with_context(|| format!("drawing {}", svg.display()))?;
+        let s = PNG_SCALE;
         self.draw(
-            BitMapBackend::new(&png, size).into_drawing_area(),
-            rows,
-            columns,
+            BitMapBackend::new(&png, (size.0 * s, size.1 * s)).into_drawing_area(),
+            &layout,
+            s,
         )
         .with_context(|| format!("drawing {}", png.display()))?;
         Ok([svg, png])
     }
 
+    /// The legend's entries, first appearance first, laid out in rows `width` wide.
+    fn legend_rows(&self, width: u32) -> Vec<Vec<Entry>> {
+        let mut entries: Vec<Entry> = Vec::new();
+        let mut add = |e: Entry| {
+            if !e.label().is_empty() && !entries.iter().any(|o| o.label() == e.label()) {
+                entries.push(e);
+            }
+        };
+        for p in &self.panels {
+            for l in &p.lines {
+                add(Entry::Line {
+                    label: l.label.clone(),
+                    color: l.color,
+                    dashed: l.dashed,
+                    band: !l.band.is_empty(),
+                });
+            }
+            for m in &p.markers {
+                add(Entry::Marker {
+                    label: m.label.clone(),
+                    color: m.color,
+                    shape: m.shape,
+                    hollow: m.hollow,
+                });
+            }
+            if !p.dots.is_empty() || !p.cells.is_empty() {
+                add(Entry::Scale {
+                    label: p.scale_label.clone(),
+                    range: p.dot_range,
+                });
+            }
+        }
+        let mut rows: Vec<Vec<Entry>> = Vec::new();
+        let mut used = width;
+        for e in entries {
+            let w = e.width();
+            if used + w > width.saturating_sub(20) || rows.is_empty() {
+                rows.push(Vec::new());
+                used = 20;
+            }
+            used += w;
+            if let Some(row) = rows.last_mut() {
+                row.push(e);
+            }
+        }
+        rows
+    }
+
     fn draw<DB: DrawingBackend>(
         &self,
         root: DrawingArea<DB, Shift>,
-        rows: usize,
-        columns: usize,
+        layout: &Layout<'_>,
+        s: u32,
     ) -> Result<()> {
         root.fill(&WHITE).map_err(plot_error)?;
-        let body = root
-            .titled(&self.title, (FONT, 24).into_font())
+        let (head, body) = root.split_vertically(layout.top * s);
+        let (title, legend) = head.split_vertically(TITLE_HEIGHT * s);
+        let (w, h) = title.dim_in_pixel();
+        title
+            .draw_text(
+                &self.title,
+                &(FONT, 20 * s)
+                    .into_font()
+                    .color(&BLACK)
+                    .pos(text_anchor::Pos::new(
+                        text_anchor::HPos::Center,
+                        text_anchor::VPos::Center,
+                    )),
+                (w as i32 / 2, h as i32 / 2),
+            )
             .map_err(plot_error)?;
-        let cells = body.split_evenly((rows, columns));
+        for (i, row) in layout.legend.iter().enumerate() {
+            draw_legend_row(
+                &legend,
+                row,
+                (20 * s) as i32,
+                (i as u32 * LEGEND_ROW * s) as i32,
+                s,
+            )?;
+        }
+        let cells = body.split_evenly((layout.rows, layout.columns));
         for (panel, area) in self.panels.iter().zip(cells) {
-            panel.draw(&area)?;
+            panel.draw(&area, s)?;
         }
         root.present().map_err(plot_error)
     }
 }
 
+struct Layout<'a> {
+    rows: usize,
+    columns: usize,
+    /// Pixels (at scale 1) above the panels: the title and the legend.
+    top: u32,
+    legend: &'a [Vec<Entry>],
+}
+
+fn draw_legend_row<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    row: &[Entry],
+    x0: i32,
+    y0: i32,
+    s: u32,
+) -> Result<()> {
+    let si = s as i32;
+    let mid = y0 + LEGEND_ROW as i32 * si / 2;
+    let text = |label: &str, x: i32, size: u32| {
+        area.draw_text(
+            label,
+            &(FONT, size * s)
+                .into_font()
+                .color(&BLACK)
+                .pos(text_anchor::Pos::new(
+                    text_anchor::HPos::Left,
+                    text_anchor::VPos::Center,
+                )),
+            (x, mid),
+        )
+        .map_err(plot_error)
+    };
+    let mut x = x0;
+    for e in row {
+        match e {
+            Entry::Line {
+                color,
+                dashed,
+                band,
+                ..
+            } => {
+                let c = PALETTE[color % PALETTE.len()];
+                if *band {
+                    area.draw(&Rectangle::new(
+                        [(x, mid - 7 * si), (x + 26 * si, mid + 7 * si)],
+                        c.mix(0.22).filled(),
+                    ))
+                    .map_err(plot_error)?;
+                }
+                let style = c.stroke_width(2 * s);
+                if *dashed {
+                    for k in 0..3 {
+                        let a = x + k * 10 * si;
+                        area.draw(&PathElement::new([(a, mid), (a + 6 * si, mid)], style))
+                            .map_err(plot_error)?;
+                    }
+                } else {
+                    area.draw(&PathElement::new([(x, mid), (x + 26 * si, mid)], style))
+                        .map_err(plot_error)?;
+                }
+                x += 32 * si;
+            }
+            Entry::Marker {
+                color,
+                shape,
+                hollow,
+                ..
+            } => {
+                draw_shape(area, (x + 13 * si, mid), *shape, *color, 10.0, *hollow, s)?;
+                x += 32 * si;
+            }
+            Entry::Scale { range, .. } => {
+                let lo = number(range.0);
+                text(&lo, x, 12)?;
+                x += (text_width(&lo, 12) + 4) as i32 * si;
+                for k in 0..80 {
+                    let c = ViridisRGB::get_color_normalized(f64::from(k), 0.0, 79.0);
+                    area.draw(&Rectangle::new(
+                        [(x + k * si, mid - 7 * si), (x + (k + 1) * si, mid + 7 * si)],
+                        c.filled(),
+                    ))
+                    .map_err(plot_error)?;
+                }
+                x += 84 * si;
+                let hi = number(range.1);
+                text(&hi, x, 12)?;
+                x += (text_width(&hi, 12) + 12) as i32 * si;
+            }
+        }
+        text(e.label(), x, 13)?;
+        x += (text_width(e.label(), 13) + 22) as i32 * si;
+    }
+    Ok(())
+}
+
+/// A shape's outline `r` pixels from its centre, as offsets from it.
+fn outline(shape: Shape, r: i32) -> Vec<(i32, i32)> {
+    match shape {
+        Shape::Circle => (0..20)
+            .map(|k| {
+                let a = f64::from(k) * std::f64::consts::TAU / 20.0;
+                let r = f64::from(r);
+                ((r * a.cos()).round() as i32, (r * a.sin()).round() as i32)
+            })
+            .collect(),
+        Shape::Square => vec![(-r, -r), (r, -r), (r, r), (-r, r)],
+    }
+}
+
+/// A marker's symbol as offsets from where it stands: filled, or a closed outline.
+fn symbol(
+    shape: Shape,
+    color: usize,
+    size: f64,
+    hollow: bool,
+    s: u32,
+) -> (Vec<(i32, i32)>, ShapeStyle, bool) {
+    let c = PALETTE[color % PALETTE.len()];
+    let r = (size * f64::from(s) / 2.0).round().max(1.0) as i32;
+    let mut points = outline(shape, r);
+    if hollow {
+        if let Some(&first) = points.first() {
+            points.push(first);
+        }
+        (points, c.stroke_width(2 * s), false)
+    } else {
+        (points, c.filled(), true)
+    }
+}
+
+fn draw_shape<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    (x, y): (i32, i32),
+    shape: Shape,
+    color: usize,
+    size: f64,
+    hollow: bool,
+    s: u32,
+) -> Result<()> {
+    let (points, style, filled) = symbol(shape, color, size, hollow, s);
+    let shifted: Vec<(i32, i32)> = points.iter().map(|p| (x + p.0, y + p.1)).collect();
+    if filled {
+        area.draw(&Polygon::new(shifted, style))
+    } else {
+        area.draw(&PathElement::new(shifted, style))
+    }
+    .map_err(plot_error)
+}
+
 impl Panel {
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
-        let (x_range, y_range) = self.ranges();
-        let mut chart = ChartBuilder::on(area)
-            .caption(&self.title, (FONT, 17).into_font())
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(56)
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, s: u32) -> Result<()> {
+        let (margin, x_area, y_area) = (10 * s, 40 * s, 62 * s);
+        let area = if self.title.is_empty() {
+            area.clone()
+        } else {
+            area.titled(&self.title, (FONT, 15 * s).into_font())
+                .map_err(plot_error)?
+        };
+        let (x_range, y_range) = self.ranges(area.dim_in_pixel(), (margin, x_area, y_area));
+        let mut chart = ChartBuilder::on(&area)
+            .margin(margin)
+            .x_label_area_size(x_area)
+            .y_label_area_size(y_area)
             .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)
             .map_err(plot_error)?;
         chart
             .configure_mesh()
             .x_desc(&self.x_label)
             .y_desc(&self.y_label)
-            .label_style((FONT, 13).into_font())
+            .label_style((FONT, 12 * s).into_font())
+            .axis_desc_style((FONT, 13 * s).into_font())
+            .x_label_formatter(&|v| number(*v))
+            .y_label_formatter(&|v| number(*v))
+            .bold_line_style(BLACK.mix(0.08).stroke_width(s))
             .light_line_style(WHITE.mix(0.0))
+            .axis_style(BLACK.mix(0.6).stroke_width(s))
             .draw()
+            .map_err(plot_error)?;
+        let (lo, hi) = self.dot_range;
+        let scale = |v: f64| ViridisRGB::get_color_normalized(v, lo, hi.max(lo + 1e-12));
+        chart
+            .draw_series(self.cells.iter().map(|c| {
+                let corners = [
+                    (c.corners[0][0], c.corners[0][1]),
+                    (c.corners[1][0], c.corners[1][1]),
+                ];
+                Rectangle::new(corners, scale(c.value).filled())
+            }))
             .map_err(plot_error)?;
         for rect in &self.rects {
             let corners = [(rect[0][0], rect[0][1]), (rect[1][0], rect[1][1])];
@@ -133,12 +517,12 @@ impl Panel {
                 )))
                 .map_err(plot_error)?;
         }
-        let (lo, hi) = self.dot_range;
         chart
-            .draw_series(self.dots.iter().map(|d| {
-                let c = ViridisRGB::get_color_normalized(d.value, lo, hi.max(lo + 1e-12));
-                Circle::new((d.at[0], d.at[1]), 4, c.filled())
-            }))
+            .draw_series(
+                self.dots
+                    .iter()
+                    .map(|d| Circle::new((d.at[0], d.at[1]), 4 * s, scale(d.value).filled())),
+            )
             .map_err(plot_error)?;
         for line in &self.lines {
             let color = PALETTE[line.color % PALETTE.len()];
@@ -149,38 +533,46 @@ impl Panel {
                 chart
                     .draw_series(std::iter::once(Polygon::new(
                         outline,
-                        color.mix(0.18).filled(),
+                        color.mix(0.22).filled(),
                     )))
                     .map_err(plot_error)?;
             }
+        }
+        for line in &self.lines {
+            let color = PALETTE[line.color % PALETTE.len()];
             let points = line.points.iter().map(|p| (p[0], p[1]));
-            let style = color.stroke_width(2);
-            let series = if line.dashed {
-                chart.draw_series(DashedLineSeries::new(points, 6, 4, style))
+            let style = color.stroke_width(2 * s);
+            if line.dashed {
+                chart.draw_series(DashedLineSeries::new(points, 6 * s, 4 * s, style))
             } else {
                 chart.draw_series(LineSeries::new(points, style))
             }
             .map_err(plot_error)?;
-            if !line.label.is_empty() {
-                series.label(&line.label).legend(move |(x, y)| {
-                    PathElement::new([(x, y), (x + 18, y)], color.stroke_width(2))
-                });
-            }
         }
-        if self.lines.iter().any(|l| !l.label.is_empty()) {
-            chart
-                .configure_series_labels()
-                .label_font((FONT, 13).into_font())
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK.mix(0.3))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(plot_error)?;
+        for m in &self.markers {
+            let (points, style, filled) = symbol(m.shape, m.color, m.size, m.hollow, s);
+            let at = (m.at[0], m.at[1]);
+            if filled {
+                chart.draw_series(std::iter::once(
+                    EmptyElement::at(at) + Polygon::new(points, style),
+                ))
+            } else {
+                chart.draw_series(std::iter::once(
+                    EmptyElement::at(at) + PathElement::new(points, style),
+                ))
+            }
+            .map_err(plot_error)?;
         }
         Ok(())
     }
 
-    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
+    /// The axis ranges: fixed, or fitted to the data; with `equal_aspect`, the shorter one
+    /// widened about its centre so a unit is as long on both axes, given the panel's pixels.
+    fn ranges(
+        &self,
+        pixels: (u32, u32),
+        (margin, x_area, y_area): (u32, u32, u32),
+    ) -> ((f64, f64), (f64, f64)) {
         let mut xs = Bounds::default();
         let mut ys = Bounds::default();
         for line in &self.lines {
@@ -200,14 +592,35 @@ impl Panel {
                 ys.add(c[1]);
             }
         }
+        for c in &self.cells {
+            for p in &c.corners {
+                xs.add(p[0]);
+                ys.add(p[1]);
+            }
+        }
         for d in &self.dots {
             xs.add(d.at[0]);
             ys.add(d.at[1]);
         }
-        (
-            self.x_range.unwrap_or_else(|| xs.padded(0.0)),
-            self.y_range.unwrap_or_else(|| ys.padded(0.05)),
-        )
+        for m in &self.markers {
+            xs.add(m.at[0]);
+            ys.add(m.at[1]);
+        }
+        let pad = if self.equal_aspect { 0.05 } else { 0.0 };
+        let mut x = self.x_range.unwrap_or_else(|| xs.padded(pad));
+        let mut y = self.y_range.unwrap_or_else(|| ys.padded(0.05));
+        if self.equal_aspect {
+            let w = f64::from(pixels.0.saturating_sub(2 * margin + y_area).max(1));
+            let h = f64::from(pixels.1.saturating_sub(2 * margin + x_area).max(1));
+            let per_px = ((x.1 - x.0) / w).max((y.1 - y.0) / h);
+            let widen = |r: (f64, f64), px: f64| {
+                let (c, half) = ((r.0 + r.1) / 2.0, per_px * px / 2.0);
+                (c - half, c + half)
+            };
+            x = widen(x, w);
+            y = widen(y, h);
+        }
+        (x, y)
     }
 }
 
@@ -249,6 +662,19 @@ impl Bounds {
     }
 }
 
+/// The `q`-quantile (0..=1) of `values`, linearly interpolated between order statistics;
+/// `None` for no values.
+pub fn quantile(values: &mut [f64], q: f64) -> Option<f64> {
+    if values.is_empty() {
+        return None;
+    }
+    values.sort_by(f64::total_cmp);
+    let at = q.clamp(0.0, 1.0) * (values.len() - 1) as f64;
+    let (i, frac) = (at.floor() as usize, at.fract());
+    let next = values[(i + 1).min(values.len() - 1)];
+    Some(values[i] + frac * (next - values[i]))
+}
+
 fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
@@ -271,7 +697,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_figure_is_written_as_svg_and_png() {
+    fn a_figure_is_written_as_svg_and_a_png_at_twice_its_size() {
         let tmp = tempfile::tempdir().unwrap();
         let xs: Vec<f64> = (0..50).map(|i| i as f64 * 0.1).collect();
         let demo = Line {
@@ -296,11 +722,18 @@ mod tests {
                 Panel {
                     title: "a".into(),
                     lines: vec![demo, repro],
+                    markers: vec![Marker {
+                        label: "start".into(),
+                        at: [0.0, 0.0],
+                        size: 8.0,
+                        ..Marker::default()
+                    }],
                     ..Panel::default()
                 },
                 Panel {
                     title: "pool".into(),
                     rects: vec![[[0.0, 0.0], [1.0, 1.0]]],
+                    equal_aspect: true,
                     ..Panel::default()
                 },
             ],
@@ -310,7 +743,37 @@ mod tests {
         let [svg, png] = figure.save(&tmp.path().join("fig")).unwrap();
         let svg_text = std::fs::read_to_string(svg).unwrap();
         assert!(svg_text.contains("Elbow roll") && svg_text.contains("reproduction"));
+        assert!(svg_text.contains("start"));
         let png_bytes = std::fs::read(png).unwrap();
         assert_eq!(&png_bytes[1..4], b"PNG");
+        // The IHDR chunk: width and height, big-endian, at bytes 16..24.
+        let width = u32::from_be_bytes(png_bytes[16..20].try_into().unwrap());
+        assert_eq!(width, 2 * 800, "two 400-pixel panels, doubled");
+    }
+
+    #[test]
+    fn equal_aspect_gives_both_axes_the_same_scale() {
+        let panel = Panel {
+            lines: vec![Line {
+                points: vec![[0.0, 0.0], [2.0, 0.5]],
+                ..Line::default()
+            }],
+            equal_aspect: true,
+            ..Panel::default()
+        };
+        let (x, y) = panel.ranges((500, 300), (10, 40, 60));
+        let per_px_x = (x.1 - x.0) / f64::from(500 - 20 - 60);
+        let per_px_y = (y.1 - y.0) / f64::from(300 - 20 - 40);
+        assert!((per_px_x - per_px_y).abs() < 1e-12, "{x:?} {y:?}");
+        assert!(x.0 <= 0.0 && x.1 >= 2.0 && y.0 <= 0.0 && y.1 >= 0.5);
+    }
+
+    #[test]
+    fn quantiles_interpolate_and_stay_within_the_values() {
+        let mut v = vec![3.0, 0.0, 1.0, 2.0];
+        assert_eq!(quantile(&mut v, 0.0), Some(0.0));
+        assert_eq!(quantile(&mut v, 1.0), Some(3.0));
+        assert_eq!(quantile(&mut v, 0.5), Some(1.5));
+        assert_eq!(quantile(&mut [], 0.5), None);
     }
 }

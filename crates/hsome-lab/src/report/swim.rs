@@ -7,8 +7,9 @@ use serde::Serialize;
 use sim_mujoco::salamander::{ACTION_CHANNELS, OBSERVATION};
 use std::fmt::Write as _;
 
-use super::plots::{Figure, Line, Panel};
-use super::{Written, save_figures, write_inputs};
+use super::plots::{Figure, Line, Panel, colour, start_and_end};
+use super::stored::{self, Table};
+use super::{Drawn, Written, draw_figures, write_inputs, write_som};
 use crate::metrics::swim::{Area, SwimTrialResult};
 use crate::plan::swim::SwimCriteria;
 use crate::plan::{Plan, SwimPlan, Weights};
@@ -16,6 +17,7 @@ use crate::run_folder::RunFolder;
 use crate::runner::swim::SwimRun;
 use crate::trace::SwimRow;
 use hsome_core::HistoricalMatch;
+use std::path::Path;
 
 #[derive(Debug, Serialize)]
 struct Summary<'a> {
@@ -31,6 +33,8 @@ struct Summary<'a> {
     criteria_met: bool,
     /// Initial observation of each selected chunk, sorted.
     chunk_observations: Vec<f64>,
+    /// The pool floor, `[[x0, x1], [y0, y1]]`, m: where coverage is measured.
+    pool: [[f64; 2]; 2],
     per_trial: &'a [SwimTrialResult],
 }
 
@@ -43,6 +47,10 @@ pub fn write(
     let s = &plan.experiment;
     write_inputs(folder, plan, &run.training)?;
     folder.write("hierarchy.json", run.hierarchy.to_json_string())?;
+    let diagnostics = run
+        .hierarchy
+        .bottom_diagnostics(run.training.demonstrations())?;
+    write_som(folder, &[("hierarchy".to_owned(), diagnostics)])?;
     for (i, rows) in run.hsome.iter().enumerate() {
         write_trace(folder, &format!("traces/trial-{i:02}-hsome.csv"), rows)?;
     }
@@ -82,6 +90,7 @@ pub fn write(
             .iter()
             .map(|c| c.initial_observation)
             .collect(),
+        pool: run.pool.map(|(lo, hi)| [lo, hi]),
         per_trial: &run.results,
     };
     folder.write(
@@ -90,7 +99,7 @@ pub fn write(
     )?;
     let simulated = s.duration * 2.0 * run.results.len() as f64;
     run.timing.write(folder, threads, simulated)?;
-    let figures_md = save_figures(folder, &figures(run)?)?;
+    let (figures_md, _) = draw_figures(&folder.path(""), &folder.path(""))?;
     let table = table(&summary);
     let timing_md = run.timing.markdown(threads);
     folder.write(
@@ -267,139 +276,229 @@ fn report(plan: &Plan<SwimPlan>, s: &Summary<'_>, table: &str, sections: &[&str]
     r
 }
 
-fn figures(run: &SwimRun) -> Result<Vec<(String, Figure)>> {
-    // Fig. 10: the whole path in blue, the last 2000 steps in red, walls in grey.
+/// The controllers of a trial, their trace files' suffixes and their names in figures.
+const CONTROLLERS: [(&str, &str); 4] = [
+    ("hsome", "HSOME"),
+    ("cpg", "CPG"),
+    ("blind-clear", "blind, clear-water chunk"),
+    ("blind-random", "blind, random chunks"),
+];
+
+/// One swim's trace, as its file stores it.
+struct Swim {
+    table: Table,
+    time: Vec<f64>,
+    head: [Vec<f64>; 2],
+}
+
+impl Swim {
+    fn read(path: &Path) -> Result<Swim> {
+        let table = Table::read(path)?;
+        Ok(Swim {
+            time: table.column("time")?,
+            head: [table.column("head_x")?, table.column("head_y")?],
+            table,
+        })
+    }
+
+    fn head(&self, k: usize) -> [f64; 2] {
+        [self.head[0][k], self.head[1][k]]
+    }
+}
+
+/// A swim run's figures, from the folder's `summary.json` and `traces/trial-NN-*.csv`.
+pub(crate) fn figures(folder: &Path) -> Result<Vec<Drawn>> {
+    let summary = stored::json(folder, "summary.json")?;
+    let trials = stored::array(&summary, "per_trial", "summary.json")?.len();
+    let pool = &summary["pool"];
+    let bound = |axis: usize, end: usize| {
+        pool[axis][end].as_f64().with_context(|| {
+            format!(
+                "{}: `pool` is not [[x0, x1], [y0, y1]]",
+                folder.join("summary.json").display()
+            )
+        })
+    };
+    let area = Area {
+        x: (bound(0, 0)?, bound(0, 1)?),
+        y: (bound(1, 0)?, bound(1, 1)?),
+    };
+    let swims: Vec<Vec<Swim>> = (0..trials)
+        .map(|i| {
+            CONTROLLERS
+                .iter()
+                .map(|(suffix, _)| {
+                    Swim::read(&folder.join(format!("traces/trial-{i:02}-{suffix}.csv")))
+                })
+                .collect()
+        })
+        .collect::<Result<_>>()?;
+    Ok(vec![
+        paths(&swims, &area),
+        joints(&swims)?,
+        clearance(&swims, &area),
+    ])
+}
+
+fn paths(swims: &[Vec<Swim>], area: &Area) -> Drawn {
+    // The whole path, its last 2000 steps in another colour, walls in grey.
     let tail = 2000;
-    let pool = pool_rects(run);
-    let path_panel = |title: String, rows: &[SwimRow]| {
-        let points: Vec<[f64; 2]> = rows.iter().map(|r| [r.head[0], r.head[1]]).collect();
-        let split = points.len().saturating_sub(tail);
-        Panel {
-            title,
-            x_label: "x (m)".into(),
-            y_label: "y (m)".into(),
-            lines: vec![
-                Line {
-                    label: "path".into(),
-                    points: points.clone(),
-                    color: 1,
-                    ..Line::default()
-                },
-                Line {
-                    label: format!("last {tail} steps"),
-                    points: points[split..].to_vec(),
-                    color: 2,
-                    ..Line::default()
-                },
-            ],
-            rects: pool.clone(),
-            ..Panel::default()
-        }
-    };
-    let controllers = |i: usize| {
-        [
-            ("HSOME", &run.hsome[i]),
-            ("CPG", &run.baseline[i]),
-            ("blind, clear chunk", &run.blind_clear[i]),
-            ("blind, random chunks", &run.blind_random[i]),
-        ]
-    };
+    let pool = pool_rects(area);
     let mut panels = Vec::new();
-    for i in 0..run.hsome.len() {
-        for (name, rows) in controllers(i) {
-            panels.push(path_panel(format!("trial {i}: {name}"), rows));
+    for (i, trial) in swims.iter().enumerate() {
+        for (swim, (_, name)) in trial.iter().zip(CONTROLLERS) {
+            let points: Vec<[f64; 2]> = (0..swim.time.len()).map(|k| swim.head(k)).collect();
+            let split = points.len().saturating_sub(tail);
+            let markers = start_and_end(&points);
+            panels.push(Panel {
+                title: format!("trial {i}: {name}"),
+                x_label: "x (m)".into(),
+                y_label: "y (m)".into(),
+                lines: vec![
+                    Line {
+                        label: "head's path".into(),
+                        points: points[..(split + 1).min(points.len())].to_vec(),
+                        color: colour::REPRODUCTION,
+                        ..Line::default()
+                    },
+                    Line {
+                        label: format!("its last {tail} control periods"),
+                        points: points[split..].to_vec(),
+                        color: colour::HIGHLIGHT,
+                        ..Line::default()
+                    },
+                ],
+                rects: pool.clone(),
+                markers,
+                equal_aspect: true,
+                ..Panel::default()
+            });
         }
     }
-    let paths = Figure {
-        title: "Salamander paths in the aquarium (paper Fig. 10), with two blind baselines".into(),
-        panels,
-        columns: 4,
-        panel_size: (420, 560),
-    };
+    Drawn {
+        stem: "paths".into(),
+        figure: Figure {
+            title: "The salamander's head in the aquarium: HSOME, the CPG and two blind baselines"
+                .into(),
+            panels,
+            columns: 4,
+            panel_size: (420, 520),
+        },
+        caption: format!(
+            "Each controller swims from the same start in each trial; grey: the walls (the \
+             paper's Fig. 10, whose last {tail} steps are red)."
+        ),
+    }
+}
 
-    // The head's clearance from the walls over time, every controller of each trial.
-    let area = Area {
-        x: run.pool[0],
-        y: run.pool[1],
-    };
-    let clearance = Figure {
-        title: "The head's distance to the nearest wall".into(),
-        panels: (0..run.hsome.len())
-            .map(|i| Panel {
-                title: format!("trial {i}"),
-                x_label: "time (s)".into(),
-                y_label: "clearance (m)".into(),
-                lines: controllers(i)
-                    .into_iter()
-                    .enumerate()
-                    .map(|(c, (name, rows))| Line {
-                        label: name.into(),
-                        points: rows
-                            .iter()
-                            .step_by(5)
-                            .map(|r| [r.time, area.clearance([r.head[0], r.head[1]])])
-                            .collect(),
-                        color: [1, 0, 5, 3][c],
-                        ..Line::default()
-                    })
-                    .collect(),
-                ..Panel::default()
-            })
-            .collect(),
-        columns: 1,
-        panel_size: (1100, 260),
-    };
+fn clearance(swims: &[Vec<Swim>], area: &Area) -> Drawn {
+    let colours = [
+        colour::REPRODUCTION,
+        colour::DEMONSTRATION,
+        colour::GREY,
+        colour::ORANGE,
+    ];
+    Drawn {
+        stem: "clearance".into(),
+        figure: Figure {
+            title: "The head's distance to the nearest wall".into(),
+            panels: swims
+                .iter()
+                .enumerate()
+                .map(|(i, trial)| Panel {
+                    title: format!("trial {i}"),
+                    x_label: "time (s)".into(),
+                    y_label: "clearance (m)".into(),
+                    lines: trial
+                        .iter()
+                        .zip(CONTROLLERS)
+                        .zip(colours)
+                        .map(|((swim, (_, name)), color)| Line {
+                            label: name.into(),
+                            points: (0..swim.time.len())
+                                .step_by(5)
+                                .map(|k| [swim.time[k], area.clearance(swim.head(k))])
+                                .collect(),
+                            color,
+                            ..Line::default()
+                        })
+                        .collect(),
+                    ..Panel::default()
+                })
+                .collect(),
+            columns: 1,
+            panel_size: (1100, 260),
+        },
+        caption: "Every fifth control period; 0 is touching a wall.".into(),
+    }
+}
 
-    // Fig. 11: the observation and the six spine joints of trial 0 over 20 s, from 5 s
+fn joints(swims: &[Vec<Swim>]) -> Result<Drawn> {
+    // The observation and the six spine joints of trial 0's HSOME swim over 20 s, from 5 s
     // before the eyes first see a wall (the patterns change with the observation).
-    let window = (20.0 / run.control_period).round() as usize;
-    let lead = (5.0 / run.control_period).round() as usize;
-    let all = run.hsome.first().map_or(&[][..], Vec::as_slice);
-    let sighting = all
-        .iter()
-        .position(|r| r.observation[0].abs() > 0.05)
-        .unwrap_or(0);
+    let Some(swim) = swims.first().and_then(|t| t.first()) else {
+        return Ok(Drawn {
+            stem: "joints".into(),
+            figure: Figure {
+                title: "No swims".into(),
+                panels: Vec::new(),
+                columns: 1,
+                panel_size: (900, 170),
+            },
+            caption: String::new(),
+        });
+    };
+    let period = match swim.time.as_slice() {
+        [a, b, ..] if b > a => b - a,
+        _ => 0.02,
+    };
+    let observation = swim.table.column(&format!("obs.{}", OBSERVATION[0].name))?;
+    let window = (20.0 / period).round() as usize;
+    let lead = (5.0 / period).round() as usize;
+    let sighting = observation.iter().position(|o| o.abs() > 0.05).unwrap_or(0);
     let from = sighting.saturating_sub(lead);
-    let rows = &all[from..(from + window).min(all.len())];
-    let series = |title: String, unit: &str, f: &dyn Fn(&SwimRow) -> f64| Panel {
+    let to = (from + window).min(observation.len());
+    let series = |title: String, unit: &str, values: &[f64]| Panel {
         title,
         x_label: "time (s)".into(),
         y_label: unit.to_owned(),
         lines: vec![Line {
-            points: rows.iter().map(|r| [r.time, f(r)]).collect(),
-            color: 1,
+            points: (from..to).map(|k| [swim.time[k], values[k]]).collect(),
+            color: colour::REPRODUCTION,
             ..Line::default()
         }],
         ..Panel::default()
     };
     let mut panels = vec![series(
         "observation: proximity right − left".into(),
-        "m",
-        &|r| r.observation[0],
+        "difference (m)",
+        &observation,
     )];
-    for j in 0..6 {
+    for (j, name) in ACTION_CHANNELS.iter().take(6).enumerate() {
+        let angle = swim.table.column(&format!("q.{name}"))?;
         panels.push(series(
-            format!("spine joint {}", j + 1),
-            "rad",
-            &move |r: &SwimRow| r.joints[j],
+            format!("spine joint {} (head to tail)", j + 1),
+            "angle (rad)",
+            &angle,
         ));
     }
-    let joints = Figure {
-        title: "Reproduced spine angles and observation near the first wall (paper Fig. 11)".into(),
-        panels,
-        columns: 1,
-        panel_size: (900, 170),
-    };
-    Ok(vec![
-        ("fig10-paths".to_owned(), paths),
-        ("fig11-joints".to_owned(), joints),
-        ("clearance".to_owned(), clearance),
-    ])
+    Ok(Drawn {
+        stem: "joints".into(),
+        figure: Figure {
+            title: "HSOME's observation and spine angles near the first wall (trial 0)".into(),
+            panels,
+            columns: 1,
+            panel_size: (900, 170),
+        },
+        caption: "From 5 s before an eye first sees a wall, 20 s of trial 0's HSOME swim: the \
+                  oscillation changes with the observation (the paper's Fig. 11)."
+            .into(),
+    })
 }
 
 /// The pool's walls as thin rectangles around its floor.
-fn pool_rects(run: &SwimRun) -> Vec<[[f64; 2]; 2]> {
-    let [(x0, x1), (y0, y1)] = run.pool;
+fn pool_rects(area: &Area) -> Vec<[[f64; 2]; 2]> {
+    let ((x0, x1), (y0, y1)) = (area.x, area.y);
     let w = 0.05;
     vec![
         [[x0 - w, y0 - w], [x1 + w, y0]],

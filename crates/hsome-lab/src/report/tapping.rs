@@ -8,8 +8,9 @@ use sim_mujoco::tapping::{ACTION_CHANNELS, OBSERVATION};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use super::plots::{Figure, Line, Panel};
-use super::{Written, save_figures, write_inputs};
+use super::plots::{Figure, Line, Panel, colour, quantile, start_and_end};
+use super::stored::{self, Table};
+use super::{Drawn, Written, draw_figures, write_csv, write_inputs, write_som};
 use crate::metrics::tapping::{Outcome, TrialResult};
 use crate::plan::tapping::{Reward, TappingCriteria, Training};
 use crate::plan::{Plan, TappingPlan, Weights};
@@ -17,7 +18,8 @@ use crate::run_folder::RunFolder;
 use crate::runner::tapping::TappingRun;
 use crate::trace::TraceRow;
 use hsome_core::{HistoricalMatch, RewardScope};
-use sim_mujoco::demonstrator::TapRewards;
+use sim_mujoco::demonstrator::{TapDemonstration, TapRewards};
+use std::path::Path;
 
 #[derive(Debug, Serialize)]
 struct Summary<'a> {
@@ -38,6 +40,9 @@ struct Summary<'a> {
     criteria_met: bool,
     tap_counts: Vec<usize>,
     outcomes: BTreeMap<&'static str, usize>,
+    /// Trials by the number of taps they made (`"0"`, `"1"`, ... up to the most any trial
+    /// or the criteria name), and `"diverged"`: in tap order, whatever the scenario asks for.
+    outcomes_by_taps: ByTaps,
     /// Trials that tapped once and reached the rest pose, however long they took: the
     /// paper's count of single taps (V-A2), beside the criteria's stricter one.
     single_taps_reaching_rest: usize,
@@ -72,6 +77,23 @@ pub fn write(
         .hierarchies
         .first()
         .map_or(0, hsome_core::Hierarchy::height);
+    for (i, demo) in run.demonstrations.iter().enumerate() {
+        write_demonstration(folder, &format!("demonstrations/trial-{i:02}.csv"), demo)?;
+    }
+    let demos = run.training.demonstrations();
+    let maps = run
+        .hierarchies
+        .iter()
+        .enumerate()
+        .map(|(i, h)| {
+            let (name, shown) = match s.training {
+                Training::PerTrial => (format!("trial-{i:02}"), demos.get(i..=i).unwrap_or(&[])),
+                Training::Pooled => ("pooled".to_owned(), demos),
+            };
+            Ok((name, h.bottom_diagnostics(shown)?))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    write_som(folder, &maps)?;
     for (i, (trace, steps)) in run.traces.iter().zip(&run.node_steps).enumerate() {
         write_trace(
             folder,
@@ -90,6 +112,7 @@ pub fn write(
     for r in results {
         *outcomes.entry(r.outcome.name()).or_default() += 1;
     }
+    let outcomes_by_taps = ByTaps::count(results, s.criteria.taps);
     let reached: Vec<&TrialResult> = results.iter().filter(|r| r.reached_goal).collect();
     let summary = Summary {
         scenario: &plan.name,
@@ -113,6 +136,7 @@ pub fn write(
         criteria_met,
         tap_counts: results.iter().map(|r| r.taps).collect(),
         outcomes,
+        outcomes_by_taps,
         single_taps_reaching_rest: results
             .iter()
             .filter(|r| r.taps == 1 && r.reached_goal)
@@ -135,7 +159,7 @@ pub fn write(
         .filter_map(|t| t.last().map(|r| r.time))
         .sum();
     run.timing.write(folder, threads, simulated)?;
-    let figures_md = save_figures(folder, &figures(run)?)?;
+    let (figures_md, _) = draw_figures(&folder.path(""), &folder.path(""))?;
     let table = outcome_table(&summary);
     let timing_md = run.timing.markdown(threads);
     folder.write(
@@ -148,9 +172,76 @@ pub fn write(
     })
 }
 
+/// Trials counted by tap number, then the diverged ones; serialised as one JSON object
+/// whose keys keep that order.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct ByTaps {
+    /// `by_taps[n]`: trials that ended without diverging after `n` taps.
+    by_taps: Vec<usize>,
+    diverged: usize,
+}
+
+impl ByTaps {
+    /// Every tap number from 0 to the most any trial made or `criteria_taps` has a row.
+    fn count(results: &[TrialResult], criteria_taps: usize) -> Self {
+        let most = results
+            .iter()
+            .map(|r| r.taps)
+            .fold(criteria_taps, usize::max);
+        let mut counts = Self {
+            by_taps: vec![0; most + 1],
+            diverged: 0,
+        };
+        for r in results {
+            if r.outcome == Outcome::Diverged {
+                counts.diverged += 1;
+            } else {
+                counts.by_taps[r.taps] += 1;
+            }
+        }
+        counts
+    }
+}
+
+impl Serialize for ByTaps {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap as _;
+        let mut map = serializer.serialize_map(Some(self.by_taps.len() + 1))?;
+        for (taps, n) in self.by_taps.iter().enumerate() {
+            map.serialize_entry(&taps.to_string(), n)?;
+        }
+        map.serialize_entry("diverged", &self.diverged)?;
+        map.end()
+    }
+}
+
+/// `1 trial`, `2 trials`.
+fn n_trials(n: usize) -> String {
+    format!("{n} {}", if n == 1 { "trial" } else { "trials" })
+}
+
 fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
     let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
     (n > 0).then(|| sum / n as f64)
+}
+
+/// A demonstration's full recording, one row per control period: what the teacher's
+/// kinesthetic gesture measured, before it was sampled into `demonstrations.csv`.
+fn write_demonstration(folder: &RunFolder, name: &str, demo: &TapDemonstration) -> Result<()> {
+    let mut header = vec!["time".to_owned()];
+    header.extend(ACTION_CHANNELS.iter().map(|c| format!("q.{c}")));
+    header.extend(ACTION_CHANNELS.iter().map(|c| format!("target.{c}")));
+    header.extend(["fingertip", "skin", "tip_x", "tip_y", "tip_z"].map(String::from));
+    let rows = demo.recording.iter().map(|r| {
+        std::iter::once(r.time)
+            .chain(r.joints)
+            .chain(r.target)
+            .chain([r.fingertip, r.skin])
+            .chain(r.fingertip_position)
+            .map(|v| v.to_string())
+            .collect()
+    });
+    write_csv(&folder.path(name), &header, rows)
 }
 
 /// `steps[node]`: the steps of the trial's demonstration that `node` encodes.
@@ -219,16 +310,30 @@ fn write_trace(
 
 fn outcome_table(s: &Summary<'_>) -> String {
     let mut t = String::new();
-    let _ = writeln!(t, "| outcome | trials |\n|---|---|");
-    for (name, n) in &s.outcomes {
-        let _ = writeln!(t, "| {name} | {n} |");
+    let _ = writeln!(t, "| taps | class | trials |\n|---|---|---|");
+    let by = &s.outcomes_by_taps;
+    for (taps, &n) in by.by_taps.iter().enumerate() {
+        let class = match taps {
+            0 => "no contact",
+            1 => "single tap",
+            2 => "double tap",
+            _ => "other",
+        };
+        let _ = writeln!(t, "| {taps} | {class} | {n} |");
     }
+    let _ = writeln!(t, "| — | diverged | {} |", by.diverged);
     let _ = writeln!(
         t,
-        "\n{} of {} trials met the criteria ({} taps, rest within {} rad{}); {} needed: {}.",
+        "\n*taps*: skin contacts the reproduction made, counted as the teacher counts its own; \
+         *class*: the paper's name for that count (`outcomes` in summary.json), *diverged* \
+         for a trial the simulation stopped; *trials*: how many ended so.\n"
+    );
+    let _ = writeln!(
+        t,
+        "{} of {} met the criteria ({}, rest within {} rad{}); {} needed: {}.",
         s.success,
-        s.trials,
-        s.criteria.taps,
+        n_trials(s.trials),
+        taps_label(s.criteria.taps),
         s.criteria.goal_tolerance,
         if s.criteria.sooner_than_demonstration {
             ", sooner than the demonstration"
@@ -291,26 +396,137 @@ fn report(plan: &Plan<TappingPlan>, s: &Summary<'_>, table: &str, sections: &[&s
             if t.success { "yes" } else { "no" }
         );
     }
+    let _ = writeln!(
+        r,
+        "\n*trial*: the trial's number (its trace is `traces/trial-NN.csv`); *taps*: skin \
+         contacts made; *outcome*: the class of the outcome table; *rest error*: the largest \
+         joint's distance to the demonstrated rest pose at the end; *time to rest*: from the \
+         start until the arm came within the goal tolerance of rest for good (— if never); \
+         *demo*: the same for the trial's demonstration; *touching other than skin*: time the \
+         arm touched anything but the receiver's skin; *in step*: the share of decisions whose \
+         winner encodes a demonstration step within 2 of the decision's own; *success*: the \
+         criteria were met.\n"
+    );
     for section in sections {
         let _ = writeln!(r, "{section}");
     }
     r
 }
 
-/// Mean and ±1.96σ envelope of several time series on a common grid, each holding its
-/// last value once it ends (the arm stays where it stopped).
+/// A tapping run's figures, from the folder's `summary.json`, `traces/trial-NN.csv` and
+/// `demonstrations/trial-NN.csv`.
+pub(crate) fn figures(folder: &Path) -> Result<Vec<Drawn>> {
+    let summary = stored::json(folder, "summary.json")?;
+    let trials: Vec<Trial> = stored::array(&summary, "per_trial", "summary.json")?
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let name = format!("trial-{i:02}.csv");
+            Ok(Trial {
+                index: i,
+                taps: stored::number(t, "taps", "summary.json")? as usize,
+                diverged: t["outcome"] == "diverged",
+                trace: Series::read(&folder.join("traces").join(&name))?,
+                demo: Series::read(&folder.join("demonstrations").join(&name))?,
+            })
+        })
+        .collect::<Result<_>>()?;
+    let groups = by_taps(&trials);
+    Ok(vec![
+        profiles(&trials, &groups),
+        historical_match(&groups)?,
+        task_space(&trials, &groups),
+    ])
+}
+
+/// One trial as its files store it.
+struct Trial {
+    index: usize,
+    taps: usize,
+    diverged: bool,
+    trace: Series,
+    demo: Series,
+}
+
+/// The columns of a trace or demonstration recording the figures use.
+struct Series {
+    table: Table,
+    time: Vec<f64>,
+    shoulder: Vec<f64>,
+    elbow: Vec<f64>,
+    fingertip: Vec<f64>,
+    skin: Vec<f64>,
+    tip: [Vec<f64>; 3],
+}
+
+impl Series {
+    fn read(path: &Path) -> Result<Series> {
+        let table = Table::read(path)?;
+        let time = table.column("time")?;
+        let start = time.first().copied().unwrap_or(0.0);
+        Ok(Series {
+            time: time.iter().map(|t| t - start).collect(),
+            shoulder: table.column(&format!("q.{}", ACTION_CHANNELS[0]))?,
+            elbow: table.column(&format!("q.{}", ACTION_CHANNELS[3]))?,
+            fingertip: table.column("fingertip")?,
+            skin: table.column("skin")?,
+            tip: [
+                table.column("tip_x")?,
+                table.column("tip_y")?,
+                table.column("tip_z")?,
+            ],
+            table,
+        })
+    }
+
+    fn pairs(&self, values: &[f64]) -> Vec<(f64, f64)> {
+        self.time
+            .iter()
+            .copied()
+            .zip(values.iter().copied())
+            .collect()
+    }
+}
+
+/// The trials that did not diverge, grouped by tap count, fewest taps first.
+fn by_taps(trials: &[Trial]) -> Vec<(usize, Vec<&Trial>)> {
+    let mut groups: BTreeMap<usize, Vec<&Trial>> = BTreeMap::new();
+    for t in trials.iter().filter(|t| !t.diverged) {
+        groups.entry(t.taps).or_default().push(t);
+    }
+    groups.into_iter().collect()
+}
+
+/// The colour of the reproductions that tapped `taps` times, the same in every figure.
+fn tap_colour(taps: usize) -> usize {
+    match taps {
+        0 => colour::ORANGE,
+        1 => colour::HIGHLIGHT,
+        2 => colour::REPRODUCTION,
+        3 => colour::PURPLE,
+        _ => colour::SKY,
+    }
+}
+
+fn taps_label(taps: usize) -> String {
+    format!("{taps} {}", if taps == 1 { "tap" } else { "taps" })
+}
+
+/// Median and 5th-95th percentile band of several time series on a common grid, each
+/// holding its last value once it ends (the arm stays where it stopped). Percentiles of
+/// non-negative readings stay non-negative.
 fn envelope(series: &[Vec<(f64, f64)>], dt: f64) -> (Vec<[f64; 2]>, Vec<[f64; 3]>) {
     let end = series
         .iter()
         .filter_map(|s| s.last().map(|p| p.0))
         .fold(0.0, f64::max);
     let steps = (end / dt).ceil() as usize + 1;
-    let mut mean = Vec::with_capacity(steps);
+    let mut median = Vec::with_capacity(steps);
     let mut band = Vec::with_capacity(steps);
     let mut cursors = vec![0usize; series.len()];
     for k in 0..steps {
         let t = k as f64 * dt;
-        let values: Vec<f64> = series
+        let mut values: Vec<f64> = series
             .iter()
             .zip(cursors.iter_mut())
             .filter(|(s, _)| !s.is_empty())
@@ -320,219 +536,231 @@ fn envelope(series: &[Vec<(f64, f64)>], dt: f64) -> (Vec<[f64; 2]>, Vec<[f64; 3]
                 }
                 s[*c].1
             })
+            .filter(|v| v.is_finite())
             .collect();
-        if values.is_empty() {
+        let (Some(m), Some(lo), Some(hi)) = (
+            quantile(&mut values, 0.5),
+            quantile(&mut values, 0.05),
+            quantile(&mut values, 0.95),
+        ) else {
             continue;
-        }
-        let n = values.len() as f64;
-        let m = values.iter().sum::<f64>() / n;
-        let sd = (values.iter().map(|v| (v - m).powi(2)).sum::<f64>() / n).sqrt();
-        mean.push([t, m]);
-        band.push([t, m - 1.96 * sd, m + 1.96 * sd]);
+        };
+        median.push([t, m]);
+        band.push([t, lo, hi]);
     }
-    (mean, band)
+    (median, band)
 }
 
-fn figures(run: &TappingRun) -> Result<Vec<(String, Figure)>> {
-    let dt = run
-        .demonstrations
-        .first()
-        .and_then(|d| d.recording.get(1).map(|r| r.time - d.recording[0].time))
-        .unwrap_or(0.02);
-    let start = |d: &sim_mujoco::demonstrator::TapDemonstration| {
-        d.recording.first().map_or(0.0, |r| r.time)
-    };
-    let demo_series =
-        |f: &dyn Fn(&sim_mujoco::demonstrator::TapRecord) -> f64| -> Vec<Vec<(f64, f64)>> {
-            run.demonstrations
-                .iter()
-                .map(|d| {
-                    d.recording
-                        .iter()
-                        .map(|r| (r.time - start(d), f(r)))
-                        .collect()
-                })
-                .collect()
-        };
-    let repro_series = |f: &dyn Fn(&TraceRow) -> f64| -> Vec<Vec<(f64, f64)>> {
-        run.traces
-            .iter()
-            .map(|t| t.iter().map(|r| (r.time, f(r))).collect())
-            .collect()
-    };
-    let panel =
-        |title: &str, unit: &str, demo: Vec<Vec<(f64, f64)>>, repro: Vec<Vec<(f64, f64)>>| {
-            let (dm, db) = envelope(&demo, dt);
-            let (rm, rb) = envelope(&repro, dt);
-            Panel {
-                title: title.to_owned(),
-                x_label: "time (s)".into(),
-                y_label: unit.to_owned(),
-                lines: vec![
-                    Line {
-                        label: "demonstrations (mean ± 1.96σ)".into(),
-                        points: dm,
-                        band: db,
-                        color: 0,
-                        ..Line::default()
-                    },
-                    Line {
-                        label: "reproductions (mean ± 1.96σ)".into(),
-                        points: rm,
-                        band: rb,
-                        color: 1,
-                        dashed: true,
-                    },
-                ],
-                ..Panel::default()
-            }
-        };
-    let elbow = 3;
-    let profiles = Figure {
-        title: "Demonstrations vs reproductions (paper Fig. 6/8)".into(),
-        panels: vec![
-            panel(
-                "(a) shoulder pitch",
-                "rad",
-                demo_series(&|r| r.joints[0]),
-                repro_series(&|r| r.joints[0]),
-            ),
-            panel(
-                "(b) elbow roll",
-                "rad",
-                demo_series(&|r| r.joints[elbow]),
-                repro_series(&|r| r.joints[elbow]),
-            ),
-            panel(
-                "(c) fingertip pressure",
-                "N",
-                demo_series(&|r| r.fingertip),
-                repro_series(&|r| r.fingertip),
-            ),
-            panel(
-                "(d) skin pressure",
-                "N",
-                demo_series(&|r| r.skin),
-                repro_series(&|r| r.skin),
-            ),
-        ],
-        columns: 2,
-        panel_size: (620, 340),
-    };
+const BAND: &str = "median, 5th–95th percentile";
 
-    // Per decision of trial 0: the winner's HM and the best HM of any other candidate (the
-    // margin by which history chose), and the winner's HM in every other trial, in grey.
-    let per_decision = |t: &[TraceRow], f: &dyn Fn(&TraceRow) -> f64| -> Vec<[f64; 2]> {
+fn profiles(trials: &[Trial], groups: &[(usize, Vec<&Trial>)]) -> Drawn {
+    let dt = trials
+        .first()
+        .and_then(|t| t.demo.time.get(1).copied())
+        .filter(|d| *d > 0.0)
+        .unwrap_or(0.02);
+    let panel = |title: &str, y_label: &str, f: &dyn Fn(&Series) -> &Vec<f64>| {
+        let demos: Vec<Vec<(f64, f64)>> = trials.iter().map(|t| t.demo.pairs(f(&t.demo))).collect();
+        let (dm, db) = envelope(&demos, dt);
+        let mut lines = vec![Line {
+            label: format!("demonstrations ({}; {BAND})", n_trials(trials.len())),
+            points: dm,
+            band: db,
+            color: colour::DEMONSTRATION,
+            ..Line::default()
+        }];
+        for (taps, group) in groups {
+            let repro: Vec<Vec<(f64, f64)>> =
+                group.iter().map(|t| t.trace.pairs(f(&t.trace))).collect();
+            let (rm, rb) = envelope(&repro, dt);
+            lines.push(Line {
+                label: format!(
+                    "reproductions with {} ({})",
+                    taps_label(*taps),
+                    n_trials(group.len())
+                ),
+                points: rm,
+                band: rb,
+                color: tap_colour(*taps),
+                dashed: true,
+            });
+        }
+        Panel {
+            title: title.to_owned(),
+            x_label: "time (s)".into(),
+            y_label: y_label.to_owned(),
+            lines,
+            ..Panel::default()
+        }
+    };
+    Drawn {
+        stem: "profiles".into(),
+        figure: Figure {
+            title: "Joint angles and touch readings: demonstrations and reproductions by tap count"
+                .into(),
+            panels: vec![
+                panel("(a) shoulder pitch", "angle (rad)", &|s| &s.shoulder),
+                panel("(b) elbow roll", "angle (rad)", &|s| &s.elbow),
+                panel("(c) fingertip touch sensor", "force (N)", &|s| &s.fingertip),
+                panel("(d) receiver's skin, all taxels", "force (N)", &|s| &s.skin),
+            ],
+            columns: 2,
+            panel_size: (620, 340),
+        },
+        caption: format!(
+            "Lines are medians, bands the 5th to 95th percentile over trials, on a {dt} s grid; \
+             a trial that ended early holds its last value. Reproductions are grouped by the \
+             taps they made (the paper's Fig. 6 shows the double taps, Fig. 8 the single taps); \
+             trials that diverged are left out. Forces are the simulated touch sensors' (N)."
+        ),
+    }
+}
+
+fn historical_match(groups: &[(usize, Vec<&Trial>)]) -> Result<Drawn> {
+    // Per decision: the winner's HM and the best HM of any other candidate (the margin by
+    // which history chose), for the first trial of each tap count; the winner's HM of the
+    // group's other trials in grey.
+    let per_decision = |t: &Trial, column: &str| -> Result<Vec<[f64; 2]>> {
+        let decisions = t.trace.table.column("decision")?;
+        let values = t.trace.table.column(column)?;
         let mut points: Vec<[f64; 2]> = Vec::new();
-        for r in t {
-            if points.last().is_none_or(|p| p[0] < r.decision as f64) {
-                points.push([r.decision as f64, f(r)]);
+        for (d, v) in decisions.into_iter().zip(values) {
+            if points.last().is_none_or(|p| p[0] < d) {
+                points.push([d, v]);
             }
         }
-        points
+        Ok(points)
     };
-    let mut hm_lines: Vec<Line> = run
-        .traces
-        .iter()
-        .skip(1)
-        .map(|t| Line {
-            points: per_decision(t, &|r| r.hm),
-            color: 5,
-            ..Line::default()
-        })
-        .collect();
-    if let Some(first) = run.traces.first() {
-        hm_lines.push(Line {
-            label: "trial 0: winner".into(),
-            points: per_decision(first, &|r| r.hm),
-            color: 2,
+    let mut panels = Vec::new();
+    for (taps, group) in groups {
+        let Some((first, rest)) = group.split_first() else {
+            continue;
+        };
+        let mut lines: Vec<Line> = rest
+            .iter()
+            .map(|t| {
+                Ok(Line {
+                    label: "winner, the group's other trials".into(),
+                    points: per_decision(t, "hm")?,
+                    color: colour::GREY,
+                    ..Line::default()
+                })
+            })
+            .collect::<Result<_>>()?;
+        lines.push(Line {
+            label: "winner, the group's first trial".into(),
+            points: per_decision(first, "hm")?,
+            color: colour::REPRODUCTION,
             ..Line::default()
         });
-        hm_lines.push(Line {
-            label: "trial 0: best other candidate".into(),
-            points: per_decision(first, &|r| r.hm_runner_up),
-            color: 1,
+        lines.push(Line {
+            label: "best other candidate, the group's first trial".into(),
+            points: per_decision(first, "hm_runner_up")?,
+            color: colour::HIGHLIGHT,
             dashed: true,
             ..Line::default()
         });
-    }
-    let hm = Figure {
-        title: "Historical match of the winning node (paper Fig. 7); other trials in grey".into(),
-        panels: vec![Panel {
-            title: "HM per decision".into(),
+        panels.push(Panel {
+            title: format!(
+                "{}: trial {}{}",
+                taps_label(*taps),
+                first.index,
+                if rest.is_empty() {
+                    String::new()
+                } else {
+                    format!(" (grey: the other {})", n_trials(rest.len()))
+                }
+            ),
             x_label: "decision".into(),
-            y_label: "HM".into(),
-            lines: hm_lines,
+            y_label: "historical match".into(),
+            lines,
             y_range: Some((-0.02, 1.05)),
             ..Panel::default()
-        }],
-        columns: 1,
-        panel_size: (900, 380),
-    };
+        });
+    }
+    Ok(Drawn {
+        stem: "historical-match".into(),
+        figure: Figure {
+            title: "Historical match of the winning node per decision, by tap count".into(),
+            panels,
+            columns: 1,
+            panel_size: (900, 300),
+        },
+        caption: "The historical match (0 to 1) of the node that won each decision, and the \
+                  highest of any other candidate: where they are close, the input match or the \
+                  reward decided (the paper's Fig. 7 shows the winner's for a double and a \
+                  single tap)."
+            .into(),
+    })
+}
 
+fn task_space(trials: &[Trial], groups: &[(usize, Vec<&Trial>)]) -> Drawn {
+    // Time-normalised mean paths: each path resampled at 300 evenly spaced fractions of its
+    // duration, then averaged point by point.
+    let mean_path = |paths: Vec<&Series>, a: usize, b: usize| -> Vec<[f64; 2]> {
+        let n = 300;
+        (0..n)
+            .map(|k| {
+                let u = k as f64 / (n - 1) as f64;
+                let at = |s: &Series, i: usize| {
+                    let len = s.tip[i].len();
+                    s.tip[i][((u * (len - 1) as f64).round() as usize).min(len - 1)]
+                };
+                let pts: Vec<&Series> = paths
+                    .iter()
+                    .copied()
+                    .filter(|s| !s.tip[0].is_empty())
+                    .collect();
+                let m =
+                    |i: usize| pts.iter().map(|s| at(s, i)).sum::<f64>() / pts.len().max(1) as f64;
+                [m(a), m(b)]
+            })
+            .collect()
+    };
     let path_panel = |title: &str, a: usize, b: usize, axes: (&str, &str)| {
-        let mean_path = |paths: Vec<Vec<[f64; 3]>>| -> Vec<[f64; 2]> {
-            let n = 300;
-            (0..n)
-                .map(|k| {
-                    let u = k as f64 / (n - 1) as f64;
-                    let pts: Vec<[f64; 3]> = paths
-                        .iter()
-                        .filter(|p| !p.is_empty())
-                        .map(|p| p[((u * (p.len() - 1) as f64).round() as usize).min(p.len() - 1)])
-                        .collect();
-                    let m =
-                        |i: usize| pts.iter().map(|p| p[i]).sum::<f64>() / pts.len().max(1) as f64;
-                    [m(a), m(b)]
-                })
-                .collect()
-        };
-        let demo = mean_path(
-            run.demonstrations
-                .iter()
-                .map(|d| d.recording.iter().map(|r| r.fingertip_position).collect())
-                .collect(),
-        );
-        let repro = mean_path(
-            run.traces
-                .iter()
-                .map(|t| t.iter().map(|r| r.fingertip_position).collect())
-                .collect(),
-        );
+        let mut lines = vec![Line {
+            label: "demonstrations (mean)".into(),
+            points: mean_path(trials.iter().map(|t| &t.demo).collect(), a, b),
+            color: colour::DEMONSTRATION,
+            ..Line::default()
+        }];
+        for (taps, group) in groups {
+            lines.push(Line {
+                label: format!("reproductions with {} (mean)", taps_label(*taps)),
+                points: mean_path(group.iter().map(|t| &t.trace).collect(), a, b),
+                color: tap_colour(*taps),
+                dashed: true,
+                ..Line::default()
+            });
+        }
+        let markers = lines
+            .iter()
+            .flat_map(|l| start_and_end(&l.points))
+            .collect();
         Panel {
             title: title.to_owned(),
             x_label: axes.0.to_owned(),
             y_label: axes.1.to_owned(),
-            lines: vec![
-                Line {
-                    label: "demonstrations (mean)".into(),
-                    points: demo,
-                    color: 0,
-                    ..Line::default()
-                },
-                Line {
-                    label: "reproductions (mean)".into(),
-                    points: repro,
-                    color: 1,
-                    dashed: true,
-                    ..Line::default()
-                },
-            ],
+            lines,
+            markers,
+            equal_aspect: true,
             ..Panel::default()
         }
     };
-    let task = Figure {
-        title: "Fingertip path in task space (paper Fig. 9), time-normalised means".into(),
-        panels: vec![
-            path_panel("side view", 0, 2, ("x (m)", "z (m)")),
-            path_panel("top view", 0, 1, ("x (m)", "y (m)")),
-        ],
-        columns: 2,
-        panel_size: (560, 420),
-    };
-    Ok(vec![
-        ("fig6-profiles".to_owned(), profiles),
-        ("fig7-historical-match".to_owned(), hm),
-        ("fig9-task-space".to_owned(), task),
-    ])
+    Drawn {
+        stem: "task-space".into(),
+        figure: Figure {
+            title: "Fingertip path in task space, by tap count".into(),
+            panels: vec![
+                path_panel("(a) side view", 0, 2, ("x (m)", "z (m)")),
+                path_panel("(b) top view", 0, 1, ("x (m)", "y (m)")),
+            ],
+            columns: 2,
+            panel_size: (560, 460),
+        },
+        caption: "The fingertip's mean path in world coordinates, each trial's path resampled \
+                  by the fraction of its duration (the paper's Fig. 9); equal scales on both \
+                  axes."
+            .into(),
+    }
 }

@@ -37,7 +37,6 @@ pub struct SwimRun {
     pub blind_random: Vec<Vec<SwimRow>>,
     pub results: Vec<SwimTrialResult>,
     pub timing: Timing,
-    pub control_period: f64,
     /// The pool floor, `[(x0, x1), (y0, y1)]`, m.
     pub pool: [(f64, f64); 2],
 }
@@ -246,7 +245,6 @@ pub fn run(
         blind_random,
         results,
         timing,
-        control_period,
         pool: [x, y],
     })
 }

@@ -1,0 +1,274 @@
+//! `hsome compare`: two run folders side by side: which inputs differ (the keys of their
+//! `scenario.toml` and `hierarchy.toml`), their outcomes and their measures, from the files
+//! each folder stores.
+
+use anyhow::{Context, Result, bail};
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::report::stored;
+
+/// The comparison of run folders `a` and `b`, as Markdown tables.
+///
+/// # Errors
+/// If either folder lacks a readable `summary.json`, `scenario.toml` or `hierarchy.toml`, or
+/// the two ran different experiments.
+pub fn compare(a: &Path, b: &Path) -> Result<String> {
+    let (sa, sb) = (
+        stored::json(a, "summary.json")?,
+        stored::json(b, "summary.json")?,
+    );
+    if sa["experiment"] != sb["experiment"] {
+        bail!(
+            "{} is a {} run and {} a {} run: only runs of one experiment compare",
+            a.display(),
+            sa["experiment"],
+            b.display(),
+            sb["experiment"]
+        );
+    }
+    let mut out = String::new();
+    let _ = writeln!(out, "a: {}\nb: {}\n", a.display(), b.display());
+    let _ = writeln!(out, "## Inputs that differ\n");
+    let mut differ = 0;
+    for file in ["scenario.toml", "hierarchy.toml"] {
+        let (ka, kb) = (toml_keys(&a.join(file))?, toml_keys(&b.join(file))?);
+        let keys: std::collections::BTreeSet<&String> = ka.keys().chain(kb.keys()).collect();
+        for key in keys {
+            let (va, vb) = (ka.get(key), kb.get(key));
+            if va != vb {
+                if differ == 0 {
+                    let _ = writeln!(out, "| file | key | a | b |\n|---|---|---|---|");
+                }
+                differ += 1;
+                let show = |v: Option<&String>| v.map_or("(absent)".to_owned(), Clone::clone);
+                let _ = writeln!(out, "| {file} | {key} | {} | {} |", show(va), show(vb));
+            }
+        }
+    }
+    if differ == 0 {
+        let _ = writeln!(
+            out,
+            "none: both ran the same scenario and hierarchy configuration"
+        );
+    }
+    let _ = writeln!(out, "\n## Outcomes\n");
+    let _ = writeln!(out, "| | a | b | b − a |\n|---|---|---|---|");
+    let mut rows = vec![
+        (
+            "trials".to_owned(),
+            sa["trials"].clone(),
+            sb["trials"].clone(),
+        ),
+        (
+            "success".to_owned(),
+            sa["success"].clone(),
+            sb["success"].clone(),
+        ),
+        (
+            "criteria_met".to_owned(),
+            sa["criteria_met"].clone(),
+            sb["criteria_met"].clone(),
+        ),
+    ];
+    let by_taps = |s: &Value| {
+        s["outcomes_by_taps"]
+            .as_object()
+            .cloned()
+            .unwrap_or_default()
+    };
+    let (ta, tb) = (by_taps(&sa), by_taps(&sb));
+    let mut taps: Vec<&String> = ta.keys().chain(tb.keys()).collect();
+    taps.sort_by_key(|k| (k.parse::<usize>().unwrap_or(usize::MAX), k.to_string()));
+    taps.dedup();
+    for k in taps {
+        let label = match k.parse::<usize>() {
+            Ok(1) => "trials with 1 tap".to_owned(),
+            Ok(n) => format!("trials with {n} taps"),
+            Err(_) => format!("trials {k}"),
+        };
+        let get = |m: &serde_json::Map<String, Value>| m.get(k).cloned().unwrap_or(Value::from(0));
+        rows.push((label, get(&ta), get(&tb)));
+    }
+    for (name, va, vb) in rows {
+        let _ = writeln!(
+            out,
+            "| {name} | {} | {} | {} |",
+            text(&va),
+            text(&vb),
+            diff(&va, &vb)
+        );
+    }
+    let _ = writeln!(
+        out,
+        "\n## Measures\n\nNumbers of summary.json (per-trial ones as the mean over trials, \
+         `per_trial.*`) and the bottom maps' medians of som.json (`som.*`).\n"
+    );
+    let _ = writeln!(out, "| measure | a | b | b − a |\n|---|---|---|---|");
+    let (ma, mb) = (measures(a, &sa)?, measures(b, &sb)?);
+    let keys: std::collections::BTreeSet<&String> = ma.keys().chain(mb.keys()).collect();
+    for key in keys {
+        let (va, vb) = (ma.get(key), mb.get(key));
+        let show = |v: Option<&f64>| v.map_or("—".to_owned(), |v| short(*v));
+        let d = match (va, vb) {
+            (Some(x), Some(y)) => short(y - x),
+            _ => "—".to_owned(),
+        };
+        let _ = writeln!(out, "| {key} | {} | {} | {d} |", show(va), show(vb));
+    }
+    Ok(out)
+}
+
+fn text(v: &Value) -> String {
+    match v {
+        Value::Null => "—".to_owned(),
+        Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+fn diff(a: &Value, b: &Value) -> String {
+    match (a.as_f64(), b.as_f64()) {
+        (Some(x), Some(y)) => short(y - x),
+        _ if a == b => "same".to_owned(),
+        _ => "differs".to_owned(),
+    }
+}
+
+/// A number in at most 4 significant decimals, without trailing zeros.
+fn short(v: f64) -> String {
+    if v == 0.0 {
+        return "0".to_owned();
+    }
+    if v.fract() == 0.0 && v.abs() < 1e12 {
+        return format!("{v:.0}");
+    }
+    let s = format!("{v:.4}");
+    s.trim_end_matches('0').trim_end_matches('.').to_owned()
+}
+
+/// Every key of a TOML file, dotted (`reproduction.weights.lambda`), with its value as TOML
+/// writes it.
+fn toml_keys(path: &Path) -> Result<BTreeMap<String, String>> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("{}: cannot read (is this a run folder?)", path.display()))?;
+    let table: toml::Table = text
+        .parse()
+        .with_context(|| format!("{}: not valid TOML", path.display()))?;
+    let mut keys = BTreeMap::new();
+    flatten_toml("", &toml::Value::Table(table), &mut keys);
+    Ok(keys)
+}
+
+fn flatten_toml(prefix: &str, value: &toml::Value, out: &mut BTreeMap<String, String>) {
+    match value {
+        toml::Value::Table(t) => {
+            for (k, v) in t {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                flatten_toml(&key, v, out);
+            }
+        }
+        other => {
+            out.insert(prefix.to_owned(), other.to_string());
+        }
+    }
+}
+
+/// The numbers of a summary, dotted, per-trial ones averaged over the trials; and the
+/// medians of `som.json` if the folder has one.
+fn measures(folder: &Path, summary: &Value) -> Result<BTreeMap<String, f64>> {
+    let mut out = BTreeMap::new();
+    if let Value::Object(fields) = summary {
+        for (k, v) in fields {
+            match k.as_str() {
+                "per_trial" | "criteria" | "seed" | "trials" | "success" | "criteria_met"
+                | "tap_counts" => {}
+                _ => flatten_numbers(k, v, &mut out),
+            }
+        }
+    }
+    let mut sums: BTreeMap<String, (f64, usize)> = BTreeMap::new();
+    for t in summary["per_trial"]
+        .as_array()
+        .map_or(&[][..], Vec::as_slice)
+    {
+        let mut one = BTreeMap::new();
+        flatten_numbers("per_trial", t, &mut one);
+        for (k, v) in one {
+            let e = sums.entry(k).or_default();
+            e.0 += v;
+            e.1 += 1;
+        }
+    }
+    for (k, (sum, n)) in sums {
+        if k != "per_trial.trial" && k != "per_trial.start" {
+            out.insert(k, sum / n as f64);
+        }
+    }
+    if folder.join("som.json").is_file() {
+        let som = stored::json(folder, "som.json")?;
+        flatten_numbers("som", &som["median"], &mut out);
+    }
+    Ok(out)
+}
+
+/// Numeric leaves of `value` under dotted keys; booleans count as 0 or 1, lists of numbers
+/// by index.
+fn flatten_numbers(prefix: &str, value: &Value, out: &mut BTreeMap<String, f64>) {
+    match value {
+        Value::Number(n) => {
+            if let Some(v) = n.as_f64() {
+                out.insert(prefix.to_owned(), v);
+            }
+        }
+        Value::Bool(b) => {
+            out.insert(prefix.to_owned(), f64::from(u8::from(*b)));
+        }
+        Value::Object(fields) => {
+            for (k, v) in fields {
+                flatten_numbers(&format!("{prefix}.{k}"), v, out);
+            }
+        }
+        Value::Array(items) => {
+            for (i, v) in items.iter().enumerate() {
+                flatten_numbers(&format!("{prefix}.{i}"), v, out);
+            }
+        }
+        _ => {}
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn toml_keys_are_dotted() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.toml");
+        std::fs::write(&path, "seed = 3\n[reproduction.weights]\nlambda = 0.1\n").unwrap();
+        let keys = toml_keys(&path).unwrap();
+        assert_eq!(keys["seed"], "3");
+        assert_eq!(keys["reproduction.weights.lambda"], "0.1");
+    }
+
+    #[test]
+    fn a_folder_without_a_summary_is_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let err = format!("{:#}", compare(dir.path(), dir.path()).unwrap_err());
+        assert!(err.contains("summary.json: cannot read"), "{err}");
+    }
+
+    #[test]
+    fn numbers_are_short() {
+        assert_eq!(short(2.0), "2");
+        assert_eq!(short(0.123456), "0.1235");
+        assert_eq!(short(-0.5), "-0.5");
+    }
+}
