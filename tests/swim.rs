@@ -43,6 +43,23 @@ fn hsome_swims_the_pool_like_the_cpg_and_a_single_layer_cannot_oscillate() {
     }
     assert_eq!(single.summary["criteria_met"], false, "{}", single.table);
 
+    // The figures redraw from the folder's files alone (`hsome plot`), byte for byte; the
+    // one bottom map is diagnosed against the ten chunks.
+    let redraw = tempfile::tempdir().unwrap();
+    let files = hsome_lab::report::plot(&single.folder, Some(redraw.path())).unwrap();
+    for stem in ["paths", "joints", "clearance", "som"] {
+        let name = format!("{stem}.svg");
+        assert!(files.iter().any(|f| f.ends_with(&name)), "{files:?}");
+        assert!(
+            std::fs::read(single.folder.join(&name)).unwrap()
+                == std::fs::read(redraw.path().join(&name)).unwrap(),
+            "{name} redrawn differs from the run's"
+        );
+    }
+    let som: serde_json::Value = serde_json::from_str(&single.text("som.json")).unwrap();
+    assert_eq!(som["maps"][0]["map"], "hierarchy");
+    assert!(single.summary["pool"][0][1].as_f64().unwrap() > 0.0);
+
     // What the eyes are for: a blind replay of the chunks touches the walls far more. Every
     // trial that counts as a success avoids the walls (the criteria include it); HSOME's
     // body keeps the CPG's rhythm (its spectrum's peak) in every trial.

@@ -815,6 +815,7 @@ fn simplex_figure(evaluated: &[Evaluation], best: &Evaluation) -> Figure {
                 })
                 .collect(),
             dot_range: (0.0, trials),
+            scale_label: "the worst seed's successes".into(),
             x_range: Some((-0.05, 1.05)),
             y_range: Some((-0.05, h + 0.05)),
             ..Panel::default()

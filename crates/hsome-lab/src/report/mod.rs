@@ -271,11 +271,14 @@ fn som_figure(folder: &Path) -> Result<Drawn> {
             panel_size: (640, 600),
         },
         caption: format!(
-            "Map {name} of {} (`som.json`, `som.csv`). Colour: each node's mean distance to \
-             its up to eight lattice neighbours in the map's scaled training space (bright = \
-             a border between clusters); circles: how many demonstration samples each node \
-             matches best.",
-            maps.len()
+            "Map {name}, the first of {} (`som.json`, `som.csv`; their medians: quantisation \
+             error {:.4}, topographic error {:.3}). Colour: each node's mean distance to its up \
+             to eight lattice neighbours in the map's scaled training space (bright = a border \
+             between clusters); circles: how many demonstration samples each node matches \
+             best.",
+            maps.len(),
+            stored::number(&som["median"], "quantisation_error", "som.json")?,
+            stored::number(&som["median"], "topographic_error", "som.json")?,
         ),
     })
 }

@@ -242,6 +242,14 @@ fn table(s: &Summary<'_>) -> String {
             if r.success { "yes" } else { "no" }
         );
     }
+    let _ = writeln!(
+        t,
+        "\n*trial*: the start's number (its traces are `traces/trial-NN-*.csv`); *coverage*: the \
+         share of the pool's cells the head visited, HSOME's and the CPG's from the same start, \
+         and their ratio; *speed*: the head's mean speed over 1-s windows, and the ratio; \
+         *longest stuck*: the longest stretch the head stayed within the stuck radius (`criteria.stuck_radius`); *wall contacts*: episodes of \
+         touching a wall; *success*: the criteria below were met."
+    );
     let c = s.criteria;
     let contacts = c.contact_ratio.map_or(String::new(), |r| {
         format!(", wall contacts per minute at most {r}× the better blind baseline's")

@@ -608,7 +608,7 @@ fn profiles(trials: &[Trial], groups: &[(usize, Vec<&Trial>)]) -> Drawn {
             panel_size: (620, 340),
         },
         caption: format!(
-            "Lines are medians, bands the 5th to 95th percentile over trials, on a {dt} s grid; \
+            "Lines are medians, bands the 5th to 95th percentile over trials, on a {dt:.3} s grid; \
              a trial that ended early holds its last value. Reproductions are grouped by the \
              taps they made (the paper's Fig. 6 shows the double taps, Fig. 8 the single taps); \
              trials that diverged are left out. Forces are the simulated touch sensors' (N)."
