@@ -210,12 +210,12 @@ fn som_figure(folder: &Path) -> Result<Drawn> {
     let u = values("u_matrix")?;
     let hits = values("hits")?;
     let name = map["map"].as_str().unwrap_or("map");
-    let at = |j: usize| [(j % cols) as f64 + 0.5, (j / cols) as f64 + 0.5];
+    let at = |j: usize| [(j % cols) as f64, (j / cols) as f64];
     let most = hits.iter().copied().fold(1.0, f64::max);
     let size = 520.0 / rows.max(cols) as f64;
     let mut markers = Vec::new();
     for (j, &h) in hits.iter().enumerate().filter(|(_, h)| **h > 0.0) {
-        let diameter = 4.0 + 0.8 * size * (h / most).sqrt();
+        let diameter = 4.0 + 0.6 * size * (h / most).sqrt();
         markers.push(Marker {
             at: at(j),
             shape: Shape::Circle,
@@ -257,8 +257,9 @@ fn som_figure(folder: &Path) -> Result<Drawn> {
         dot_range: (lo.min(hi), hi),
         scale_label: "U-matrix: mean distance to the neighbouring nodes".into(),
         markers,
-        x_range: Some((0.0, cols as f64)),
-        y_range: Some((0.0, rows as f64)),
+        x_range: Some((-0.5, cols as f64 - 0.5)),
+        y_range: Some((-0.5, rows as f64 - 0.5)),
+        ticks: Some((cols + 1, rows + 1)),
         equal_aspect: true,
         ..Panel::default()
     };

@@ -133,6 +133,9 @@ pub struct Panel {
     pub markers: Vec<Marker>,
     /// One metre (or unit) is as long on the x axis as on the y axis.
     pub equal_aspect: bool,
+    /// At most this many tick labels on the x and y axes (e.g. one per lattice node);
+    /// `None` lets the axes choose.
+    pub ticks: Option<(usize, usize)>,
 }
 
 /// Panels on a grid, `columns` wide, each `panel_size` pixels (in the SVG).
@@ -484,9 +487,11 @@ impl Panel {
             .y_label_area_size(y_area)
             .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)
             .map_err(plot_error)?;
-        chart
-            .configure_mesh()
-            .x_desc(&self.x_label)
+        let mut mesh = chart.configure_mesh();
+        if let Some((x, y)) = self.ticks {
+            mesh.x_labels(x).y_labels(y);
+        }
+        mesh.x_desc(&self.x_label)
             .y_desc(&self.y_label)
             .label_style((FONT, 12 * s).into_font())
             .axis_desc_style((FONT, 13 * s).into_font())
