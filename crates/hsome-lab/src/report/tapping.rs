@@ -13,7 +13,7 @@ use super::stored::{self, Table};
 use super::{Drawn, Written, draw_figures, write_csv, write_inputs, write_som};
 use crate::metrics::tapping::{Outcome, TrialResult};
 use crate::plan::tapping::{Reward, TappingCriteria, Training};
-use crate::plan::{Plan, TappingPlan, Weights};
+use crate::plan::{Plan, ScaledFrom, TappingPlan, Weights};
 use crate::run_folder::RunFolder;
 use crate::runner::tapping::TappingRun;
 use crate::trace::TraceRow;
@@ -160,7 +160,7 @@ pub fn write(
         .sum();
     run.timing.write(folder, threads, simulated)?;
     let (figures_md, _) = draw_figures(&folder.path(""), &folder.path(""))?;
-    let table = outcome_table(&summary);
+    let table = outcome_table(&summary, plan.scaled_from.as_ref());
     let timing_md = run.timing.markdown(threads);
     folder.write(
         "report.md",
@@ -308,7 +308,7 @@ fn write_trace(
     Ok(())
 }
 
-fn outcome_table(s: &Summary<'_>) -> String {
+fn outcome_table(s: &Summary<'_>, scaled: Option<&ScaledFrom>) -> String {
     let mut t = String::new();
     let _ = writeln!(t, "| taps | class | trials |\n|---|---|---|");
     let by = &s.outcomes_by_taps;
@@ -330,7 +330,7 @@ fn outcome_table(s: &Summary<'_>) -> String {
     );
     let _ = writeln!(
         t,
-        "{} of {} met the criteria ({}, rest within {} rad{}); {} needed: {}.",
+        "{} of {} met the criteria ({}, rest within {} rad{}); {} needed{}: {}.",
         s.success,
         n_trials(s.trials),
         taps_label(s.criteria.taps),
@@ -341,6 +341,7 @@ fn outcome_table(s: &Summary<'_>) -> String {
             ""
         },
         s.criteria.min_success,
+        ScaledFrom::note(scaled),
         if s.criteria_met { "met" } else { "NOT met" }
     );
     let _ = writeln!(t, "tap counts: {:?}", s.tap_counts);
