@@ -452,7 +452,7 @@ fn search(
     let judged = judge(options, &tuned_path, folder)?;
     let figures = save_figures(
         folder,
-        &[("simplex".to_owned(), simplex_figure(&evaluated, &best))],
+        vec![("simplex".to_owned(), simplex_figure(&evaluated, &best))],
     )?;
     let table = summary_table(options, &evaluated, &best, &judged, plans);
     let timing = format!(
@@ -815,6 +815,7 @@ fn simplex_figure(evaluated: &[Evaluation], best: &Evaluation) -> Figure {
                 })
                 .collect(),
             dot_range: (0.0, trials),
+            scale_label: "the worst seed's successes".into(),
             x_range: Some((-0.05, 1.05)),
             y_range: Some((-0.05, h + 0.05)),
             ..Panel::default()
