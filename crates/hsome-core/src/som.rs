@@ -186,9 +186,9 @@ impl SomFloat for f32 {
 /// A rectangular Kohonen map with `rows * cols` nodes of dimension `dim`.
 ///
 /// Weights are stored dimension-major (`k * nodes + node`): one training step then runs, per
-/// dimension, a straight loop over all nodes that updates the weights and accumulates every
-/// node's distance to the next sample, with no per-node reduction; this is what makes the
-/// step vectorise. [`Som::node_weights`] and [`Som::to_node_major`] give the usual view.
+/// block of nodes and per dimension, a straight loop over the block that updates the weights
+/// and accumulates every node's distance to the next sample, with no per-node reduction;
+/// this is what makes the step vectorise (see docs/performance.md). [`Som::node_weights`] and [`Som::to_node_major`] give the usual view.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Som<F: SomFloat = f64> {
     rows: usize,
@@ -352,33 +352,9 @@ impl<F: SomFloat> Som<F> {
         argmin(&dist)
     }
 
-    /// `dist[node] = sum_k c_k (w[node][k] - x_k)^2`, in blocks of [`BLOCK`] nodes whose
-    /// sums stay in registers over all dimensions.
+    /// `dist[node] = sum_k c_k (w[node][k] - x_k)^2` for every node.
     fn distances<W: DistanceWeights<F>>(&self, x: &[F], c: W, dist: &mut [F]) {
-        let n = self.len();
-        let blocks = n / BLOCK;
-        for b in 0..blocks {
-            let mut acc = [F::default(); BLOCK];
-            for (k, &xk) in x.iter().enumerate() {
-                let ck = c.get(k);
-                let (row, _) = self.weights[k * n..(k + 1) * n].as_chunks::<BLOCK>();
-                let w = &row[b];
-                for i in 0..BLOCK {
-                    let e = w[i] - xk;
-                    acc[i] += c.term(ck, e);
-                }
-            }
-            dist[b * BLOCK..(b + 1) * BLOCK].copy_from_slice(&acc);
-        }
-        for (node, d) in dist.iter_mut().enumerate().skip(blocks * BLOCK) {
-            let mut acc = F::default();
-            for (k, &xk) in x.iter().enumerate() {
-                let ck = c.get(k);
-                let e = self.weights[k * n + node] - xk;
-                acc += c.term(ck, e);
-            }
-            *d = acc;
-        }
+        distance_range(&self.weights, self.len(), 0..self.len(), x, c, dist);
     }
 
     /// MiniSom's `train_random`: `steps` times, draw one row of `data` (flat, `n * dim`)
@@ -433,11 +409,32 @@ impl<F: SomFloat> Som<F> {
         Ok(())
     }
 
-    /// The training loop. The best-matching unit of the next sample is found in the same
-    /// pass that updates the weights for the current one: each weight's contribution to the
-    /// distance is taken right after its update. The numbers are exactly those of a search
-    /// after the update.
+    /// The training loop, compiled for the best instruction set this processor has (AVX-512,
+    /// AVX2 or the baseline, chosen at run time; the numbers are the same on all three).
+    ///
+    /// The best-matching unit of the next sample is found in the same pass that updates the
+    /// weights for the current one: each weight's contribution to the distance is taken
+    /// right after its update. The numbers are exactly those of a search after the update.
     fn run<W: DistanceWeights<F>>(
+        &mut self,
+        data: &[F],
+        steps: usize,
+        schedule: &Schedule,
+        seed: u64,
+        c: W,
+    ) {
+        pulp::Arch::new().dispatch(Training {
+            som: self,
+            data,
+            steps,
+            schedule,
+            seed,
+            c,
+        });
+    }
+
+    #[inline(always)]
+    fn run_inline<W: DistanceWeights<F>>(
         &mut self,
         data: &[F],
         steps: usize,
@@ -471,19 +468,13 @@ impl<F: SomFloat> Som<F> {
             let f = schedule.decay.factor(t, steps);
             let lr = schedule.learning_rate * f;
             let region = self.neighbourhood(win, f, lr, schedule.neighbourhood, &mut hr, &mut hc);
-            if let Region::All = region {
-                for (row, &h) in gain.chunks_exact_mut(self.cols).zip(&hr) {
-                    let g_row = lr * h;
-                    for (g, &hcol) in row.iter_mut().zip(&hc) {
-                        *g = F::from_f64(g_row * hcol);
-                    }
-                }
-            }
             self.update_and_search(
                 x,
-                F::from_f64(lr),
+                lr,
                 &region,
-                &gain,
+                &hr,
+                &hc,
+                &mut gain,
                 sample(next),
                 c,
                 &mut dist,
@@ -495,6 +486,7 @@ impl<F: SomFloat> Som<F> {
 
     /// Fills the separable neighbourhood factors around `win`, `h(r, c) = hr[r] * hc[c]`, or
     /// returns the box outside which `h = 0` (Moore and bubble, `h = 1` inside).
+    #[inline(always)]
     fn neighbourhood(
         &self,
         win: usize,
@@ -555,63 +547,129 @@ impl<F: SomFloat> Som<F> {
 
     /// Eq. 1 on `region`, then the (weighted) squared distance of every node to `next`.
     ///
-    /// With a gain for every node the two are fused: per block of [`BLOCK`] nodes and per
-    /// dimension, the weights are updated and their distance terms added at once.
+    /// The two are fused over the nodes that move: per block of nodes and per dimension, the
+    /// weights are updated and their distance terms added at once. A box (Moore, bubble) is
+    /// updated over its whole rows, with gain 0 outside its columns (those weights are left
+    /// as they are, not recomputed); the other rows are only searched.
     #[allow(clippy::too_many_arguments)]
-    #[inline]
+    #[inline(always)]
     fn update_and_search<W: DistanceWeights<F>>(
         &mut self,
         x: &[F],
-        lr: F,
+        lr: f64,
         region: &Region,
-        gain: &[F],
+        hr: &[f64],
+        hc: &[f64],
+        gain: &mut [F],
         next: &[F],
         c: W,
         dist: &mut [F],
     ) {
-        let n = self.len();
+        let (n, ncols) = (self.len(), self.cols);
         match region {
             Region::All => {
-                let blocks = n / BLOCK;
-                let (gains, _) = gain.as_chunks::<BLOCK>();
-                for (b, g) in gains.iter().enumerate() {
-                    let mut acc = [F::default(); BLOCK];
-                    for (k, (&xk, &yk)) in x.iter().zip(next).enumerate() {
-                        let ck = c.get(k);
-                        let (row, _) = self.weights[k * n..(k + 1) * n].as_chunks_mut::<BLOCK>();
-                        let w = &mut row[b];
-                        for i in 0..BLOCK {
-                            w[i] += g[i] * (xk - w[i]);
-                            let e = w[i] - yk;
-                            acc[i] += c.term(ck, e);
-                        }
+                for (row, &h) in gain.chunks_exact_mut(ncols).zip(hr) {
+                    let g_row = lr * h;
+                    for (g, &hcol) in row.iter_mut().zip(hc) {
+                        *g = F::from_f64(g_row * hcol);
                     }
-                    dist[b * BLOCK..(b + 1) * BLOCK].copy_from_slice(&acc);
                 }
-                for node in blocks * BLOCK..n {
-                    let mut acc = F::default();
-                    for (k, (&xk, &yk)) in x.iter().zip(next).enumerate() {
-                        let ck = c.get(k);
-                        let wi = &mut self.weights[k * n + node];
-                        *wi += gain[node] * (xk - *wi);
-                        let e = *wi - yk;
-                        acc += c.term(ck, e);
-                    }
-                    dist[node] = acc;
-                }
+                fused_range::<F, W, false>(&mut self.weights, n, 0..n, x, gain, next, c, dist);
             }
             Region::Box { rows, cols } => {
-                for (k, &xk) in x.iter().enumerate() {
-                    let wk = &mut self.weights[k * n..(k + 1) * n];
-                    for r in rows.0..=rows.1 {
-                        let start = r * self.cols;
-                        for w in &mut wk[start + cols.0..=start + cols.1] {
-                            *w += lr * (xk - *w);
-                        }
+                let (lo, hi) = (rows.0 * ncols, (rows.1 + 1) * ncols);
+                let lr = F::from_f64(lr);
+                for row in gain[lo..hi].chunks_exact_mut(ncols) {
+                    for (col, g) in row.iter_mut().enumerate() {
+                        let inside = (cols.0..=cols.1).contains(&col);
+                        *g = if inside { lr } else { F::default() };
                     }
                 }
-                self.distances(next, c, dist);
+                distance_range(&self.weights, n, 0..lo, next, c, dist);
+                fused_range::<F, W, true>(&mut self.weights, n, lo..hi, x, gain, next, c, dist);
+                distance_range(&self.weights, n, hi..n, next, c, dist);
             }
+        }
+    }
+}
+
+/// [`Som::run`]'s body as a [`pulp::WithSimd`]: `with_simd` is compiled once per
+/// instruction set, with everything it calls inlined into it.
+struct Training<'a, F: SomFloat, W> {
+    som: &'a mut Som<F>,
+    data: &'a [F],
+    steps: usize,
+    schedule: &'a Schedule,
+    seed: u64,
+    c: W,
+}
+
+impl<F: SomFloat, W: DistanceWeights<F>> pulp::WithSimd for Training<'_, F, W> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let Training {
+            som,
+            data,
+            steps,
+            schedule,
+            seed,
+            c,
+        } = self;
+        som.run_inline(data, steps, schedule, seed, c);
+    }
+}
+
+/// `dist[node] = sum_k c_k (w[k][node] - y_k)^2` for the nodes of `range`: per dimension,
+/// in order, one straight loop over the nodes that adds its term to each node's sum.
+#[inline(always)]
+fn distance_range<F: SomFloat, W: DistanceWeights<F>>(
+    weights: &[F],
+    n: usize,
+    range: std::ops::Range<usize>,
+    y: &[F],
+    c: W,
+    dist: &mut [F],
+) {
+    let dist = &mut dist[range.clone()];
+    dist.fill(F::default());
+    for (k, &yk) in y.iter().enumerate() {
+        let ck = c.get(k);
+        let w = &weights[k * n + range.start..k * n + range.end];
+        for (d, &w) in dist.iter_mut().zip(w) {
+            *d += c.term(ck, w - yk);
+        }
+    }
+}
+
+/// Eq. 1, `w += gain * (x - w)`, then `dist[node]` to `y` as in [`distance_range`], for the
+/// nodes of `range`. With `SKIP_ZERO`, a node whose gain is 0 keeps its weights exactly
+/// (rather than `w + 0`, which turns a weight of -0 into +0).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn fused_range<F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool>(
+    weights: &mut [F],
+    n: usize,
+    range: std::ops::Range<usize>,
+    x: &[F],
+    gain: &[F],
+    y: &[F],
+    c: W,
+    dist: &mut [F],
+) {
+    let gain = &gain[range.clone()];
+    let dist = &mut dist[range.clone()];
+    dist.fill(F::default());
+    for (k, (&xk, &yk)) in x.iter().zip(y).enumerate() {
+        let ck = c.get(k);
+        let w = &mut weights[k * n + range.start..k * n + range.end];
+        for ((d, w), &g) in dist.iter_mut().zip(w).zip(gain) {
+            let moved = *w + g * (xk - *w);
+            if !(SKIP_ZERO && g == F::default()) {
+                *w = moved;
+            }
+            *d += c.term(ck, *w - yk);
         }
     }
 }
@@ -651,20 +709,29 @@ impl<F: SomFloat> DistanceWeights<F> for Weighted<'_, F> {
     }
 }
 
-/// Nodes per block of the distance and update loops: enough independent sums to fill the
-/// vector registers, few enough to keep them there.
-const BLOCK: usize = 16;
-
-/// Index of the smallest value (lowest index on ties).
-#[inline]
+/// Index of the smallest value (lowest index on ties). The minimum is found lane by lane
+/// (a loop that vectorises), then its first position; `values` holds no NaN.
+#[inline(always)]
 fn argmin<F: SomFloat>(values: &[F]) -> usize {
-    let mut best = 0;
-    for (i, &v) in values.iter().enumerate().skip(1) {
-        if v < values[best] {
-            best = i;
+    const LANES: usize = 16;
+    let (chunks, tail) = values.as_chunks::<LANES>();
+    let mut lanes = [values[0]; LANES];
+    for chunk in chunks {
+        for i in 0..LANES {
+            lanes[i] = if chunk[i] < lanes[i] {
+                chunk[i]
+            } else {
+                lanes[i]
+            };
         }
     }
-    best
+    let mut min = values[0];
+    for &v in lanes.iter().chain(tail) {
+        if v < min {
+            min = v;
+        }
+    }
+    values.iter().position(|&v| v == min).unwrap_or(0)
 }
 
 /// Squared Euclidean distance with four independent accumulators, so the sum vectorises
@@ -715,11 +782,11 @@ mod tests {
         let mut hr = vec![0.0; som.rows()];
         let mut hc = vec![0.0; som.cols()];
         let region = som.neighbourhood(win, 1.0, lr, shape, &mut hr, &mut hc);
-        let gain: Vec<f64> = (0..som.len())
-            .map(|node| lr * hr[node / som.cols()] * hc[node % som.cols()])
-            .collect();
+        let mut gain = vec![0.0; som.len()];
         let mut dist = vec![0.0; som.len()];
-        som.update_and_search(x, lr, &region, &gain, x, Unweighted, &mut dist);
+        som.update_and_search(
+            x, lr, &region, &hr, &hc, &mut gain, x, Unweighted, &mut dist,
+        );
     }
 
     #[test]
