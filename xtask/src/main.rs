@@ -20,6 +20,11 @@ commands:
                         (e.g. `cargo xtask experiment double-tap`)
   hsome <args...>       setup, then any release `hsome` subcommand
                         (e.g. `cargo xtask hsome bench som --map 12x12`)
+  bench-peers [--rounds N]
+                        the SOM training speed of `hsome bench som` (f64 and f32) against
+                        MiniSom 2.3.6's `train_random` on the same work, N rounds in turn
+                        (default 3; medians and ratios); installs MiniSom with pip into a
+                        virtual environment under target/peers/ once
 
 MuJoCo: set MUJOCO_DYNAMIC_LINK_DIR to the `lib` folder of your own MuJoCo 3.17.0 to use it
 instead of the copy that setup fetches into target/mujoco/.";
@@ -37,6 +42,7 @@ fn main() -> ExitCode {
         Some("fuzz") => fuzz(&rest),
         Some("experiment") => hsome(&prefixed("experiment", rest)),
         Some("hsome") => hsome(&rest),
+        Some("bench-peers") => bench_peers(&rest),
         Some("help" | "-h" | "--help") => {
             println!("{USAGE}");
             Ok(ExitCode::SUCCESS)
@@ -80,6 +86,12 @@ fn cargo(mujoco: &mujoco::Mujoco, root: &Path) -> Command {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| OsString::from("cargo"));
     let mut command = Command::new(cargo);
     command.current_dir(root);
+    with_mujoco(mujoco, &mut command);
+    command
+}
+
+/// MuJoCo on `command`'s link and load paths.
+fn with_mujoco(mujoco: &mujoco::Mujoco, command: &mut Command) {
     command.env(mujoco::LINK_DIR_VAR, &mujoco.lib_dir);
     let mut load_path = vec![mujoco.lib_dir.clone()];
     if let Some(existing) = std::env::var_os("LD_LIBRARY_PATH") {
@@ -88,7 +100,6 @@ fn cargo(mujoco: &mujoco::Mujoco, root: &Path) -> Command {
     if let Ok(joined) = std::env::join_paths(load_path) {
         command.env("LD_LIBRARY_PATH", joined);
     }
-    command
 }
 
 fn run(mut command: Command, what: &str) -> Result<ExitStatus> {
@@ -213,4 +224,148 @@ fn hsome(args: &[OsString]) -> Result<ExitCode> {
     ]);
     command.args(args);
     Ok(exit_code(run(command, "hsome")?))
+}
+
+/// The anchor work of `hsome bench som` and of `xtask/peers/minisom_bench.py`.
+const PEER_WORK: [&str; 10] = [
+    "--map",
+    "12x12",
+    "--steps",
+    "100000",
+    "--dim",
+    "30",
+    "--neighbourhood",
+    "gaussian",
+    "--sigma",
+    "3",
+];
+
+/// MiniSom's version, pinned: the figures in docs/performance.md are against it.
+const MINISOM: &str = "minisom==2.3.6";
+
+/// `cargo xtask bench-peers`: hsome's SOM training (f64, f32) and MiniSom's on the same work,
+/// in turn, `--rounds` times; prints the medians and the ratios.
+fn bench_peers(args: &[OsString]) -> Result<ExitCode> {
+    let mut rounds: usize = 3;
+    let mut args = args.iter().map(|a| a.to_string_lossy());
+    while let Some(arg) = args.next() {
+        match arg.as_ref() {
+            "--rounds" => {
+                let n = args.next().context("--rounds needs a number")?;
+                rounds = n
+                    .parse()
+                    .ok()
+                    .filter(|n| (1..=20).contains(n))
+                    .with_context(|| format!("--rounds {n}: expected a whole number 1 to 20"))?;
+            }
+            other => bail!("bench-peers: unknown argument `{other}` (expected --rounds N)"),
+        }
+    }
+    let root = workspace_root()?;
+    let mujoco = setup()?;
+    let python = peer_python(&root)?;
+    eprintln!("xtask: building hsome (release)");
+    let mut build = cargo(&mujoco, &root);
+    build.args([
+        "build",
+        "--release",
+        "--package",
+        "hsome-lab",
+        "--bin",
+        "hsome",
+    ]);
+    if !run(build, "cargo build")?.success() {
+        bail!("could not build hsome");
+    }
+    let hsome = root.join("target/release/hsome");
+    let script = root.join("xtask/peers/minisom_bench.py");
+    let mut figures: [Vec<f64>; 3] = Default::default();
+    for round in 1..=rounds {
+        eprintln!("xtask: round {round} of {rounds}");
+        for (i, precision) in ["f64", "f32"].iter().enumerate() {
+            let mut bench = Command::new(&hsome);
+            with_mujoco(&mujoco, &mut bench);
+            bench.args(["bench", "som"]).args(PEER_WORK);
+            bench.args(["--lr", "0.5", "--precision", precision]);
+            figures[i].push(steps_per_second(&mut bench, "hsome bench som")?);
+        }
+        let mut peer = Command::new(&python);
+        peer.arg(&script);
+        figures[2].push(steps_per_second(&mut peer, "minisom_bench.py")?);
+    }
+    let [f64s, f32s, minisom] = figures.map(|mut v| median(&mut v));
+    println!("work: 12x12 map, dimension 30, gaussian sigma 3, learning rate 0.5, 100000 steps");
+    println!("median of {rounds} rounds, run in turn on this machine:");
+    println!(
+        "  hsome f64      {f64s:>12.0} steps/s  {:>7.3} us/step",
+        1e6 / f64s
+    );
+    println!(
+        "  hsome f32      {f32s:>12.0} steps/s  {:>7.3} us/step",
+        1e6 / f32s
+    );
+    println!(
+        "  {MINISOM}  {minisom:>11.0} steps/s  {:>7.3} us/step",
+        1e6 / minisom
+    );
+    println!(
+        "ratio to MiniSom: f64 {:.1}x, f32 {:.1}x",
+        f64s / minisom,
+        f32s / minisom
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The virtual environment's python with MiniSom installed (created once under target/peers/).
+fn peer_python(root: &Path) -> Result<PathBuf> {
+    let venv = root.join("target/peers/venv");
+    let python = venv.join("bin/python");
+    let ready = venv.join(".minisom-2.3.6");
+    if ready.exists() {
+        return Ok(python);
+    }
+    eprintln!(
+        "xtask: installing {MINISOM} and numpy into {}",
+        venv.display()
+    );
+    let mut make = Command::new("python3");
+    make.arg("-m").arg("venv").arg(&venv);
+    if !run(make, "python3 -m venv")?.success() {
+        bail!(
+            "python3 -m venv {} failed (is python3 with venv installed?)",
+            venv.display()
+        );
+    }
+    let mut pip = Command::new(&python);
+    pip.args(["-m", "pip", "install", "--quiet", MINISOM, "numpy"]);
+    if !run(pip, "pip install")?.success() {
+        bail!("pip could not install {MINISOM} and numpy");
+    }
+    std::fs::write(&ready, MINISOM).with_context(|| format!("writing {}", ready.display()))?;
+    Ok(python)
+}
+
+/// Runs `command` and reads the number before the first ` steps/s` it prints.
+fn steps_per_second(command: &mut Command, what: &str) -> Result<f64> {
+    let out = command
+        .output()
+        .with_context(|| format!("could not start {what}"))?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    if !out.status.success() {
+        bail!(
+            "{what} failed: {}{}",
+            text,
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    text.split(" steps/s")
+        .next()
+        .and_then(|head| head.split_whitespace().last())
+        .and_then(|n| n.parse().ok())
+        .with_context(|| format!("{what} printed no `<number> steps/s`: {text}"))
+}
+
+fn median(values: &mut [f64]) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values[values.len() / 2]
 }
