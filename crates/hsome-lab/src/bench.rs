@@ -1,6 +1,8 @@
 //! `hsome bench`: whole-process speed figures that can be compared with other tools
 //! (e.g. MiniSom's `train_random`). Criterion benchmarks live beside each crate.
 
+pub mod scale;
+
 use anyhow::{Result, bail};
 use hsome_core::{Decay, Neighbourhood, Schedule, Som, SomFloat};
 use rand::{RngExt, SeedableRng};

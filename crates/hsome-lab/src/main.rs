@@ -203,6 +203,19 @@ enum TuneCommand {
 enum BenchCommand {
     /// Bottom-SOM training on random data: the work of MiniSom's `train_random`.
     Som(SomArgs),
+    /// How training and recall time grow with map size, sample dimension, demonstrations,
+    /// D and height: a table with fitted growth (see docs/performance.md).
+    Scale {
+        /// SOM training steps per point (100 to 200000).
+        #[arg(long, default_value_t = 20_000)]
+        steps: usize,
+        /// Reproduction steps timed per hierarchy (10 to 100000).
+        #[arg(long, default_value_t = 20_000)]
+        recall_steps: usize,
+        /// Also draw the figures to PLOT.svg and PLOT.png.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
     /// Each world's simulation speed (steps per second, real-time factor), single-threaded.
     Sim {
         /// Simulated seconds per world.
@@ -306,6 +319,23 @@ fn run(cli: Cli) -> Result<()> {
                 run.dim,
                 speed.seconds
             );
+            Ok(())
+        }
+        Command::Bench(BenchCommand::Scale {
+            steps,
+            recall_steps,
+            plot,
+        }) => {
+            let scale = bench::scale::Scale {
+                steps,
+                recall_steps,
+            };
+            let points = scale.run()?;
+            print!("{}", bench::scale::table(&points));
+            if let Some(stem) = plot {
+                bench::scale::plot(&points, &stem)?;
+                println!("figures: {}.svg, {}.png", stem.display(), stem.display());
+            }
             Ok(())
         }
         Command::Bench(BenchCommand::Sim { seconds }) => {
