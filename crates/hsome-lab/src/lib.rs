@@ -17,6 +17,8 @@ pub(crate) mod runner;
 pub mod sweep;
 pub(crate) mod trace;
 pub mod tune;
+#[cfg(feature = "video")]
+pub mod video;
 
 /// An error and its causes on one line, each said once. Many errors repeat their cause in
 /// their own message (`cannot read x: No such file`, with the OS error as the cause); the

@@ -63,6 +63,27 @@ enum Command {
     /// Measure speed.
     #[command(subcommand)]
     Bench(BenchCommand),
+    /// Render trials of a finished run as videos (GIF and MP4) into <RUN>/videos/,
+    /// simulating each trial again and checking it against the run's summary.json.
+    Video(VideoArgs),
+}
+
+#[derive(Debug, Args)]
+struct VideoArgs {
+    /// A run folder written by `hsome experiment`.
+    run: PathBuf,
+    /// The trial to render (default 0).
+    #[arg(long, conflicts_with = "all")]
+    trial: Option<usize>,
+    /// Render every trial.
+    #[arg(long)]
+    all: bool,
+    /// Frames per second, 1 to 120.
+    #[arg(long, default_value_t = 30)]
+    fps: u32,
+    /// Frame size WIDTHxHEIGHT, each even, 64 to 1920 (two panes side by side).
+    #[arg(long, default_value = "640x480")]
+    size: String,
 }
 
 #[derive(Debug, Args)]
@@ -283,6 +304,7 @@ fn run(cli: Cli) -> Result<()> {
             println!("replayed {steps} steps; wrote {}", out.display());
             Ok(())
         }
+        Command::Video(args) => video(&args),
         Command::Bench(BenchCommand::Som(args)) => {
             let (rows, cols) = bench::parse_map(&args.map)?;
             let run = bench::SomBench {
@@ -356,6 +378,39 @@ fn experiment(args: ExperimentArgs) -> Result<()> {
         println!("the scenario's [criteria] were not met");
     }
     Ok(())
+}
+
+#[cfg(feature = "video")]
+fn video(args: &VideoArgs) -> Result<()> {
+    use hsome_lab::video;
+    let options = video::VideoOptions {
+        trials: if args.all {
+            video::Trials::All
+        } else {
+            video::Trials::One(args.trial.unwrap_or(0))
+        },
+        fps: video::check_fps(args.fps)?,
+        size: video::parse_size(&args.size)?,
+    };
+    for r in video::render_run(&args.run, &options)? {
+        println!(
+            "trial {}: {} and {} ({} frames, {:.1} s; GIF {:.1} MB, MP4 {:.1} MB; took {:.1} s)",
+            r.trial,
+            r.video.gif.display(),
+            r.video.mp4.display(),
+            r.video.frames,
+            r.video.seconds(),
+            r.video.gif_bytes as f64 / 1e6,
+            r.video.mp4_bytes as f64 / 1e6,
+            r.seconds
+        );
+    }
+    Ok(())
+}
+
+#[cfg(not(feature = "video"))]
+fn video(_: &VideoArgs) -> Result<()> {
+    anyhow::bail!("this hsome was built without the `video` feature (cargo build --features video)")
 }
 
 fn tune(args: TuneArgs) -> Result<()> {

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 const PALETTE: [RGBColor; 6] = [
     RGBColor(34, 139, 34),  // green: demonstrations, as in the paper
     RGBColor(31, 90, 200),  // blue: reproductions
@@ -249,7 +249,7 @@ impl Bounds {
     }
 }
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The font is a constant of a registry crate; registering it cannot fail in practice,

@@ -73,8 +73,8 @@ impl Swimmer {
 }
 
 /// One swim's rows, and for HSOME the closed loop's own account (decision and physics time).
-struct Swim {
-    rows: Vec<SwimRow>,
+pub(crate) struct Swim {
+    pub(crate) rows: Vec<SwimRow>,
     outcome: Option<LoopOutcome>,
 }
 
@@ -307,7 +307,20 @@ fn blind_swim(
 
 /// The baseline: the same CPG and feedback the demonstrator swims with.
 fn cpg_swim(world: &SalamanderWorld, s: &SwimPlan, start: [f64; 3], steps: usize) -> Result<Swim> {
+    cpg_swim_watched(world, s, start, steps, &mut |_| {})
+}
+
+/// [`cpg_swim`], showing `watch` the swimmer at the start and after every control period
+/// (for videos); returns the rows.
+pub(crate) fn cpg_swim_watched(
+    world: &SalamanderWorld,
+    s: &SwimPlan,
+    start: [f64; 3],
+    steps: usize,
+    watch: &mut dyn FnMut(&SalamanderTrial<'_>),
+) -> Result<Swim> {
     let mut t = placed(world, start)?;
+    watch(&t);
     let mut cpg = Cpg::new(s.teacher.cpg.clone())?;
     let mut rows = Vec::with_capacity(steps);
     for _ in 0..steps {
@@ -317,6 +330,7 @@ fn cpg_swim(world: &SalamanderWorld, s: &SwimPlan, start: [f64; 3], steps: usize
         let command = cpg.step(spine_offset(left, right));
         t.command(&command)?;
         t.advance()?;
+        watch(&t);
         rows.push(row(&t, observation, command, None));
     }
     Ok(Swim {
@@ -325,13 +339,14 @@ fn cpg_swim(world: &SalamanderWorld, s: &SwimPlan, start: [f64; 3], steps: usize
     })
 }
 
-#[derive(Debug, Default)]
-struct Log {
+struct Log<'a> {
+    /// Sees the swimmer after every control period (a video's recorder, or nothing).
+    watch: &'a mut dyn FnMut(&SalamanderTrial<'_>),
     rows: Vec<SwimRow>,
     pending: Option<([f64; 2], [f64; 10], Decision)>,
 }
 
-impl LoopObserver<SalamanderTrial<'_>> for Log {
+impl LoopObserver<SalamanderTrial<'_>> for Log<'_> {
     fn decided(&mut self, _: &SalamanderTrial<'_>, o: &[f64], step: &StepView<'_>) {
         let mut command = [0.0; 10];
         command.copy_from_slice(step.command);
@@ -346,6 +361,7 @@ impl LoopObserver<SalamanderTrial<'_>> for Log {
     }
 
     fn advanced(&mut self, t: &SalamanderTrial<'_>) {
+        (self.watch)(t);
         if let Some((o, c, d)) = self.pending {
             self.rows.push(row(t, o, c, Some(d)));
         }
@@ -360,14 +376,32 @@ fn hsome_swim(
     start: [f64; 3],
     steps: usize,
 ) -> Result<Swim> {
+    hsome_swim_watched(world, hierarchy, config, start, steps, &mut |_| {})
+}
+
+/// [`hsome_swim`], showing `watch` the swimmer at the start and after every control period
+/// (for videos).
+pub(crate) fn hsome_swim_watched(
+    world: &SalamanderWorld,
+    hierarchy: &Hierarchy,
+    config: RecallConfig,
+    start: [f64; 3],
+    steps: usize,
+    watch: &mut dyn FnMut(&SalamanderTrial<'_>),
+) -> Result<Swim> {
     let mut t = placed(world, start)?;
+    watch(&t);
     let mut recall = Recall::new(hierarchy, config)?;
     let plan = LoopPlan {
         decisions: steps,
         hold: 1,
         ..LoopPlan::default()
     };
-    let mut log = Log::default();
+    let mut log = Log {
+        watch,
+        rows: Vec::new(),
+        pending: None,
+    };
     let outcome = reproduce(&mut t, &mut recall, &plan, &mut log)?;
     Ok(Swim {
         rows: log.rows,

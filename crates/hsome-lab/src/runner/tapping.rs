@@ -202,7 +202,7 @@ pub struct Reproduction {
     pub outcome: Option<LoopOutcome>,
 }
 
-fn reproduce_trial(
+pub(crate) fn reproduce_trial(
     plan: &Plan<TappingPlan>,
     world: &TappingWorld,
     hierarchy: &Hierarchy,

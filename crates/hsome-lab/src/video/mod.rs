@@ -1,0 +1,287 @@
+//! `hsome video`: watch the trials of a finished run. Each trial is simulated again from the
+//! run folder's own scenario, seed and saved hierarchies; the runs are deterministic, so the
+//! video shows the trial that was measured, and the re-simulated outcome is compared with
+//! `summary.json` before a frame is drawn (a mismatch is refused). Re-simulating needs no
+//! recorded state trajectory, which would be most of a run folder's size (a swim trial holds
+//! 5600 states of its free-floating body), and checks the run's reproducibility on the way.
+//!
+//! The frames are rendered offscreen (EGL; Mesa's software device works headless) and
+//! written twice by [`encode`]: an animated GIF that markdown viewers show inline, and an
+//! MP4 (H.264) for browsers and players.
+
+pub(crate) mod encode;
+mod overlay;
+mod swim;
+mod tapping;
+
+use crate::plan::{self, AnyPlan, Override};
+use anyhow::{Context, Result, bail};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+pub use encode::Encoded;
+
+/// Frame rates `--fps` accepts.
+pub const FPS: std::ops::RangeInclusive<u32> = 1..=120;
+/// Frame sides `--size` accepts, pixels (each even).
+pub const SIDE: std::ops::RangeInclusive<u32> = 64..=1920;
+
+/// Which trials of a run to render.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Trials {
+    One(usize),
+    All,
+}
+
+/// What `hsome video` was asked to do.
+#[derive(Debug, Clone)]
+pub struct VideoOptions {
+    pub trials: Trials,
+    pub fps: u32,
+    /// The whole frame, pixels (even).
+    pub size: (u32, u32),
+}
+
+impl Default for VideoOptions {
+    fn default() -> Self {
+        Self {
+            trials: Trials::One(0),
+            fps: 30,
+            size: (640, 480),
+        }
+    }
+}
+
+/// Parses `--size WIDTHxHEIGHT`.
+pub fn parse_size(text: &str) -> Result<(u32, u32)> {
+    let bad = || {
+        anyhow::anyhow!(
+            "--size {text}: expected WIDTHxHEIGHT, each an even number of pixels from {} to {}, \
+             e.g. 640x480",
+            SIDE.start(),
+            SIDE.end()
+        )
+    };
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    let side = |s: &str| {
+        s.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|v| SIDE.contains(v) && v % 2 == 0)
+    };
+    match (side(w), side(h)) {
+        (Some(w), Some(h)) => Ok((w, h)),
+        _ => Err(bad()),
+    }
+}
+
+/// Checks `--fps`.
+pub fn check_fps(fps: u32) -> Result<u32> {
+    if FPS.contains(&fps) {
+        Ok(fps)
+    } else {
+        bail!(
+            "--fps {fps}: expected a frame rate from {} to {}",
+            FPS.start(),
+            FPS.end()
+        )
+    }
+}
+
+/// One rendered trial.
+#[derive(Debug, Clone)]
+pub struct Rendered {
+    pub trial: usize,
+    pub video: Encoded,
+    /// Wall time of re-simulating, rendering and encoding, s.
+    pub seconds: f64,
+}
+
+/// The plan of a run folder: its `scenario.toml` as run. Paths in it that do not resolve
+/// from the run folder are looked up as the original scenario wrote them, from the
+/// repository's `scenarios/` folder.
+fn run_plan(folder: &Path) -> Result<AnyPlan> {
+    let scenario = folder.join("scenario.toml");
+    if !scenario.is_file() {
+        bail!(
+            "{} is not a finished run folder: it has no scenario.toml",
+            folder.display()
+        );
+    }
+    let text = std::fs::read_to_string(&scenario)
+        .with_context(|| format!("reading {}", scenario.display()))?;
+    let doc: toml::Table =
+        toml::from_str(&text).with_context(|| format!("reading {}", scenario.display()))?;
+    let scenarios = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    let mut overrides = Vec::new();
+    let keys = [
+        ("hierarchy", doc.get("hierarchy")),
+        ("world.model", doc.get("world").and_then(|w| w.get("model"))),
+    ];
+    for (key, value) in keys {
+        if let Some(rel) = value.and_then(toml::Value::as_str)
+            && !folder.join(rel).is_file()
+            && scenarios.join(rel).is_file()
+        {
+            let path = scenarios.join(rel);
+            let quoted = toml::Value::String(path.display().to_string()).to_string();
+            overrides
+                .push(Override::parse(&format!("{key}={quoted}")).map_err(anyhow::Error::msg)?);
+        }
+    }
+    plan::load(&scenario, &overrides)
+}
+
+/// The run's `summary.json`.
+fn summary(folder: &Path) -> Result<serde_json::Value> {
+    let path = folder.join("summary.json");
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("reading {}", path.display()))
+}
+
+/// The fields of `measured` (the summary's) that `again` (the re-simulation's) does not
+/// reproduce, named by their paths.
+fn differences(measured: &serde_json::Value, again: &serde_json::Value) -> Vec<String> {
+    use serde_json::Value;
+    let mut out = Vec::new();
+    fn walk(a: &Value, b: &Value, path: String, out: &mut Vec<String>) {
+        match (a, b) {
+            (Value::Object(x), Value::Object(y)) => {
+                for (k, v) in x {
+                    let p = format!("{path}.{k}");
+                    match y.get(k) {
+                        Some(w) => walk(v, w, p, out),
+                        None => out.push(p),
+                    }
+                }
+            }
+            _ if a != b => out.push(format!("{path} (measured {a}, now {b})")),
+            _ => {}
+        }
+    }
+    walk(measured, again, String::new(), &mut out);
+    out
+}
+
+/// Refuses a re-simulation whose outcome differs from what the run measured.
+fn check_same(what: &str, measured: &serde_json::Value, again: &serde_json::Value) -> Result<()> {
+    let diff = differences(measured, again);
+    if diff.is_empty() {
+        return Ok(());
+    }
+    bail!(
+        "{what}: simulated again, it does not give the outcome summary.json holds, so a video \
+         would not show the measured trial (was the run made by another version of hsome, or \
+         edited?); differs in {}",
+        diff.iter().take(5).cloned().collect::<Vec<_>>().join(", ")
+    )
+}
+
+/// Renders the chosen trials of the run in `folder` into `<folder>/videos/`.
+pub fn render_run(folder: &Path, options: &VideoOptions) -> Result<Vec<Rendered>> {
+    let plan = run_plan(folder)?;
+    let summary = summary(folder)?;
+    let count = summary
+        .get("per_trial")
+        .and_then(serde_json::Value::as_array)
+        .map_or(0, Vec::len);
+    let trials: Vec<usize> = match options.trials {
+        Trials::All => (0..count).collect(),
+        Trials::One(n) if n < count => vec![n],
+        Trials::One(n) => bail!(
+            "--trial {n}: the run in {} has trials 0 to {}",
+            folder.display(),
+            count.saturating_sub(1)
+        ),
+    };
+    let out = folder.join("videos");
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    render_trials(&plan, folder, &summary, &trials, options, &out)
+}
+
+/// Renders `trials` of a run whose plan and summary are given; videos go to `out`.
+pub(crate) fn render_trials(
+    plan: &AnyPlan,
+    folder: &Path,
+    summary: &serde_json::Value,
+    trials: &[usize],
+    options: &VideoOptions,
+    out: &Path,
+) -> Result<Vec<Rendered>> {
+    let mut done = Vec::new();
+    match plan {
+        AnyPlan::Tapping(p) => {
+            let (world, _) = crate::runner::tapping::load(p)?;
+            for &trial in trials {
+                let started = Instant::now();
+                let video = tapping::render(p, &world, folder, summary, trial, options, out)?;
+                done.push(Rendered {
+                    trial,
+                    video,
+                    seconds: started.elapsed().as_secs_f64(),
+                });
+            }
+        }
+        AnyPlan::Swim(p) => {
+            let (world, _) = crate::runner::swim::load(p)?;
+            for &trial in trials {
+                let started = Instant::now();
+                let video = swim::render(p, &world, folder, summary, trial, options, out)?;
+                done.push(Rendered {
+                    trial,
+                    video,
+                    seconds: started.elapsed().as_secs_f64(),
+                });
+            }
+        }
+    }
+    Ok(done)
+}
+
+/// The file stem of trial `n`'s video.
+fn stem(out: &Path, trial: usize) -> PathBuf {
+    out.join(format!("trial-{trial:02}"))
+}
+
+/// The sample of `times` in force at `t`: the last one at or before it (the first before
+/// any).
+fn at(times: &[f64], t: f64) -> usize {
+    times.partition_point(|&s| s <= t + 1e-9).saturating_sub(1)
+}
+
+/// Copies an RGB pane of `pw` x `ph` into a frame `fw` wide at column `x0`.
+fn blit(frame: &mut [u8], fw: usize, pane: &[u8], pw: usize, x0: usize) {
+    for (y, row) in pane.chunks_exact(pw * 3).enumerate() {
+        let start = (y * fw + x0) * 3;
+        frame[start..start + pw * 3].copy_from_slice(row);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_and_rates_are_checked() {
+        assert_eq!(parse_size("640x480").ok(), Some((640, 480)));
+        assert!(parse_size("641x480").is_err());
+        assert!(parse_size("640").is_err());
+        assert!(parse_size("0x0").is_err());
+        assert!(parse_size("100000x480").is_err());
+        assert!(check_fps(0).is_err());
+        assert!(check_fps(121).is_err());
+        assert_eq!(check_fps(30).ok(), Some(30));
+    }
+
+    #[test]
+    fn differences_name_the_field() {
+        let a = serde_json::json!({"taps": 2, "outcome": "double_tap"});
+        let b = serde_json::json!({"taps": 1, "outcome": "double_tap"});
+        let d = differences(&a, &b);
+        assert_eq!(d.len(), 1);
+        assert!(d[0].starts_with(".taps"));
+        assert!(check_same("trial 0", &a, &a).is_ok());
+        assert!(check_same("trial 0", &a, &b).is_err());
+    }
+}

@@ -1,0 +1,173 @@
+//! A swim trial's video: HSOME (left) and the CPG baseline (right) from the same start, each
+//! seen from straight above by a camera that follows its head, with the head's path drawn
+//! and the eyes' rangefinder rays visible, played faster than real time.
+
+use super::overlay::{pane_captions, path};
+use super::{at, blit, check_same, stem};
+use crate::metrics::swim::{Area, measure};
+use crate::plan::{Plan, SwimPlan};
+use crate::runner::swim::{cpg_swim_watched, hsome_swim_watched, starts};
+use crate::trace::SwimRow;
+use anyhow::{Context, Result};
+use hsome_core::Hierarchy;
+use sim_mujoco::render::{Aim, Camera, Decorations, Renderer, Replay, State};
+use sim_mujoco::salamander::SalamanderWorld;
+use std::path::Path;
+
+/// A swim video plays this many times faster than the swim.
+pub(crate) const SPEED: f64 = 6.0;
+/// The camera's height above the head, m.
+const HEIGHT: f64 = 3.5;
+/// The camera follows the head's mean position over this long, s (the head sways).
+const FOLLOW_S: f64 = 2.0;
+const CAPTION: f64 = 0.1;
+
+struct Swimmer {
+    title: &'static str,
+    states: Vec<State>,
+    rows: Vec<SwimRow>,
+    summary: String,
+}
+
+/// Simulates both swims of trial `trial` again, recording every state, and checks them
+/// against `summary`.
+fn simulate(
+    plan: &Plan<SwimPlan>,
+    world: &SalamanderWorld,
+    folder: &Path,
+    summary: &serde_json::Value,
+    trial: usize,
+) -> Result<[Swimmer; 2]> {
+    let s = &plan.experiment;
+    let path = folder.join("hierarchy.json");
+    let hierarchy =
+        Hierarchy::load(&path).with_context(|| format!("reading {}", path.display()))?;
+    let starts = starts(plan, world)?;
+    let start = *starts
+        .get(trial)
+        .with_context(|| format!("the scenario has no start {trial}"))?;
+    let dt = world.control_period();
+    let steps = (s.duration / dt).round() as usize;
+    let mut hsome_states = Vec::with_capacity(steps + 1);
+    let hsome = hsome_swim_watched(world, &hierarchy, s.recall, start, steps, &mut |t| {
+        hsome_states.push(State::of(t.data()));
+    })
+    .with_context(|| format!("trial {trial} (HSOME)"))?;
+    let mut cpg_states = Vec::with_capacity(steps + 1);
+    let cpg = cpg_swim_watched(world, s, start, steps, &mut |t| {
+        cpg_states.push(State::of(t.data()));
+    })
+    .with_context(|| format!("trial {trial} (CPG)"))?;
+    let [x, y] = world.pool();
+    let area = Area { x, y };
+    let measured = summary
+        .get("per_trial")
+        .and_then(|p| p.get(trial))
+        .with_context(|| format!("summary.json has no per_trial entry {trial}"))?;
+    let mut out = Vec::new();
+    for (title, key, swim, states) in [
+        ("HSOME", "hsome", hsome, hsome_states),
+        ("CPG baseline", "baseline", cpg, cpg_states),
+    ] {
+        let m = measure(&swim.rows, area, &s.criteria, dt);
+        let again: serde_json::Value = serde_json::from_str(&serde_json::to_string(&m)?)?;
+        let before = measured.get(key).cloned().unwrap_or_default();
+        check_same(&format!("trial {trial} ({title})"), &before, &again)?;
+        let get = |k: &str| again.get(k).and_then(serde_json::Value::as_f64);
+        let summary = format!(
+            "coverage {:.0} %, wall contacts {}",
+            100.0 * get("coverage").unwrap_or(0.0),
+            get("wall_contacts").unwrap_or(0.0)
+        );
+        out.push(Swimmer {
+            title,
+            states,
+            rows: swim.rows,
+            summary,
+        });
+    }
+    let [a, b]: [Swimmer; 2] = out
+        .try_into()
+        .map_err(|_| anyhow::anyhow!("two swims were expected"))?;
+    Ok([a, b])
+}
+
+/// Simulates, checks and renders trial `trial`; writes `<out>/trial-NN.{gif,mp4}`.
+pub(crate) fn render(
+    plan: &Plan<SwimPlan>,
+    world: &SalamanderWorld,
+    folder: &Path,
+    summary: &serde_json::Value,
+    trial: usize,
+    options: &super::VideoOptions,
+    out: &Path,
+) -> Result<super::Encoded> {
+    let swimmers = simulate(plan, world, folder, summary, trial)?;
+    let (w, h) = options.size;
+    let pw = w / 2;
+    let mut renderer = Renderer::new(world.model(), pw, h, Decorations::default())?;
+    let fovy = renderer.fovy();
+    let mut replay = Replay::new(world.model());
+    let end = swimmers
+        .iter()
+        .filter_map(|s| s.states.last().map(|x| x.time))
+        .fold(0.0, f64::max);
+    let frames = ((end / SPEED * f64::from(options.fps)).round() as usize).max(1);
+    let mut video = super::encode::VideoWriter::create(&stem(out, trial), w, h, options.fps)?;
+    let mut frame = vec![0u8; (w * h * 3) as usize];
+    let band = ((f64::from(h) * CAPTION) as u32).max(20);
+    let font = f64::from(band) / 2.6;
+    let times: Vec<Vec<f64>> = swimmers
+        .iter()
+        .map(|s| s.states.iter().map(|x| x.time).collect())
+        .collect();
+    let row_times: Vec<Vec<f64>> = swimmers
+        .iter()
+        .map(|s| s.rows.iter().map(|r| r.time).collect())
+        .collect();
+    let window = (FOLLOW_S / world.control_period()).round().max(1.0) as usize;
+    for k in 0..frames {
+        let time = k as f64 * SPEED / f64::from(options.fps);
+        let mut lines = Vec::new();
+        for (p, s) in swimmers.iter().enumerate() {
+            let i = at(&times[p], time);
+            let j = at(&row_times[p], time).min(s.rows.len().saturating_sub(1));
+            let seen = &s.rows[..=j.min(s.rows.len().saturating_sub(1))];
+            let recent = &seen[seen.len().saturating_sub(window)..];
+            let n = recent.len().max(1) as f64;
+            let lookat = [
+                recent.iter().map(|r| r.head[0]).sum::<f64>() / n,
+                recent.iter().map(|r| r.head[1]).sum::<f64>() / n,
+                0.0,
+            ];
+            let camera = Camera {
+                aim: Aim::Point(lookat),
+                distance: HEIGHT,
+                azimuth: 90.0,
+                elevation: -90.0,
+            };
+            renderer.set_camera(camera);
+            let data = replay.show(&s.states[i])?;
+            let rgb = renderer.render(data)?;
+            blit(&mut frame, w as usize, rgb, pw as usize, p * pw as usize);
+            let points: Vec<(f64, f64)> = seen
+                .iter()
+                .filter_map(|r| camera.project(fovy, (pw, h), [r.head[0], r.head[1], r.head[2]]))
+                .collect();
+            path(
+                &mut frame,
+                (w, h),
+                (p as u32 * pw, pw),
+                &points,
+                [255, 80, 40],
+            );
+            lines.push([
+                format!("{}   t = {time:6.1} s ({SPEED}x)", s.title),
+                s.summary.clone(),
+            ]);
+        }
+        pane_captions(&mut frame, (w, h), band, pw, font, &lines)?;
+        video.push(&frame)?;
+    }
+    video.finish()
+}

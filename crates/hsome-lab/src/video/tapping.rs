@@ -1,0 +1,195 @@
+//! A tapping trial's video: its demonstration (left) and HSOME's reproduction (right) side
+//! by side on one clock, seen by a camera aimed where the demonstration's fingertip first
+//! met the receiver's skin, with the contact forces drawn and a caption of time, taps and
+//! outcome.
+
+use super::overlay::pane_captions;
+use super::{at, blit, check_same, stem};
+use crate::plan::tapping::Training;
+use crate::plan::{Plan, TappingPlan};
+use crate::runner::seeds::{Stream, derive};
+use anyhow::{Context, Result};
+use hsome_core::Hierarchy;
+use sim_mujoco::World;
+use sim_mujoco::demonstrator::TapDemonstration;
+use sim_mujoco::render::{Aim, Camera, Decorations, Renderer};
+use sim_mujoco::tapping::{TappingPose, TappingWorld};
+use std::path::Path;
+
+/// The camera: from behind the producer's left shoulder, well above, 0.7 m from the first
+/// contact, so the fingertip is seen meeting the skin.
+pub(crate) const DISTANCE: f64 = 0.7;
+pub(crate) const AZIMUTH: f64 = 40.0;
+pub(crate) const ELEVATION: f64 = -65.0;
+/// Height of the caption band, as a fraction of the frame height.
+const CAPTION: f64 = 0.14;
+
+/// One pane: a pose per control period, and when its taps began.
+pub(crate) struct Pane {
+    pub title: String,
+    pub times: Vec<f64>,
+    pub joints: Vec<[f64; 5]>,
+    pub targets: Vec<[f64; 5]>,
+    pub tap_starts: Vec<f64>,
+    pub verdict: String,
+}
+
+/// A trial simulated again, checked against the run's summary.
+pub(crate) struct Footage {
+    pub demo: Pane,
+    pub reproduction: Pane,
+    /// Where the demonstration's fingertip first touched the skin (or was at mid-trial).
+    pub contact: [f64; 3],
+}
+
+/// The hierarchy trial `trial` reproduced with, as the run saved it.
+fn hierarchy(plan: &Plan<TappingPlan>, folder: &Path, trial: usize) -> Result<Hierarchy> {
+    let path = match plan.experiment.training {
+        Training::PerTrial => folder.join(format!("hierarchies/trial-{trial:02}.json")),
+        Training::Pooled => folder.join("hierarchy.json"),
+    };
+    Hierarchy::load(&path).with_context(|| format!("reading {}", path.display()))
+}
+
+/// Simulates trial `trial` again (demonstration and reproduction) and checks it against
+/// `summary`'s account of it.
+pub(crate) fn simulate(
+    plan: &Plan<TappingPlan>,
+    world: &TappingWorld,
+    folder: &Path,
+    summary: &serde_json::Value,
+    trial: usize,
+) -> Result<Footage> {
+    let t = &plan.experiment;
+    let demo: TapDemonstration = t
+        .teacher
+        .demonstrate(world, derive(plan.seed, Stream::Demonstration, trial))
+        .with_context(|| format!("trial {trial}: the demonstration"))?;
+    let hierarchy = hierarchy(plan, folder, trial)?;
+    let r =
+        crate::runner::tapping::reproduce_trial(plan, world, &hierarchy, t.recall, &demo, trial)?;
+    let again: serde_json::Value = serde_json::from_str(&serde_json::to_string(&r.result)?)?;
+    let measured = summary
+        .get("per_trial")
+        .and_then(|p| p.get(trial))
+        .with_context(|| format!("summary.json has no per_trial entry {trial}"))?;
+    check_same(&format!("trial {trial}"), measured, &again)?;
+
+    let d = &demo.recording;
+    let demo_taps = demo.contacts.iter().map(|c| d[c.start].time).collect();
+    let skin: Vec<f64> = r.trace.iter().map(|row| row.skin).collect();
+    let repro_taps = t
+        .teacher
+        .episodes
+        .episodes(&skin)
+        .iter()
+        .map(|c| r.trace[c.start].time)
+        .collect();
+    let contact = demo
+        .contacts
+        .first()
+        .map_or(d[d.len() / 2].fingertip_position, |c| {
+            d[c.start].fingertip_position
+        });
+    let result = &r.result;
+    Ok(Footage {
+        demo: Pane {
+            title: "demonstration (scripted teacher)".into(),
+            times: d.iter().map(|x| x.time).collect(),
+            joints: d.iter().map(|x| x.joints).collect(),
+            targets: d.iter().map(|x| x.target).collect(),
+            tap_starts: demo_taps,
+            verdict: format!("{} taps demonstrated", demo.contacts.len()),
+        },
+        reproduction: Pane {
+            title: "HSOME reproduction".into(),
+            times: r.trace.iter().map(|x| x.time).collect(),
+            joints: r.trace.iter().map(|x| x.joints).collect(),
+            targets: r.trace.iter().map(|x| x.command).collect(),
+            tap_starts: repro_taps,
+            verdict: format!(
+                "{}, {}",
+                result.outcome.name().replace('_', " "),
+                if result.success {
+                    "success"
+                } else {
+                    "not a success"
+                }
+            ),
+        },
+        contact,
+    })
+}
+
+/// The camera of a tapping video.
+pub(crate) fn camera(contact: [f64; 3]) -> Camera {
+    Camera {
+        aim: Aim::Point(contact),
+        distance: DISTANCE,
+        azimuth: AZIMUTH,
+        elevation: ELEVATION,
+    }
+}
+
+/// Simulates, checks and renders trial `trial`; writes `<out>/trial-NN.{gif,mp4}`.
+pub(crate) fn render(
+    plan: &Plan<TappingPlan>,
+    world: &TappingWorld,
+    folder: &Path,
+    summary: &serde_json::Value,
+    trial: usize,
+    options: &super::VideoOptions,
+    out: &Path,
+) -> Result<super::Encoded> {
+    let footage = simulate(plan, world, folder, summary, trial)?;
+    let (w, h) = options.size;
+    let pw = w / 2;
+    let mut renderer = Renderer::new(world.model(), pw, h, Decorations { contacts: true })?;
+    renderer.set_camera(camera(footage.contact));
+    let end = [&footage.demo, &footage.reproduction]
+        .iter()
+        .filter_map(|p| p.times.last().copied())
+        .fold(0.0, f64::max);
+    let frames = ((end * f64::from(options.fps)).round() as usize).max(1);
+    let mut video = super::encode::VideoWriter::create(&stem(out, trial), w, h, options.fps)?;
+    let mut arms = [
+        world.trial(TappingPose::Start),
+        world.trial(TappingPose::Start),
+    ];
+    let mut frame = vec![0u8; (w * h * 3) as usize];
+    let band = ((f64::from(h) * CAPTION) as u32).max(24);
+    let font = f64::from(band) / 3.8;
+    for k in 0..frames {
+        let time = k as f64 / f64::from(options.fps);
+        for (p, (pane, arm)) in [&footage.demo, &footage.reproduction]
+            .into_iter()
+            .zip(arms.iter_mut())
+            .enumerate()
+        {
+            let i = at(&pane.times, time);
+            arm.command(&pane.targets[i])?;
+            arm.set_joints(&pane.joints[i])?;
+            let rgb = renderer.render(arm.data())?;
+            blit(&mut frame, w as usize, rgb, pw as usize, p * pw as usize);
+        }
+        let lines: Vec<[String; 3]> = [&footage.demo, &footage.reproduction]
+            .iter()
+            .map(|pane| {
+                let taps = pane.tap_starts.iter().filter(|&&s| s <= time).count();
+                let ended = pane.times.last().is_some_and(|&e| time > e);
+                [
+                    pane.title.clone(),
+                    format!("t = {time:5.2} s    taps: {taps}"),
+                    if ended {
+                        format!("ended: {}", pane.verdict)
+                    } else {
+                        String::new()
+                    },
+                ]
+            })
+            .collect();
+        pane_captions(&mut frame, (w, h), band, pw, font, &lines)?;
+        video.push(&frame)?;
+    }
+    video.finish()
+}
