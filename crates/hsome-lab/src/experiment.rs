@@ -109,6 +109,9 @@ pub fn run(options: &RunOptions) -> Result<Finished> {
             report::swim::write(&folder, s, &run, threads)
         }
     });
+    // Videos of the trials `[report] videos` names; where none can be made, report.md says
+    // why and the run is complete without them.
+    let result = result.and_then(|written| report::add_videos(&folder, &plan).map(|()| written));
     let (folder, written) = folder.conclude(result)?;
     Ok(Finished {
         folder,

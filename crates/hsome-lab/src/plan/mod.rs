@@ -78,6 +78,8 @@ pub(crate) struct Plan<E> {
     pub experiment: E,
     /// Run even when the cost estimate exceeds the machine ([`cost::check`]).
     pub allow_large_run: bool,
+    /// Which trials the report shows as videos (`[report] videos`).
+    pub videos: Videos,
     /// The file as read, so that the checks that need the world ([`Plan::key_error`]) name
     /// the line and key as the load-time checks do.
     file: ConfigFile,
@@ -106,6 +108,31 @@ impl AnyPlan {
             AnyPlan::Swim(s) => s.seed,
         }
     }
+
+    /// Which trials the report shows as videos.
+    pub(crate) fn videos(&self) -> Videos {
+        match self {
+            AnyPlan::Tapping(t) => t.videos,
+            AnyPlan::Swim(s) => s.videos,
+        }
+    }
+}
+
+/// Which trials a run's report shows as videos (`[report] videos`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum Videos {
+    None,
+    First,
+    All,
+}
+
+/// A scenario's `[report]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ReportFile {
+    /// Default: each experiment's (`"first"` for tapping, `"none"` for the long swims).
+    pub videos: Option<Videos>,
 }
 
 /// A scenario's `[world]`.
@@ -123,6 +150,7 @@ pub(crate) struct Common<'a> {
     pub hierarchy: &'a str,
     pub model: &'a str,
     pub allow_large_run: bool,
+    pub videos: Videos,
 }
 
 /// Finds a scenario: an existing path as it is, otherwise `scenarios/<name>.toml`.
@@ -198,6 +226,7 @@ pub(crate) fn assemble<E>(file: ConfigFile, common: Common<'_>, experiment: E) -
         model: relative_to(&path, common.model),
         experiment,
         allow_large_run: common.allow_large_run,
+        videos: common.videos,
         resolved: file.text.clone(),
         file,
     })

@@ -1,7 +1,7 @@
 //! The swimming scenario: its file's keys and the plan they make.
 
 use super::file::ConfigFile;
-use super::{Checks, Common, ExperimentKind, Plan, Weights, assemble};
+use super::{Checks, Common, ExperimentKind, Plan, ReportFile, Videos, Weights, assemble};
 use anyhow::Result;
 use hsome_core::{HistoricalMatch, RecallConfig};
 use serde::{Deserialize, Serialize};
@@ -83,6 +83,8 @@ struct SwimFile {
     demonstrator: SwimTeacher,
     reproduction: ReproductionFile,
     criteria: SwimCriteria,
+    #[serde(default)]
+    report: ReportFile,
 }
 
 /// The aquarium's `[world]`.
@@ -203,6 +205,7 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<SwimPlan>> {
         hierarchy: &f.hierarchy,
         model: &f.world.model,
         allow_large_run: f.allow_large_run,
+        videos: f.report.videos.unwrap_or(Videos::None),
     };
     assemble(file, common, experiment)
 }

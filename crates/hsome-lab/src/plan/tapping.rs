@@ -1,7 +1,9 @@
 //! The tapping scenario: its file's keys and the plan they make.
 
 use super::file::ConfigFile;
-use super::{Checks, Common, ExperimentKind, Plan, Weights, WorldFile, assemble};
+use super::{
+    Checks, Common, ExperimentKind, Plan, ReportFile, Videos, Weights, WorldFile, assemble,
+};
 use anyhow::Result;
 use hsome_core::{HistoricalMatch, RecallConfig, RewardScope};
 use serde::{Deserialize, Serialize};
@@ -104,6 +106,8 @@ struct TappingFile {
     reward: TapRewards,
     reproduction: ReproductionFile,
     criteria: TappingCriteria,
+    #[serde(default)]
+    report: ReportFile,
 }
 
 #[derive(Debug, Deserialize)]
@@ -336,6 +340,7 @@ pub(super) fn plan(file: ConfigFile) -> Result<Plan<TappingPlan>> {
         hierarchy: &f.hierarchy,
         model: &f.world.model,
         allow_large_run: f.allow_large_run,
+        videos: f.report.videos.unwrap_or(Videos::First),
     };
     assemble(file, common, experiment)
 }

@@ -41,6 +41,30 @@ pub(crate) fn save_figures(folder: &RunFolder, figures: &[(String, Figure)]) -> 
     Ok(md)
 }
 
+/// Appends the videos `[report] videos` asks for to `report.md` (a section saying why there
+/// are none where they cannot be made; nothing else of the run depends on them).
+pub(crate) fn add_videos(folder: &RunFolder, plan: &crate::plan::AnyPlan) -> Result<()> {
+    #[cfg(feature = "video")]
+    let section = crate::video::report_section(plan, &folder.path(""));
+    #[cfg(not(feature = "video"))]
+    let section = match plan.videos() {
+        crate::plan::Videos::None => return Ok(()),
+        _ => {
+            "## Videos\n\nNo video: this hsome was built without its `video` feature.\n".to_owned()
+        }
+    };
+    if section.is_empty() {
+        return Ok(());
+    }
+    let path = folder.path("report.md");
+    let mut report =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    report.push('\n');
+    report.push_str(&section);
+    folder.write("report.md", report)?;
+    Ok(())
+}
+
 /// What a report writer hands back to the command that ran the experiment.
 pub(crate) struct Written {
     /// The outcome table printed at the end (also in `report.md`).

@@ -15,8 +15,6 @@ use std::path::{Path, PathBuf};
 
 /// The GIF shows at most this many frames a second (every k-th frame of the MP4).
 const GIF_MAX_FPS: u32 = 15;
-/// The MP4's bit rate per pixel and frame; 0.1 gives 0.9 Mbit/s at 640x480 and 30 fps.
-const BITS_PER_PIXEL_FRAME: f64 = 0.1;
 
 /// The palette index left transparent in every GIF frame after the first.
 const TRANSPARENT: u8 = 255;
@@ -93,11 +91,11 @@ impl VideoWriter {
         .with_context(|| format!("writing {}", gif_path.display()))?;
         gif.set_repeat(gif::Repeat::Infinite)
             .with_context(|| format!("writing {}", gif_path.display()))?;
-        let bitrate = (BITS_PER_PIXEL_FRAME * f64::from(width * height) * f64::from(fps)) as u32;
         let config = openh264::encoder::EncoderConfig::new()
-            .bitrate(openh264::encoder::BitRate::from_bps(bitrate))
             .max_frame_rate(openh264::encoder::FrameRate::from_hz(fps as f32))
-            .rate_control_mode(openh264::encoder::RateControlMode::Bitrate)
+            // No rate control: every frame at OpenH264's fixed quality, none skipped (rate
+            // control would skip frames, and the frame count must match the duration).
+            .rate_control_mode(openh264::encoder::RateControlMode::Off)
             .skip_frames(false)
             .debug(false)
             .intra_frame_period(openh264::encoder::IntraFramePeriod::from_num_frames(

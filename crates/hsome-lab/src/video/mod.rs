@@ -239,6 +239,80 @@ pub(crate) fn render_trials(
     Ok(done)
 }
 
+/// The frame rate of the report's videos (half the default: half the rendering time).
+pub const REPORT_FPS: u32 = 15;
+
+/// The `report.md` section of the videos `plan`'s `[report] videos` asks for, rendered into
+/// `<folder>/videos/` (the run just written there); empty for none. Where rendering is not
+/// available, the section says why, the same paragraph goes to the standard error, and
+/// nothing else changes.
+pub(crate) fn report_section(plan: &AnyPlan, folder: &Path) -> String {
+    let summary = match summary(folder) {
+        Ok(s) => s,
+        Err(e) => return no_video(&e),
+    };
+    let count = summary
+        .get("per_trial")
+        .and_then(serde_json::Value::as_array)
+        .map_or(0, Vec::len);
+    let trials: Vec<usize> = match plan.videos() {
+        plan::Videos::None => return String::new(),
+        plan::Videos::First => (0..count.min(1)).collect(),
+        plan::Videos::All => (0..count).collect(),
+    };
+    let options = VideoOptions {
+        fps: REPORT_FPS,
+        ..VideoOptions::default()
+    };
+    let out = folder.join("videos");
+    let rendered = std::fs::create_dir_all(&out)
+        .with_context(|| format!("creating {}", out.display()))
+        .and_then(|()| render_trials(plan, folder, &summary, &trials, &options, &out));
+    let rendered = match rendered {
+        Ok(r) => r,
+        Err(e) => return no_video(&e),
+    };
+    let panes = match plan {
+        AnyPlan::Tapping(_) => {
+            "Left: the demonstration; right: HSOME's reproduction, on one clock."
+        }
+        AnyPlan::Swim(_) => "Left: HSOME; right: the CPG baseline from the same start.",
+    };
+    let mut md = format!(
+        "## Videos\n\n{panes} Each trial was simulated again from this folder and checked \
+         against summary.json; `hsome video <run-folder> --trial N` renders any other.\n\n"
+    );
+    for r in rendered {
+        let name = |p: &Path| {
+            p.file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+        };
+        md.push_str(&format!(
+            "### Trial {t}\n\n![trial {t}](videos/{gif})\n\n([MP4](videos/{mp4}), {s:.1} s, \
+             {fps} frames/s; rendered in {took:.1} s)\n\n",
+            t = r.trial,
+            gif = name(&r.video.gif),
+            mp4 = name(&r.video.mp4),
+            s = r.video.seconds(),
+            fps = r.video.fps,
+            took = r.seconds,
+        ));
+    }
+    md
+}
+
+/// The section, and the paragraph on the standard error, of a run without its video.
+fn no_video(err: &anyhow::Error) -> String {
+    let why = crate::error_text(err);
+    eprintln!(
+        "hsome: no video of this run: {why}. The run is complete without it. Rendering needs \
+         an OpenGL context from EGL (on Debian, Mesa's libegl-mesa0 and libgl1-mesa-dri give \
+         one without a display); `hsome video <run-folder>` makes the video later, and \
+         `--set report.videos=\"none\"` skips it."
+    );
+    format!("## Videos\n\nNo video: {why}.\n")
+}
+
 /// The file stem of trial `n`'s video.
 fn stem(out: &Path, trial: usize) -> PathBuf {
     out.join(format!("trial-{trial:02}"))

@@ -150,7 +150,8 @@ pub(crate) fn render(
             let data = replay.show(&s.states[i])?;
             let rgb = renderer.render(data)?;
             blit(&mut frame, w as usize, rgb, pw as usize, p * pw as usize);
-            let points: Vec<(f64, f64)> = seen
+            // The path up to a second ago, so that it does not hide the body.
+            let points: Vec<(f64, f64)> = seen[..seen.len().saturating_sub(window / 2)]
                 .iter()
                 .filter_map(|r| camera.project(fovy, (pw, h), [r.head[0], r.head[1], r.head[2]]))
                 .collect();
