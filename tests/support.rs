@@ -53,7 +53,13 @@ pub fn run(name: &str, sets: &[&str], threads: usize) -> Run {
     let out = dir.path().join("run");
     let options = RunOptions {
         scenario: scenario(name),
-        overrides: sets.iter().map(|s| Override::parse(s).unwrap()).collect(),
+        // These runs are measured, not watched (the videos have tests of their own).
+        overrides: sets
+            .iter()
+            .copied()
+            .chain(["report.videos=\"none\""])
+            .map(|s| Override::parse(s).unwrap())
+            .collect(),
         out: Some(out.clone()),
         runs: dir.path().to_path_buf(),
         threads: Some(threads),

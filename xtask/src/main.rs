@@ -123,14 +123,13 @@ fn test(extra: &[OsString]) -> Result<ExitCode> {
             ],
         ),
         (
-            // The optional offscreen renderer is compiled and linted too, so it cannot rot.
-            "cargo clippy (feature render)",
+            // hsome without its `video` feature (no rendering, no encoders) still builds.
+            "cargo clippy (hsome-lab without default features)",
             &[
                 "clippy",
                 "--package",
-                "sim-mujoco",
-                "--features",
-                "render",
+                "hsome-lab",
+                "--no-default-features",
                 "--all-targets",
                 "--",
                 "-D",

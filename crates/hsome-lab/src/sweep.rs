@@ -376,6 +376,8 @@ fn point_overrides(common: &[Override], w: [f64; 3], seed: u64) -> Result<Vec<Ov
         format!("reproduction.weights.lambda={:?}", w[0]),
         format!("reproduction.weights.psi={:?}", w[1]),
         format!("reproduction.weights.phi={:?}", w[2]),
+        // A sweep's points are tabulated, not watched.
+        "report.videos=\"none\"".to_owned(),
     ];
     let mut all = common.to_vec();
     for text in &own {

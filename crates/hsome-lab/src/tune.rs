@@ -628,6 +628,8 @@ fn judge(options: &TuneOptions, tuned: &Path, folder: &RunFolder) -> Result<Vec<
                 scenario: tuned.display().to_string(),
                 overrides: vec![
                     Override::parse(&format!("seed={seed}")).map_err(anyhow::Error::msg)?,
+                    // Judging runs are tabulated, not watched.
+                    Override::parse("report.videos=\"none\"").map_err(anyhow::Error::msg)?,
                 ],
                 out: Some(folder.path(&format!("judge/seed-{seed}"))),
                 runs: options.runs.clone(),

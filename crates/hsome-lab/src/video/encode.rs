@@ -354,7 +354,21 @@ impl Palette {
     }
 }
 
-/// Reads an MP4 written by [`VideoWriter`] back: its frame rate and every frame decoded to
+/// The number of frames and the duration (s) of an MP4's first track, from its header.
+pub fn mp4_frames(path: &Path) -> Result<(u32, f64)> {
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    let size = bytes.len() as u64;
+    let reader = mp4::Mp4Reader::read_header(std::io::Cursor::new(bytes), size)
+        .with_context(|| format!("reading {}", path.display()))?;
+    let (&id, track) = reader
+        .tracks()
+        .iter()
+        .next()
+        .ok_or_else(|| anyhow::anyhow!("{} has no track", path.display()))?;
+    Ok((reader.sample_count(id)?, track.duration().as_secs_f64()))
+}
+
+/// Reads an MP4 written by [`VideoWriter`] back: its duration and every frame decoded to
 /// RGB (for tests).
 #[cfg(test)]
 pub(crate) fn decode_mp4(path: &Path) -> Result<(f64, Vec<Vec<u8>>)> {
@@ -405,6 +419,59 @@ pub(crate) fn decode_mp4(path: &Path) -> Result<(f64, Vec<Vec<u8>>)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A moving square on a grey ground, frame `k`.
+    fn frame(w: usize, h: usize, k: usize) -> Vec<u8> {
+        let mut rgb = vec![90u8; w * h * 3];
+        for y in 10..20 {
+            for x in (2 * k)..(2 * k + 10) {
+                let i = (y * w + x % w) * 3;
+                rgb[i..i + 3].copy_from_slice(&[230, 40, 40]);
+            }
+        }
+        rgb
+    }
+
+    #[test]
+    fn the_frame_count_matches_the_duration_in_both_files() -> Result<()> {
+        let dir = tempfile::tempdir()?;
+        let (w, h, fps, n) = (64, 48, 10, 25);
+        let mut video = VideoWriter::create(&dir.path().join("v"), w, h, fps)?;
+        for k in 0..n {
+            video.push(&frame(w as usize, h as usize, k))?;
+        }
+        let done = video.finish()?;
+        assert_eq!(done.frames, n);
+        assert!((done.seconds() - 2.5).abs() < 1e-9);
+        let (samples, seconds) = mp4_frames(&done.mp4)?;
+        assert_eq!(samples as usize, n);
+        assert!((seconds - 2.5).abs() < 1e-3, "{seconds}");
+        let (_, frames) = decode_mp4(&done.mp4)?;
+        assert_eq!(frames.len(), n, "every sample decodes to a frame");
+        // The square moved: the last frame is red where the first was grey.
+        let red = |f: &[u8], x: usize, y: usize| f[(y * w as usize + x) * 3] > 180;
+        assert!(red(&frames[0], 5, 15) && !red(&frames[0], 53, 15));
+        assert!(red(&frames[n - 1], 53, 15));
+        // The GIF: one frame per video frame at 10 frames/s, 2.5 s in all.
+        let mut decoder = gif::DecodeOptions::new().read_info(File::open(&done.gif)?)?;
+        let (mut count, mut centiseconds) = (0, 0u32);
+        while let Some(f) = decoder.read_next_frame()? {
+            count += 1;
+            centiseconds += u32::from(f.delay);
+        }
+        assert_eq!(count, n);
+        assert_eq!(centiseconds, 250);
+        Ok(())
+    }
+
+    #[test]
+    fn bad_sizes_and_rates_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        assert!(VideoWriter::create(&dir.path().join("a"), 63, 48, 10).is_err());
+        assert!(VideoWriter::create(&dir.path().join("b"), 64, 48, 0).is_err());
+        let mut v = VideoWriter::create(&dir.path().join("c"), 64, 48, 10).unwrap();
+        assert!(v.push(&[0; 10]).is_err());
+    }
 
     /// Writes every 30th frame of the MP4 named by HSOME_VIDEO_LOOK as PNG beside it.
     #[test]

@@ -19,7 +19,7 @@ use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-pub use encode::Encoded;
+pub use encode::{Encoded, mp4_frames};
 
 /// Frame rates `--fps` accepts.
 pub const FPS: std::ops::RangeInclusive<u32> = 1..=120;
@@ -346,6 +346,61 @@ mod tests {
         assert!(check_fps(0).is_err());
         assert!(check_fps(121).is_err());
         assert_eq!(check_fps(30).ok(), Some(30));
+    }
+
+    /// The frame at a tapping demonstration's first contact: not blank, and the red fingertip
+    /// is seen where the camera projects it (needs an EGL device; Mesa's software one does).
+    #[test]
+    fn the_fingertip_is_in_view_at_the_first_contact() -> Result<()> {
+        use sim_mujoco::World;
+        use sim_mujoco::demonstrator::TapTeacher;
+        use sim_mujoco::render::{Decorations, Renderer};
+        use sim_mujoco::tapping::{TappingPose, TappingWorld, default_model_path};
+        let world = TappingWorld::load(&default_model_path())?;
+        let demo = TapTeacher::default().demonstrate(&world, 3)?;
+        let first = demo
+            .contacts
+            .first()
+            .context("the demonstration has taps")?;
+        let record = &demo.recording[first.start];
+        let mut arm = world.trial(TappingPose::Start);
+        arm.command(&record.target)?;
+        arm.set_joints(&record.joints)?;
+        let (w, h) = (160u32, 120u32);
+        let mut renderer = Renderer::new(world.model(), w, h, Decorations { contacts: true })?;
+        let camera = tapping::camera(record.fingertip_position);
+        renderer.set_camera(camera);
+        let rgb = renderer.render(arm.data())?.to_vec();
+        assert_eq!(rgb.len(), (w * h * 3) as usize);
+        let colours: std::collections::HashSet<&[u8]> = rgb.chunks_exact(3).collect();
+        assert!(
+            colours.len() > 100,
+            "a blank frame: {} colours",
+            colours.len()
+        );
+        let (px, py) = camera
+            .project(renderer.fovy(), (w, h), arm.fingertip_position())
+            .context("the fingertip is in front of the camera")?;
+        assert!(
+            (8.0..f64::from(w) - 8.0).contains(&px) && (8.0..f64::from(h) - 8.0).contains(&py),
+            "the fingertip projects to ({px}, {py}), outside the frame"
+        );
+        let red = (-4i32..=4)
+            .flat_map(|dy| (-4i32..=4).map(move |dx| (dx, dy)))
+            .filter(|&(dx, dy)| {
+                let (x, y) = (px as i32 + dx, py as i32 + dy);
+                let i = ((y * w as i32 + x) * 3) as usize;
+                let p = &rgb[i..i + 3];
+                p[0] > 120
+                    && u16::from(p[1]) * 2 < u16::from(p[0])
+                    && u16::from(p[2]) * 2 < u16::from(p[0])
+            })
+            .count();
+        assert!(
+            red >= 3,
+            "the fingertip (red) is hidden: {red} red pixels around ({px}, {py})"
+        );
+        Ok(())
     }
 
     #[test]
