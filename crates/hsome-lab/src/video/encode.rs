@@ -69,7 +69,7 @@ impl std::fmt::Debug for VideoWriter {
 impl VideoWriter {
     /// Starts `<stem>.gif` and `<stem>.mp4` of `width` x `height` (even) at `fps`.
     pub fn create(stem: &Path, width: u32, height: u32, fps: u32) -> Result<Self> {
-        if width % 2 != 0 || height % 2 != 0 || width > 4096 || height > 4096 {
+        if !width.is_multiple_of(2) || !height.is_multiple_of(2) || width > 4096 || height > 4096 {
             bail!("a video's width and height must be even and at most 4096, got {width}x{height}");
         }
         if !(1..=120).contains(&fps) {
@@ -141,7 +141,7 @@ impl VideoWriter {
         if rgb.len() != w * h * 3 {
             bail!("a frame of {} bytes is not {w}x{h} RGB", rgb.len());
         }
-        if self.frames % self.gif_every == 0 {
+        if self.frames.is_multiple_of(self.gif_every) {
             self.push_gif(rgb)?;
         }
         self.push_mp4(rgb)?;

@@ -67,7 +67,7 @@ pub fn parse_size(text: &str) -> Result<(u32, u32)> {
         s.trim()
             .parse::<u32>()
             .ok()
-            .filter(|v| SIDE.contains(v) && v % 2 == 0)
+            .filter(|v| SIDE.contains(v) && v.is_multiple_of(2))
     };
     match (side(w), side(h)) {
         (Some(w), Some(h)) => Ok((w, h)),
