@@ -14,7 +14,7 @@ mod overlay;
 mod swim;
 mod tapping;
 
-use crate::plan::{self, AnyPlan, Override};
+use crate::plan::{self, AnyPlan};
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -97,9 +97,8 @@ pub struct Rendered {
     pub seconds: f64,
 }
 
-/// The plan of a run folder: its `scenario.toml` as run. Paths in it that do not resolve
-/// from the run folder are looked up as the original scenario wrote them, from the
-/// repository's `scenarios/` folder.
+/// The plan of a run folder: its `scenario.toml` as run, which names the folder's own
+/// copies of the hierarchy configuration and the model.
 fn run_plan(folder: &Path) -> Result<AnyPlan> {
     let scenario = folder.join("scenario.toml");
     if !scenario.is_file() {
@@ -108,28 +107,7 @@ fn run_plan(folder: &Path) -> Result<AnyPlan> {
             folder.display()
         );
     }
-    let text = std::fs::read_to_string(&scenario)
-        .with_context(|| format!("reading {}", scenario.display()))?;
-    let doc: toml::Table =
-        toml::from_str(&text).with_context(|| format!("reading {}", scenario.display()))?;
-    let scenarios = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
-    let mut overrides = Vec::new();
-    let keys = [
-        ("hierarchy", doc.get("hierarchy")),
-        ("world.model", doc.get("world").and_then(|w| w.get("model"))),
-    ];
-    for (key, value) in keys {
-        if let Some(rel) = value.and_then(toml::Value::as_str)
-            && !folder.join(rel).is_file()
-            && scenarios.join(rel).is_file()
-        {
-            let path = scenarios.join(rel);
-            let quoted = toml::Value::String(path.display().to_string()).to_string();
-            overrides
-                .push(Override::parse(&format!("{key}={quoted}")).map_err(anyhow::Error::msg)?);
-        }
-    }
-    plan::load(&scenario, &overrides)
+    plan::load(&scenario, &[])
 }
 
 /// The run's `summary.json`.
