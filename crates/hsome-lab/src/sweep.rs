@@ -544,6 +544,8 @@ fn point_overrides(common: &[Override], setting: &Setting) -> Result<Vec<Overrid
         ]);
     }
     own.extend(setting.grid.iter().map(|(k, v)| format!("{k}={v}")));
+    // A sweep's points are tabulated, not watched.
+    own.push("report.videos=\"none\"".to_owned());
     let mut all = common.to_vec();
     for text in &own {
         all.push(Override::parse(text).map_err(anyhow::Error::msg)?);

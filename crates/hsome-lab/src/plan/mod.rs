@@ -80,6 +80,8 @@ pub(crate) struct Plan<E> {
     pub allow_large_run: bool,
     /// How the success criterion was scaled to fewer trials than written for, if it was.
     pub scaled_from: Option<ScaledFrom>,
+    /// Which trials the report shows as videos (`[report] videos`).
+    pub videos: Videos,
     /// The file as read, so that the checks that need the world ([`Plan::key_error`]) name
     /// the line and key as the load-time checks do.
     file: ConfigFile,
@@ -130,6 +132,31 @@ impl AnyPlan {
             AnyPlan::Swim(s) => s.seed,
         }
     }
+
+    /// Which trials the report shows as videos.
+    pub(crate) fn videos(&self) -> Videos {
+        match self {
+            AnyPlan::Tapping(t) => t.videos,
+            AnyPlan::Swim(s) => s.videos,
+        }
+    }
+}
+
+/// Which trials a run's report shows as videos (`[report] videos`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum Videos {
+    None,
+    First,
+    All,
+}
+
+/// A scenario's `[report]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ReportFile {
+    /// Default: each experiment's (`"first"` for tapping, `"none"` for the long swims).
+    pub videos: Option<Videos>,
 }
 
 /// A scenario's `[world]`.
@@ -148,6 +175,7 @@ pub(crate) struct Common<'a> {
     pub hierarchy: &'a str,
     pub model: &'a str,
     pub allow_large_run: bool,
+    pub videos: Videos,
 }
 
 /// Finds a scenario: an existing path as it is, otherwise `scenarios/<name>.toml`.
@@ -250,6 +278,7 @@ pub(crate) fn assemble<E>(
         experiment,
         allow_large_run: common.allow_large_run,
         scaled_from: None,
+        videos: common.videos,
         resolved: file.text.clone(),
         file,
     })

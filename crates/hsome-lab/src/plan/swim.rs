@@ -1,7 +1,7 @@
 //! The swimming scenario: its file's keys and the plan they make.
 
 use super::file::{ConfigFile, Override};
-use super::{Checks, Common, ExperimentKind, Plan, Weights, assemble};
+use super::{Checks, Common, ExperimentKind, Plan, ReportFile, Videos, Weights, assemble};
 use anyhow::Result;
 use hsome_core::{HistoricalMatch, RecallConfig};
 use serde::{Deserialize, Serialize};
@@ -85,6 +85,8 @@ struct SwimFile {
     demonstrator: SwimTeacher,
     reproduction: ReproductionFile,
     criteria: SwimCriteria,
+    #[serde(default)]
+    report: ReportFile,
 }
 
 /// The aquarium's `[world]`.
@@ -221,6 +223,7 @@ pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
         hierarchy: &f.hierarchy,
         model: &f.world.model,
         allow_large_run: f.allow_large_run,
+        videos: f.report.videos.unwrap_or(Videos::None),
     };
     let mut plan = assemble(file, common, experiment, hierarchy)?;
     plan.scaled_from = scaled_from;

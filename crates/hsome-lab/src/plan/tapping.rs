@@ -1,7 +1,9 @@
 //! The tapping scenario: its file's keys and the plan they make.
 
 use super::file::{ConfigFile, Override};
-use super::{Checks, Common, ExperimentKind, Plan, Weights, WorldFile, assemble};
+use super::{
+    Checks, Common, ExperimentKind, Plan, ReportFile, Videos, Weights, WorldFile, assemble,
+};
 use anyhow::Result;
 use hsome_core::{HistoricalMatch, RecallConfig, RewardScope};
 use serde::{Deserialize, Serialize};
@@ -106,6 +108,8 @@ struct TappingFile {
     reward: TapRewards,
     reproduction: ReproductionFile,
     criteria: TappingCriteria,
+    #[serde(default)]
+    report: ReportFile,
 }
 
 #[derive(Debug, Deserialize)]
@@ -344,6 +348,7 @@ pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Tapp
         hierarchy: &f.hierarchy,
         model: &f.world.model,
         allow_large_run: f.allow_large_run,
+        videos: f.report.videos.unwrap_or(Videos::First),
     };
     let mut plan = assemble(file, common, experiment, hierarchy)?;
     plan.scaled_from = scaled_from;

@@ -11,7 +11,7 @@ use plotters::style::text_anchor;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 /// The Okabe-Ito colours, by the role each plays in this project's figures.
 const PALETTE: [RGBColor; 9] = [
     RGBColor(0, 158, 115),   // bluish green: demonstrations, as in the paper
@@ -680,7 +680,7 @@ pub fn quantile(values: &mut [f64], q: f64) -> Option<f64> {
     Some(values[i] + frac * (next - values[i]))
 }
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The font is a constant of a registry crate; registering it cannot fail in practice,
