@@ -43,10 +43,21 @@ pub fn compare(a: &Path, b: &Path) -> Result<String> {
                     let _ = writeln!(out, "| file | key | a | b |\n|---|---|---|---|");
                 }
                 differ += 1;
-                let show = |v: Option<&String>| v.map_or("(absent)".to_owned(), Clone::clone);
+                // A `|` inside a value would end its table cell.
+                let show =
+                    |v: Option<&String>| v.map_or("(absent)".to_owned(), |v| v.replace('|', "\\|"));
                 let _ = writeln!(out, "| {file} | {key} | {} | {} |", show(va), show(vb));
             }
         }
+    }
+    // The world's model is compared whole: its keys are MuJoCo's, not this project's.
+    let model = |folder: &Path| std::fs::read(folder.join("model.xml")).ok();
+    if model(a) != model(b) {
+        if differ == 0 {
+            let _ = writeln!(out, "| file | key | a | b |\n|---|---|---|---|");
+        }
+        differ += 1;
+        let _ = writeln!(out, "| model.xml | (the whole file) | | differs |");
     }
     if differ == 0 {
         let _ = writeln!(

@@ -191,4 +191,18 @@ fn plot_redraws_a_runs_figures_and_compare_shows_what_differs() {
         a.to_str().unwrap(),
     ]));
     assert!(same.contains("none: both ran the same"), "{same}");
+    assert!(!table.contains("model.xml"), "same model: {table}");
+    // The model is compared too, as a whole file.
+    let model = b.join("model.xml");
+    let xml = std::fs::read_to_string(&model).unwrap();
+    std::fs::write(&model, xml.replace("timestep=", "timestep= ")).unwrap();
+    let table = ok(&hsome(&[
+        "compare",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+    ]));
+    assert!(
+        table.contains("| model.xml | (the whole file) | | differs |"),
+        "{table}"
+    );
 }
