@@ -32,38 +32,35 @@ pub fn compare(a: &Path, b: &Path) -> Result<String> {
     let mut out = String::new();
     let _ = writeln!(out, "a: {}\nb: {}\n", a.display(), b.display());
     let _ = writeln!(out, "## Inputs that differ\n");
-    let mut differ = 0;
+    let mut differ = Vec::new();
     for file in ["scenario.toml", "hierarchy.toml"] {
         let (ka, kb) = (toml_keys(&a.join(file))?, toml_keys(&b.join(file))?);
         let keys: std::collections::BTreeSet<&String> = ka.keys().chain(kb.keys()).collect();
         for key in keys {
             let (va, vb) = (ka.get(key), kb.get(key));
             if va != vb {
-                if differ == 0 {
-                    let _ = writeln!(out, "| file | key | a | b |\n|---|---|---|---|");
-                }
-                differ += 1;
                 // A `|` inside a value would end its table cell.
                 let show =
                     |v: Option<&String>| v.map_or("(absent)".to_owned(), |v| v.replace('|', "\\|"));
-                let _ = writeln!(out, "| {file} | {key} | {} | {} |", show(va), show(vb));
+                differ.push(format!("| {file} | {key} | {} | {} |", show(va), show(vb)));
             }
         }
     }
     // The world's model is compared whole: its keys are MuJoCo's, not this project's.
     let model = |folder: &Path| std::fs::read(folder.join("model.xml")).ok();
     if model(a) != model(b) {
-        if differ == 0 {
-            let _ = writeln!(out, "| file | key | a | b |\n|---|---|---|---|");
-        }
-        differ += 1;
-        let _ = writeln!(out, "| model.xml | (the whole file) | | differs |");
+        differ.push("| model.xml | (the whole file) | | differs |".to_owned());
     }
-    if differ == 0 {
+    if differ.is_empty() {
         let _ = writeln!(
             out,
             "none: both ran the same scenario and hierarchy configuration"
         );
+    } else {
+        let _ = writeln!(out, "| file | key | a | b |\n|---|---|---|---|");
+        for row in &differ {
+            let _ = writeln!(out, "{row}");
+        }
     }
     let _ = writeln!(out, "\n## Outcomes\n");
     let _ = writeln!(out, "| | a | b | b − a |\n|---|---|---|---|");

@@ -200,12 +200,7 @@ impl ConfigFile {
     /// value or an array's length; `None` if it has no such key.
     pub fn written_count(&self, key: &str) -> Option<usize> {
         let path: Vec<&str> = key.split('.').collect();
-        let (last, parents) = path.split_last()?;
-        let mut table: &dyn toml_edit::TableLike = self.written.as_table();
-        for key in parents {
-            table = table.get(key)?.as_table_like()?;
-        }
-        let item = table.get(last)?;
+        let (_, item) = entry(&self.written, &path)?;
         match (item.as_integer(), item.as_array()) {
             (Some(n), _) => usize::try_from(n).ok(),
             (None, Some(array)) => Some(array.len()),
@@ -249,13 +244,18 @@ impl ConfigFile {
     }
 
     fn entry(&self, path: &[&str]) -> Option<(&toml_edit::Key, &Item)> {
-        let (last, parents) = path.split_last()?;
-        let mut table: &dyn toml_edit::TableLike = self.doc.as_table();
-        for key in parents {
-            table = table.get(key)?.as_table_like()?;
-        }
-        table.get_key_value(last)
+        entry(&self.doc, path)
     }
+}
+
+/// The key and item at a dotted `path` of `doc`.
+fn entry<'d>(doc: &'d Document<String>, path: &[&str]) -> Option<(&'d toml_edit::Key, &'d Item)> {
+    let (last, parents) = path.split_last()?;
+    let mut table: &dyn toml_edit::TableLike = doc.as_table();
+    for key in parents {
+        table = table.get(key)?.as_table_like()?;
+    }
+    table.get_key_value(last)
 }
 
 fn set(table: &mut Table, path: &[String], value: Value) -> Result<(), String> {

@@ -58,8 +58,7 @@ impl Progress {
                 started: Instant::now(),
                 len: AtomicU64::new(len as u64),
                 pos: AtomicU64::new(0),
-                printed: Mutex::new(None),
-                done: AtomicU64::new(0),
+                printed: Mutex::new(Printed::default()),
             }),
         };
         if let Shown::Lines(lines) = &shown {
@@ -88,10 +87,16 @@ struct Lines {
     started: Instant,
     len: AtomicU64,
     pos: AtomicU64,
+    printed: Mutex<Printed>,
+}
+
+/// What a phase's lines have said so far.
+#[derive(Debug, Default)]
+struct Printed {
     /// When the last line was printed.
-    printed: Mutex<Option<Instant>>,
-    /// 1 once the last line is printed.
-    done: AtomicU64,
+    at: Option<Instant>,
+    /// Whether the phase's end has been printed.
+    end: bool,
 }
 
 impl Lines {
@@ -101,14 +106,14 @@ impl Lines {
         let Ok(mut printed) = self.printed.lock() else {
             return;
         };
-        let due = printed.is_none_or(|at| at.elapsed() >= LINE_EVERY);
-        if !(due || last) || self.done.load(Ordering::Relaxed) == 1 {
+        let due = printed.at.is_none_or(|at| at.elapsed() >= LINE_EVERY);
+        if !(due || last) || printed.end {
             return;
         }
-        if last {
-            self.done.store(1, Ordering::Relaxed);
-        }
-        *printed = Some(Instant::now());
+        *printed = Printed {
+            at: Some(Instant::now()),
+            end: last,
+        };
         // Progress is a courtesy: a closed stderr must not stop the run.
         let _ = writeln!(
             std::io::stderr(),
