@@ -64,20 +64,20 @@
       <geom name="producer_r_upper_arm" class="visual" type="capsule" fromto="0 -0.098 0.1 0 -0.098 -0.005" size="0.028" mass="0.15777"/>
       <geom name="producer_r_forearm" class="visual" type="capsule" fromto="0 -0.098 -0.005 0.1 -0.098 -0.005" size="0.022" mass="0.14244"/>
       <geom name="producer_r_hand" class="visual" type="capsule" fromto="0.1 -0.098 -0.005 0.16 -0.098 -0.015" size="0.02" mass="0.18533"/>
-      <body name="l_shoulder" childclass="arm" pos="0 0.098 0.1" gravcomp="1">
-        <joint name="LShoulderPitch" axis="0 1 0" range="-2.08567 2.08567"/>
+      <body name="l_shoulder" childclass="arm" pos="0 0.098 0.1" quat="0.9847265389049334 0 0.17410813759359595 0" gravcomp="1">
+        <joint name="LShoulderPitch" ref="0.35" axis="0 1 0" range="-2.08567 2.08567"/>
         <geom name="l_shoulder" type="sphere" size="0.028" mass="0.09304"/>
-        <body name="l_bicep" gravcomp="1">
-          <joint name="LShoulderRoll" axis="0 0 1" range="-0.314159 1.32645"/>
+        <body name="l_bicep" quat="0.9987502603949663 0 0 0.04997916927067833" gravcomp="1">
+          <joint name="LShoulderRoll" ref="0.1" axis="0 0 1" range="-0.314159 1.32645"/>
           <geom name="l_upper_arm" type="capsule" fromto="0.025 0.004 0 0.085 0.012 0" size="0.026" mass="0.15777"/>
-          <body name="l_elbow" pos="0.105 0.015 0" gravcomp="1">
-            <joint name="LElbowYaw" axis="1 0 0" range="-2.08567 2.08567"/>
+          <body name="l_elbow" pos="0.105 0.015 0" quat="0.7071067811865476 -0.7071067811865475 -0 -0" gravcomp="1">
+            <joint name="LElbowYaw" ref="-1.5707963267948966" axis="1 0 0" range="-2.08567 2.08567"/>
             <geom name="l_elbow" type="sphere" size="0.022" mass="0.06483"/>
-            <body name="l_forearm" gravcomp="1">
-              <joint name="LElbowRoll" axis="0 0 1" range="-1.54462 -0.0349066"/>
+            <body name="l_forearm" quat="0.7960837985490559 -0 -0 -0.6051864057360395" gravcomp="1">
+              <joint name="LElbowRoll" ref="-1.3" axis="0 0 1" range="-1.54462 -0.0349066"/>
               <geom name="l_forearm" type="capsule" fromto="0.012 0 0 0.045 0 0" size="0.022" mass="0.07761"/>
-              <body name="l_hand" pos="0.05595 0 0" gravcomp="1">
-                <joint name="LWristYaw" axis="1 0 0" range="-1.82387 1.82387"/>
+              <body name="l_hand" pos="0.05595 0 0" quat="1 0 0 0" gravcomp="1">
+                <joint name="LWristYaw" ref="0" axis="1 0 0" range="-1.82387 1.82387"/>
                 <geom name="l_hand" type="capsule" fromto="0.012 0 -0.004 0.058 0 -0.012" size="0.02" mass="0.18033"/>
                 <!-- The fingertip sticks out 2 cm past the hand so it, not the palm, makes the
                      contact. The touch site is larger than the geom so every contact point on

@@ -17,12 +17,22 @@ pub(crate) fn num(x: f64) -> String {
 
 /// Space-separated numbers for an MJCF vector attribute.
 pub(crate) fn vec(xs: &[f64]) -> String {
+    join(xs, num)
+}
+
+/// Space-separated numbers in Rust's shortest round-trip form, for values that must reach
+/// MuJoCo to the last bit (a joint's `ref` and the frame turned by it, which have to agree).
+pub(crate) fn exact_vec(xs: &[f64]) -> String {
+    join(xs, |x| format!("{x}"))
+}
+
+fn join(xs: &[f64], text: impl Fn(f64) -> String) -> String {
     let mut out = String::new();
     for (i, x) in xs.iter().enumerate() {
         if i > 0 {
             out.push(' ');
         }
-        let _ = write!(out, "{}", num(*x));
+        let _ = write!(out, "{}", text(*x));
     }
     out
 }

@@ -298,3 +298,22 @@ fn touching_anything_but_the_skin_is_a_stray_contact() {
     });
     assert!(pressed > 1.0, "{pressed}");
 }
+
+#[test]
+fn the_model_opens_in_the_start_pose_with_the_arm_touching_nothing() {
+    use mujoco_rs::prelude::MjData;
+    let model = world().model();
+    let mut d = MjData::new(model);
+    let start = TappingPose::Start.joints();
+    assert_eq!(d.qpos().len(), start.len());
+    for (q, s) in d.qpos().iter().zip(start) {
+        assert_eq!(
+            *q,
+            s,
+            "qpos0 {:?} is not the start pose {start:?}",
+            d.qpos()
+        );
+    }
+    d.forward();
+    assert_eq!(d.contact().len(), 0, "contacts at qpos0");
+}

@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 
 use super::poses::TappingPose;
 use crate::error::SimError;
-use crate::mjcf::{num, vec};
+use crate::mjcf::{exact_vec, num, vec};
 
 /// One of the producer's arm joints, with NAO H25 V5 data (`nao_arms.xacro`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,6 +17,8 @@ pub struct ArmJoint {
     pub range: [f64; 2],
     /// NAO's effort limit, N·m (used as the actuator's force limit).
     pub effort: f64,
+    /// The hinge axis in the link's frame.
+    pub axis: [f64; 3],
 }
 
 /// The producer's left arm: shoulder pitch, shoulder roll, elbow yaw, elbow roll, wrist yaw.
@@ -25,26 +27,31 @@ pub const ARM_JOINTS: [ArmJoint; 5] = [
         name: "LShoulderPitch",
         range: [-2.08567, 2.08567],
         effort: 1.329,
+        axis: [0.0, 1.0, 0.0],
     },
     ArmJoint {
         name: "LShoulderRoll",
         range: [-0.314159, 1.32645],
         effort: 1.78,
+        axis: [0.0, 0.0, 1.0],
     },
     ArmJoint {
         name: "LElbowYaw",
         range: [-2.08567, 2.08567],
         effort: 1.547,
+        axis: [1.0, 0.0, 0.0],
     },
     ArmJoint {
         name: "LElbowRoll",
         range: [-1.54462, -0.0349066],
         effort: 1.532,
+        axis: [0.0, 0.0, 1.0],
     },
     ArmJoint {
         name: "LWristYaw",
         range: [-1.82387, 1.82387],
         effort: 0.41,
+        axis: [1.0, 0.0, 0.0],
     },
 ];
 
@@ -238,9 +245,8 @@ impl TappingParams {
                 let _ = writeln!(x, r#"    <touch name="{n}" site="{n}"/>"#);
             }
         }
-        // The model opens at qpos0, all angles 0: the arm straight forward, through the
-        // receiver. Keyframe 0 is the demonstrations' start, so a viewer's "load key" shows
-        // where a trial begins; the controls hold the pose.
+        // Keyframe 0 is the demonstrations' start (also qpos0), with the controls that hold
+        // it; keyframe 1 the final rest.
         let _ = writeln!(x, "  </sensor>\n  <keyframe>");
         for pose in [TappingPose::Start, TappingPose::Rest] {
             let q = vec(&pose.joints());
@@ -302,22 +308,33 @@ impl TappingParams {
         // NAO's left arm. Joint origins, axes, limits and link masses are NAO H25 V5's; the
         // geoms only approximate the shells. gravcomp on every link + actuatorgravcomp on the
         // joints makes the servos hold the arm against gravity.
+        //
+        // The model opens in the demonstrations' start pose: each link's frame is turned by
+        // its joint's start angle about the joint's axis, and the joint's `ref` is that angle,
+        // so qpos keeps meaning NAO's joint angle while qpos0 is the start pose. (With all
+        // angles 0 the straight arm would reach through the receiver's torso.)
+        let start = TappingPose::Start.joints();
+        let frames: [[f64; 4]; 5] = std::array::from_fn(|i| {
+            let (s, c) = (start[i] / 2.0).sin_cos();
+            let a = ARM_JOINTS[i].axis;
+            [c, s * a[0], s * a[1], s * a[2]]
+        });
         let _ = write!(
             x,
-            r#"      <body name="l_shoulder" childclass="arm" pos="0 0.098 0.1" gravcomp="1">
-        <joint name="LShoulderPitch" axis="0 1 0" range="{r0}"/>
+            r#"      <body name="l_shoulder" childclass="arm" pos="0 0.098 0.1" quat="{b0}" gravcomp="1">
+        <joint name="LShoulderPitch" ref="{s0}" axis="{a0}" range="{r0}"/>
         <geom name="l_shoulder" type="sphere" size="0.028" mass="0.09304"/>
-        <body name="l_bicep" gravcomp="1">
-          <joint name="LShoulderRoll" axis="0 0 1" range="{r1}"/>
+        <body name="l_bicep" quat="{b1}" gravcomp="1">
+          <joint name="LShoulderRoll" ref="{s1}" axis="{a1}" range="{r1}"/>
           <geom name="l_upper_arm" type="capsule" fromto="0.025 0.004 0 0.085 0.012 0" size="0.026" mass="0.15777"/>
-          <body name="l_elbow" pos="0.105 0.015 0" gravcomp="1">
-            <joint name="LElbowYaw" axis="1 0 0" range="{r2}"/>
+          <body name="l_elbow" pos="0.105 0.015 0" quat="{b2}" gravcomp="1">
+            <joint name="LElbowYaw" ref="{s2}" axis="{a2}" range="{r2}"/>
             <geom name="l_elbow" type="sphere" size="0.022" mass="0.06483"/>
-            <body name="l_forearm" gravcomp="1">
-              <joint name="LElbowRoll" axis="0 0 1" range="{r3}"/>
+            <body name="l_forearm" quat="{b3}" gravcomp="1">
+              <joint name="LElbowRoll" ref="{s3}" axis="{a3}" range="{r3}"/>
               <geom name="l_forearm" type="capsule" fromto="0.012 0 0 0.045 0 0" size="0.022" mass="0.07761"/>
-              <body name="l_hand" pos="0.05595 0 0" gravcomp="1">
-                <joint name="LWristYaw" axis="1 0 0" range="{r4}"/>
+              <body name="l_hand" pos="0.05595 0 0" quat="{b4}" gravcomp="1">
+                <joint name="LWristYaw" ref="{s4}" axis="{a4}" range="{r4}"/>
                 <geom name="l_hand" type="capsule" fromto="0.012 0 -0.004 0.058 0 -0.012" size="0.02" mass="0.18033"/>
                 <!-- The fingertip sticks out 2 cm past the hand so it, not the palm, makes the
                      contact. The touch site is larger than the geom so every contact point on
@@ -332,6 +349,21 @@ impl TappingParams {
       </body>
     </body>
 "#,
+            a0 = vec(&ARM_JOINTS[0].axis),
+            a1 = vec(&ARM_JOINTS[1].axis),
+            a2 = vec(&ARM_JOINTS[2].axis),
+            a3 = vec(&ARM_JOINTS[3].axis),
+            a4 = vec(&ARM_JOINTS[4].axis),
+            b0 = exact_vec(&frames[0]),
+            b1 = exact_vec(&frames[1]),
+            b2 = exact_vec(&frames[2]),
+            b3 = exact_vec(&frames[3]),
+            b4 = exact_vec(&frames[4]),
+            s0 = exact_vec(&[start[0]]),
+            s1 = exact_vec(&[start[1]]),
+            s2 = exact_vec(&[start[2]]),
+            s3 = exact_vec(&[start[3]]),
+            s4 = exact_vec(&[start[4]]),
             r0 = vec(&ARM_JOINTS[0].range),
             r1 = vec(&ARM_JOINTS[1].range),
             r2 = vec(&ARM_JOINTS[2].range),
