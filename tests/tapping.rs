@@ -100,7 +100,7 @@ fn a_single_tap_emerges_from_the_discounted_reward() {
     let a = run(
         "single-tap",
         &[
-            "reproduction.weights.psi=0.35",
+            "reproduction.weights.psi=0.725",
             "reproduction.weights.phi=0",
         ],
         2,
