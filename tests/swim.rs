@@ -80,14 +80,18 @@ fn hsome_swims_the_pool_like_the_cpg_and_a_single_layer_cannot_oscillate() {
             "{t}"
         );
     }
-    // The avoidance criterion is not trivial: without it more trials would count.
-    let covering = trials
+    // The avoidance criterion is not trivial: coverage, speed and never being stuck do not
+    // need eyes. A blind replay of the chunks meets those three against the CPG in some
+    // trial; only the contact criterion tells it from a swimmer that looks.
+    let blind_covering = trials
         .iter()
-        .filter(|t| {
-            t["coverage_ratio"].as_f64().unwrap() >= r.criterion("coverage_ratio")
-                && t["speed_ratio"].as_f64().unwrap() >= r.criterion("speed_ratio")
-                && t["hsome"]["longest_stuck"].as_f64().unwrap() <= r.criterion("max_stuck")
+        .flat_map(|t| ["blind_clear", "blind_random"].map(|who| (&t[who], &t["baseline"])))
+        .filter(|(blind, cpg)| {
+            let m = |x: &serde_json::Value, k: &str| x[k].as_f64().unwrap();
+            m(blind, "coverage") >= r.criterion("coverage_ratio") * m(cpg, "coverage")
+                && m(blind, "speed") >= r.criterion("speed_ratio") * m(cpg, "speed")
+                && m(blind, "longest_stuck") <= r.criterion("max_stuck")
         })
         .count();
-    assert!(covering > r.count("success"), "{}", r.table);
+    assert!(blind_covering > 0, "{}", r.table);
 }

@@ -50,11 +50,12 @@ pub struct SwimTeacher {
     /// eyes are on the head, so this decides what the observation that primes each chunk
     /// sees. At phase 0 the head points 0.48 rad to the right: right-wall readings dominate
     /// (observed range about [-0.46, +0.2]). 8 steps later it points along the path and the
-    /// range is symmetric (about [-0.36, +0.33]), but then a head-on approach to a corner
-    /// reads 0 on both sides, exactly like clear water, and HSOME, which looks only at each
-    /// period's start, swims into the corner and stays there (measured: stuck 64 s of 180 s;
-    /// the same at 28 steps, the other head-straight point). Sampling with the head turned
-    /// breaks that symmetry. docs/worlds.md has the numbers.
+    /// range is symmetric (about [-0.36, +0.33]), but then, with the eyes' difference alone,
+    /// a head-on approach to a corner reads 0 on both sides, exactly like clear water, and
+    /// HSOME, which looks only at each period's start, swims into the corner and stays there
+    /// (measured: stuck 64 s of 180 s; the same at 28 steps, the other head-straight point).
+    /// The swim scenario observes the eyes' mean too, which tells a corner from open water,
+    /// and starts its chunks at 8. docs/worlds.md has the numbers.
     pub phase_offset: usize,
     /// Move the grid value nearest to the clear-water reading (0: both eyes see nothing) onto
     /// it. Most of a swim is in clear water, but an even spread over [min, max] (with 10
