@@ -21,6 +21,8 @@ pub(crate) mod trace;
 pub mod tune;
 #[cfg(feature = "video")]
 pub mod video;
+#[cfg(feature = "viewer")]
+pub mod view;
 
 /// An error and its causes on one line, each said once. Many errors repeat their cause in
 /// their own message (`cannot read x: No such file`, with the OS error as the cause); the

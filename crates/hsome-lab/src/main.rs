@@ -85,6 +85,29 @@ enum Command {
     /// Render trials of a finished run as videos (GIF and MP4) into <RUN>/videos/,
     /// simulating each trial again and checking it against the run's summary.json.
     Video(VideoArgs),
+    /// Show one trial in MuJoCo's interactive viewer, with HSOME's IM, HM, DR and winner of
+    /// every step: from a run folder (simulated again and checked against its summary.json)
+    /// or from a scenario. Needs a display, and an hsome built with `--features viewer`.
+    View(ViewArgs),
+}
+
+#[derive(Debug, Args)]
+struct ViewArgs {
+    /// A run folder written by `hsome experiment`, a scenario name from scenarios/, or a
+    /// path to a scenario TOML file.
+    target: String,
+    /// The trial to show (default 0).
+    #[arg(long, default_value_t = 0)]
+    trial: usize,
+    /// Simulated seconds per second, 1/16 to 64 (+ and - change it in the window).
+    #[arg(long, default_value_t = 1.0)]
+    speed: f64,
+    /// Draw shadows (several times slower on software OpenGL).
+    #[arg(long)]
+    shadows: bool,
+    /// Close the window after this many seconds (for unattended checks).
+    #[arg(long, value_name = "SECONDS")]
+    quit_after: Option<f64>,
 }
 
 #[derive(Debug, Args)]
@@ -376,6 +399,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             Ok(())
         }
         Command::Video(args) => video(&args),
+        Command::View(args) => view(&args),
         Command::Bench(BenchCommand::Som(args)) => {
             let (rows, cols) = bench::parse_map(&args.map)?;
             let run = bench::SomBench {
@@ -537,6 +561,45 @@ fn video(args: &VideoArgs) -> Result<()> {
 #[cfg(not(feature = "video"))]
 fn video(_: &VideoArgs) -> Result<()> {
     anyhow::bail!("this hsome was built without the `video` feature (cargo build --features video)")
+}
+
+#[cfg(feature = "viewer")]
+fn view(args: &ViewArgs) -> Result<()> {
+    use hsome_lab::view;
+    if let Some(q) = args.quit_after
+        && !(q.is_finite() && q > 0.0)
+    {
+        anyhow::bail!("--quit-after {q}: expected seconds above 0");
+    }
+    let options = view::ViewOptions {
+        trial: args.trial,
+        speed: view::check_speed(args.speed)?,
+        shadows: args.shadows,
+        quit_after: args.quit_after,
+    };
+    let shown = view::view(&args.target, &options)?;
+    println!(
+        "{}: {} frames in {:.1} s ({:.1} frames/s), up to {:.2} s of {:.2} s",
+        shown.title,
+        shown.frames,
+        shown.seconds,
+        shown.frames as f64 / shown.seconds.max(1e-9),
+        shown.reached,
+        shown.end
+    );
+    Ok(())
+}
+
+#[cfg(not(feature = "viewer"))]
+fn view(_: &ViewArgs) -> Result<()> {
+    anyhow::bail!(
+        "this hsome was built without the `viewer` feature, which `hsome view` needs (MuJoCo's \
+         interactive viewer: a window, so it is off by default). Build it with \
+         `cargo build --release -p hsome-lab --features viewer` (then run target/release/hsome \
+         view ...), or run `cargo xtask hsome view ...`, which enables it; it needs a display \
+         at run time (or `xvfb-run`), and nothing beyond Rust at build time (docs/videos.md, \
+         \"Viewer\")"
+    )
 }
 
 fn tune(args: TuneArgs) -> Result<()> {

@@ -83,4 +83,11 @@ pub enum SimError {
         /// What the renderer reported.
         message: String,
     },
+    /// The interactive viewer (feature `viewer`) could not open or draw: no display, no
+    /// OpenGL.
+    #[error("{message}")]
+    View {
+        /// What went wrong, and what to do about it.
+        message: String,
+    },
 }

@@ -22,6 +22,8 @@ mod world;
 pub mod salamander;
 pub mod speed;
 pub mod tapping;
+#[cfg(feature = "viewer")]
+pub mod view;
 
 pub use error::SimError;
 pub use physics::{load_mjcf, load_mjcf_str};

@@ -120,19 +120,15 @@ pub fn starts(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Result<Vec<[f64
     Ok(out)
 }
 
-/// Runs every phase of a swim plan in `world`.
-pub fn run(
+/// Records the plan's swimming demonstration and trains its one hierarchy on the chunks,
+/// timing both phases.
+pub(crate) fn teach(
     plan: &Plan<SwimPlan>,
     world: &SalamanderWorld,
-    load_seconds: f64,
+    timing: &mut Timing,
     progress: &Progress,
-) -> Result<SwimRun> {
+) -> Result<(SwimRecording, TrainingSet, Hierarchy)> {
     let s = &plan.experiment;
-    let mut timing = Timing {
-        load: load_seconds,
-        ..Timing::default()
-    };
-
     let recording = timing.phase(Demonstrate, progress, ("demonstrate", 1), |_| {
         s.teacher
             .demonstrate(world, derive(plan.seed, Stream::Demonstration, 0))
@@ -155,6 +151,23 @@ pub fn run(
         })?;
         Ok((training, hierarchy))
     })?;
+    Ok((recording, training, hierarchy))
+}
+
+/// Runs every phase of a swim plan in `world`.
+pub fn run(
+    plan: &Plan<SwimPlan>,
+    world: &SalamanderWorld,
+    load_seconds: f64,
+    progress: &Progress,
+) -> Result<SwimRun> {
+    let s = &plan.experiment;
+    let mut timing = Timing {
+        load: load_seconds,
+        ..Timing::default()
+    };
+
+    let (recording, training, hierarchy) = teach(plan, world, &mut timing, progress)?;
 
     let control_period = world.control_period();
     let steps = (s.duration / control_period).round() as usize;

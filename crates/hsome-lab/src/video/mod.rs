@@ -11,8 +11,8 @@
 
 pub(crate) mod encode;
 mod overlay;
-mod swim;
-mod tapping;
+pub(crate) mod swim;
+pub(crate) mod tapping;
 
 use crate::plan::{self, AnyPlan};
 use anyhow::{Context, Result, bail};
@@ -99,7 +99,7 @@ pub struct Rendered {
 
 /// The plan of a run folder: its `scenario.toml` as run, which names the folder's own
 /// copies of the hierarchy configuration and the model.
-fn run_plan(folder: &Path) -> Result<AnyPlan> {
+pub(crate) fn run_plan(folder: &Path) -> Result<AnyPlan> {
     let scenario = folder.join("scenario.toml");
     if !scenario.is_file() {
         bail!(
@@ -111,7 +111,7 @@ fn run_plan(folder: &Path) -> Result<AnyPlan> {
 }
 
 /// The run's `summary.json`.
-fn summary(folder: &Path) -> Result<serde_json::Value> {
+pub(crate) fn summary(folder: &Path) -> Result<serde_json::Value> {
     let path = folder.join("summary.json");
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
@@ -298,7 +298,7 @@ fn stem(out: &Path, trial: usize) -> PathBuf {
 
 /// The sample of `times` in force at `t`: the last one at or before it (the first before
 /// any).
-fn at(times: &[f64], t: f64) -> usize {
+pub(crate) fn at(times: &[f64], t: f64) -> usize {
     times.partition_point(|&s| s <= t + 1e-9).saturating_sub(1)
 }
 

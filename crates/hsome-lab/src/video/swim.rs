@@ -22,26 +22,54 @@ const HEIGHT: f64 = 3.5;
 const FOLLOW_S: f64 = 2.0;
 const CAPTION: f64 = 0.1;
 
-struct Swimmer {
-    title: &'static str,
-    states: Vec<State>,
-    rows: Vec<SwimRow>,
-    summary: String,
+/// One swim of a trial, every state recorded.
+pub(crate) struct Swimmer {
+    pub title: &'static str,
+    /// The state at the start and after every control period.
+    pub states: Vec<State>,
+    /// A row per control period (HSOME's with its decision).
+    pub rows: Vec<SwimRow>,
+    /// Its coverage and wall contacts, in words.
+    pub summary: String,
 }
 
 /// Simulates both swims of trial `trial` again, recording every state, and checks them
 /// against `summary`.
-fn simulate(
+pub(crate) fn simulate(
     plan: &Plan<SwimPlan>,
     world: &SalamanderWorld,
     folder: &Path,
     summary: &serde_json::Value,
     trial: usize,
 ) -> Result<[Swimmer; 2]> {
-    let s = &plan.experiment;
     let path = folder.join("hierarchy.json");
     let hierarchy =
         Hierarchy::load(&path).with_context(|| format!("reading {}", path.display()))?;
+    let (swimmers, again) = simulate_with(plan, world, &hierarchy, trial)?;
+    let measured = summary
+        .get("per_trial")
+        .and_then(|p| p.get(trial))
+        .with_context(|| format!("summary.json has no per_trial entry {trial}"))?;
+    for (swimmer, (key, again)) in swimmers.iter().zip(again) {
+        let before = measured.get(key).cloned().unwrap_or_default();
+        check_same(&format!("trial {trial} ({})", swimmer.title), &before, &again)?;
+    }
+    Ok(swimmers)
+}
+
+/// Each swim's measures as `summary.json` holds them, under its key there.
+pub(crate) type Measures = [(&'static str, serde_json::Value); 2];
+
+/// Simulates both swims of trial `trial` (HSOME with `hierarchy`, and the CPG baseline) as
+/// the runner does, recording every state; returns them with their measures as
+/// `summary.json` would hold them (keyed `hsome` and `baseline`).
+pub(crate) fn simulate_with(
+    plan: &Plan<SwimPlan>,
+    world: &SalamanderWorld,
+    hierarchy: &Hierarchy,
+    trial: usize,
+) -> Result<([Swimmer; 2], Measures)> {
+    let s = &plan.experiment;
     let starts = starts(plan, world)?;
     let start = *starts
         .get(trial)
@@ -49,7 +77,7 @@ fn simulate(
     let dt = world.control_period();
     let steps = (s.duration / dt).round() as usize;
     let mut hsome_states = Vec::with_capacity(steps + 1);
-    let hsome = hsome_swim_watched(world, &hierarchy, s.recall, start, steps, &mut |t| {
+    let hsome = hsome_swim_watched(world, hierarchy, s.recall, start, steps, &mut |t| {
         hsome_states.push(State::of(t.data()));
     })
     .with_context(|| format!("trial {trial} (HSOME)"))?;
@@ -60,19 +88,14 @@ fn simulate(
     .with_context(|| format!("trial {trial} (CPG)"))?;
     let [x, y] = world.pool();
     let area = Area { x, y };
-    let measured = summary
-        .get("per_trial")
-        .and_then(|p| p.get(trial))
-        .with_context(|| format!("summary.json has no per_trial entry {trial}"))?;
     let mut out = Vec::new();
+    let mut measures = Vec::new();
     for (title, key, swim, states) in [
         ("HSOME", "hsome", hsome, hsome_states),
         ("CPG baseline", "baseline", cpg, cpg_states),
     ] {
         let m = measure(&swim.rows, area, &s.criteria, dt);
         let again: serde_json::Value = serde_json::from_str(&serde_json::to_string(&m)?)?;
-        let before = measured.get(key).cloned().unwrap_or_default();
-        check_same(&format!("trial {trial} ({title})"), &before, &again)?;
         let get = |k: &str| again.get(k).and_then(serde_json::Value::as_f64);
         let summary = format!(
             "coverage {:.0} %, wall contacts {}",
@@ -85,11 +108,12 @@ fn simulate(
             rows: swim.rows,
             summary,
         });
+        measures.push((key, again));
     }
-    let [a, b]: [Swimmer; 2] = out
-        .try_into()
-        .map_err(|_| anyhow::anyhow!("two swims were expected"))?;
-    Ok([a, b])
+    let two = || anyhow::anyhow!("two swims were expected");
+    let swimmers: [Swimmer; 2] = out.try_into().map_err(|_| two())?;
+    let measures: Measures = measures.try_into().map_err(|_| two())?;
+    Ok((swimmers, measures))
 }
 
 /// Simulates, checks and renders trial `trial`; writes `<out>/trial-NN.{gif,mp4}`.

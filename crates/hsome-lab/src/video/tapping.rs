@@ -8,6 +8,7 @@ use super::{at, blit, check_same, stem};
 use crate::plan::tapping::Training;
 use crate::plan::{Plan, TappingPlan};
 use crate::runner::seeds::{Stream, derive};
+use crate::trace::TraceRow;
 use anyhow::{Context, Result};
 use hsome_core::Hierarchy;
 use sim_mujoco::World;
@@ -40,6 +41,9 @@ pub(crate) struct Footage {
     pub reproduction: Pane,
     /// Where the demonstration's fingertip first touched the skin (or was at mid-trial).
     pub contact: [f64; 3],
+    /// The reproduction's trace: a row per control period, with HSOME's quantities.
+    #[cfg_attr(not(feature = "viewer"), allow(dead_code))]
+    pub trace: Vec<TraceRow>,
 }
 
 /// The hierarchy trial `trial` reproduced with, as the run saved it.
@@ -60,20 +64,32 @@ pub(crate) fn simulate(
     summary: &serde_json::Value,
     trial: usize,
 ) -> Result<Footage> {
-    let t = &plan.experiment;
-    let demo: TapDemonstration = t
-        .teacher
-        .demonstrate(world, derive(plan.seed, Stream::Demonstration, trial))
-        .with_context(|| format!("trial {trial}: the demonstration"))?;
     let hierarchy = hierarchy(plan, folder, trial)?;
-    let r =
-        crate::runner::tapping::reproduce_trial(plan, world, &hierarchy, t.recall, &demo, trial)?;
-    let again: serde_json::Value = serde_json::from_str(&serde_json::to_string(&r.result)?)?;
+    let (footage, again) = simulate_with(plan, world, &hierarchy, trial)?;
     let measured = summary
         .get("per_trial")
         .and_then(|p| p.get(trial))
         .with_context(|| format!("summary.json has no per_trial entry {trial}"))?;
     check_same(&format!("trial {trial}"), measured, &again)?;
+    Ok(footage)
+}
+
+/// Simulates trial `trial` (demonstration and reproduction with `hierarchy`, as the runner
+/// does); returns the footage and the trial's outcome as `summary.json` would hold it.
+pub(crate) fn simulate_with(
+    plan: &Plan<TappingPlan>,
+    world: &TappingWorld,
+    hierarchy: &Hierarchy,
+    trial: usize,
+) -> Result<(Footage, serde_json::Value)> {
+    let t = &plan.experiment;
+    let demo: TapDemonstration = t
+        .teacher
+        .demonstrate(world, derive(plan.seed, Stream::Demonstration, trial))
+        .with_context(|| format!("trial {trial}: the demonstration"))?;
+    let r =
+        crate::runner::tapping::reproduce_trial(plan, world, hierarchy, t.recall, &demo, trial)?;
+    let again: serde_json::Value = serde_json::from_str(&serde_json::to_string(&r.result)?)?;
 
     let d = &demo.recording;
     let demo_taps = demo.contacts.iter().map(|c| d[c.start].time).collect();
@@ -92,7 +108,7 @@ pub(crate) fn simulate(
             d[c.start].fingertip_position
         });
     let result = &r.result;
-    Ok(Footage {
+    let footage = Footage {
         demo: Pane {
             title: "demonstration (scripted teacher)".into(),
             times: d.iter().map(|x| x.time).collect(),
@@ -118,7 +134,9 @@ pub(crate) fn simulate(
             ),
         },
         contact,
-    })
+        trace: r.trace,
+    };
+    Ok((footage, again))
 }
 
 /// The camera of a tapping video.
