@@ -19,7 +19,8 @@ commands:
   experiment <args...>  setup, then the release `hsome experiment <args...>`
                         (e.g. `cargo xtask experiment double-tap`)
   hsome <args...>       setup, then any release `hsome` subcommand
-                        (e.g. `cargo xtask hsome bench som --map 12x12`)
+                        (e.g. `cargo xtask hsome bench som --map 12x12`); `hsome view`
+                        is built with its `viewer` feature
   bench-peers [--rounds N]
                         the SOM training speed of `hsome bench som` (f64 and f32) against
                         MiniSom 2.3.6's `train_random` on the same work, N rounds in turn
@@ -120,7 +121,7 @@ fn exit_code(status: ExitStatus) -> ExitCode {
 fn test(extra: &[OsString]) -> Result<ExitCode> {
     let root = workspace_root()?;
     let mujoco = setup()?;
-    let steps: [(&str, &[&str]); 4] = [
+    let steps: [(&str, &[&str]); 5] = [
         ("cargo fmt --check", &["fmt", "--all", "--check"]),
         (
             "cargo clippy",
@@ -141,6 +142,22 @@ fn test(extra: &[OsString]) -> Result<ExitCode> {
                 "--package",
                 "hsome-lab",
                 "--no-default-features",
+                "--all-targets",
+                "--",
+                "-D",
+                "warnings",
+            ],
+        ),
+        (
+            // `hsome view` (MuJoCo's interactive viewer) builds and lints without a display;
+            // its window libraries are loaded at run time, so nothing needs installing.
+            "cargo clippy (hsome-lab with the viewer feature)",
+            &[
+                "clippy",
+                "--package",
+                "hsome-lab",
+                "--features",
+                "viewer",
                 "--all-targets",
                 "--",
                 "-D",
@@ -213,14 +230,12 @@ fn hsome(args: &[OsString]) -> Result<ExitCode> {
     }
     let manifest = root.join("Cargo.toml");
     command.arg("run").arg("--manifest-path").arg(&manifest);
-    command.args([
-        "--release",
-        "--package",
-        "hsome-lab",
-        "--bin",
-        "hsome",
-        "--",
-    ]);
+    command.args(["--release", "--package", "hsome-lab", "--bin", "hsome"]);
+    // `hsome view` opens MuJoCo's interactive viewer, a cargo feature of its own.
+    if args.first().is_some_and(|a| a == "view") {
+        command.args(["--features", "viewer"]);
+    }
+    command.arg("--");
     command.args(args);
     Ok(exit_code(run(command, "hsome")?))
 }

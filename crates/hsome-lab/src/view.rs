@@ -82,14 +82,13 @@ enum Poses {
 /// Shows trial `options.trial` of `target` (a run folder, a scenario name or a scenario
 /// file) in the viewer until the window is closed.
 pub fn view(target: &str, options: &ViewOptions) -> Result<Shown> {
-    // Before any simulation: no display, no window.
-    if let Some(why) = sim_mujoco::view::no_display() {
-        bail!("{why}");
-    }
     let folder = Path::new(target);
     let from_run = folder.is_dir();
     let (plan, source) = if from_run {
-        (video::run_plan(folder)?, format!("run {}", folder.display()))
+        (
+            video::run_plan(folder)?,
+            format!("run {}", folder.display()),
+        )
     } else {
         let path = plan::locate(target)?;
         let plan = plan::load(&path, &[])?;
@@ -101,6 +100,7 @@ pub fn view(target: &str, options: &ViewOptions) -> Result<Shown> {
             let (world, _) = crate::runner::tapping::load(p)?;
             plan::tapping::check_world(p, &world)?;
             check_trial(trial, p.experiment.trials, &source)?;
+            displayed()?;
             let footage = if from_run {
                 let summary = video::summary(folder)?;
                 video::tapping::simulate(p, &world, folder, &summary, trial)?
@@ -116,7 +116,7 @@ pub fn view(target: &str, options: &ViewOptions) -> Result<Shown> {
                 elevation: video::tapping::ELEVATION,
             };
             let recordings = tapping_recordings(footage);
-                    let mut viewer = Viewer::open(world.model(), &title, framing, options.shadows)?;
+            let mut viewer = Viewer::open(world.model(), &title, framing, options.shadows)?;
             let mut arms = [
                 world.trial(TappingPose::Start),
                 world.trial(TappingPose::Start),
@@ -143,6 +143,7 @@ pub fn view(target: &str, options: &ViewOptions) -> Result<Shown> {
             plan::swim::check_world(p, &world)?;
             let starts = crate::runner::swim::starts(p, &world)?;
             check_trial(trial, starts.len(), &source)?;
+            displayed()?;
             let swimmers = if from_run {
                 let summary = video::summary(folder)?;
                 video::swim::simulate(p, &world, folder, &summary, trial)?
@@ -178,6 +179,14 @@ pub fn view(target: &str, options: &ViewOptions) -> Result<Shown> {
     }
 }
 
+/// Fails where no window can open, before the trial is simulated for nothing.
+fn displayed() -> Result<()> {
+    match sim_mujoco::view::no_display() {
+        Some(why) => bail!("{why}"),
+        None => Ok(()),
+    }
+}
+
 fn check_trial(trial: usize, count: usize, source: &str) -> Result<()> {
     if trial < count {
         Ok(())
@@ -201,12 +210,8 @@ fn taught_tapping(
     if plan.experiment.training == plan::tapping::Training::PerTrial {
         plan.experiment.trials = trial + 1;
     }
-    let taught = crate::runner::tapping::teach(
-        &plan,
-        world,
-        &mut Timing::default(),
-        &Progress::new(false),
-    )?;
+    let taught =
+        crate::runner::tapping::teach(&plan, world, &mut Timing::default(), &Progress::new(false))?;
     let mut hierarchies = taught.hierarchies;
     let i = if hierarchies.len() == 1 { 0 } else { trial };
     if i >= hierarchies.len() {
@@ -220,12 +225,8 @@ fn taught_swim(
     plan: &Plan<SwimPlan>,
     world: &sim_mujoco::salamander::SalamanderWorld,
 ) -> Result<hsome_core::Hierarchy> {
-    let (_, _, hierarchy) = crate::runner::swim::teach(
-        plan,
-        world,
-        &mut Timing::default(),
-        &Progress::new(false),
-    )?;
+    let (_, _, hierarchy) =
+        crate::runner::swim::teach(plan, world, &mut Timing::default(), &Progress::new(false))?;
     Ok(hierarchy)
 }
 
@@ -265,7 +266,10 @@ fn tapping_recordings(footage: video::tapping::Footage) -> [Recording; 2] {
                 ("AP  activation potential".into(), number(r.ap)),
                 ("HM of the runner-up".into(), number(r.hm_runner_up)),
                 ("winners by level".into(), winners.join(" ")),
-                ("skin, fingertip (N)".into(), format!("{:.2}, {:.2}", r.skin, r.fingertip)),
+                (
+                    "skin, fingertip (N)".into(),
+                    format!("{:.2}, {:.2}", r.skin, r.fingertip),
+                ),
                 (
                     "taps felt".into(),
                     taps_by(&reproduction.tap_starts, r.time).to_string(),
@@ -349,7 +353,10 @@ fn play(
     let mut frames = 0usize;
     let mut index = 0usize;
     while viewer.running() {
-        if options.quit_after.is_some_and(|q| started.elapsed().as_secs_f64() >= q) {
+        if options
+            .quit_after
+            .is_some_and(|q| started.elapsed().as_secs_f64() >= q)
+        {
             break;
         }
         let now = Instant::now();
@@ -389,7 +396,10 @@ fn play(
         }
         index = at(&recording.times, clock).min(recording.times.len().saturating_sub(1));
         let mut rows = recording.rows.get(index).cloned().unwrap_or_default();
-        rows.push(("speed".into(), format!("{speed}x{}", if paused { ", paused" } else { "" })));
+        rows.push((
+            "speed".into(),
+            format!("{speed}x{}", if paused { ", paused" } else { "" }),
+        ));
         let other = &recordings[1 - which].title;
         let mut notes = vec![if clock >= end {
             format!("ended: {}", recording.verdict)
@@ -402,7 +412,7 @@ fn play(
             "simulated from the scenario (no run folder to check it against)".into()
         });
         notes.push(format!(
-            "Space pause · ←/→ step · +/- speed · Home restart · Tab: {other}"
+            "Space pause · arrows step · +/- speed · Home restart · Tab: {other}"
         ));
         notes.push(
             "contact forces: side panel › Rendering › Elements › Contact force; dragging \

@@ -144,9 +144,7 @@ impl Viewer {
         let mut viewer = match opened {
             Ok(Ok(v)) => v,
             Ok(Err(e)) => {
-                return Err(view_error(format!(
-                    "the viewer window did not open: {e}"
-                )));
+                return Err(view_error(format!("the viewer window did not open: {e}")));
             }
             Err(panic) => {
                 let why = panic

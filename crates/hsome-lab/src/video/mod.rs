@@ -149,8 +149,8 @@ fn check_same(what: &str, measured: &serde_json::Value, again: &serde_json::Valu
         return Ok(());
     }
     bail!(
-        "{what}: simulated again, it does not give the outcome summary.json holds, so a video \
-         would not show the measured trial (was the run made by another version of hsome, or \
+        "{what}: simulated again, it does not give the outcome summary.json holds, so it \
+         would not be the measured trial (was the run made by another version of hsome, or \
          edited?); differs in {}",
         diff.iter().take(5).cloned().collect::<Vec<_>>().join(", ")
     )

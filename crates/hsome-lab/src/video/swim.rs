@@ -52,7 +52,11 @@ pub(crate) fn simulate(
         .with_context(|| format!("summary.json has no per_trial entry {trial}"))?;
     for (swimmer, (key, again)) in swimmers.iter().zip(again) {
         let before = measured.get(key).cloned().unwrap_or_default();
-        check_same(&format!("trial {trial} ({})", swimmer.title), &before, &again)?;
+        check_same(
+            &format!("trial {trial} ({})", swimmer.title),
+            &before,
+            &again,
+        )?;
     }
     Ok(swimmers)
 }
