@@ -41,7 +41,8 @@ pub struct TraceRow {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SwimRow {
     pub time: f64,
-    pub observation: [f64; 2],
+    /// Every observation channel of the world (`[world] observation`).
+    pub observation: Vec<f64>,
     pub command: [f64; 10],
     pub joints: [f64; 10],
     pub head: [f64; 3],

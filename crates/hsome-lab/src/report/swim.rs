@@ -6,6 +6,7 @@ use crate::trace;
 use anyhow::{Context, Result};
 use hsome_core::readable;
 use serde::Serialize;
+use sim_mujoco::Channel;
 use sim_mujoco::salamander::{ACTION_CHANNELS, OBSERVATION, ROOT_JOINTS};
 use std::fmt::Write as _;
 
@@ -62,7 +63,13 @@ pub fn write(
     for (controller, traces) in controllers {
         for (i, rows) in traces.iter().enumerate() {
             let name = format!("traces/trial-{i:02}-{controller}.csv");
-            write_trace(folder, &name, (i, controller), rows)?;
+            write_trace(
+                folder,
+                &name,
+                (i, controller),
+                s.observation.channels(),
+                rows,
+            )?;
         }
     }
     let success = run.results.iter().filter(|r| r.success).count();
@@ -116,6 +123,7 @@ fn write_trace(
     folder: &RunFolder,
     name: &str,
     (trial, controller): (usize, &str),
+    observation: &[Channel],
     rows: &[SwimRow],
 ) -> Result<()> {
     let path = folder.path(name);
@@ -129,7 +137,7 @@ fn write_trace(
         "controller".to_owned(),
         "time".to_owned(),
     ];
-    header.extend(OBSERVATION.iter().map(|c| format!("obs.{}", c.name)));
+    header.extend(observation.iter().map(|c| format!("obs.{}", c.name)));
     header.extend(ACTION_CHANNELS.iter().map(|c| format!("cmd.{c}")));
     header.extend(ACTION_CHANNELS.iter().map(|c| format!("q.{c}")));
     header.extend(["head_x", "head_y", "head_z"].map(String::from));

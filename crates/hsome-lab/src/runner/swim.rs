@@ -264,7 +264,7 @@ pub fn run(
 
 fn row(
     t: &SalamanderTrial<'_>,
-    observation: [f64; 2],
+    observation: Vec<f64>,
     command: [f64; 10],
     decision: Option<Decision>,
 ) -> SwimRow {
@@ -309,7 +309,7 @@ fn blind_swim(
         let command = chunk[k];
         t.command(&command)?;
         t.advance()?;
-        rows.push(row(&t, [o[0], o[1]], command, None));
+        rows.push(row(&t, o, command, None));
     }
     Ok(Swim {
         rows,
@@ -337,8 +337,7 @@ pub(crate) fn cpg_swim_watched(
     let mut rows = Vec::with_capacity(steps);
     for _ in 0..steps {
         let (left, right) = t.eyes();
-        let o = t.observe();
-        let observation = [o[0], o[1]];
+        let observation = t.observe();
         let command = cpg.step(spine_offset(left, right));
         t.command(&command)?;
         t.advance()?;
@@ -355,7 +354,7 @@ struct Log<'a> {
     /// Sees the swimmer after every control period (a video's recorder, or nothing).
     watch: &'a mut dyn FnMut(&SalamanderTrial<'_>),
     rows: Vec<SwimRow>,
-    pending: Option<([f64; 2], [f64; 10], Decision)>,
+    pending: Option<(Vec<f64>, [f64; 10], Decision)>,
 }
 
 impl LoopObserver<SalamanderTrial<'_>> for Log<'_> {
@@ -369,13 +368,13 @@ impl LoopObserver<SalamanderTrial<'_>> for Log<'_> {
             hm: step.historical_match,
             ap: step.activation_potential,
         };
-        self.pending = Some(([o[0], o.get(1).copied().unwrap_or(0.0)], command, decision));
+        self.pending = Some((o.to_vec(), command, decision));
     }
 
     fn advanced(&mut self, t: &SalamanderTrial<'_>) {
         (self.watch)(t);
-        if let Some((o, c, d)) = self.pending {
-            self.rows.push(row(t, o, c, Some(d)));
+        if let Some((o, c, d)) = &self.pending {
+            self.rows.push(row(t, o.clone(), *c, Some(*d)));
         }
     }
 }
