@@ -159,9 +159,22 @@ pub trait SomFloat:
     fn from_f64(v: f64) -> Self;
     /// Conversion to `f64` (exact).
     fn to_f64(self) -> f64;
+    /// `|self|`.
+    fn abs(self) -> Self;
+    /// A sample value below this in magnitude may leave a distance term's difference tiny
+    /// (see [`Tiny`]); at or above it, a difference is 0 or far from the subnormal range.
+    const SMALL: f64;
+    /// `e` with `c e^2 < 2^-TINY_EXP` for every `c <= 1` rounds to +0: 2^-1076 is below
+    /// half the smallest subnormal `f64` (2^-1075), 2^-151 the same for `f32`.
+    const TINY_EXP: i32;
+    /// The smallest positive normal number's exponent (-1022 for `f64`, -126 for `f32`).
+    const MIN_EXP: i32;
 }
 
 impl SomFloat for f64 {
+    const SMALL: f64 = 1e-120;
+    const TINY_EXP: i32 = 1076;
+    const MIN_EXP: i32 = f64::MIN_EXP - 1;
     #[inline(always)]
     fn from_f64(v: f64) -> Self {
         v
@@ -170,9 +183,16 @@ impl SomFloat for f64 {
     fn to_f64(self) -> f64 {
         self
     }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
 }
 
 impl SomFloat for f32 {
+    const SMALL: f64 = 1e-12;
+    const TINY_EXP: i32 = 151;
+    const MIN_EXP: i32 = f32::MIN_EXP - 1;
     #[inline(always)]
     fn from_f64(v: f64) -> Self {
         v as f32
@@ -180,6 +200,10 @@ impl SomFloat for f32 {
     #[inline(always)]
     fn to_f64(self) -> f64 {
         self as f64
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f32::abs(self)
     }
 }
 
@@ -336,7 +360,7 @@ impl<F: SomFloat> Som<F> {
     pub fn winner(&self, x: &[F]) -> usize {
         assert_eq!(x.len(), self.dim, "sample dimension must match the map");
         let mut dist = vec![F::default(); self.len()];
-        self.distances(x, Unweighted, &mut dist);
+        self.distances(x, Unweighted::new(), &mut dist);
         argmin(&dist)
     }
 
@@ -348,7 +372,7 @@ impl<F: SomFloat> Som<F> {
         assert_eq!(x.len(), self.dim, "sample dimension must match the map");
         assert_eq!(c.len(), self.dim, "distance weights must match the map");
         let mut dist = vec![F::default(); self.len()];
-        self.distances(x, Weighted(c), &mut dist);
+        self.distances(x, Weighted::new(c), &mut dist);
         argmin(&dist)
     }
 
@@ -403,8 +427,8 @@ impl<F: SomFloat> Som<F> {
             )));
         }
         match distance_weights {
-            None => self.run(data, steps, schedule, seed, Unweighted),
-            Some(c) => self.run(data, steps, schedule, seed, Weighted(c)),
+            None => self.run(data, steps, schedule, seed, Unweighted::new()),
+            Some(c) => self.run(data, steps, schedule, seed, Weighted::new(c)),
         }
         Ok(())
     }
@@ -637,8 +661,15 @@ fn distance_range<F: SomFloat, W: DistanceWeights<F>>(
     for (k, &yk) in y.iter().enumerate() {
         let ck = c.get(k);
         let w = &weights[k * n + range.start..k * n + range.end];
-        for (d, &w) in dist.iter_mut().zip(w) {
-            *d += c.term(ck, w - yk);
+        if c.small(yk) {
+            let tiny = c.tiny();
+            for (d, &w) in dist.iter_mut().zip(w) {
+                *d += c.term(ck, tiny.squash(w - yk, *d));
+            }
+        } else {
+            for (d, &w) in dist.iter_mut().zip(w) {
+                *d += c.term(ck, w - yk);
+            }
         }
     }
 }
@@ -664,12 +695,83 @@ fn fused_range<F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool>(
     for (k, (&xk, &yk)) in x.iter().zip(y).enumerate() {
         let ck = c.get(k);
         let w = &mut weights[k * n + range.start..k * n + range.end];
-        for ((d, w), &g) in dist.iter_mut().zip(w).zip(gain) {
-            let moved = *w + g * (xk - *w);
-            if !(SKIP_ZERO && g == F::default()) {
-                *w = moved;
+        if c.small(yk) {
+            let tiny = c.tiny();
+            for ((d, w), &g) in dist.iter_mut().zip(w).zip(gain) {
+                let moved = *w + g * (xk - *w);
+                if !(SKIP_ZERO && g == F::default()) {
+                    *w = moved;
+                }
+                *d += c.term(ck, tiny.squash(*w - yk, *d));
             }
-            *d += c.term(ck, *w - yk);
+        } else {
+            for ((d, w), &g) in dist.iter_mut().zip(w).zip(gain) {
+                let moved = *w + g * (xk - *w);
+                if !(SKIP_ZERO && g == F::default()) {
+                    *w = moved;
+                }
+                *d += c.term(ck, *w - yk);
+            }
+        }
+    }
+}
+
+/// The differences too small to change a distance. A term `c e^2` is left out when it
+/// rounds to +0 (`|e| < bound`), or when it is below the smallest normal number and the
+/// node's sum so far is at least `floor`, so less than half a unit in the sum's last place
+/// (`|e| < wide`): either way adding it leaves the sum exactly as it is.
+///
+/// Why it matters: a multiplication with a subnormal operand or result costs about a
+/// hundred times a normal one on x86 (a microcode assist; measured in docs/performance.md).
+/// Min-max scaling puts each dimension's smallest sample at exactly 0, nodes that learn
+/// such samples decay towards 0 through the subnormal range and stay there, and then
+/// `(w - 0)^2` is a subnormal multiplication every step. Replacing such an `e` by 0 before
+/// multiplying gives the same bits without the assist.
+#[derive(Clone, Copy)]
+struct Tiny<F> {
+    bound: F,
+    wide: F,
+    floor: F,
+}
+
+/// `2^-t` as an `f64`, or 0 where that is not a normal number of `F`.
+fn power_of_two<F: SomFloat>(t: i32) -> F {
+    if (1..-F::MIN_EXP).contains(&t) {
+        F::from_f64(f64::from_bits(((1023 - t) as u64) << 52))
+    } else {
+        F::default()
+    }
+}
+
+impl<F: SomFloat> Tiny<F> {
+    /// The bounds for distance weights up to `c_max` (1 for the plain distance). With
+    /// `c_max <= 2^E`: `|e| < 2^-t` gives `c e^2 <= 2^(E - 2t) <= 2^-(TINY_EXP + 2)`, which
+    /// rounds to 0; `|e| < 2^-u` gives `c e^2 <= 2^(E + 1 - 2u) < 2^MIN_EXP`, less than half
+    /// an ulp of any sum of at least `2^(MIN_EXP + 60)`. The `+ 1`s cover the rounding of
+    /// `c e` and of the logarithm.
+    fn new(c_max: f64) -> Tiny<F> {
+        let e = if c_max > 1.0 {
+            c_max.log2().ceil() as i32 + 1
+        } else {
+            0
+        };
+        let t = (F::TINY_EXP + e + 1) / 2 + 1;
+        let u = (e + 1 - F::MIN_EXP + 1) / 2 + 1;
+        Tiny {
+            bound: power_of_two(t),
+            wide: power_of_two(u),
+            floor: F::from_f64(f64::from_bits(((1023 + F::MIN_EXP + 60) as u64) << 52)),
+        }
+    }
+
+    /// `e`, or 0 where its term cannot change `sum`.
+    #[inline(always)]
+    fn squash(self, e: F, sum: F) -> F {
+        let a = e.abs();
+        if a < self.bound || (a < self.wide && sum >= self.floor) {
+            F::default()
+        } else {
+            e
         }
     }
 }
@@ -679,12 +781,26 @@ fn fused_range<F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool>(
 trait DistanceWeights<F: SomFloat>: Copy {
     fn get(&self, k: usize) -> F;
     fn term(&self, ck: F, e: F) -> F;
+    fn tiny(&self) -> Tiny<F>;
+    /// Whether the sample value `y` can leave a difference `w - y` tiny: only then is a
+    /// dimension's loop run with [`Tiny::squash`] (an extra compare a term, which a map
+    /// whose samples are never near 0 need not pay).
+    #[inline(always)]
+    fn small(&self, y: F) -> bool {
+        y.abs().to_f64() < F::SMALL
+    }
 }
 
 #[derive(Clone, Copy)]
-struct Unweighted;
+struct Unweighted<F>(Tiny<F>);
 
-impl<F: SomFloat> DistanceWeights<F> for Unweighted {
+impl<F: SomFloat> Unweighted<F> {
+    fn new() -> Unweighted<F> {
+        Unweighted(Tiny::new(1.0))
+    }
+}
+
+impl<F: SomFloat> DistanceWeights<F> for Unweighted<F> {
     #[inline(always)]
     fn get(&self, _k: usize) -> F {
         F::default()
@@ -693,10 +809,21 @@ impl<F: SomFloat> DistanceWeights<F> for Unweighted {
     fn term(&self, _ck: F, e: F) -> F {
         e * e
     }
+    #[inline(always)]
+    fn tiny(&self) -> Tiny<F> {
+        self.0
+    }
 }
 
 #[derive(Clone, Copy)]
-struct Weighted<'a, F>(&'a [F]);
+struct Weighted<'a, F>(&'a [F], Tiny<F>);
+
+impl<'a, F: SomFloat> Weighted<'a, F> {
+    fn new(c: &'a [F]) -> Weighted<'a, F> {
+        let c_max = c.iter().fold(0.0f64, |m, v| m.max(v.to_f64()));
+        Weighted(c, Tiny::new(c_max))
+    }
+}
 
 impl<F: SomFloat> DistanceWeights<F> for Weighted<'_, F> {
     #[inline(always)]
@@ -706,6 +833,10 @@ impl<F: SomFloat> DistanceWeights<F> for Weighted<'_, F> {
     #[inline(always)]
     fn term(&self, ck: F, e: F) -> F {
         ck * e * e
+    }
+    #[inline(always)]
+    fn tiny(&self) -> Tiny<F> {
+        self.1
     }
 }
 
@@ -785,7 +916,7 @@ mod tests {
         let mut gain = vec![0.0; som.len()];
         let mut dist = vec![0.0; som.len()];
         som.update_and_search(
-            x, lr, &region, &hr, &hc, &mut gain, x, Unweighted, &mut dist,
+            x, lr, &region, &hr, &hc, &mut gain, x, Unweighted::new(), &mut dist,
         );
     }
 
