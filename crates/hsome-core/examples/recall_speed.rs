@@ -7,7 +7,6 @@ use std::time::Instant;
 use hsome_core::{Hierarchy, Recall, RecallConfig, SelectionWeights};
 
 #[path = "../tests/common/paper.rs"]
-#[allow(dead_code)]
 mod paper;
 
 fn main() -> Result<(), hsome_core::HsomeError> {

@@ -8,7 +8,6 @@ use std::time::Instant;
 use hsome_core::Hierarchy;
 
 #[path = "../tests/common/paper.rs"]
-#[allow(dead_code)]
 mod paper;
 
 fn main() -> Result<(), hsome_core::HsomeError> {

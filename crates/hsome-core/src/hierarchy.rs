@@ -84,6 +84,11 @@ pub struct Hierarchy {
     pub(crate) occupied: Vec<usize>,
     /// Scaled observation part of every bottom node, `node * obs_dim + k`.
     pub(crate) obs_scaled: Vec<f64>,
+    /// The same for the occupied nodes only, dimension-major: `k * occupied.len() + i` for
+    /// `occupied[i]`, so the reproduction's input match runs down contiguous lanes.
+    pub(crate) occupied_obs: Vec<f64>,
+    /// `DR` of `occupied[i]` at `i`.
+    pub(crate) occupied_dr: Vec<f64>,
     pub(crate) obs_unscaled: Vec<f64>,
     pub(crate) act_unscaled: Vec<f64>,
     pub(crate) reward_unscaled: Vec<f64>,
@@ -366,6 +371,11 @@ impl Hierarchy {
                 dr[j] = (value[j] - lo) / (hi - lo);
             }
         }
+        let occupied_obs = (0..no)
+            .flat_map(|k| occupied.iter().map(move |&j| (j, k)))
+            .map(|(j, k)| obs_scaled[j * no + k])
+            .collect();
+        let occupied_dr = occupied.iter().map(|&j| dr[j]).collect();
         let act_to_obs = stored
             .action_names
             .iter()
@@ -378,6 +388,8 @@ impl Hierarchy {
             levels,
             occupied,
             obs_scaled,
+            occupied_obs,
+            occupied_dr,
             obs_unscaled,
             act_unscaled,
             reward_unscaled,

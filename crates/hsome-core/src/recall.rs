@@ -250,7 +250,18 @@ pub struct Recall<'h> {
     scaled_obs: Vec<f64>,
     /// The observation that primed the current period (its first step's).
     primed_obs: Vec<f64>,
-    distance: Vec<f64>,
+    /// Per occupied node (`occupied[i]` at `i`, so the passes run down contiguous lanes):
+    /// the four partial sums of the squared distance (sum `a` of node `i` at `a * m + i`),
+    /// the distance, IM, HM, AP and DR.
+    partial: Vec<f64>,
+    c_dist: Vec<f64>,
+    c_im: Vec<f64>,
+    c_hm: Vec<f64>,
+    c_ap: Vec<f64>,
+    c_dr: Vec<f64>,
+    /// Position of every bottom node in `occupied` (`u32::MAX` for the others).
+    occupied_index: Vec<u32>,
+    tiny: crate::som::Tiny<f64>,
     im: Vec<f64>,
     hm: Vec<f64>,
     /// DR of every bottom node at the last step (the hierarchy's own DR for `Global`).
@@ -291,6 +302,7 @@ impl<'h> Recall<'h> {
     pub fn new(hierarchy: &'h Hierarchy, cfg: RecallConfig) -> Result<Recall<'h>, HsomeError> {
         cfg.validate()?;
         let n0 = hierarchy.level_shape(0).nodes();
+        let m = hierarchy.occupied.len();
         // Level l's STM only ever holds occupied nodes of level l.
         let mut sizes = vec![n0];
         sizes.extend(hierarchy.levels.iter().map(|l| l.used()));
@@ -307,7 +319,20 @@ impl<'h> Recall<'h> {
             period_step: 0,
             scaled_obs: vec![0.0; hierarchy.obs_dim],
             primed_obs: vec![0.0; hierarchy.obs_dim],
-            distance: vec![0.0; n0],
+            partial: vec![0.0; 4 * m],
+            c_dist: vec![0.0; m],
+            c_im: vec![0.0; m],
+            c_hm: vec![0.0; m],
+            c_ap: vec![0.0; m],
+            c_dr: vec![0.0; m],
+            occupied_index: {
+                let mut index = vec![u32::MAX; n0];
+                for (i, &j) in hierarchy.occupied.iter().enumerate() {
+                    index[j] = i as u32;
+                }
+                index
+            },
+            tiny: crate::som::Tiny::new(1.0),
             im: vec![0.0; n0],
             hm: vec![0.0; n0],
             dr: hierarchy.dr.clone(),
@@ -430,15 +455,23 @@ impl<'h> Recall<'h> {
         self.reward_pass();
 
         let w = self.cfg.weights;
-        let mut winner = h.occupied[0];
-        let mut best = f64::NEG_INFINITY;
-        for &j in &h.occupied {
-            let ap = w.lambda_im * self.im[j] + w.psi_hm * self.hm[j] + w.phi_dr * self.dr[j];
-            self.ap[j] = ap;
-            if ap > best {
-                best = ap;
-                winner = j;
+        let global = matches!(self.cfg.reward, RewardScope::Global);
+        if !global {
+            for (c, &j) in self.c_dr.iter_mut().zip(&h.occupied) {
+                *c = self.dr[j];
             }
+        }
+        let dr = if global { &h.occupied_dr } else { &self.c_dr };
+        for (((a, &im), &hm), &dr) in self.c_ap.iter_mut().zip(&self.c_im).zip(&self.c_hm).zip(dr) {
+            *a = w.lambda_im * im + w.psi_hm * hm + w.phi_dr * dr;
+        }
+        let best_i = first_max(&self.c_ap);
+        let winner = h.occupied[best_i];
+        let best = self.c_ap[best_i];
+        for (i, &j) in h.occupied.iter().enumerate() {
+            self.im[j] = self.c_im[i];
+            self.hm[j] = self.c_hm[i];
+            self.ap[j] = self.c_ap[i];
         }
 
         let support = &self.support;
@@ -502,22 +535,23 @@ impl<'h> Recall<'h> {
     /// nearest and 0 at the farthest candidate (1 for all when all are equally far).
     fn input_match_pass(&mut self) {
         let h = self.h;
-        let no = h.obs_dim;
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for &j in &h.occupied {
-            let w = &h.obs_scaled[j * no..(j + 1) * no];
-            let d = crate::som::squared_distance(w, &self.scaled_obs).sqrt();
-            self.distance[j] = d;
-            lo = lo.min(d);
-            hi = hi.max(d);
-        }
+        let m = h.occupied.len();
+        occupied_distances(
+            &h.occupied_obs,
+            m,
+            &self.scaled_obs,
+            self.tiny,
+            &mut self.partial,
+            &mut self.c_dist,
+        );
+        let (lo, hi) = min_max(&self.c_dist);
         let range = hi - lo;
-        for &j in &h.occupied {
-            self.im[j] = if range > 0.0 {
-                (hi - self.distance[j]) / range
-            } else {
-                1.0
-            };
+        if range > 0.0 {
+            for (im, &d) in self.c_im.iter_mut().zip(&self.c_dist) {
+                *im = (hi - d) / range;
+            }
+        } else {
+            self.c_im.fill(1.0);
         }
     }
 
@@ -612,23 +646,22 @@ impl<'h> Recall<'h> {
                 };
             }
         }
-        for &j in &h.occupied {
-            self.hm[j] = 0.0;
-        }
+        self.c_hm.fill(0.0);
         let level1 = &h.levels[0];
         let p = self.memory.fill[1];
+        // The span reading divides by `span_total` > 0. Division by a positive number is
+        // monotonic, so the maximum of the quotients is the quotient of the maximum, bit for
+        // bit: dividing the level-1 values (one per node of level 1) gives the same HM as
+        // dividing every bottom node's.
+        let scale = reading == HistoricalMatch::Span;
         for (n, &h1) in self.h_level[0].iter().enumerate() {
             let w = level1.window(n);
             if p < w.len() {
-                let j = w[p] as usize;
-                if h1 > self.hm[j] {
-                    self.hm[j] = h1;
+                let i = self.occupied_index[w[p] as usize] as usize;
+                let v = if scale { h1 / self.span_total } else { h1 };
+                if v > self.c_hm[i] {
+                    self.c_hm[i] = v;
                 }
-            }
-        }
-        if reading == HistoricalMatch::Span {
-            for &j in &h.occupied {
-                self.hm[j] /= self.span_total;
             }
         }
     }
@@ -648,6 +681,95 @@ fn neighbours(h: &Hierarchy, radius: f64) -> Vec<Vec<u32>> {
         }
     }
     near
+}
+
+/// `out[i]` = the squared Euclidean distance of occupied node `i` (dimension-major
+/// `obs`, `m` nodes) to `y`, in exactly the order of `som::squared_distance(node, y)`: four
+/// partial sums over the whole chunks of four dimensions (`partial`, sum `a` of node `i` at
+/// `a * m + i`), then `((s0 + s1) + (s2 + s3)) + tail`. One dimension at a time over all
+/// nodes, so every operation runs down contiguous lanes.
+fn occupied_distances(
+    obs: &[f64],
+    m: usize,
+    y: &[f64],
+    tiny: crate::som::Tiny<f64>,
+    partial: &mut [f64],
+    out: &mut [f64],
+) {
+    let whole = y.len() / 4 * 4;
+    partial.fill(0.0);
+    out.fill(0.0);
+    for (k, &yk) in y.iter().enumerate() {
+        let w = &obs[k * m..(k + 1) * m];
+        let sum = if k < whole {
+            &mut partial[(k % 4) * m..(k % 4 + 1) * m]
+        } else {
+            &mut *out
+        };
+        // See `som::Tiny`: a scaled observation of exactly 0 against a node whose weight
+        // decayed into the subnormal range would otherwise cost an assist per square.
+        if yk.abs() < <f64 as crate::som::SomFloat>::SMALL {
+            for (s, &w) in sum.iter_mut().zip(w) {
+                let e = tiny.squash(w - yk, *s);
+                *s += e * e;
+            }
+        } else {
+            for (s, &w) in sum.iter_mut().zip(w) {
+                let e = w - yk;
+                *s += e * e;
+            }
+        }
+    }
+    let (p01, p23) = partial.split_at(2 * m);
+    let (p0, p1) = p01.split_at(m);
+    let (p2, p3) = p23.split_at(m);
+    for (i, o) in out.iter_mut().enumerate() {
+        *o = (((p0[i] + p1[i]) + (p2[i] + p3[i])) + *o).sqrt();
+    }
+}
+
+/// The smallest and the largest of `values` (no NaN), lane by lane so the loop vectorises.
+fn min_max(values: &[f64]) -> (f64, f64) {
+    const LANES: usize = 8;
+    let (chunks, tail) = values.as_chunks::<LANES>();
+    let mut lo = [f64::INFINITY; LANES];
+    let mut hi = [f64::NEG_INFINITY; LANES];
+    for chunk in chunks {
+        for i in 0..LANES {
+            lo[i] = if chunk[i] < lo[i] { chunk[i] } else { lo[i] };
+            hi[i] = if chunk[i] > hi[i] { chunk[i] } else { hi[i] };
+        }
+    }
+    let low = lo
+        .iter()
+        .chain(tail)
+        .fold(f64::INFINITY, |m, &v| if v < m { v } else { m });
+    let high = hi
+        .iter()
+        .chain(tail)
+        .fold(f64::NEG_INFINITY, |m, &v| if v > m { v } else { m });
+    (low, high)
+}
+
+/// Position of the first largest of `values` (no NaN): the lowest index on ties.
+fn first_max(values: &[f64]) -> usize {
+    const LANES: usize = 8;
+    let (chunks, tail) = values.as_chunks::<LANES>();
+    let mut lanes = [f64::NEG_INFINITY; LANES];
+    for chunk in chunks {
+        for i in 0..LANES {
+            lanes[i] = if chunk[i] > lanes[i] {
+                chunk[i]
+            } else {
+                lanes[i]
+            };
+        }
+    }
+    let best = lanes
+        .iter()
+        .chain(tail)
+        .fold(f64::NEG_INFINITY, |m, &v| if v > m { v } else { m });
+    values.iter().position(|&v| v == best).unwrap_or(0)
 }
 
 /// How many of the live elements equal the stored window's element at the same position.
@@ -677,4 +799,46 @@ fn best_match(h: &Hierarchy, l: usize, window: &[u32], support: Option<&[f64]>) 
         }
     }
     best.2
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn lane_distances_equal_the_node_by_node_distances_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let value = |rng: &mut ChaCha8Rng| match rng.random_range(0..5) {
+            0 => 0.0,
+            1 => f64::from_bits(rng.random_range(1..1u64 << 52)),
+            2 => f64::from_bits(rng.random_range(1u64 << 52..600u64 << 52)),
+            _ => rng.random::<f64>(),
+        };
+        for dim in 1..=11 {
+            let m = 13;
+            let nodes: Vec<Vec<f64>> = (0..m)
+                .map(|_| (0..dim).map(|_| value(&mut rng)).collect())
+                .collect();
+            let y: Vec<f64> = (0..dim).map(|_| value(&mut rng)).collect();
+            let obs: Vec<f64> = (0..dim)
+                .flat_map(|k| nodes.iter().map(move |w| w[k]))
+                .collect();
+            let mut partial = vec![0.0; 4 * m];
+            let mut out = vec![0.0; m];
+            occupied_distances(
+                &obs,
+                m,
+                &y,
+                crate::som::Tiny::new(1.0),
+                &mut partial,
+                &mut out,
+            );
+            for (i, w) in nodes.iter().enumerate() {
+                let expected = crate::som::squared_distance(w, &y).sqrt();
+                assert_eq!(out[i].to_bits(), expected.to_bits(), "dim {dim} node {i}");
+            }
+        }
+    }
 }

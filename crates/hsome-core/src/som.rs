@@ -727,8 +727,8 @@ fn fused_range<F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool>(
 /// such samples decay towards 0 through the subnormal range and stay there, and then
 /// `(w - 0)^2` is a subnormal multiplication every step. Replacing such an `e` by 0 before
 /// multiplying gives the same bits without the assist.
-#[derive(Clone, Copy)]
-struct Tiny<F> {
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Tiny<F> {
     bound: F,
     wide: F,
     floor: F,
@@ -749,7 +749,7 @@ impl<F: SomFloat> Tiny<F> {
     /// rounds to 0; `|e| < 2^-u` gives `c e^2 <= 2^(E + 1 - 2u) < 2^MIN_EXP`, less than half
     /// an ulp of any sum of at least `2^(MIN_EXP + 60)`. The `+ 1`s cover the rounding of
     /// `c e` and of the logarithm.
-    fn new(c_max: f64) -> Tiny<F> {
+    pub(crate) fn new(c_max: f64) -> Tiny<F> {
         let e = if c_max > 1.0 {
             c_max.log2().ceil() as i32 + 1
         } else {
@@ -766,7 +766,7 @@ impl<F: SomFloat> Tiny<F> {
 
     /// `e`, or 0 where its term cannot change `sum`.
     #[inline(always)]
-    fn squash(self, e: F, sum: F) -> F {
+    pub(crate) fn squash(self, e: F, sum: F) -> F {
         let a = e.abs();
         if a < self.bound || (a < self.wide && sum >= self.floor) {
             F::default()
@@ -916,7 +916,15 @@ mod tests {
         let mut gain = vec![0.0; som.len()];
         let mut dist = vec![0.0; som.len()];
         som.update_and_search(
-            x, lr, &region, &hr, &hc, &mut gain, x, Unweighted::new(), &mut dist,
+            x,
+            lr,
+            &region,
+            &hr,
+            &hc,
+            &mut gain,
+            x,
+            Unweighted::new(),
+            &mut dist,
         );
     }
 
@@ -1048,6 +1056,56 @@ mod tests {
                 .zip(slow.to_node_major())
                 .all(|(a, b)| (a - b).abs() < 1e-12);
             assert!(close, "{schedule:?}");
+        }
+    }
+
+    /// Values across the whole exponent range, subnormals, zeros of both signs included.
+    fn awkward(rng: &mut ChaCha8Rng) -> f64 {
+        let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
+        match rng.random_range(0..6) {
+            0 => sign * 0.0,
+            1 => sign * f64::from_bits(rng.random_range(1..1u64 << 52)),
+            2 => sign * f64::from_bits(rng.random_range(1u64 << 52..300u64 << 52)),
+            3 => sign * f64::from_bits(rng.random_range(300u64 << 52..600u64 << 52)),
+            _ => rng.random::<f64>(),
+        }
+    }
+
+    #[test]
+    fn leaving_out_tiny_terms_gives_the_same_distances_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let (n, dim) = (37, 9);
+        for round in 0..400 {
+            let weights: Vec<f64> = (0..n * dim).map(|_| awkward(&mut rng)).collect();
+            let y: Vec<f64> = (0..dim).map(|_| awkward(&mut rng).abs()).collect();
+            let c: Vec<f64> = (0..dim)
+                .map(|k| match (round + k) % 4 {
+                    0 => 1.0,
+                    1 => 1e6,
+                    2 => 0.0,
+                    _ => rng.random::<f64>() * 10.0,
+                })
+                .collect();
+            let mut fast = vec![0.0; n];
+            let mut plain = vec![0.0; n];
+            distance_range(&weights, n, 0..n, &y, Weighted::new(&c), &mut fast);
+            for (node, d) in plain.iter_mut().enumerate() {
+                for k in 0..dim {
+                    let e = weights[k * n + node] - y[k];
+                    *d += c[k] * e * e;
+                }
+            }
+            let bits = |v: &[f64]| v.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&fast), bits(&plain), "weighted, round {round}");
+            distance_range(&weights, n, 0..n, &y, Unweighted::new(), &mut fast);
+            for (node, d) in plain.iter_mut().enumerate() {
+                *d = 0.0;
+                for k in 0..dim {
+                    let e = weights[k * n + node] - y[k];
+                    *d += e * e;
+                }
+            }
+            assert_eq!(bits(&fast), bits(&plain), "plain, round {round}");
         }
     }
 
