@@ -862,7 +862,16 @@ fn argmin<F: SomFloat>(values: &[F]) -> usize {
             min = v;
         }
     }
-    values.iter().position(|&v| v == min).unwrap_or(0)
+    // The first position, a whole chunk compared at once (one vector compare, not a
+    // branch a node) before the one that holds it is searched.
+    let first = chunks
+        .iter()
+        .position(|chunk| chunk.iter().fold(false, |hit, &v| hit | (v == min)))
+        .unwrap_or(chunks.len());
+    values[first * LANES..]
+        .iter()
+        .position(|&v| v == min)
+        .map_or(0, |i| first * LANES + i)
 }
 
 /// Squared Euclidean distance with four independent accumulators, so the sum vectorises
