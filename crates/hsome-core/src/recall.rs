@@ -634,11 +634,12 @@ impl<'h> Recall<'h> {
             }
             let span = self.span[l - 1];
             let d = h.d as f64;
-            for n in 0..level.used() {
+            let from_above: &[f64] = if l < top { &self.support[l - 1] } else { &[] };
+            for (n, out) in self.h_level[l - 1].iter_mut().enumerate() {
                 let same = agreements(live, level.window(n)) as f64;
-                let support = if l < top { self.support[l - 1][n] } else { 0.0 };
+                let support = from_above.get(n).copied().unwrap_or(0.0);
                 let mean = |m: f64| if l < top { 0.5 * (m + support) } else { m };
-                self.h_level[l - 1][n] = match reading {
+                *out = match reading {
                     HistoricalMatch::Span => span * (1.0 + same) + support,
                     HistoricalMatch::Window if p == 0 => mean(1.0),
                     HistoricalMatch::Window => mean(same / p as f64),
