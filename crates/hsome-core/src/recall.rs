@@ -535,24 +535,15 @@ impl<'h> Recall<'h> {
     /// nearest and 0 at the farthest candidate (1 for all when all are equally far).
     fn input_match_pass(&mut self) {
         let h = self.h;
-        let m = h.occupied.len();
-        occupied_distances(
-            &h.occupied_obs,
-            m,
-            &self.scaled_obs,
-            self.tiny,
-            &mut self.partial,
-            &mut self.c_dist,
-        );
-        let (lo, hi) = min_max(&self.c_dist);
-        let range = hi - lo;
-        if range > 0.0 {
-            for (im, &d) in self.c_im.iter_mut().zip(&self.c_dist) {
-                *im = (hi - d) / range;
-            }
-        } else {
-            self.c_im.fill(1.0);
-        }
+        pulp::Arch::new().dispatch(InputMatch {
+            obs: &h.occupied_obs,
+            m: h.occupied.len(),
+            y: &self.scaled_obs,
+            tiny: self.tiny,
+            partial: &mut self.partial,
+            dist: &mut self.c_dist,
+            im: &mut self.c_im,
+        });
     }
 
     /// DR for this step: constant with `Global`; with `Successors`, `V` scaled over the last
@@ -684,11 +675,43 @@ fn neighbours(h: &Hierarchy, radius: f64) -> Vec<Vec<u32>> {
     near
 }
 
+/// The input match over the occupied nodes' lanes as a [`pulp::WithSimd`], compiled for
+/// AVX-512, AVX2 and the baseline and chosen at run time like the SOM's training loop (the
+/// same numbers on all three: no operation is fused or reordered).
+struct InputMatch<'a> {
+    obs: &'a [f64],
+    m: usize,
+    y: &'a [f64],
+    tiny: crate::som::Tiny<f64>,
+    partial: &'a mut [f64],
+    dist: &'a mut [f64],
+    im: &'a mut [f64],
+}
+
+impl pulp::WithSimd for InputMatch<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        occupied_distances(self.obs, self.m, self.y, self.tiny, self.partial, self.dist);
+        let (lo, hi) = min_max(self.dist);
+        let range = hi - lo;
+        if range > 0.0 {
+            for (im, &d) in self.im.iter_mut().zip(self.dist.iter()) {
+                *im = (hi - d) / range;
+            }
+        } else {
+            self.im.fill(1.0);
+        }
+    }
+}
+
 /// `out[i]` = the squared Euclidean distance of occupied node `i` (dimension-major
 /// `obs`, `m` nodes) to `y`, in exactly the order of `som::squared_distance(node, y)`: four
 /// partial sums over the whole chunks of four dimensions (`partial`, sum `a` of node `i` at
 /// `a * m + i`), then `((s0 + s1) + (s2 + s3)) + tail`. One dimension at a time over all
 /// nodes, so every operation runs down contiguous lanes.
+#[inline(always)]
 fn occupied_distances(
     obs: &[f64],
     m: usize,
@@ -730,6 +753,7 @@ fn occupied_distances(
 }
 
 /// The smallest and the largest of `values` (no NaN), lane by lane so the loop vectorises.
+#[inline(always)]
 fn min_max(values: &[f64]) -> (f64, f64) {
     const LANES: usize = 8;
     let (chunks, tail) = values.as_chunks::<LANES>();
