@@ -5,20 +5,10 @@
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn repo(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(path)
-}
-
-fn hsome(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hsome"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+mod common;
+use common::{hsome, repo};
 
 fn ok(out: &Output) -> String {
     assert!(

@@ -3,25 +3,12 @@
 //! is one of the command's inputs is refused.
 #![allow(clippy::unwrap_used)]
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-fn repo(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(path)
-}
-
-fn hsome(args: &[&str]) -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_hsome"));
-    command.args(args);
-    command
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
+mod common;
+use common::{command as hsome, repo, stderr};
 
 /// A two-trial double tap into `out`: a few seconds of work.
 fn double_tap(out: &Path) -> Command {

@@ -2,14 +2,9 @@
 #![allow(clippy::unwrap_used)]
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn hsome(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hsome"))
-        .args(args)
-        .output()
-        .expect("hsome runs")
-}
+mod common;
+use common::hsome;
 
 fn abstract_config() -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))

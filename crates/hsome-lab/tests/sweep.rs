@@ -3,11 +3,12 @@
 #![allow(clippy::unwrap_used)]
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
+
+mod common;
 
 fn hsome(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hsome"))
-        .args(args)
+    common::command(args)
         .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."))
         .output()
         .unwrap()

@@ -4,19 +4,14 @@
 //! otherwise: it needs `xvfb-run`, which CI does not install; docs/videos.md, "Viewer").
 #![allow(clippy::unwrap_used)]
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn repo(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(path)
-}
+mod common;
+use common::repo;
 
 /// hsome with no display to open a window on.
 fn hsome(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hsome"))
-        .args(args)
+    common::command(args)
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")
         .output()
@@ -80,7 +75,7 @@ fn the_window_opens_and_plays_a_trial_under_xvfb() {
         "set HSOME_VIEWER_TEST=1 to run the viewer under Xvfb"
     );
     let scenario = repo("scenarios/double-tap.toml");
-    let out = Command::new("xvfb-run")
+    let out = std::process::Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 1280x800x24"])
         .arg(env!("CARGO_BIN_EXE_hsome"))
         .args(["view", scenario.to_str().unwrap()])

@@ -6,22 +6,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn repo(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(path)
-}
-
-fn hsome(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hsome"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
+mod common;
+use common::{hsome, repo, stderr};
 
 /// `scenarios/double-tap.toml` copied, unchanged, into a folder of its own.
 fn copied_double_tap(dir: &Path) -> PathBuf {
