@@ -21,23 +21,12 @@ fn ok(out: &Output) -> String {
 
 /// A two-trial double tap (a few seconds), with `sets` overrides.
 fn double_tap(out: &Path, sets: &[&str]) -> Value {
-    let scenario = repo("scenarios/double-tap.toml");
-    let mut args = vec![
-        "experiment",
-        "--scenario",
-        scenario.to_str().unwrap(),
-        "--trials",
-        "2",
-        "--set",
-        "criteria.min_success=0",
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ];
+    let mut extra = vec!["--set", "criteria.min_success=0"];
     for s in sets {
-        args.extend(["--set", s]);
+        extra.extend(["--set", s]);
     }
-    ok(&hsome(&args));
+    let scenario = repo("scenarios/double-tap.toml");
+    ok(&common::double_tap(&scenario, out, &extra).output().unwrap());
     serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
 }
 

@@ -12,18 +12,8 @@ use common::{command as hsome, repo, stderr};
 
 /// A two-trial double tap into `out`: a few seconds of work.
 fn double_tap(out: &Path) -> Command {
-    hsome(&[
-        "experiment",
-        "--scenario",
-        repo("scenarios/double-tap.toml").to_str().unwrap(),
-        "--trials",
-        "2",
-        "--set",
-        "criteria.min_success=1",
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ])
+    let scenario = repo("scenarios/double-tap.toml");
+    common::double_tap(&scenario, out, &["--set", "criteria.min_success=1"])
 }
 
 #[test]

@@ -18,20 +18,11 @@ fn copied_double_tap(dir: &Path) -> PathBuf {
     copy
 }
 
-/// Runs a short double tap and returns its output; `sets` are `--set` values.
+/// Runs a short double tap and returns its output; `extra` are more arguments.
 fn double_tap(scenario: &Path, out: &Path, extra: &[&str]) -> Output {
-    let mut args = vec![
-        "experiment",
-        "--scenario",
-        scenario.to_str().unwrap(),
-        "--trials",
-        "2",
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ];
-    args.extend(extra);
-    hsome(&args)
+    common::double_tap(scenario, out, extra)
+        .output()
+        .expect("the hsome binary starts")
 }
 
 #[test]

@@ -28,3 +28,20 @@ pub fn hsome(args: &[&str]) -> Output {
 pub fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
+
+/// `hsome experiment` on `scenario` with two trials into `out`, quiet, plus `extra`
+/// arguments: a few seconds of work, not yet started.
+pub fn double_tap(scenario: &Path, out: &Path, extra: &[&str]) -> Command {
+    let mut command = command(&[
+        "experiment",
+        "--scenario",
+        scenario.to_str().expect("a UTF-8 path"),
+        "--trials",
+        "2",
+        "--out",
+        out.to_str().expect("a UTF-8 path"),
+        "--quiet",
+    ]);
+    command.args(extra);
+    command
+}
