@@ -187,34 +187,39 @@ pub(crate) fn render_trials(
     options: &VideoOptions,
     out: &Path,
 ) -> Result<Vec<Rendered>> {
-    let mut done = Vec::new();
     match plan {
         AnyPlan::Tapping(p) => {
             let (world, _) = crate::runner::tapping::load(p)?;
-            for &trial in trials {
-                let started = Instant::now();
-                let video = tapping::render(p, &world, folder, summary, trial, options, out)?;
-                done.push(Rendered {
-                    trial,
-                    video,
-                    seconds: started.elapsed().as_secs_f64(),
-                });
-            }
+            timed(trials, |trial| {
+                tapping::render(p, &world, folder, summary, trial, options, out)
+            })
         }
         AnyPlan::Swim(p) => {
             let (world, _) = crate::runner::swim::load(p)?;
-            for &trial in trials {
-                let started = Instant::now();
-                let video = swim::render(p, &world, folder, summary, trial, options, out)?;
-                done.push(Rendered {
-                    trial,
-                    video,
-                    seconds: started.elapsed().as_secs_f64(),
-                });
-            }
+            timed(trials, |trial| {
+                swim::render(p, &world, folder, summary, trial, options, out)
+            })
         }
     }
-    Ok(done)
+}
+
+/// Renders each of `trials` with `render`, in order, timing each.
+fn timed(
+    trials: &[usize],
+    mut render: impl FnMut(usize) -> Result<Encoded>,
+) -> Result<Vec<Rendered>> {
+    trials
+        .iter()
+        .map(|&trial| {
+            let started = Instant::now();
+            let video = render(trial)?;
+            Ok(Rendered {
+                trial,
+                video,
+                seconds: started.elapsed().as_secs_f64(),
+            })
+        })
+        .collect()
 }
 
 /// The frame rate of the report's videos (half the default: half the rendering time).
