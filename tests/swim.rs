@@ -18,7 +18,7 @@ fn hsome_swims_the_pool_like_the_cpg_and_a_single_layer_cannot_oscillate() {
         &[
             "reproduction.weights.lambda=1",
             "reproduction.weights.psi=0",
-            "reproduction.random_starts=0",
+            "trials=3",
             "criteria.min_success=1",
         ],
         2,

@@ -63,7 +63,9 @@ pub use diagnostics::{MapDiagnostics, diagnose};
 pub use error::{HsomeError, readable};
 pub use hierarchy::Hierarchy;
 pub use io::FORMAT_VERSION;
-pub use recall::{HistoricalMatch, Recall, RecallConfig, RewardScope, SelectionWeights, StepView};
+pub use recall::{
+    HistoricalMatch, Recall, RecallConfig, ReprimeEntry, RewardScope, SelectionWeights, StepView,
+};
 pub use som::{Decay, Neighbourhood, Schedule, Som, SomFloat};
 pub use stm::{MAX_STM_CAPACITY, Stm};
 

@@ -119,6 +119,33 @@ impl std::str::FromStr for HistoricalMatch {
     }
 }
 
+/// Where a period that is re-primed early (`RecallConfig::reprime_threshold`) enters the
+/// pattern the new input chose (docs/algorithm.md §8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReprimeEntry {
+    /// At the pattern's first step; the period counts anew from the re-priming step.
+    #[default]
+    Start,
+    /// At the pattern's step that the period has reached, so the rhythm keeps its phase: the
+    /// STM is reset, primed by the new input and run silently through the pattern's first
+    /// steps (as many as the period had taken), and the period ends when it would have.
+    Phase,
+}
+
+impl ReprimeEntry {
+    /// Every entry, the default first.
+    pub const ALL: [ReprimeEntry; 2] = [ReprimeEntry::Start, ReprimeEntry::Phase];
+
+    /// The name used in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            ReprimeEntry::Start => "start",
+            ReprimeEntry::Phase => "phase",
+        }
+    }
+}
+
 /// Which nodes the discounted reward counts for at a decision, and over which it is scaled
 /// (docs/algorithm.md §6, "Discounted reward").
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -157,6 +184,8 @@ pub struct RecallConfig {
     /// primed the current period, so a new input re-primes without waiting for the period
     /// to end (the paper's "delayed reaction to obstacles"). `None` waits for the period.
     pub reprime_threshold: Option<f64>,
+    /// Where a period re-primed early enters the pattern the new input chose.
+    pub reprime_entry: ReprimeEntry,
     /// Which reading of the historical match.
     pub historical_match: HistoricalMatch,
     /// Where the discounted reward counts.
@@ -171,6 +200,7 @@ impl RecallConfig {
             recovery: 0.0,
             period: None,
             reprime_threshold: None,
+            reprime_entry: ReprimeEntry::default(),
             historical_match: HistoricalMatch::default(),
             reward: RewardScope::default(),
         }
@@ -218,6 +248,8 @@ pub struct StepView<'a> {
     pub step: usize,
     /// Steps since the last STM reset (equals `step` without a period).
     pub period_step: usize,
+    /// Whether the input re-primed the period at this step (`RecallConfig::reprime_threshold`).
+    pub reprimed: bool,
     /// The winning bottom node.
     pub winner: usize,
     /// The command to execute: the winner's action after the recovery blend, in data units.
@@ -293,6 +325,7 @@ pub struct Recall<'h> {
 struct Last {
     step: usize,
     period_step: usize,
+    reprimed: bool,
     winner: usize,
     activation_potential: f64,
 }
@@ -437,19 +470,62 @@ impl<'h> Recall<'h> {
                 ),
             });
         }
-        if let Some(p) = self.cfg.period
-            && (self.period_step == p || (self.period_step > 0 && self.moved_away(observation)))
-        {
-            self.memory.reset();
-            self.period_step = 0;
-        }
-        if self.period_step == 0 {
-            self.primed_obs.copy_from_slice(observation);
-        }
         let scaling = &h.stored.scaling;
         for (k, (s, &o)) in self.scaled_obs.iter_mut().zip(observation).enumerate() {
             *s = (o - scaling.offset[k]) / scaling.scale[k];
         }
+        if self.period_step == 0 {
+            self.primed_obs.copy_from_slice(observation);
+        }
+        let mut reprimed = false;
+        if let Some(p) = self.cfg.period {
+            let period_ends = self.period_step == p;
+            let reprime = !period_ends && self.period_step > 0 && self.moved_away(observation);
+            reprimed = reprime;
+            if period_ends || reprime {
+                let reached = self.period_step;
+                self.memory.reset();
+                self.period_step = 0;
+                self.primed_obs.copy_from_slice(observation);
+                if reprime && self.cfg.reprime_entry == ReprimeEntry::Phase {
+                    // The new input primes its pattern; the pattern's first steps are only
+                    // remembered, not executed, so the executed step is its `reached`-th.
+                    for _ in 0..reached {
+                        self.select_and_activate();
+                        self.period_step += 1;
+                    }
+                }
+            }
+        }
+        let (winner, best) = self.select_and_activate();
+
+        let action = h.node_action(winner);
+        let expected = h.node_observation(winner);
+        let r = self.cfg.recovery;
+        for (k, c) in self.command.iter_mut().enumerate() {
+            *c = match h.act_to_obs[k] {
+                Some(o) if r > 0.0 => (1.0 - r) * action[k] + r * expected[o],
+                _ => action[k],
+            };
+        }
+        self.last = Some(Last {
+            step: self.step,
+            period_step: self.period_step,
+            reprimed,
+            winner,
+            activation_potential: best,
+        });
+        self.step += 1;
+        self.period_step += 1;
+        self.last_step()
+            .ok_or_else(|| HsomeError::Recall("no step recorded".into()))
+    }
+
+    /// Scores every occupied node against the scaled observation and the STM (IM, HM, DR,
+    /// AP), fills the full vectors and activates the winner in the STM; returns the winner
+    /// and its AP.
+    fn select_and_activate(&mut self) -> (usize, f64) {
+        let h = self.h;
         self.input_match_pass();
         self.historical_match_pass();
         self.reward_pass();
@@ -481,26 +557,7 @@ impl<'h> Recall<'h> {
                 Ok(best_match(h, l, window, support.map(Vec::as_slice)))
             })
             .unwrap_or_else(|never| match never {});
-
-        let action = h.node_action(winner);
-        let expected = h.node_observation(winner);
-        let r = self.cfg.recovery;
-        for (k, c) in self.command.iter_mut().enumerate() {
-            *c = match h.act_to_obs[k] {
-                Some(o) if r > 0.0 => (1.0 - r) * action[k] + r * expected[o],
-                _ => action[k],
-            };
-        }
-        self.last = Some(Last {
-            step: self.step,
-            period_step: self.period_step,
-            winner,
-            activation_potential: best,
-        });
-        self.step += 1;
-        self.period_step += 1;
-        self.last_step()
-            .ok_or_else(|| HsomeError::Recall("no step recorded".into()))
+        (winner, best)
     }
 
     /// The view of the latest step again, as a shared borrow (so it can be held while the
@@ -512,6 +569,7 @@ impl<'h> Recall<'h> {
         Some(StepView {
             step: last.step,
             period_step: last.period_step,
+            reprimed: last.reprimed,
             winner,
             command: &self.command,
             action: h.node_action(winner),

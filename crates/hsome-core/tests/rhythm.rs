@@ -3,8 +3,8 @@
 #![allow(clippy::unwrap_used)]
 
 use hsome_core::{
-    Demonstration, Hierarchy, HierarchyConfig, LayerShape, Recall, RecallConfig, SelectionWeights,
-    TrainingSet,
+    Demonstration, Hierarchy, HierarchyConfig, LayerShape, Recall, RecallConfig, ReprimeEntry,
+    SelectionWeights, TrainingSet,
 };
 
 const PERIOD: usize = 8;
@@ -138,6 +138,7 @@ fn without_period_resets_later_periods_are_not_primed() {
 fn switch(
     h: &Hierarchy,
     threshold: Option<f64>,
+    entry: ReprimeEntry,
     from: usize,
     to: usize,
     at: usize,
@@ -146,6 +147,7 @@ fn switch(
     let cfg = RecallConfig {
         period: Some(PERIOD),
         reprime_threshold: threshold,
+        reprime_entry: entry,
         ..RecallConfig::new(weights)
     };
     let mut recall = Recall::new(h, cfg).unwrap();
@@ -166,7 +168,7 @@ fn a_new_input_re_primes_the_period_at_once() {
     let h = hierarchy();
     let p = patterns();
     let (from, to, at) = (0, 2, 3);
-    let got = switch(&h, Some(0.5), from, to, at);
+    let got = switch(&h, Some(0.5), ReprimeEntry::Start, from, to, at);
     // The first pattern until the switch, then the second from its first step, for a whole
     // period counted from the switch.
     for (t, &(period_step, command)) in got.iter().enumerate() {
@@ -180,13 +182,41 @@ fn a_new_input_re_primes_the_period_at_once() {
 }
 
 #[test]
+fn a_new_input_re_primes_at_the_same_phase_when_asked() {
+    let h = hierarchy();
+    let p = patterns();
+    for at in 1..PERIOD {
+        let (from, to) = (0, 2);
+        let got = switch(&h, Some(0.5), ReprimeEntry::Phase, from, to, at);
+        // The first pattern until the switch, then the second from the step the period had
+        // reached; the periods keep their boundaries.
+        for (t, &(period_step, command)) in got.iter().enumerate() {
+            let want = if t < at {
+                p[from][t]
+            } else {
+                p[to][t % PERIOD]
+            };
+            assert_eq!(
+                (period_step, command),
+                (t % PERIOD, want),
+                "switch at {at}, step {t}"
+            );
+        }
+    }
+}
+
+#[test]
 fn without_re_priming_the_period_ends_first_and_small_changes_never_re_prime() {
     let h = hierarchy();
     let p = patterns();
     let (from, to, at) = (0, 2, 3);
     // The signal moves by 2; a threshold of 2.5 ignores it, as no threshold does.
-    for threshold in [None, Some(2.5)] {
-        let got = switch(&h, threshold, from, to, at);
+    for (threshold, entry) in [
+        (None, ReprimeEntry::Start),
+        (Some(2.5), ReprimeEntry::Start),
+        (Some(2.5), ReprimeEntry::Phase),
+    ] {
+        let got = switch(&h, threshold, entry, from, to, at);
         for (t, &(period_step, command)) in got.iter().enumerate() {
             let want = if t < PERIOD {
                 p[from][t]

@@ -137,7 +137,7 @@ struct ExperimentArgs {
     /// A scenario file (instead of the positional name).
     #[arg(long = "scenario", value_name = "PATH", conflicts_with = "scenario")]
     scenario_path: Option<PathBuf>,
-    /// Number of trials (same as --set trials=N).
+    /// Number of trials (same as --set trials=N; a swim runs its first N starts).
     #[arg(long)]
     trials: Option<usize>,
     /// Seed of the run (same as --set seed=S).

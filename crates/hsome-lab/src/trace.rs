@@ -60,6 +60,8 @@ pub struct SwimRow {
 pub struct Decision {
     pub node: usize,
     pub period_step: usize,
+    /// The input re-primed the period at this step (`[reproduction] reprime_threshold`).
+    pub reprimed: bool,
     pub im: f64,
     pub hm: f64,
     pub ap: f64,

@@ -315,7 +315,12 @@ fn swim_recordings(swimmers: [video::swim::Swimmer; 2]) -> [Recording; 2] {
                     ));
                     if let Some(d) = &r.decision {
                         rows.push(("winner (bottom node)".into(), d.node.to_string()));
-                        rows.push(("step of its period".into(), d.period_step.to_string()));
+                        let step = if d.reprimed {
+                            format!("{} (re-primed by the eyes)", d.period_step)
+                        } else {
+                            d.period_step.to_string()
+                        };
+                        rows.push(("step of its period".into(), step));
                         rows.push(("IM  input match".into(), number(d.im)));
                         rows.push(("HM  historical match".into(), number(d.hm)));
                         rows.push(("AP  activation potential".into(), number(d.ap)));

@@ -64,6 +64,9 @@ pub struct SwimMeasures {
     pub joint_frequency: Vec<f64>,
     /// Per joint: the amplitude of that frequency's component, rad.
     pub joint_amplitude: Vec<f64>,
+    /// HSOME's periods re-primed early by the input (`[reproduction] reprime_threshold`);
+    /// `None` for a controller without decisions.
+    pub reprimings: Option<usize>,
 }
 
 /// One trial: HSOME and the CPG from the same start.
@@ -122,6 +125,11 @@ pub(crate) fn measure(
         reaction_delay: median(delays),
         joint_frequency,
         joint_amplitude,
+        reprimings: rows.iter().any(|r| r.decision.is_some()).then(|| {
+            rows.iter()
+                .filter(|r| r.decision.is_some_and(|d| d.reprimed))
+                .count()
+        }),
     }
 }
 

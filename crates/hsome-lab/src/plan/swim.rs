@@ -3,7 +3,7 @@
 use super::file::{ConfigFile, Override};
 use super::{Checks, Common, ExperimentKind, Plan, ReportFile, Videos, Weights, assemble};
 use anyhow::Result;
-use hsome_core::{HistoricalMatch, RecallConfig};
+use hsome_core::{HistoricalMatch, RecallConfig, ReprimeEntry};
 use serde::{Deserialize, Serialize};
 use sim_mujoco::SimError;
 use sim_mujoco::demonstrator::SwimTeacher;
@@ -79,6 +79,9 @@ struct SwimFile {
     seed: u64,
     #[serde(default)]
     allow_large_run: bool,
+    /// Runs only the first this many trials: the starts, then the random starts.
+    #[serde(default)]
+    trials: Option<usize>,
     hierarchy: String,
     world: SwimWorldFile,
     #[serde(default)]
@@ -117,6 +120,8 @@ struct ReproductionFile {
     random_starts: usize,
     #[serde(default)]
     reprime_threshold: Option<f64>,
+    #[serde(default)]
+    reprime_entry: ReprimeEntry,
 }
 
 /// How far from every wall a random start's straight body lies at least, m.
@@ -175,14 +180,25 @@ pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
             .key_error("reproduction.starts", "every start must be finite")
             .into());
     }
-    let trials = r.starts.len() + r.random_starts;
-    let written = match (
-        file.written_count("reproduction.starts"),
-        file.written_count("reproduction.random_starts"),
-    ) {
-        (Some(starts), random) => starts + random.unwrap_or(0),
-        (None, _) => trials,
+    let written_trials = r.starts.len() + r.random_starts;
+    let trials = match f.trials {
+        Some(n) => check.count("trials", n, 1, written_trials)?,
+        None => written_trials,
     };
+    // The first `trials` of the starts, then of the random starts: random start k depends on
+    // the seed and k only, so a shorter run is the longer one's first trials.
+    let starts = r.starts[..trials.min(r.starts.len())].to_vec();
+    let random_starts = trials - starts.len();
+    // The trials the file was written for, before any override.
+    let written = file.written_count("trials").unwrap_or_else(|| {
+        match (
+            file.written_count("reproduction.starts"),
+            file.written_count("reproduction.random_starts"),
+        ) {
+            (Some(starts), random) => starts + random.unwrap_or(0),
+            (None, _) => written_trials,
+        }
+    });
     let (min_success, scaled_from) = check.min_success(
         c.min_success,
         trials,
@@ -200,6 +216,7 @@ pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
     let recall = RecallConfig {
         period: Some(t.chunk),
         reprime_threshold: r.reprime_threshold,
+        reprime_entry: r.reprime_entry,
         historical_match: r.historical_match,
         ..RecallConfig::new(weights)
     };
@@ -207,8 +224,8 @@ pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
         teacher: t.clone(),
         recall,
         duration,
-        starts: r.starts.clone(),
-        random_starts: r.random_starts,
+        starts,
+        random_starts,
         eye_rays: f.world.eye_rays,
         observation: f.world.observation,
         criteria: SwimCriteria {

@@ -149,6 +149,7 @@ fn write_trace(
             "touching_wall",
             "node",
             "period_step",
+            "reprimed",
             "im",
             "hm",
             "ap",
@@ -179,11 +180,12 @@ fn write_trace(
             Some(d) => row.extend([
                 d.node.to_string(),
                 d.period_step.to_string(),
+                u8::from(d.reprimed).to_string(),
                 readable(d.im),
                 readable(d.hm),
                 readable(d.ap),
             ]),
-            None => row.extend(std::iter::repeat_n(String::new(), 5)),
+            None => row.extend(std::iter::repeat_n(String::new(), 6)),
         }
         out.write_record(&row)
             .with_context(|| format!("writing {}", path.display()))?;
@@ -199,12 +201,13 @@ fn avoidance_table(s: &Summary<'_>) -> String {
         "## Wall avoidance\n\nPer trial and controller: wall-contact episodes per minute, the \
          share of time touching a wall and within 0.3 m of one, the head's smallest clearance, \
          the speed in open water (1 m from every wall), how often the direction of travel \
-         turned away within 5 s of an eye first seeing a wall and the median delay, and the \
-         tail joint's dominant frequency and amplitude. The blind controllers replay chunks \
-         whatever the eyes see.\n\n\
+         turned away within 5 s of an eye first seeing a wall and the median delay, the \
+         tail joint's dominant frequency and amplitude, and how often a new input re-primed \
+         HSOME's period early. The blind controllers replay chunks whatever the eyes see.\n\n\
          | trial | controller | contacts/min | touching | within 0.3 m | min clearance (m) | \
-         open-water speed (m/s) | turned away | reaction (s) | tail Hz / amplitude (rad) |\n\
-         |---|---|---|---|---|---|---|---|---|---|\n",
+         open-water speed (m/s) | turned away | reaction (s) | tail Hz / amplitude (rad) | \
+         re-primed |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let opt = |v: Option<f64>, p: usize| v.map_or("—".to_owned(), |v| format!("{v:.p$}"));
     for r in s.per_trial {
@@ -217,7 +220,7 @@ fn avoidance_table(s: &Summary<'_>) -> String {
             let tail = 5.min(m.joint_frequency.len().saturating_sub(1));
             let _ = writeln!(
                 t,
-                "| {} | {name} | {:.1} | {:.1} % | {:.1} % | {:.2} | {} | {} of {} | {} | {:.2} / {:.2} |",
+                "| {} | {name} | {:.1} | {:.1} % | {:.1} % | {:.2} | {} | {} of {} | {} | {:.2} / {:.2} | {} |",
                 r.trial,
                 m.contacts_per_minute,
                 100.0 * m.share_touching,
@@ -229,6 +232,7 @@ fn avoidance_table(s: &Summary<'_>) -> String {
                 opt(m.reaction_delay, 2),
                 m.joint_frequency.get(tail).copied().unwrap_or(0.0),
                 m.joint_amplitude.get(tail).copied().unwrap_or(0.0),
+                m.reprimings.map_or("—".to_owned(), |n| n.to_string()),
             );
         }
     }

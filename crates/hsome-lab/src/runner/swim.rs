@@ -364,6 +364,7 @@ impl LoopObserver<SalamanderTrial<'_>> for Log<'_> {
         let decision = Decision {
             node: step.winner,
             period_step: step.period_step,
+            reprimed: step.reprimed,
             im: step.input_match,
             hm: step.historical_match,
             ap: step.activation_potential,
