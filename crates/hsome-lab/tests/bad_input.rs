@@ -516,6 +516,12 @@ fn every_bad_input_in_the_catalogue_is_refused_at_once_naming_where_it_is() {
         with_set(&swim, "trials=0", "trials"),
         with_set(
             &swim,
+            "reproduction.reprime_entry=\"phase\"",
+            "reproduction.reprime_entry",
+        )
+        .naming("reprime_threshold"),
+        with_set(
+            &swim,
             "criteria.coverage_ratio=1e300",
             "criteria.coverage_ratio",
         ),

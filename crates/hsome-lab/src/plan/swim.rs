@@ -121,7 +121,7 @@ struct ReproductionFile {
     #[serde(default)]
     reprime_threshold: Option<f64>,
     #[serde(default)]
-    reprime_entry: ReprimeEntry,
+    reprime_entry: Option<ReprimeEntry>,
 }
 
 /// How far from every wall a random start's straight body lies at least, m.
@@ -163,6 +163,14 @@ pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
     }
     if let Some(t) = r.reprime_threshold {
         check.positive_within("reproduction.reprime_threshold", t, 1e6, "")?;
+    }
+    if r.reprime_entry.is_some() && r.reprime_threshold.is_none() {
+        return Err(file
+            .key_error(
+                "reproduction.reprime_entry",
+                "needs reproduction.reprime_threshold: without it no period is re-primed",
+            )
+            .into());
     }
     if !matches!(f.world.eye_rays, 1 | EYE_RAYS) {
         return Err(file
@@ -216,7 +224,7 @@ pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
     let recall = RecallConfig {
         period: Some(t.chunk),
         reprime_threshold: r.reprime_threshold,
-        reprime_entry: r.reprime_entry,
+        reprime_entry: r.reprime_entry.unwrap_or_default(),
         historical_match: r.historical_match,
         ..RecallConfig::new(weights)
     };
