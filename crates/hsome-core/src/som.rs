@@ -11,6 +11,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::HsomeError;
 
+mod kernel;
+
 /// Shape of the neighbourhood function `h` of Eq. 1.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
@@ -154,6 +156,7 @@ pub trait SomFloat:
     + Send
     + Sync
     + 'static
+    + kernel::Lanes
 {
     /// Conversion from `f64` (rounding for `f32`).
     fn from_f64(v: f64) -> Self;
@@ -426,40 +429,44 @@ impl<F: SomFloat> Som<F> {
                 "distance weights must be {dim} finite values >= 0"
             )));
         }
+        let arch = pulp::Arch::new();
         match distance_weights {
-            None => self.run(data, steps, schedule, seed, Unweighted::new()),
-            Some(c) => self.run(data, steps, schedule, seed, Weighted::new(c)),
+            None => self.run(arch, data, steps, schedule, seed, Unweighted::new()),
+            Some(c) => self.run(arch, data, steps, schedule, seed, Weighted::new(c)),
         }
         Ok(())
     }
 
-    /// The training loop, compiled for the best instruction set this processor has (AVX-512,
-    /// AVX2 or the baseline, chosen at run time; the numbers are the same on all three).
+    /// The training loop, compiled for AVX-512, AVX2 and the baseline and run with `arch`
+    /// (the best this processor has, but for tests); the numbers are the same on all three.
     ///
     /// The best-matching unit of the next sample is found in the same pass that updates the
     /// weights for the current one: each weight's contribution to the distance is taken
     /// right after its update. The numbers are exactly those of a search after the update.
     fn run<W: DistanceWeights<F>>(
         &mut self,
+        arch: pulp::Arch,
         data: &[F],
         steps: usize,
         schedule: &Schedule,
         seed: u64,
         c: W,
     ) {
-        pulp::Arch::new().dispatch(Training {
+        let op = Training {
             som: self,
             data,
             steps,
             schedule,
             seed,
             c,
-        });
+        };
+        arch.dispatch(op);
     }
 
     #[inline(always)]
-    fn run_inline<W: DistanceWeights<F>>(
+    fn run_inline<S: pulp::Simd, W: DistanceWeights<F>>(
         &mut self,
+        simd: S,
         data: &[F],
         steps: usize,
         schedule: &Schedule,
@@ -479,7 +486,7 @@ impl<F: SomFloat> Som<F> {
         let mut gain = vec![F::default(); n];
         let mut dist = vec![F::default(); n];
         let mut current = rng.random_range(0..n_samples);
-        self.distances(sample(current), c, &mut dist);
+        kernel::distance(simd, &self.weights, n, 0..n, sample(current), c, &mut dist);
         let mut win = argmin(&dist);
         for t in 0..steps {
             let x = sample(current);
@@ -493,6 +500,7 @@ impl<F: SomFloat> Som<F> {
             let lr = schedule.learning_rate * f;
             let region = self.neighbourhood(win, f, lr, schedule.neighbourhood, &mut hr, &mut hc);
             self.update_and_search(
+                simd,
                 x,
                 lr,
                 &region,
@@ -577,8 +585,9 @@ impl<F: SomFloat> Som<F> {
     /// as they are, not recomputed); the other rows are only searched.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn update_and_search<W: DistanceWeights<F>>(
+    fn update_and_search<S: pulp::Simd, W: DistanceWeights<F>>(
         &mut self,
+        simd: S,
         x: &[F],
         lr: f64,
         region: &Region,
@@ -598,20 +607,35 @@ impl<F: SomFloat> Som<F> {
                         *g = F::from_f64(g_row * hcol);
                     }
                 }
-                fused_range::<F, W, false>(&mut self.weights, n, 0..n, x, gain, next, c, dist);
+                kernel::fused::<S, F, W, false>(
+                    simd,
+                    &mut self.weights,
+                    n,
+                    0..n,
+                    x,
+                    gain,
+                    next,
+                    c,
+                    dist,
+                );
             }
             Region::Box { rows, cols } => {
-                let (lo, hi) = (rows.0 * ncols, (rows.1 + 1) * ncols);
+                // The fused range is the box's rows widened to whole SIMD vectors (gain 0
+                // where the box is not), so the searched-only ranges are whole vectors too,
+                // save at the map's end.
+                let lanes = kernel::lanes::<S, F>();
+                let lo = rows.0 * ncols / lanes * lanes;
+                let hi = ((rows.1 + 1) * ncols).div_ceil(lanes) * lanes;
+                let hi = hi.min(n);
                 let lr = F::from_f64(lr);
-                for row in gain[lo..hi].chunks_exact_mut(ncols) {
-                    for (col, g) in row.iter_mut().enumerate() {
-                        let inside = (cols.0..=cols.1).contains(&col);
-                        *g = if inside { lr } else { F::default() };
-                    }
+                gain[lo..hi].fill(F::default());
+                for r in rows.0..=rows.1 {
+                    gain[r * ncols + cols.0..=r * ncols + cols.1].fill(lr);
                 }
-                distance_range(&self.weights, n, 0..lo, next, c, dist);
-                fused_range::<F, W, true>(&mut self.weights, n, lo..hi, x, gain, next, c, dist);
-                distance_range(&self.weights, n, hi..n, next, c, dist);
+                let w = &mut self.weights;
+                kernel::distance(simd, w, n, 0..lo, next, c, dist);
+                kernel::fused::<S, F, W, true>(simd, w, n, lo..hi, x, gain, next, c, dist);
+                kernel::distance(simd, w, n, hi..n, next, c, dist);
             }
         }
     }
@@ -632,7 +656,7 @@ impl<F: SomFloat, W: DistanceWeights<F>> pulp::WithSimd for Training<'_, F, W> {
     type Output = ();
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
         let Training {
             som,
             data,
@@ -641,7 +665,7 @@ impl<F: SomFloat, W: DistanceWeights<F>> pulp::WithSimd for Training<'_, F, W> {
             seed,
             c,
         } = self;
-        som.run_inline(data, steps, schedule, seed, c);
+        som.run_inline(simd, data, steps, schedule, seed, c);
     }
 }
 
@@ -781,6 +805,8 @@ impl<F: SomFloat> Tiny<F> {
 trait DistanceWeights<F: SomFloat>: Copy {
     fn get(&self, k: usize) -> F;
     fn term(&self, ck: F, e: F) -> F;
+    /// [`DistanceWeights::term`] lane by lane.
+    fn term_v<S: pulp::Simd>(&self, simd: S, ck: F::V<S>, e: F::V<S>) -> F::V<S>;
     fn tiny(&self) -> Tiny<F>;
     /// Whether the sample value `y` can leave a difference `w - y` tiny: only then is a
     /// dimension's loop run with [`Tiny::squash`] (an extra compare a term, which a map
@@ -810,6 +836,10 @@ impl<F: SomFloat> DistanceWeights<F> for Unweighted<F> {
         e * e
     }
     #[inline(always)]
+    fn term_v<S: pulp::Simd>(&self, simd: S, _ck: F::V<S>, e: F::V<S>) -> F::V<S> {
+        F::v_mul(simd, e, e)
+    }
+    #[inline(always)]
     fn tiny(&self) -> Tiny<F> {
         self.0
     }
@@ -833,6 +863,10 @@ impl<F: SomFloat> DistanceWeights<F> for Weighted<'_, F> {
     #[inline(always)]
     fn term(&self, ck: F, e: F) -> F {
         ck * e * e
+    }
+    #[inline(always)]
+    fn term_v<S: pulp::Simd>(&self, simd: S, ck: F::V<S>, e: F::V<S>) -> F::V<S> {
+        F::v_mul(simd, F::v_mul(simd, ck, e), e)
     }
     #[inline(always)]
     fn tiny(&self) -> Tiny<F> {
@@ -925,6 +959,7 @@ mod tests {
         let mut gain = vec![0.0; som.len()];
         let mut dist = vec![0.0; som.len()];
         som.update_and_search(
+            pulp::Scalar::new(),
             x,
             lr,
             &region,
@@ -1115,6 +1150,88 @@ mod tests {
                 }
             }
             assert_eq!(bits(&fast), bits(&plain), "plain, round {round}");
+        }
+    }
+
+    /// Every instruction set this processor has, the baseline (the plain loops) first.
+    #[cfg(target_arch = "x86_64")]
+    fn arches() -> Vec<pulp::Arch> {
+        let mut all = vec![pulp::Arch::Scalar];
+        all.extend(pulp::x86::V3::try_new().map(pulp::Arch::V3));
+        all.extend(pulp::x86::V4::try_new().map(pulp::Arch::V4));
+        all
+    }
+
+    /// Samples with many exact zeros and values near the subnormal range in half of the
+    /// dimensions, so nodes decay towards 0 and the tiny-term rule is exercised.
+    #[cfg(target_arch = "x86_64")]
+    fn sparse_data<F: SomFloat>(samples: usize, dim: usize, seed: u64) -> Vec<F> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        (0..samples * dim)
+            .map(|i| {
+                let v: f64 = rng.random();
+                F::from_f64(match (i % dim) % 2 {
+                    0 => v,
+                    _ if v < 0.7 => 0.0,
+                    _ => v * 1e-30,
+                })
+            })
+            .collect()
+    }
+
+    /// The bits of maps trained under every instruction set, for one case.
+    #[cfg(target_arch = "x86_64")]
+    fn bits_per_arch<F: SomFloat>(
+        (rows, cols, dim): (usize, usize, usize),
+        steps: usize,
+        schedule: &Schedule,
+        weighted: bool,
+    ) -> Vec<Vec<u64>> {
+        let data = sparse_data::<F>(60, dim, 4);
+        let c: Vec<F> = (0..dim)
+            .map(|k| F::from_f64(0.5 + 0.25 * k as f64))
+            .collect();
+        arches()
+            .into_iter()
+            .map(|arch| {
+                let mut som = Som::<F>::new(rows, cols, dim, 3).unwrap();
+                if weighted {
+                    som.run(arch, &data, steps, schedule, 5, Weighted::new(&c));
+                } else {
+                    som.run(arch, &data, steps, schedule, 5, Unweighted::new());
+                }
+                som.to_node_major()
+                    .iter()
+                    .map(|w| w.to_f64().to_bits())
+                    .collect()
+            })
+            .collect()
+    }
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn every_instruction_set_trains_the_same_bits() {
+        let bubble = Schedule {
+            learning_rate: 0.7,
+            neighbourhood: Neighbourhood::Bubble { sigma: 2.5 },
+            decay: Decay::Linear,
+        };
+        let gaussian = Schedule::minisom_gaussian(0.5, 3.0);
+        // Map sizes that leave every kind of remainder: blocks of 4, 2 and 1 vectors, and
+        // nodes for the plain loops; 1x1 has no vector at all.
+        for shape in [(12, 12, 30), (5, 7, 13), (3, 11, 5), (1, 1, 3), (9, 13, 4)] {
+            for (schedule, weighted) in [
+                (Schedule::paper(), true),
+                (Schedule::paper(), false),
+                (gaussian, false),
+                (bubble, true),
+            ] {
+                let what = format!("{shape:?} {schedule:?} weighted {weighted}");
+                let all = bits_per_arch::<f64>(shape, 400, &schedule, weighted);
+                assert!(all.iter().all(|b| *b == all[0]), "f64 {what}");
+                let all = bits_per_arch::<f32>(shape, 400, &schedule, weighted);
+                assert!(all.iter().all(|b| *b == all[0]), "f32 {what}");
+            }
         }
     }
 

@@ -1,0 +1,480 @@
+//! The training step's inner loops, register-blocked with explicit SIMD vectors.
+//!
+//! Weights are dimension-major (`k * n + node`). A block of nodes, [`BLOCK`] SIMD vectors
+//! wide, keeps its gains and its distance sums in registers while it walks down all the
+//! dimensions, so each weight is loaded and stored once and nothing else goes through
+//! memory. (The per-dimension passes of [`super::fused_range`] load the gain and the sum
+//! and store the sum again for every weight.) The arithmetic is exactly the scalar loops':
+//! each weight goes through `w + g * (x - w)`, and each node's sum adds its dimensions'
+//! terms in order, `k = 0, 1, ...`, starting from `+0`; Rust does not fuse a multiply and
+//! an add or reorder a sum, so the results are bit for bit those of the plain loops.
+//!
+//! The vectors are `pulp`'s (`f64s`/`f32s` of the instruction set chosen at run time):
+//! with them the accumulators are registers. An earlier version that kept 16 sums in a
+//! plain array had LLVM put that array on the stack.
+
+use pulp::Simd;
+
+use super::{DistanceWeights, SomFloat, Tiny};
+
+/// SIMD vectors the widest block of nodes spans: four independent chains of additions into
+/// its sums (one chain would wait on the addition's latency) and the loop's bookkeeping
+/// shared by four vectors. The end of a range runs a block of two, then of one, then the
+/// plain loops node by node.
+const BLOCK: usize = 4;
+
+/// The `pulp` vector operations the kernels need, for `f64` and `f32`.
+pub trait Lanes: Copy + Sized + 'static {
+    /// A vector of this type for the instruction set `S`.
+    type V<S: Simd>: Copy;
+    /// A lane mask for `S`.
+    type M<S: Simd>: Copy;
+    /// Lanes of a vector.
+    fn width<S: Simd>() -> usize;
+    /// The first [`Lanes::width`] values of `src`.
+    fn v_load<S: Simd>(src: &[Self]) -> Self::V<S>;
+    /// Writes the vector into the first [`Lanes::width`] values of `dst`.
+    fn v_store<S: Simd>(dst: &mut [Self], v: Self::V<S>);
+    /// Every lane `v`.
+    fn v_splat<S: Simd>(simd: S, v: Self) -> Self::V<S>;
+    /// `a + b`.
+    fn v_add<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::V<S>;
+    /// `a - b`.
+    fn v_sub<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::V<S>;
+    /// `a * b`.
+    fn v_mul<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::V<S>;
+    /// `|a|`.
+    fn v_abs<S: Simd>(simd: S, a: Self::V<S>) -> Self::V<S>;
+    /// `a == b`.
+    fn v_eq<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::M<S>;
+    /// `a < b`.
+    fn v_lt<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::M<S>;
+    /// `a >= b`.
+    fn v_ge<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::M<S>;
+    /// `a && b`, lane by lane.
+    fn v_and<S: Simd>(simd: S, a: Self::M<S>, b: Self::M<S>) -> Self::M<S>;
+    /// `a || b`, lane by lane.
+    fn v_or<S: Simd>(simd: S, a: Self::M<S>, b: Self::M<S>) -> Self::M<S>;
+    /// `if m { a } else { b }`, lane by lane.
+    fn v_select<S: Simd>(simd: S, m: Self::M<S>, a: Self::V<S>, b: Self::V<S>) -> Self::V<S>;
+}
+
+macro_rules! lanes {
+    ($t:ty, $v:ident, $m:ident, $lanes:ident, $split:ident, $split_mut:ident,
+     $splat:ident, $add:ident, $sub:ident, $mul:ident, $abs:ident, $eq:ident, $lt:ident,
+     $ge:ident, $and:ident, $or:ident, $select:ident) => {
+        impl Lanes for $t {
+            type V<S: Simd> = S::$v;
+            type M<S: Simd> = S::$m;
+            #[inline(always)]
+            fn width<S: Simd>() -> usize {
+                S::$lanes
+            }
+            #[inline(always)]
+            fn v_load<S: Simd>(src: &[Self]) -> Self::V<S> {
+                S::$split(&src[..S::$lanes]).0[0]
+            }
+            #[inline(always)]
+            fn v_store<S: Simd>(dst: &mut [Self], v: Self::V<S>) {
+                S::$split_mut(&mut dst[..S::$lanes]).0[0] = v;
+            }
+            #[inline(always)]
+            fn v_splat<S: Simd>(simd: S, v: Self) -> Self::V<S> {
+                simd.$splat(v)
+            }
+            #[inline(always)]
+            fn v_add<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::V<S> {
+                simd.$add(a, b)
+            }
+            #[inline(always)]
+            fn v_sub<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::V<S> {
+                simd.$sub(a, b)
+            }
+            #[inline(always)]
+            fn v_mul<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::V<S> {
+                simd.$mul(a, b)
+            }
+            #[inline(always)]
+            fn v_abs<S: Simd>(simd: S, a: Self::V<S>) -> Self::V<S> {
+                simd.$abs(a)
+            }
+            #[inline(always)]
+            fn v_eq<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::M<S> {
+                simd.$eq(a, b)
+            }
+            #[inline(always)]
+            fn v_lt<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::M<S> {
+                simd.$lt(a, b)
+            }
+            #[inline(always)]
+            fn v_ge<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::M<S> {
+                simd.$ge(a, b)
+            }
+            #[inline(always)]
+            fn v_and<S: Simd>(simd: S, a: Self::M<S>, b: Self::M<S>) -> Self::M<S> {
+                simd.$and(a, b)
+            }
+            #[inline(always)]
+            fn v_or<S: Simd>(simd: S, a: Self::M<S>, b: Self::M<S>) -> Self::M<S> {
+                simd.$or(a, b)
+            }
+            #[inline(always)]
+            fn v_select<S: Simd>(
+                simd: S,
+                m: Self::M<S>,
+                a: Self::V<S>,
+                b: Self::V<S>,
+            ) -> Self::V<S> {
+                simd.$select(m, a, b)
+            }
+        }
+    };
+}
+
+lanes!(
+    f64,
+    f64s,
+    m64s,
+    F64_LANES,
+    as_simd_f64s,
+    as_mut_simd_f64s,
+    splat_f64s,
+    add_f64s,
+    sub_f64s,
+    mul_f64s,
+    abs_f64s,
+    equal_f64s,
+    less_than_f64s,
+    greater_than_or_equal_f64s,
+    and_m64s,
+    or_m64s,
+    select_f64s
+);
+lanes!(
+    f32,
+    f32s,
+    m32s,
+    F32_LANES,
+    as_simd_f32s,
+    as_mut_simd_f32s,
+    splat_f32s,
+    add_f32s,
+    sub_f32s,
+    mul_f32s,
+    abs_f32s,
+    equal_f32s,
+    less_than_f32s,
+    greater_than_or_equal_f32s,
+    and_m32s,
+    or_m32s,
+    select_f32s
+);
+
+/// Nodes a vector holds under `S` (1 where the plain loops run): the kernels' ranges are
+/// best aligned to this, so that no node is left to the plain loops but at the map's end.
+#[inline(always)]
+pub(super) fn lanes<S: Simd, F: SomFloat>() -> usize {
+    if S::IS_SCALAR { 1 } else { F::width::<S>() }
+}
+
+/// A kernel over blocks of `B` vectors of nodes from `start`, with or without the tiny-term
+/// rule.
+trait Blocks {
+    fn block<const B: usize, const TINY: bool>(&mut self, start: usize);
+}
+
+/// Runs `op` over `range` in blocks of [`BLOCK`], then 2, then 1 vectors of `l` nodes;
+/// returns where the blocks end (the rest is less than a vector).
+#[inline(always)]
+fn ladder<O: Blocks>(op: &mut O, range: std::ops::Range<usize>, l: usize, tiny: bool) -> usize {
+    // Plain functions and loops throughout, no closures: a closure would not inherit the
+    // instruction set the kernel is compiled for.
+    #[inline(always)]
+    fn one<O: Blocks, const B: usize>(op: &mut O, start: usize, tiny: bool) {
+        if tiny {
+            op.block::<B, true>(start);
+        } else {
+            op.block::<B, false>(start);
+        }
+    }
+    let mut start = range.start;
+    while start + BLOCK * l <= range.end {
+        one::<O, BLOCK>(op, start, tiny);
+        start += BLOCK * l;
+    }
+    if start + 2 * l <= range.end {
+        one::<O, 2>(op, start, tiny);
+        start += 2 * l;
+    }
+    if start + l <= range.end {
+        one::<O, 1>(op, start, tiny);
+        start += l;
+    }
+    start
+}
+
+/// [`Tiny::squash`], lane by lane.
+#[inline(always)]
+fn squash<S: Simd, F: SomFloat>(simd: S, tiny: Tiny<F>, e: F::V<S>, sum: F::V<S>) -> F::V<S> {
+    let a = F::v_abs(simd, e);
+    let rounds_to_zero = F::v_lt(simd, a, F::v_splat(simd, tiny.bound));
+    let below_sum = F::v_and(
+        simd,
+        F::v_lt(simd, a, F::v_splat(simd, tiny.wide)),
+        F::v_ge(simd, sum, F::v_splat(simd, tiny.floor)),
+    );
+    let zero = F::v_splat(simd, F::default());
+    F::v_select(simd, F::v_or(simd, rounds_to_zero, below_sum), zero, e)
+}
+
+/// One dimension of a block's loop: `c_k` and `y_k` as vectors, and whether `y_k` is small
+/// enough for the tiny-term rule (only looked at when some dimension of `y` is).
+#[derive(Clone, Copy)]
+struct Dimension<V> {
+    ck: V,
+    yk: V,
+    small: bool,
+}
+
+impl<V: Copy> Dimension<V> {
+    #[inline(always)]
+    fn new<S: Simd, F: SomFloat<V<S> = V>, W: DistanceWeights<F>, const TINY: bool>(
+        simd: S,
+        c: W,
+        k: usize,
+        yk: F,
+    ) -> Dimension<V> {
+        Dimension {
+            ck: F::v_splat(simd, c.get(k)),
+            yk: F::v_splat(simd, yk),
+            small: TINY && c.small(yk),
+        }
+    }
+}
+
+/// `sum + c_k (w - y_k)^2`, with the tiny-term rule where `y_k` is small.
+#[inline(always)]
+fn add_term<S: Simd, F: SomFloat, W: DistanceWeights<F>>(
+    simd: S,
+    c: W,
+    dim: Dimension<F::V<S>>,
+    w: F::V<S>,
+    sum: F::V<S>,
+) -> F::V<S> {
+    let mut e = F::v_sub(simd, w, dim.yk);
+    if dim.small {
+        e = squash(simd, c.tiny(), e, sum);
+    }
+    F::v_add(simd, sum, c.term_v(simd, dim.ck, e))
+}
+
+/// Whether any dimension of `y` needs the tiny-term rule. Most samples have none, and then
+/// the blocks' loops are compiled without the check.
+#[inline(always)]
+fn any_small<F: SomFloat, W: DistanceWeights<F>>(y: &[F], c: W) -> bool {
+    y.iter().fold(false, |any, &v| any | c.small(v))
+}
+
+/// [`super::distance_range`] for the nodes of `range`, blocked.
+#[inline(always)]
+pub(super) fn distance<S: Simd, F: SomFloat, W: DistanceWeights<F>>(
+    simd: S,
+    weights: &[F],
+    n: usize,
+    range: std::ops::Range<usize>,
+    y: &[F],
+    c: W,
+    dist: &mut [F],
+) {
+    if S::IS_SCALAR {
+        return super::distance_range(weights, n, range, y, c, dist);
+    }
+    let end = range.end;
+    let mut op = Distance {
+        simd,
+        weights,
+        n,
+        y,
+        c,
+        dist: &mut *dist,
+    };
+    let start = ladder(&mut op, range, F::width::<S>(), any_small(y, c));
+    if start < end {
+        super::distance_range(weights, n, start..end, y, c, dist);
+    }
+}
+
+/// [`distance`]'s blocks.
+struct Distance<'a, S, F, W> {
+    simd: S,
+    weights: &'a [F],
+    n: usize,
+    y: &'a [F],
+    c: W,
+    dist: &'a mut [F],
+}
+
+impl<S: Simd, F: SomFloat, W: DistanceWeights<F>> Blocks for Distance<'_, S, F, W> {
+    #[inline(always)]
+    fn block<const B: usize, const TINY: bool>(&mut self, start: usize) {
+        let Distance {
+            simd,
+            weights,
+            n,
+            y,
+            c,
+            ..
+        } = *self;
+        distance_block::<S, F, W, B, TINY>(simd, weights, n, start, y, c, self.dist);
+    }
+}
+
+/// The sums of the `B * width` nodes from `start`, over all dimensions.
+#[inline(always)]
+fn distance_block<S: Simd, F: SomFloat, W: DistanceWeights<F>, const B: usize, const TINY: bool>(
+    simd: S,
+    weights: &[F],
+    n: usize,
+    start: usize,
+    y: &[F],
+    c: W,
+    dist: &mut [F],
+) {
+    let l = F::width::<S>();
+    let mut sum = [F::v_splat(simd, F::default()); B];
+    for (k, &yk) in y.iter().enumerate() {
+        let dim = Dimension::new::<S, F, W, TINY>(simd, c, k, yk);
+        let row = &weights[k * n + start..k * n + start + B * l];
+        for (i, s) in sum.iter_mut().enumerate() {
+            let w = F::v_load::<S>(&row[i * l..]);
+            *s = add_term(simd, c, dim, w, *s);
+        }
+    }
+    for (i, s) in sum.into_iter().enumerate() {
+        F::v_store::<S>(&mut dist[start + i * l..], s);
+    }
+}
+
+/// [`super::fused_range`] for the nodes of `range`, blocked.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(super) fn fused<S: Simd, F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool>(
+    simd: S,
+    weights: &mut [F],
+    n: usize,
+    range: std::ops::Range<usize>,
+    x: &[F],
+    gain: &[F],
+    y: &[F],
+    c: W,
+    dist: &mut [F],
+) {
+    if S::IS_SCALAR {
+        return super::fused_range::<F, W, SKIP_ZERO>(weights, n, range, x, gain, y, c, dist);
+    }
+    let end = range.end;
+    let mut op = Fused::<S, F, W, SKIP_ZERO> {
+        simd,
+        weights: &mut *weights,
+        n,
+        nodes: Nodes {
+            start: 0,
+            gain,
+            x,
+            y,
+        },
+        c,
+        dist: &mut *dist,
+    };
+    let start = ladder(&mut op, range, F::width::<S>(), any_small(y, c));
+    if start < end {
+        super::fused_range::<F, W, SKIP_ZERO>(weights, n, start..end, x, gain, y, c, dist);
+    }
+}
+
+/// [`fused`]'s blocks.
+struct Fused<'a, S, F, W, const SKIP_ZERO: bool> {
+    simd: S,
+    weights: &'a mut [F],
+    n: usize,
+    nodes: Nodes<'a, F>,
+    c: W,
+    dist: &'a mut [F],
+}
+
+impl<S: Simd, F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool> Blocks
+    for Fused<'_, S, F, W, SKIP_ZERO>
+{
+    #[inline(always)]
+    fn block<const B: usize, const TINY: bool>(&mut self, start: usize) {
+        let nodes = Nodes {
+            start,
+            ..self.nodes
+        };
+        let (simd, n, c) = (self.simd, self.n, self.c);
+        fused_block::<S, F, W, SKIP_ZERO, B, TINY>(simd, self.weights, n, nodes, c, self.dist);
+    }
+}
+
+/// What a fused block reads: its first node, the gains, the sample `x` it moves towards and
+/// the next sample `y` it measures against.
+#[derive(Clone, Copy)]
+struct Nodes<'a, F> {
+    start: usize,
+    gain: &'a [F],
+    x: &'a [F],
+    y: &'a [F],
+}
+
+/// Eq. 1 and the sums of the `B * width` nodes from `nodes.start`, over all dimensions.
+#[inline(always)]
+fn fused_block<
+    S: Simd,
+    F: SomFloat,
+    W: DistanceWeights<F>,
+    const SKIP_ZERO: bool,
+    const B: usize,
+    const TINY: bool,
+>(
+    simd: S,
+    weights: &mut [F],
+    n: usize,
+    nodes: Nodes<'_, F>,
+    c: W,
+    dist: &mut [F],
+) {
+    let l = F::width::<S>();
+    let start = nodes.start;
+    let zero = F::v_splat(simd, F::default());
+    // Plain loops, not `array::from_fn`: a closure would not inherit the instruction set.
+    let mut gain = [zero; B];
+    for (i, g) in gain.iter_mut().enumerate() {
+        *g = F::v_load::<S>(&nodes.gain[start + i * l..]);
+    }
+    // With SKIP_ZERO a node of gain 0 keeps its weight exactly (`w + 0` would turn -0 into +0).
+    let mut keep = [F::v_eq(simd, zero, zero); B];
+    for (m, &g) in keep.iter_mut().zip(&gain) {
+        *m = F::v_eq(simd, g, zero);
+    }
+    let mut sum = [zero; B];
+    for (k, (&xk, &yk)) in nodes.x.iter().zip(nodes.y).enumerate() {
+        let dim = Dimension::new::<S, F, W, TINY>(simd, c, k, yk);
+        let xv = F::v_splat(simd, xk);
+        let row = &mut weights[k * n + start..k * n + start + B * l];
+        for i in 0..B {
+            let slot = &mut row[i * l..];
+            let w = F::v_load::<S>(slot);
+            let moved = F::v_add(simd, w, F::v_mul(simd, gain[i], F::v_sub(simd, xv, w)));
+            let w = if SKIP_ZERO {
+                F::v_select(simd, keep[i], w, moved)
+            } else {
+                moved
+            };
+            F::v_store::<S>(slot, w);
+            sum[i] = add_term(simd, c, dim, w, sum[i]);
+        }
+    }
+    for (i, s) in sum.into_iter().enumerate() {
+        F::v_store::<S>(&mut dist[start + i * l..], s);
+    }
+}
