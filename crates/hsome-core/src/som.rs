@@ -890,8 +890,22 @@ fn argmin<F: SomFloat>(values: &[F]) -> usize {
             };
         }
     }
-    let mut min = values[0];
-    for &v in lanes.iter().chain(tail) {
+    // The lanes' minimum by halving, which vectorises (a scalar pass over the 16 lanes was
+    // a chain of dependent compares, a tenth of a Moore step). A minimum is exact, so any
+    // order gives the same value.
+    let mut width = LANES;
+    while width > 1 {
+        width /= 2;
+        for i in 0..width {
+            lanes[i] = if lanes[i + width] < lanes[i] {
+                lanes[i + width]
+            } else {
+                lanes[i]
+            };
+        }
+    }
+    let mut min = lanes[0];
+    for &v in tail {
         if v < min {
             min = v;
         }
