@@ -1118,7 +1118,7 @@ mod tests {
     }
 
     /// Values across the whole exponent range, subnormals, zeros of both signs included.
-    fn awkward(rng: &mut ChaCha8Rng) -> f64 {
+    pub(super) fn awkward(rng: &mut ChaCha8Rng) -> f64 {
         let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
         match rng.random_range(0..6) {
             0 => sign * 0.0,
@@ -1169,7 +1169,7 @@ mod tests {
 
     /// Every instruction set this processor has, the baseline (the plain loops) first.
     #[cfg(target_arch = "x86_64")]
-    fn arches() -> Vec<pulp::Arch> {
+    pub(super) fn arches() -> Vec<pulp::Arch> {
         let mut all = vec![pulp::Arch::Scalar];
         all.extend(pulp::x86::V3::try_new().map(pulp::Arch::V3));
         all.extend(pulp::x86::V4::try_new().map(pulp::Arch::V4));

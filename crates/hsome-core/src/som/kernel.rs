@@ -45,6 +45,10 @@ pub trait Lanes: Copy + Sized + 'static {
     fn v_mul<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::V<S>;
     /// `|a|`.
     fn v_abs<S: Simd>(simd: S, a: Self::V<S>) -> Self::V<S>;
+    /// The smaller of `a` and `b`, lane by lane.
+    fn v_min<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::V<S>;
+    /// The smallest lane.
+    fn v_reduce_min<S: Simd>(simd: S, a: Self::V<S>) -> Self;
     /// `a == b`.
     fn v_eq<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::M<S>;
     /// `a < b`.
@@ -61,7 +65,8 @@ pub trait Lanes: Copy + Sized + 'static {
 
 macro_rules! lanes {
     ($t:ty, $v:ident, $m:ident, $lanes:ident, $split:ident, $split_mut:ident,
-     $splat:ident, $add:ident, $sub:ident, $mul:ident, $abs:ident, $eq:ident, $lt:ident,
+     $splat:ident, $add:ident, $sub:ident, $mul:ident, $abs:ident, $min:ident,
+     $reduce_min:ident, $eq:ident, $lt:ident,
      $ge:ident, $and:ident, $or:ident, $select:ident) => {
         impl Lanes for $t {
             type V<S: Simd> = S::$v;
@@ -97,6 +102,14 @@ macro_rules! lanes {
             #[inline(always)]
             fn v_abs<S: Simd>(simd: S, a: Self::V<S>) -> Self::V<S> {
                 simd.$abs(a)
+            }
+            #[inline(always)]
+            fn v_min<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::V<S> {
+                simd.$min(a, b)
+            }
+            #[inline(always)]
+            fn v_reduce_min<S: Simd>(simd: S, a: Self::V<S>) -> Self {
+                simd.$reduce_min(a)
             }
             #[inline(always)]
             fn v_eq<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::M<S> {
@@ -143,6 +156,8 @@ lanes!(
     sub_f64s,
     mul_f64s,
     abs_f64s,
+    min_f64s,
+    reduce_min_f64s,
     equal_f64s,
     less_than_f64s,
     greater_than_or_equal_f64s,
@@ -162,6 +177,8 @@ lanes!(
     sub_f32s,
     mul_f32s,
     abs_f32s,
+    min_f32s,
+    reduce_min_f32s,
     equal_f32s,
     less_than_f32s,
     greater_than_or_equal_f32s,
@@ -213,18 +230,45 @@ fn ladder<O: Blocks>(op: &mut O, range: std::ops::Range<usize>, l: usize, tiny: 
     start
 }
 
-/// [`Tiny::squash`], lane by lane.
+/// [`Tiny::squash`], lane by lane, in fewer operations: `|e| < bound || (|e| < wide &&
+/// sum >= floor)` is `|e| < threshold` with `threshold = wide` where `sum >= floor` and
+/// `bound` elsewhere, because `bound <= wide`.
 #[inline(always)]
 fn squash<S: Simd, F: SomFloat>(simd: S, tiny: Tiny<F>, e: F::V<S>, sum: F::V<S>) -> F::V<S> {
-    let a = F::v_abs(simd, e);
-    let rounds_to_zero = F::v_lt(simd, a, F::v_splat(simd, tiny.bound));
-    let below_sum = F::v_and(
+    let threshold = F::v_select(
         simd,
-        F::v_lt(simd, a, F::v_splat(simd, tiny.wide)),
         F::v_ge(simd, sum, F::v_splat(simd, tiny.floor)),
+        F::v_splat(simd, tiny.wide),
+        F::v_splat(simd, tiny.bound),
     );
-    let zero = F::v_splat(simd, F::default());
-    F::v_select(simd, F::v_or(simd, rounds_to_zero, below_sum), zero, e)
+    // Kept where `|e| >= threshold` (no NaN here) rather than cleared where `|e| <
+    // threshold`: the select is then a zero-masked move with no negated mask.
+    let kept = F::v_ge(simd, F::v_abs(simd, e), threshold);
+    F::v_select(simd, kept, e, F::v_splat(simd, F::default()))
+}
+
+/// [`squash`] where every sum of the block is at least `floor`: the threshold is `wide`.
+#[inline(always)]
+fn squash_wide<S: Simd, F: SomFloat>(simd: S, tiny: Tiny<F>, e: F::V<S>) -> F::V<S> {
+    let kept = F::v_ge(simd, F::v_abs(simd, e), F::v_splat(simd, tiny.wide));
+    F::v_select(simd, kept, e, F::v_splat(simd, F::default()))
+}
+
+/// Whether every lane of the block's sums is at least the tiny-term rule's `floor`. A sum
+/// only grows (its terms are `>= 0`), so once this holds it holds for the rest of the
+/// block's dimensions, and [`squash_wide`] does: two operations a vector fewer than
+/// [`squash`]. It almost always holds after the first dimension that is not exactly matched.
+#[inline(always)]
+fn sums_reach_floor<S: Simd, F: SomFloat, const B: usize>(
+    simd: S,
+    tiny: Tiny<F>,
+    sum: &[F::V<S>; B],
+) -> bool {
+    let mut least = sum[0];
+    for &s in &sum[1..] {
+        least = F::v_min(simd, least, s);
+    }
+    F::v_reduce_min(simd, least) >= tiny.floor
 }
 
 /// One dimension of a block's loop: `c_k` and `y_k` as vectors, and whether `y_k` is small
@@ -234,6 +278,9 @@ struct Dimension<V> {
     ck: V,
     yk: V,
     small: bool,
+    /// Every sum of the block is at least the tiny-term rule's floor (see
+    /// [`sums_reach_floor`]); only set where `small` is.
+    floor_reached: bool,
 }
 
 impl<V: Copy> Dimension<V> {
@@ -248,6 +295,7 @@ impl<V: Copy> Dimension<V> {
             ck: F::v_splat(simd, c.get(k)),
             yk: F::v_splat(simd, yk),
             small: TINY && c.small(yk),
+            floor_reached: false,
         }
     }
 }
@@ -263,7 +311,11 @@ fn add_term<S: Simd, F: SomFloat, W: DistanceWeights<F>>(
 ) -> F::V<S> {
     let mut e = F::v_sub(simd, w, dim.yk);
     if dim.small {
-        e = squash(simd, c.tiny(), e, sum);
+        e = if dim.floor_reached {
+            squash_wide(simd, c.tiny(), e)
+        } else {
+            squash(simd, c.tiny(), e, sum)
+        };
     }
     F::v_add(simd, sum, c.term_v(simd, dim.ck, e))
 }
@@ -342,8 +394,13 @@ fn distance_block<S: Simd, F: SomFloat, W: DistanceWeights<F>, const B: usize, c
 ) {
     let l = F::width::<S>();
     let mut sum = [F::v_splat(simd, F::default()); B];
+    let mut floor_reached = false;
     for (k, &yk) in y.iter().enumerate() {
-        let dim = Dimension::new::<S, F, W, TINY>(simd, c, k, yk);
+        let mut dim = Dimension::new::<S, F, W, TINY>(simd, c, k, yk);
+        if dim.small && !floor_reached {
+            floor_reached = sums_reach_floor(simd, c.tiny(), &sum);
+        }
+        dim.floor_reached = floor_reached;
         let row = &weights[k * n + start..k * n + start + B * l];
         for (i, s) in sum.iter_mut().enumerate() {
             let w = F::v_load::<S>(&row[i * l..]);
@@ -451,14 +508,21 @@ fn fused_block<
     for (i, g) in gain.iter_mut().enumerate() {
         *g = F::v_load::<S>(&nodes.gain[start + i * l..]);
     }
-    // With SKIP_ZERO a node of gain 0 keeps its weight exactly (`w + 0` would turn -0 into +0).
-    let mut keep = [F::v_eq(simd, zero, zero); B];
-    for (m, &g) in keep.iter_mut().zip(&gain) {
-        *m = F::v_eq(simd, g, zero);
+    // With SKIP_ZERO a node of gain 0 keeps its weight exactly (`w + 0` would turn -0 into
+    // +0). Gains are never negative, so `g != 0` is `0 < g`: a mask of the nodes that move,
+    // not of those that stay, leaves the loop no mask to negate.
+    let mut moves = [F::v_eq(simd, zero, zero); B];
+    for (m, &g) in moves.iter_mut().zip(&gain) {
+        *m = F::v_lt(simd, zero, g);
     }
     let mut sum = [zero; B];
+    let mut floor_reached = false;
     for (k, (&xk, &yk)) in nodes.x.iter().zip(nodes.y).enumerate() {
-        let dim = Dimension::new::<S, F, W, TINY>(simd, c, k, yk);
+        let mut dim = Dimension::new::<S, F, W, TINY>(simd, c, k, yk);
+        if dim.small && !floor_reached {
+            floor_reached = sums_reach_floor(simd, c.tiny(), &sum);
+        }
+        dim.floor_reached = floor_reached;
         let xv = F::v_splat(simd, xk);
         let row = &mut weights[k * n + start..k * n + start + B * l];
         for i in 0..B {
@@ -466,7 +530,7 @@ fn fused_block<
             let w = F::v_load::<S>(slot);
             let moved = F::v_add(simd, w, F::v_mul(simd, gain[i], F::v_sub(simd, xv, w)));
             let w = if SKIP_ZERO {
-                F::v_select(simd, keep[i], w, moved)
+                F::v_select(simd, moves[i], moved, w)
             } else {
                 moved
             };
@@ -476,5 +540,68 @@ fn fused_block<
     }
     for (i, s) in sum.into_iter().enumerate() {
         F::v_store::<S>(&mut dist[start + i * l..], s);
+    }
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    use super::super::tests::{arches, awkward};
+    use super::super::{Weighted, distance_range};
+
+    /// [`super::distance`] under one instruction set.
+    struct Distances<'a> {
+        weights: &'a [f64],
+        n: usize,
+        y: &'a [f64],
+        c: &'a [f64],
+    }
+
+    impl pulp::WithSimd for Distances<'_> {
+        type Output = Vec<f64>;
+        #[inline(always)]
+        fn with_simd<S: pulp::Simd>(self, simd: S) -> Vec<f64> {
+            let mut dist = vec![f64::NAN; self.n];
+            let c = Weighted::new(self.c);
+            super::distance(simd, self.weights, self.n, 0..self.n, self.y, c, &mut dist);
+            dist
+        }
+    }
+
+    #[test]
+    fn the_vector_tiny_term_rule_gives_the_plain_sums_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        // 8 * 7 + 3 nodes: blocks of 4, 2 and 1 vectors of 8 and plain nodes under AVX-512.
+        let (n, dim) = (59, 9);
+        for round in 0..300 {
+            let weights: Vec<f64> = (0..n * dim).map(|_| awkward(&mut rng)).collect();
+            let y: Vec<f64> = (0..dim)
+                .map(|k| {
+                    if k % 2 == 0 {
+                        0.0
+                    } else {
+                        awkward(&mut rng).abs()
+                    }
+                })
+                .collect();
+            let c: Vec<f64> = (0..dim)
+                .map(|k| [1.0, 1e6, 0.0, 0.3][(round + k) % 4])
+                .collect();
+            let mut plain = vec![0.0; n];
+            distance_range(&weights, n, 0..n, &y, Weighted::new(&c), &mut plain);
+            for arch in arches() {
+                let op = Distances {
+                    weights: &weights,
+                    n,
+                    y: &y,
+                    c: &c,
+                };
+                let fast = arch.dispatch(op);
+                let bits = |v: &[f64]| v.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&fast), bits(&plain), "round {round}, {arch:?}");
+            }
+        }
     }
 }
