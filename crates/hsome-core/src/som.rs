@@ -212,10 +212,12 @@ impl SomFloat for f32 {
 
 /// A rectangular Kohonen map with `rows * cols` nodes of dimension `dim`.
 ///
-/// Weights are stored dimension-major (`k * nodes + node`): one training step then runs, per
-/// block of nodes and per dimension, a straight loop over the block that updates the weights
-/// and accumulates every node's distance to the next sample, with no per-node reduction;
-/// this is what makes the step vectorise (see docs/performance.md). [`Som::node_weights`] and [`Som::to_node_major`] give the usual view.
+/// Weights are stored dimension-major (`k * nodes + node`): a SIMD vector of weights is then
+/// one dimension of consecutive nodes, and one training step runs, per block of such vectors,
+/// down all the dimensions, updating the weights and accumulating every node's distance to
+/// the next sample in registers, with no per-node reduction (the `kernel` module; see
+/// docs/performance.md). [`Som::node_weights`] and [`Som::to_node_major`] give the usual
+/// view.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Som<F: SomFloat = f64> {
     rows: usize,
@@ -670,7 +672,9 @@ impl<F: SomFloat, W: DistanceWeights<F>> pulp::WithSimd for Training<'_, F, W> {
 }
 
 /// `dist[node] = sum_k c_k (w[k][node] - y_k)^2` for the nodes of `range`: per dimension,
-/// in order, one straight loop over the nodes that adds its term to each node's sum.
+/// in order, one straight loop over the nodes that adds its term to each node's sum. The
+/// plain loop: the baseline instruction set runs it, and the blocked kernels (`kernel`)
+/// leave it the nodes after their last whole vector; they give the same bits.
 #[inline(always)]
 fn distance_range<F: SomFloat, W: DistanceWeights<F>>(
     weights: &[F],
@@ -700,7 +704,8 @@ fn distance_range<F: SomFloat, W: DistanceWeights<F>>(
 
 /// Eq. 1, `w += gain * (x - w)`, then `dist[node]` to `y` as in [`distance_range`], for the
 /// nodes of `range`. With `SKIP_ZERO`, a node whose gain is 0 keeps its weights exactly
-/// (rather than `w + 0`, which turns a weight of -0 into +0).
+/// (rather than `w + 0`, which turns a weight of -0 into +0). The plain loop, like
+/// [`distance_range`].
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn fused_range<F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool>(
