@@ -223,8 +223,70 @@ pub struct Som<F: SomFloat = f64> {
     rows: usize,
     cols: usize,
     dim: usize,
-    /// `weights[k * nodes + node]`.
-    weights: Vec<F>,
+    /// `weights.get()[k * nodes + node]`.
+    weights: Lines<F>,
+}
+
+/// A fixed-length buffer whose values start on a 64-byte boundary, a cache line.
+///
+/// A map's rows of weights are then vectors that never straddle two cache lines (for
+/// widths where a row is a whole number of lines, like 12x12): an AVX-512 load or store
+/// across two lines costs about twice one within a line, and an ordinary `Vec` lands on
+/// whatever 16-byte boundary the allocator gives, which changed a Gaussian step by 10 to
+/// 15 % from one build to the next (docs/performance.md, third round). The buffer holds
+/// one line more than it needs and uses the part that starts on a line; the offset is
+/// found from the address (a safe `align_offset`) each time, and a clone finds its own.
+struct Lines<F> {
+    buf: Vec<F>,
+    len: usize,
+}
+
+impl<F: SomFloat> Lines<F> {
+    const LINE: usize = 64;
+
+    /// `len` zeros.
+    fn zeros(len: usize) -> Lines<F> {
+        let pad = Self::LINE / size_of::<F>();
+        Lines {
+            buf: vec![F::default(); len + pad],
+            len,
+        }
+    }
+
+    fn start(&self) -> usize {
+        let pad = self.buf.len() - self.len;
+        self.buf.as_ptr().align_offset(Self::LINE).min(pad)
+    }
+
+    fn get(&self) -> &[F] {
+        let start = self.start();
+        &self.buf[start..start + self.len]
+    }
+
+    fn get_mut(&mut self) -> &mut [F] {
+        let start = self.start();
+        &mut self.buf[start..start + self.len]
+    }
+}
+
+impl<F: SomFloat> Clone for Lines<F> {
+    fn clone(&self) -> Lines<F> {
+        let mut copy = Lines::zeros(self.len);
+        copy.get_mut().copy_from_slice(self.get());
+        copy
+    }
+}
+
+impl<F: SomFloat> PartialEq for Lines<F> {
+    fn eq(&self, other: &Lines<F>) -> bool {
+        self.get() == other.get()
+    }
+}
+
+impl<F: SomFloat> std::fmt::Debug for Lines<F> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.get().fmt(f)
+    }
 }
 
 /// Neighbourhood range below which the paper's Moore schedule shrinks (see [`Neighbourhood::Moore`]).
@@ -282,10 +344,11 @@ impl<F: SomFloat> Som<F> {
                 i / dim
             )));
         }
-        let mut weights = vec![F::default(); n * dim];
+        let mut weights = Lines::zeros(n * dim);
+        let dimension_major = weights.get_mut();
         for (node, w) in node_major.chunks_exact(dim).enumerate() {
             for (k, &v) in w.iter().enumerate() {
-                weights[k * n + node] = v;
+                dimension_major[k * n + node] = v;
             }
         }
         Ok(Som {
@@ -338,7 +401,7 @@ impl<F: SomFloat> Som<F> {
 
     /// Weight `k` of node `node`.
     pub fn weight(&self, node: usize, k: usize) -> F {
-        self.weights[k * self.len() + node]
+        self.weights.get()[k * self.len() + node]
     }
 
     /// The weight vector of one node.
@@ -352,7 +415,7 @@ impl<F: SomFloat> Som<F> {
         let mut out = vec![F::default(); n * self.dim];
         for k in 0..self.dim {
             for node in 0..n {
-                out[node * self.dim + k] = self.weights[k * n + node];
+                out[node * self.dim + k] = self.weights.get()[k * n + node];
             }
         }
         out
@@ -383,7 +446,7 @@ impl<F: SomFloat> Som<F> {
 
     /// `dist[node] = sum_k c_k (w[node][k] - x_k)^2` for every node.
     fn distances<W: DistanceWeights<F>>(&self, x: &[F], c: W, dist: &mut [F]) {
-        distance_range(&self.weights, self.len(), 0..self.len(), x, c, dist);
+        distance_range(self.weights.get(), self.len(), 0..self.len(), x, c, dist);
     }
 
     /// MiniSom's `train_random`: `steps` times, draw one row of `data` (flat, `n * dim`)
@@ -488,7 +551,8 @@ impl<F: SomFloat> Som<F> {
         let mut gain = vec![F::default(); n];
         let mut dist = vec![F::default(); n];
         let mut current = rng.random_range(0..n_samples);
-        kernel::distance(simd, &self.weights, n, 0..n, sample(current), c, &mut dist);
+        let weights = self.weights.get();
+        kernel::distance(simd, weights, n, 0..n, sample(current), c, &mut dist);
         let mut win = argmin(&dist);
         for t in 0..steps {
             let x = sample(current);
@@ -611,7 +675,7 @@ impl<F: SomFloat> Som<F> {
                 }
                 kernel::fused::<S, F, W, false>(
                     simd,
-                    &mut self.weights,
+                    self.weights.get_mut(),
                     n,
                     0..n,
                     x,
@@ -634,7 +698,7 @@ impl<F: SomFloat> Som<F> {
                 for r in rows.0..=rows.1 {
                     gain[r * ncols + cols.0..=r * ncols + cols.1].fill(lr);
                 }
-                let w = &mut self.weights;
+                let w = self.weights.get_mut();
                 kernel::distance(simd, w, n, 0..lo, next, c, dist);
                 kernel::fused::<S, F, W, true>(simd, w, n, lo..hi, x, gain, next, c, dist);
                 kernel::distance(simd, w, n, hi..n, next, c, dist);
@@ -1079,7 +1143,7 @@ mod tests {
                 if g != 0.0 {
                     let n = rows * cols;
                     for (k, xk) in x.iter().enumerate() {
-                        let w = &mut som.weights[k * n + node];
+                        let w = &mut som.weights.get_mut()[k * n + node];
                         *w += g * (xk - *w);
                     }
                 }
