@@ -11,6 +11,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::HsomeError;
 
+mod kernel;
+
 /// Shape of the neighbourhood function `h` of Eq. 1.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
@@ -154,6 +156,7 @@ pub trait SomFloat:
     + Send
     + Sync
     + 'static
+    + kernel::Lanes
 {
     /// Conversion from `f64` (rounding for `f32`).
     fn from_f64(v: f64) -> Self;
@@ -209,17 +212,81 @@ impl SomFloat for f32 {
 
 /// A rectangular Kohonen map with `rows * cols` nodes of dimension `dim`.
 ///
-/// Weights are stored dimension-major (`k * nodes + node`): one training step then runs, per
-/// block of nodes and per dimension, a straight loop over the block that updates the weights
-/// and accumulates every node's distance to the next sample, with no per-node reduction;
-/// this is what makes the step vectorise (see docs/performance.md). [`Som::node_weights`] and [`Som::to_node_major`] give the usual view.
+/// Weights are stored dimension-major (`k * nodes + node`): a SIMD vector of weights is then
+/// one dimension of consecutive nodes, and one training step runs, per block of such vectors,
+/// down all the dimensions, updating the weights and accumulating every node's distance to
+/// the next sample in registers, with no per-node reduction (the `kernel` module; see
+/// docs/performance.md). [`Som::node_weights`] and [`Som::to_node_major`] give the usual
+/// view.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Som<F: SomFloat = f64> {
     rows: usize,
     cols: usize,
     dim: usize,
-    /// `weights[k * nodes + node]`.
-    weights: Vec<F>,
+    /// `weights.get()[k * nodes + node]`.
+    weights: Lines<F>,
+}
+
+/// A fixed-length buffer whose values start on a 64-byte boundary, a cache line.
+///
+/// A map's rows of weights are then vectors that never straddle two cache lines (for
+/// widths where a row is a whole number of lines, like 12x12): an AVX-512 load or store
+/// across two lines costs about twice one within a line, and an ordinary `Vec` lands on
+/// whatever 16-byte boundary the allocator gives, which changed a Gaussian step by 10 to
+/// 15 % from one build to the next (docs/performance.md, third round). The buffer holds
+/// one line more than it needs and uses the part that starts on a line; the offset is
+/// found from the address (a safe `align_offset`) each time, and a clone finds its own.
+struct Lines<F> {
+    buf: Vec<F>,
+    len: usize,
+}
+
+impl<F: SomFloat> Lines<F> {
+    const LINE: usize = 64;
+
+    /// `len` zeros.
+    fn zeros(len: usize) -> Lines<F> {
+        let pad = Self::LINE / size_of::<F>();
+        Lines {
+            buf: vec![F::default(); len + pad],
+            len,
+        }
+    }
+
+    fn start(&self) -> usize {
+        let pad = self.buf.len() - self.len;
+        self.buf.as_ptr().align_offset(Self::LINE).min(pad)
+    }
+
+    fn get(&self) -> &[F] {
+        let start = self.start();
+        &self.buf[start..start + self.len]
+    }
+
+    fn get_mut(&mut self) -> &mut [F] {
+        let start = self.start();
+        &mut self.buf[start..start + self.len]
+    }
+}
+
+impl<F: SomFloat> Clone for Lines<F> {
+    fn clone(&self) -> Lines<F> {
+        let mut copy = Lines::zeros(self.len);
+        copy.get_mut().copy_from_slice(self.get());
+        copy
+    }
+}
+
+impl<F: SomFloat> PartialEq for Lines<F> {
+    fn eq(&self, other: &Lines<F>) -> bool {
+        self.get() == other.get()
+    }
+}
+
+impl<F: SomFloat> std::fmt::Debug for Lines<F> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.get().fmt(f)
+    }
 }
 
 /// Neighbourhood range below which the paper's Moore schedule shrinks (see [`Neighbourhood::Moore`]).
@@ -277,10 +344,11 @@ impl<F: SomFloat> Som<F> {
                 i / dim
             )));
         }
-        let mut weights = vec![F::default(); n * dim];
+        let mut weights = Lines::zeros(n * dim);
+        let dimension_major = weights.get_mut();
         for (node, w) in node_major.chunks_exact(dim).enumerate() {
             for (k, &v) in w.iter().enumerate() {
-                weights[k * n + node] = v;
+                dimension_major[k * n + node] = v;
             }
         }
         Ok(Som {
@@ -333,7 +401,7 @@ impl<F: SomFloat> Som<F> {
 
     /// Weight `k` of node `node`.
     pub fn weight(&self, node: usize, k: usize) -> F {
-        self.weights[k * self.len() + node]
+        self.weights.get()[k * self.len() + node]
     }
 
     /// The weight vector of one node.
@@ -347,7 +415,7 @@ impl<F: SomFloat> Som<F> {
         let mut out = vec![F::default(); n * self.dim];
         for k in 0..self.dim {
             for node in 0..n {
-                out[node * self.dim + k] = self.weights[k * n + node];
+                out[node * self.dim + k] = self.weights.get()[k * n + node];
             }
         }
         out
@@ -378,7 +446,7 @@ impl<F: SomFloat> Som<F> {
 
     /// `dist[node] = sum_k c_k (w[node][k] - x_k)^2` for every node.
     fn distances<W: DistanceWeights<F>>(&self, x: &[F], c: W, dist: &mut [F]) {
-        distance_range(&self.weights, self.len(), 0..self.len(), x, c, dist);
+        distance_range(self.weights.get(), self.len(), 0..self.len(), x, c, dist);
     }
 
     /// MiniSom's `train_random`: `steps` times, draw one row of `data` (flat, `n * dim`)
@@ -426,40 +494,44 @@ impl<F: SomFloat> Som<F> {
                 "distance weights must be {dim} finite values >= 0"
             )));
         }
+        let arch = pulp::Arch::new();
         match distance_weights {
-            None => self.run(data, steps, schedule, seed, Unweighted::new()),
-            Some(c) => self.run(data, steps, schedule, seed, Weighted::new(c)),
+            None => self.run(arch, data, steps, schedule, seed, Unweighted::new()),
+            Some(c) => self.run(arch, data, steps, schedule, seed, Weighted::new(c)),
         }
         Ok(())
     }
 
-    /// The training loop, compiled for the best instruction set this processor has (AVX-512,
-    /// AVX2 or the baseline, chosen at run time; the numbers are the same on all three).
+    /// The training loop, compiled for AVX-512, AVX2 and the baseline and run with `arch`
+    /// (the best this processor has, but for tests); the numbers are the same on all three.
     ///
     /// The best-matching unit of the next sample is found in the same pass that updates the
     /// weights for the current one: each weight's contribution to the distance is taken
     /// right after its update. The numbers are exactly those of a search after the update.
     fn run<W: DistanceWeights<F>>(
         &mut self,
+        arch: pulp::Arch,
         data: &[F],
         steps: usize,
         schedule: &Schedule,
         seed: u64,
         c: W,
     ) {
-        pulp::Arch::new().dispatch(Training {
+        let op = Training {
             som: self,
             data,
             steps,
             schedule,
             seed,
             c,
-        });
+        };
+        arch.dispatch(op);
     }
 
     #[inline(always)]
-    fn run_inline<W: DistanceWeights<F>>(
+    fn run_inline<S: pulp::Simd, W: DistanceWeights<F>>(
         &mut self,
+        simd: S,
         data: &[F],
         steps: usize,
         schedule: &Schedule,
@@ -479,7 +551,8 @@ impl<F: SomFloat> Som<F> {
         let mut gain = vec![F::default(); n];
         let mut dist = vec![F::default(); n];
         let mut current = rng.random_range(0..n_samples);
-        self.distances(sample(current), c, &mut dist);
+        let weights = self.weights.get();
+        kernel::distance(simd, weights, n, 0..n, sample(current), c, &mut dist);
         let mut win = argmin(&dist);
         for t in 0..steps {
             let x = sample(current);
@@ -493,6 +566,7 @@ impl<F: SomFloat> Som<F> {
             let lr = schedule.learning_rate * f;
             let region = self.neighbourhood(win, f, lr, schedule.neighbourhood, &mut hr, &mut hc);
             self.update_and_search(
+                simd,
                 x,
                 lr,
                 &region,
@@ -577,8 +651,9 @@ impl<F: SomFloat> Som<F> {
     /// as they are, not recomputed); the other rows are only searched.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn update_and_search<W: DistanceWeights<F>>(
+    fn update_and_search<S: pulp::Simd, W: DistanceWeights<F>>(
         &mut self,
+        simd: S,
         x: &[F],
         lr: f64,
         region: &Region,
@@ -598,20 +673,35 @@ impl<F: SomFloat> Som<F> {
                         *g = F::from_f64(g_row * hcol);
                     }
                 }
-                fused_range::<F, W, false>(&mut self.weights, n, 0..n, x, gain, next, c, dist);
+                kernel::fused::<S, F, W, false>(
+                    simd,
+                    self.weights.get_mut(),
+                    n,
+                    0..n,
+                    x,
+                    gain,
+                    next,
+                    c,
+                    dist,
+                );
             }
             Region::Box { rows, cols } => {
-                let (lo, hi) = (rows.0 * ncols, (rows.1 + 1) * ncols);
+                // The fused range is the box's rows widened to whole SIMD vectors (gain 0
+                // where the box is not), so the searched-only ranges are whole vectors too,
+                // save at the map's end.
+                let lanes = kernel::lanes::<S, F>();
+                let lo = rows.0 * ncols / lanes * lanes;
+                let hi = ((rows.1 + 1) * ncols).div_ceil(lanes) * lanes;
+                let hi = hi.min(n);
                 let lr = F::from_f64(lr);
-                for row in gain[lo..hi].chunks_exact_mut(ncols) {
-                    for (col, g) in row.iter_mut().enumerate() {
-                        let inside = (cols.0..=cols.1).contains(&col);
-                        *g = if inside { lr } else { F::default() };
-                    }
+                gain[lo..hi].fill(F::default());
+                for r in rows.0..=rows.1 {
+                    gain[r * ncols + cols.0..=r * ncols + cols.1].fill(lr);
                 }
-                distance_range(&self.weights, n, 0..lo, next, c, dist);
-                fused_range::<F, W, true>(&mut self.weights, n, lo..hi, x, gain, next, c, dist);
-                distance_range(&self.weights, n, hi..n, next, c, dist);
+                let w = self.weights.get_mut();
+                kernel::distance(simd, w, n, 0..lo, next, c, dist);
+                kernel::fused::<S, F, W, true>(simd, w, n, lo..hi, x, gain, next, c, dist);
+                kernel::distance(simd, w, n, hi..n, next, c, dist);
             }
         }
     }
@@ -632,7 +722,7 @@ impl<F: SomFloat, W: DistanceWeights<F>> pulp::WithSimd for Training<'_, F, W> {
     type Output = ();
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
         let Training {
             som,
             data,
@@ -641,12 +731,14 @@ impl<F: SomFloat, W: DistanceWeights<F>> pulp::WithSimd for Training<'_, F, W> {
             seed,
             c,
         } = self;
-        som.run_inline(data, steps, schedule, seed, c);
+        som.run_inline(simd, data, steps, schedule, seed, c);
     }
 }
 
 /// `dist[node] = sum_k c_k (w[k][node] - y_k)^2` for the nodes of `range`: per dimension,
-/// in order, one straight loop over the nodes that adds its term to each node's sum.
+/// in order, one straight loop over the nodes that adds its term to each node's sum. The
+/// plain loop: the baseline instruction set runs it, and the blocked kernels (`kernel`)
+/// leave it the nodes after their last whole vector; they give the same bits.
 #[inline(always)]
 fn distance_range<F: SomFloat, W: DistanceWeights<F>>(
     weights: &[F],
@@ -676,7 +768,8 @@ fn distance_range<F: SomFloat, W: DistanceWeights<F>>(
 
 /// Eq. 1, `w += gain * (x - w)`, then `dist[node]` to `y` as in [`distance_range`], for the
 /// nodes of `range`. With `SKIP_ZERO`, a node whose gain is 0 keeps its weights exactly
-/// (rather than `w + 0`, which turns a weight of -0 into +0).
+/// (rather than `w + 0`, which turns a weight of -0 into +0). The plain loop, like
+/// [`distance_range`].
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn fused_range<F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool>(
@@ -781,6 +874,8 @@ impl<F: SomFloat> Tiny<F> {
 trait DistanceWeights<F: SomFloat>: Copy {
     fn get(&self, k: usize) -> F;
     fn term(&self, ck: F, e: F) -> F;
+    /// [`DistanceWeights::term`] lane by lane.
+    fn term_v<S: pulp::Simd>(&self, simd: S, ck: F::V<S>, e: F::V<S>) -> F::V<S>;
     fn tiny(&self) -> Tiny<F>;
     /// Whether the sample value `y` can leave a difference `w - y` tiny: only then is a
     /// dimension's loop run with [`Tiny::squash`] (an extra compare a term, which a map
@@ -810,6 +905,10 @@ impl<F: SomFloat> DistanceWeights<F> for Unweighted<F> {
         e * e
     }
     #[inline(always)]
+    fn term_v<S: pulp::Simd>(&self, simd: S, _ck: F::V<S>, e: F::V<S>) -> F::V<S> {
+        F::v_mul(simd, e, e)
+    }
+    #[inline(always)]
     fn tiny(&self) -> Tiny<F> {
         self.0
     }
@@ -835,6 +934,10 @@ impl<F: SomFloat> DistanceWeights<F> for Weighted<'_, F> {
         ck * e * e
     }
     #[inline(always)]
+    fn term_v<S: pulp::Simd>(&self, simd: S, ck: F::V<S>, e: F::V<S>) -> F::V<S> {
+        F::v_mul(simd, F::v_mul(simd, ck, e), e)
+    }
+    #[inline(always)]
     fn tiny(&self) -> Tiny<F> {
         self.1
     }
@@ -856,8 +959,22 @@ fn argmin<F: SomFloat>(values: &[F]) -> usize {
             };
         }
     }
-    let mut min = values[0];
-    for &v in lanes.iter().chain(tail) {
+    // The lanes' minimum by halving, which vectorises (a scalar pass over the 16 lanes was
+    // a chain of dependent compares, a tenth of a Moore step). A minimum is exact, so any
+    // order gives the same value.
+    let mut width = LANES;
+    while width > 1 {
+        width /= 2;
+        for i in 0..width {
+            lanes[i] = if lanes[i + width] < lanes[i] {
+                lanes[i + width]
+            } else {
+                lanes[i]
+            };
+        }
+    }
+    let mut min = lanes[0];
+    for &v in tail {
         if v < min {
             min = v;
         }
@@ -925,6 +1042,7 @@ mod tests {
         let mut gain = vec![0.0; som.len()];
         let mut dist = vec![0.0; som.len()];
         som.update_and_search(
+            pulp::Scalar::new(),
             x,
             lr,
             &region,
@@ -1025,7 +1143,7 @@ mod tests {
                 if g != 0.0 {
                     let n = rows * cols;
                     for (k, xk) in x.iter().enumerate() {
-                        let w = &mut som.weights[k * n + node];
+                        let w = &mut som.weights.get_mut()[k * n + node];
                         *w += g * (xk - *w);
                     }
                 }
@@ -1069,7 +1187,7 @@ mod tests {
     }
 
     /// Values across the whole exponent range, subnormals, zeros of both signs included.
-    fn awkward(rng: &mut ChaCha8Rng) -> f64 {
+    pub(super) fn awkward(rng: &mut ChaCha8Rng) -> f64 {
         let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
         match rng.random_range(0..6) {
             0 => sign * 0.0,
@@ -1115,6 +1233,88 @@ mod tests {
                 }
             }
             assert_eq!(bits(&fast), bits(&plain), "plain, round {round}");
+        }
+    }
+
+    /// Every instruction set this processor has, the baseline (the plain loops) first.
+    #[cfg(target_arch = "x86_64")]
+    pub(super) fn arches() -> Vec<pulp::Arch> {
+        let mut all = vec![pulp::Arch::Scalar];
+        all.extend(pulp::x86::V3::try_new().map(pulp::Arch::V3));
+        all.extend(pulp::x86::V4::try_new().map(pulp::Arch::V4));
+        all
+    }
+
+    /// Samples with many exact zeros and values near the subnormal range in half of the
+    /// dimensions, so nodes decay towards 0 and the tiny-term rule is exercised.
+    #[cfg(target_arch = "x86_64")]
+    fn sparse_data<F: SomFloat>(samples: usize, dim: usize, seed: u64) -> Vec<F> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        (0..samples * dim)
+            .map(|i| {
+                let v: f64 = rng.random();
+                F::from_f64(match (i % dim) % 2 {
+                    0 => v,
+                    _ if v < 0.7 => 0.0,
+                    _ => v * 1e-30,
+                })
+            })
+            .collect()
+    }
+
+    /// The bits of maps trained under every instruction set, for one case.
+    #[cfg(target_arch = "x86_64")]
+    fn bits_per_arch<F: SomFloat>(
+        (rows, cols, dim): (usize, usize, usize),
+        steps: usize,
+        schedule: &Schedule,
+        weighted: bool,
+    ) -> Vec<Vec<u64>> {
+        let data = sparse_data::<F>(60, dim, 4);
+        let c: Vec<F> = (0..dim)
+            .map(|k| F::from_f64(0.5 + 0.25 * k as f64))
+            .collect();
+        arches()
+            .into_iter()
+            .map(|arch| {
+                let mut som = Som::<F>::new(rows, cols, dim, 3).unwrap();
+                if weighted {
+                    som.run(arch, &data, steps, schedule, 5, Weighted::new(&c));
+                } else {
+                    som.run(arch, &data, steps, schedule, 5, Unweighted::new());
+                }
+                som.to_node_major()
+                    .iter()
+                    .map(|w| w.to_f64().to_bits())
+                    .collect()
+            })
+            .collect()
+    }
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn every_instruction_set_trains_the_same_bits() {
+        let bubble = Schedule {
+            learning_rate: 0.7,
+            neighbourhood: Neighbourhood::Bubble { sigma: 2.5 },
+            decay: Decay::Linear,
+        };
+        let gaussian = Schedule::minisom_gaussian(0.5, 3.0);
+        // Map sizes that leave every kind of remainder: blocks of 4, 2 and 1 vectors, and
+        // nodes for the plain loops; 1x1 has no vector at all.
+        for shape in [(12, 12, 30), (5, 7, 13), (3, 11, 5), (1, 1, 3), (9, 13, 4)] {
+            for (schedule, weighted) in [
+                (Schedule::paper(), true),
+                (Schedule::paper(), false),
+                (gaussian, false),
+                (bubble, true),
+            ] {
+                let what = format!("{shape:?} {schedule:?} weighted {weighted}");
+                let all = bits_per_arch::<f64>(shape, 400, &schedule, weighted);
+                assert!(all.iter().all(|b| *b == all[0]), "f64 {what}");
+                let all = bits_per_arch::<f32>(shape, 400, &schedule, weighted);
+                assert!(all.iter().all(|b| *b == all[0]), "f32 {what}");
+            }
         }
     }
 
