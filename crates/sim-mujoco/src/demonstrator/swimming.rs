@@ -66,6 +66,9 @@ pub struct SwimTeacher {
     /// Whole periods discarded at the start of each swim, while the body gets up to speed
     /// from rest with a straight spine.
     pub warmup_periods: usize,
+    /// Over what the chosen chunks are spread: their initial proximity difference (the
+    /// paper's, the default) or every value of their initial observation.
+    pub spread: Spread,
     /// The oscillator. Its control step must be the world's control period.
     #[serde(skip)]
     pub cpg: CpgParams,
@@ -81,9 +84,25 @@ impl Default for SwimTeacher {
             phase_offset: 0,
             include_clear: true,
             warmup_periods: 2,
+            spread: Spread::Difference,
             cpg: CpgParams::default(),
         }
     }
+}
+
+/// Over what the chosen chunks are spread ([`SwimTeacher::spread`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Spread {
+    /// The paper's: evenly over the range of the initial proximity difference.
+    #[default]
+    Difference,
+    /// Every value of the initial observation that varies (with the eyes' mean: the
+    /// difference and the mean), each scaled by its observed range: the clear-water chunk
+    /// first (with `include_clear`), then each time the candidate farthest from all chosen
+    /// ones. With the difference alone, a head-on approach to a wall (both eyes near, the
+    /// difference near 0) has no chunk of its own.
+    Observation,
 }
 
 /// One control step of the log.
@@ -278,7 +297,23 @@ impl SwimTeacher {
                 .then(a.2.cmp(&b.2))
         });
         let candidates: Vec<(f64, usize)> = keyed.into_iter().map(|(o, _, f)| (o, f)).collect();
-        let chosen = spread(&candidates, self.count, self.include_clear.then_some(0.0));
+        let chosen = match self.spread {
+            Spread::Difference => {
+                spread(&candidates, self.count, self.include_clear.then_some(0.0))
+            }
+            Spread::Observation => {
+                let points: Vec<&[f64]> = candidates
+                    .iter()
+                    .map(|&(_, first)| log[first].observation.as_slice())
+                    .collect();
+                let clear = world.clear_observation();
+                spread_farthest(
+                    &points,
+                    self.count,
+                    self.include_clear.then_some(&clear[..]),
+                )
+            }
+        };
         let chunks = chosen
             .into_iter()
             .map(|i| {
@@ -386,9 +421,95 @@ fn spread(sorted: &[(f64, usize)], count: usize, pin: Option<f64>) -> Vec<usize>
     out
 }
 
+/// Indices into `points` of `count` distinct points spread over their range by farthest-point
+/// sampling, ascending: first the point nearest to `start` (the first point without it), then
+/// each time the point whose nearest chosen point is farthest, every coordinate scaled by its
+/// range (a coordinate that never varies counts for nothing). Ties go to the lower index.
+/// `count <= points.len()`.
+fn spread_farthest(points: &[&[f64]], count: usize, start: Option<&[f64]>) -> Vec<usize> {
+    let dim = points.first().map_or(0, |p| p.len());
+    let scale: Vec<f64> = (0..dim)
+        .map(|k| {
+            let (lo, hi) = points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(p[k]), hi.max(p[k]))
+                });
+            if hi > lo { 1.0 / (hi - lo) } else { 0.0 }
+        })
+        .collect();
+    let distance = |a: &[f64], b: &[f64]| -> f64 {
+        (0..dim)
+            .map(|k| ((a[k] - b[k]) * scale[k]).powi(2))
+            .sum::<f64>()
+    };
+    let first = start.map_or(0, |s| {
+        (0..points.len())
+            .min_by(|&a, &b| distance(points[a], s).total_cmp(&distance(points[b], s)))
+            .unwrap_or(0)
+    });
+    let mut nearest: Vec<f64> = points.iter().map(|p| distance(p, points[first])).collect();
+    let mut out = vec![first];
+    nearest[first] = f64::NEG_INFINITY;
+    while out.len() < count.min(points.len()) {
+        // The first of the farthest: `max_by` would keep the last of equal ones.
+        let mut best = 0;
+        for i in 1..points.len() {
+            if nearest[i] > nearest[best] {
+                best = i;
+            }
+        }
+        out.push(best);
+        nearest[best] = f64::NEG_INFINITY;
+        for (i, p) in points.iter().enumerate() {
+            if nearest[i] > f64::NEG_INFINITY {
+                nearest[i] = nearest[i].min(distance(p, points[best]));
+            }
+        }
+    }
+    out.sort_unstable();
+    out
+}
+
 #[cfg(test)]
 mod tests {
-    use super::spread;
+    use super::{spread, spread_farthest};
+
+    #[test]
+    fn farthest_spread_starts_at_clear_water_and_covers_both_values() {
+        // (difference, swim flag, mean): clear water (0, 1, 0.7) is most of the log; a
+        // head-on approach (0, 1, 0.1) has the clear water's difference.
+        let points: Vec<[f64; 3]> = vec![
+            [0.0, 1.0, 0.7],
+            [0.0, 1.0, 0.7],
+            [-0.4, 1.0, 0.5],
+            [0.01, 1.0, 0.1],
+            [0.4, 1.0, 0.5],
+            [0.0, 1.0, 0.69],
+        ];
+        let refs: Vec<&[f64]> = points.iter().map(|p| p.as_slice()).collect();
+        assert_eq!(spread_farthest(&refs, 1, Some(&[0.0, 1.0, 0.7])), vec![0]);
+        // The head-on approach is farthest from clear water, then the two sides.
+        assert_eq!(
+            spread_farthest(&refs, 4, Some(&[0.0, 1.0, 0.7])),
+            vec![0, 2, 3, 4]
+        );
+        // Three: clear water, the head-on approach, then the first of the two equally far
+        // sides. By the difference alone three are clear water and the two sides.
+        assert_eq!(
+            spread_farthest(&refs, 3, Some(&[0.0, 1.0, 0.7])),
+            vec![0, 2, 3]
+        );
+        let mut by_difference: Vec<(f64, usize)> = points.iter().map(|p| p[0]).zip(0..).collect();
+        by_difference.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let picked: Vec<usize> = spread(&by_difference, 3, Some(0.0))
+            .into_iter()
+            .map(|i| by_difference[i].1)
+            .collect();
+        assert_eq!(picked, vec![2, 0, 4]);
+        // Without a start, the first point starts; every point is taken once.
+        assert_eq!(spread_farthest(&refs, 6, None), vec![0, 1, 2, 3, 4, 5]);
+    }
 
     #[test]
     fn spread_takes_both_ends_and_evenly_spaced_values_between() {

@@ -297,6 +297,20 @@ impl SalamanderWorld {
         self.observation.channels()
     }
 
+    /// The observation of eye readings `left` and `right` (m) while swimming or not.
+    pub fn observation_of(&self, left: f64, right: f64, swimming: bool) -> Vec<f64> {
+        let mut o = vec![right - left, f64::from(u8::from(swimming))];
+        if self.observation == Observation::DifferenceAndMean {
+            o.push(0.5 * (left + right));
+        }
+        o
+    }
+
+    /// The observation of a swimmer in clear water: neither eye sees anything.
+    pub fn clear_observation(&self) -> Vec<f64> {
+        self.observation_of(EYE_RANGE, EYE_RANGE, true)
+    }
+
     /// Reads each eye from `rays` rays: 1 (its axis only) or all the model has (Webots's
     /// weighted average over its cone, [`EYE_RAYS`] in the committed model).
     pub fn with_eye_rays(mut self, rays: usize) -> Result<Self, SimError> {
@@ -605,11 +619,7 @@ impl World for SalamanderTrial<'_> {
 
     fn observe(&self) -> Vec<f64> {
         let (l, r) = self.eyes();
-        let mut o = vec![r - l, f64::from(u8::from(self.swimming))];
-        if self.world.observation == Observation::DifferenceAndMean {
-            o.push(0.5 * (l + r));
-        }
-        o
+        self.world.observation_of(l, r, self.swimming)
     }
 
     /// Targets beyond the joint limits are clamped to them, as Webots's controller does.
