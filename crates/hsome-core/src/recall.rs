@@ -294,11 +294,8 @@ pub struct Recall<'h> {
     /// Position of every bottom node in `occupied` (`u32::MAX` for the others).
     occupied_index: Vec<u32>,
     tiny: crate::som::Tiny<f64>,
-    im: Vec<f64>,
-    hm: Vec<f64>,
     /// DR of every bottom node at the last step (the hierarchy's own DR for `Global`).
     dr: Vec<f64>,
-    ap: Vec<f64>,
     /// With `Successors { radius > 0 }`: the occupied nodes within the radius of each node.
     near: Vec<Vec<u32>>,
     /// The candidates the reward counts for at this step, and a stamp per node to collect
@@ -327,6 +324,8 @@ struct Last {
     period_step: usize,
     reprimed: bool,
     winner: usize,
+    /// The winner's position in `occupied` (its IM, HM and AP in `c_im`, `c_hm`, `c_ap`).
+    candidate: usize,
     activation_potential: f64,
 }
 
@@ -366,10 +365,7 @@ impl<'h> Recall<'h> {
                 index
             },
             tiny: crate::som::Tiny::new(1.0),
-            im: vec![0.0; n0],
-            hm: vec![0.0; n0],
             dr: hierarchy.dr.clone(),
-            ap: vec![0.0; n0],
             near: match cfg.reward {
                 RewardScope::Successors { radius } if radius > 0.0 => neighbours(hierarchy, radius),
                 _ => Vec::new(),
@@ -419,13 +415,13 @@ impl<'h> Recall<'h> {
     }
 
     /// IM of every bottom node at the last step (0 for nodes that are not candidates).
-    pub fn input_match(&self) -> &[f64] {
-        &self.im
+    pub fn input_match(&self) -> Vec<f64> {
+        self.every_node(&self.c_im)
     }
 
     /// HM of every bottom node at the last step (0 for nodes that are not candidates).
-    pub fn historical_match(&self) -> &[f64] {
-        &self.hm
+    pub fn historical_match(&self) -> Vec<f64> {
+        self.every_node(&self.c_hm)
     }
 
     /// DR of every bottom node at the last step (0 for nodes that are not candidates; with
@@ -435,8 +431,19 @@ impl<'h> Recall<'h> {
     }
 
     /// AP of every bottom node at the last step (0 for nodes that are not candidates).
-    pub fn activation_potential(&self) -> &[f64] {
-        &self.ap
+    pub fn activation_potential(&self) -> Vec<f64> {
+        self.every_node(&self.c_ap)
+    }
+
+    /// A per-candidate vector spread over every bottom node, 0 where there is no candidate.
+    /// Built on request rather than at each step: a step then writes only the candidates'
+    /// values (the scatter cost a sixth of a step, docs/performance.md).
+    fn every_node(&self, per_candidate: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.h.level_shape(0).nodes()];
+        for (&j, &v) in self.h.occupied.iter().zip(per_candidate) {
+            out[j] = v;
+        }
+        out
     }
 
     /// Latest winner of every level (index 0 = bottom), `None` where none since the reset.
@@ -497,7 +504,7 @@ impl<'h> Recall<'h> {
                 }
             }
         }
-        let (winner, best) = self.select_and_activate();
+        let (winner, candidate, best) = self.select_and_activate();
 
         let action = h.node_action(winner);
         let expected = h.node_observation(winner);
@@ -513,6 +520,7 @@ impl<'h> Recall<'h> {
             period_step: self.period_step,
             reprimed,
             winner,
+            candidate,
             activation_potential: best,
         });
         self.step += 1;
@@ -522,9 +530,9 @@ impl<'h> Recall<'h> {
     }
 
     /// Scores every occupied node against the scaled observation and the STM (IM, HM, DR,
-    /// AP), fills the full vectors and activates the winner in the STM; returns the winner
-    /// and its AP.
-    fn select_and_activate(&mut self) -> (usize, f64) {
+    /// AP) and activates the winner in the STM; returns the winner, its position among the
+    /// candidates and its AP.
+    fn select_and_activate(&mut self) -> (usize, usize, f64) {
         let h = self.h;
         self.input_match_pass();
         self.historical_match_pass();
@@ -544,11 +552,6 @@ impl<'h> Recall<'h> {
         let best_i = first_max(&self.c_ap);
         let winner = h.occupied[best_i];
         let best = self.c_ap[best_i];
-        for (i, &j) in h.occupied.iter().enumerate() {
-            self.im[j] = self.c_im[i];
-            self.hm[j] = self.c_hm[i];
-            self.ap[j] = self.c_ap[i];
-        }
 
         let support = &self.support;
         self.memory
@@ -557,7 +560,7 @@ impl<'h> Recall<'h> {
                 Ok(best_match(h, l, window, support.map(Vec::as_slice)))
             })
             .unwrap_or_else(|never| match never {});
-        (winner, best)
+        (winner, best_i, best)
     }
 
     /// The view of the latest step again, as a shared borrow (so it can be held while the
@@ -574,8 +577,8 @@ impl<'h> Recall<'h> {
             command: &self.command,
             action: h.node_action(winner),
             expected_observation: h.node_observation(winner),
-            input_match: self.im[winner],
-            historical_match: self.hm[winner],
+            input_match: self.c_im[last.candidate],
+            historical_match: self.c_hm[last.candidate],
             discounted_reward: self.dr[winner],
             activation_potential: last.activation_potential,
             level_winners: &self.memory.winners,

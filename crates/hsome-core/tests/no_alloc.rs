@@ -46,7 +46,7 @@ fn recall_steps_do_not_allocate() {
         let v = recall.step(o).unwrap();
         checksum += v.winner + v.level_winners.iter().flatten().sum::<usize>();
         let again = recall.last_step().unwrap();
-        checksum += again.winner + recall.activation_potential().len();
+        checksum += again.winner + usize::from(again.activation_potential > 0.0);
         checksum += recall.discounted_reward().len();
     }
     let stats = region.change();

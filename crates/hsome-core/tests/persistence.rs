@@ -37,8 +37,8 @@ fn trace(h: &Hierarchy, start: i64) -> Vec<Vec<f64>> {
         ];
         row.extend(v.level_winners.iter().map(|w| w.map_or(-1.0, |w| w as f64)));
         o += v.command[0].round();
-        row.extend_from_slice(recall.activation_potential());
-        row.extend_from_slice(recall.historical_match());
+        row.extend(recall.activation_potential());
+        row.extend(recall.historical_match());
         out.push(row);
     }
     out
