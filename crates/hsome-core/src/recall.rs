@@ -771,7 +771,9 @@ impl pulp::WithSimd for InputMatch<'_> {
 /// `obs`, `m` nodes) to `y`, in exactly the order of `som::squared_distance(node, y)`: four
 /// partial sums over the whole chunks of four dimensions (`partial`, sum `a` of node `i` at
 /// `a * m + i`), then `((s0 + s1) + (s2 + s3)) + tail`. One dimension at a time over all
-/// nodes, so every operation runs down contiguous lanes.
+/// nodes, so every operation runs down contiguous lanes. Each sum's first term is stored
+/// rather than added to a zeroed buffer (`+0 + t` is `t` for every `t >= +0`, so the bits
+/// are the same), which saves clearing `partial` and `out` at every step.
 #[inline(always)]
 fn occupied_distances(
     obs: &[f64],
@@ -782,34 +784,65 @@ fn occupied_distances(
     out: &mut [f64],
 ) {
     let whole = y.len() / 4 * 4;
-    partial.fill(0.0);
-    out.fill(0.0);
     for (k, &yk) in y.iter().enumerate() {
         let w = &obs[k * m..(k + 1) * m];
-        let sum = if k < whole {
-            &mut partial[(k % 4) * m..(k % 4 + 1) * m]
+        let (sum, first) = if k < whole {
+            (&mut partial[(k % 4) * m..(k % 4 + 1) * m], k < 4)
         } else {
-            &mut *out
+            (&mut *out, k == whole)
         };
         // See `som::Tiny`: a scaled observation of exactly 0 against a node whose weight
-        // decayed into the subnormal range would otherwise cost an assist per square.
-        if yk.abs() < <f64 as crate::som::SomFloat>::SMALL {
-            for (s, &w) in sum.iter_mut().zip(w) {
-                let e = tiny.squash(w - yk, *s);
-                *s += e * e;
+        // decayed into the subnormal range would otherwise cost an assist per square. The
+        // first term's sum so far is +0.
+        let small = yk.abs() < <f64 as crate::som::SomFloat>::SMALL;
+        match (small, first) {
+            (true, true) => {
+                for (s, &w) in sum.iter_mut().zip(w) {
+                    let e = tiny.squash(w - yk, 0.0);
+                    *s = e * e;
+                }
             }
-        } else {
-            for (s, &w) in sum.iter_mut().zip(w) {
-                let e = w - yk;
-                *s += e * e;
+            (true, false) => {
+                for (s, &w) in sum.iter_mut().zip(w) {
+                    let e = tiny.squash(w - yk, *s);
+                    *s += e * e;
+                }
+            }
+            (false, true) => {
+                for (s, &w) in sum.iter_mut().zip(w) {
+                    let e = w - yk;
+                    *s = e * e;
+                }
+            }
+            (false, false) => {
+                for (s, &w) in sum.iter_mut().zip(w) {
+                    let e = w - yk;
+                    *s += e * e;
+                }
             }
         }
     }
     let (p01, p23) = partial.split_at(2 * m);
     let (p0, p1) = p01.split_at(m);
     let (p2, p3) = p23.split_at(m);
-    for (i, o) in out.iter_mut().enumerate() {
-        *o = (((p0[i] + p1[i]) + (p2[i] + p3[i])) + *o).sqrt();
+    match (whole > 0, y.len() > whole) {
+        (true, true) => {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = (((p0[i] + p1[i]) + (p2[i] + p3[i])) + *o).sqrt();
+            }
+        }
+        (true, false) => {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = ((p0[i] + p1[i]) + (p2[i] + p3[i])).sqrt();
+            }
+        }
+        (false, true) => {
+            for o in out.iter_mut() {
+                *o = o.sqrt();
+            }
+        }
+        // No dimension at all: every node is at distance 0.
+        (false, false) => out.fill(0.0),
     }
 }
 
@@ -902,7 +935,7 @@ mod tests {
             2 => f64::from_bits(rng.random_range(1u64 << 52..600u64 << 52)),
             _ => rng.random::<f64>(),
         };
-        for dim in 1..=11 {
+        for dim in 0..=11 {
             let m = 13;
             let nodes: Vec<Vec<f64>> = (0..m)
                 .map(|_| (0..dim).map(|_| value(&mut rng)).collect())
@@ -911,8 +944,9 @@ mod tests {
             let obs: Vec<f64> = (0..dim)
                 .flat_map(|k| nodes.iter().map(move |w| w[k]))
                 .collect();
-            let mut partial = vec![0.0; 4 * m];
-            let mut out = vec![0.0; m];
+            // Whatever the buffers held before: each sum starts with its first term.
+            let mut partial = vec![f64::NAN; 4 * m];
+            let mut out = vec![f64::NAN; m];
             occupied_distances(
                 &obs,
                 m,
