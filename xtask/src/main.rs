@@ -294,6 +294,7 @@ fn bench_peers(args: &[OsString]) -> Result<ExitCode> {
     let hsome = root.join("target/release/hsome");
     let script = root.join("xtask/peers/minisom_bench.py");
     let mut figures: [Vec<f64>; 3] = Default::default();
+    let mut kernels = None;
     for round in 1..=rounds {
         eprintln!("xtask: round {round} of {rounds}");
         for (i, precision) in ["f64", "f32"].iter().enumerate() {
@@ -301,15 +302,24 @@ fn bench_peers(args: &[OsString]) -> Result<ExitCode> {
             with_mujoco(&mujoco, &mut bench);
             bench.args(["bench", "som"]).args(PEER_WORK);
             bench.args(["--lr", "0.5", "--precision", precision]);
-            figures[i].push(steps_per_second(&mut bench, "hsome bench som")?);
+            let (speed, text) = steps_per_second(&mut bench, "hsome bench som")?;
+            figures[i].push(speed);
+            kernels = kernels.or_else(|| {
+                text.lines()
+                    .find_map(|l| l.strip_prefix("kernels: "))
+                    .map(str::to_owned)
+            });
         }
         let mut peer = Command::new(&python);
         peer.arg(&script);
-        figures[2].push(steps_per_second(&mut peer, "minisom_bench.py")?);
+        figures[2].push(steps_per_second(&mut peer, "minisom_bench.py")?.0);
     }
     let [f64s, f32s, minisom] = figures.map(|mut v| median(&mut v));
     println!("work: 12x12 map, dimension 30, gaussian sigma 3, learning rate 0.5, 100000 steps");
-    println!("median of {rounds} rounds, run in turn on this machine:");
+    println!(
+        "median of {rounds} rounds, run in turn on this machine (hsome's kernels: {}):",
+        kernels.as_deref().unwrap_or("not reported")
+    );
     println!(
         "  hsome f64      {f64s:>12.0} steps/s  {:>7.3} us/step",
         1e6 / f64s
@@ -359,8 +369,9 @@ fn peer_python(root: &Path) -> Result<PathBuf> {
     Ok(python)
 }
 
-/// Runs `command` and reads the number before the first ` steps/s` it prints.
-fn steps_per_second(command: &mut Command, what: &str) -> Result<f64> {
+/// Runs `command` and reads the number before the first ` steps/s` it prints; returns it
+/// with everything it printed.
+fn steps_per_second(command: &mut Command, what: &str) -> Result<(f64, String)> {
     let out = command
         .output()
         .with_context(|| format!("could not start {what}"))?;
@@ -372,11 +383,13 @@ fn steps_per_second(command: &mut Command, what: &str) -> Result<f64> {
             String::from_utf8_lossy(&out.stderr)
         );
     }
-    text.split(" steps/s")
+    let speed = text
+        .split(" steps/s")
         .next()
         .and_then(|head| head.split_whitespace().last())
         .and_then(|n| n.parse().ok())
-        .with_context(|| format!("{what} printed no `<number> steps/s`: {text}"))
+        .with_context(|| format!("{what} printed no `<number> steps/s`: {text}"))?;
+    Ok((speed, text.into_owned()))
 }
 
 fn median(values: &mut [f64]) -> f64 {

@@ -66,7 +66,7 @@ pub use io::FORMAT_VERSION;
 pub use recall::{
     HistoricalMatch, Recall, RecallConfig, ReprimeEntry, RewardScope, SelectionWeights, StepView,
 };
-pub use som::{Decay, Neighbourhood, Schedule, Som, SomFloat};
+pub use som::{Decay, Neighbourhood, Schedule, Som, SomFloat, instruction_set};
 pub use stm::{MAX_STM_CAPACITY, Stm};
 
 #[cfg(test)]

@@ -210,6 +210,25 @@ impl SomFloat for f32 {
     }
 }
 
+/// The vector instruction set the SOM's and the recall's kernels run on this processor,
+/// chosen at run time: `"avx512"` (x86-64-v4), `"avx2"` (x86-64-v3: AVX2 and FMA) or
+/// `"baseline"` (plain loops). Every set gives the same bits; only the speed differs, so a
+/// timing is attributable to a machine only with it (`provenance.json`, `hsome bench som`).
+pub fn instruction_set() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    {
+        match pulp::Arch::new() {
+            pulp::Arch::V4(_) => "avx512",
+            pulp::Arch::V3(_) => "avx2",
+            _ => "baseline",
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        "baseline"
+    }
+}
+
 /// A rectangular Kohonen map with `rows * cols` nodes of dimension `dim`.
 ///
 /// Weights are stored dimension-major (`k * nodes + node`): a SIMD vector of weights is then
@@ -1017,6 +1036,22 @@ pub(crate) fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn the_reported_instruction_set_is_one_the_processor_has() {
+        let set = instruction_set();
+        match set {
+            "avx512" => assert!(std::arch::is_x86_feature_detected!("avx512f")),
+            "avx2" => {
+                assert!(std::arch::is_x86_feature_detected!("avx2"));
+                assert!(std::arch::is_x86_feature_detected!("fma"));
+            }
+            // Which features a wider set needs is pulp's detection, not asserted here.
+            "baseline" => {}
+            other => panic!("unknown instruction set {other}"),
+        }
+    }
 
     #[test]
     fn winner_is_nearest_node_with_lowest_index_on_ties() {

@@ -132,6 +132,18 @@ impl SomBench {
     }
 }
 
+/// The instruction set HSOME's kernels run here and the processor, for a figure's reader:
+/// `avx2 on AMD EPYC`.
+pub fn kernels() -> String {
+    format!(
+        "{} on {}",
+        hsome_core::instruction_set(),
+        crate::provenance::cpu_model()
+            .as_deref()
+            .unwrap_or("an unnamed processor")
+    )
+}
+
 /// `hsome bench sim`: each world's simulation speed, single-threaded, under its typical load.
 pub fn sim(seconds: f64) -> Result<Vec<sim_mujoco::speed::SimSpeed>> {
     let tapping =

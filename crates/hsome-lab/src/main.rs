@@ -423,6 +423,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 run.dim,
                 speed.seconds
             );
+            println!("kernels: {}", bench::kernels());
             Ok(())
         }
         Command::Bench(BenchCommand::Scale {

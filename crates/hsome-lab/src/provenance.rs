@@ -33,6 +33,8 @@ pub(crate) struct Host {
     pub cpu: Option<String>,
     /// Hardware threads the system offers this process.
     pub cores: usize,
+    /// The vector instruction set HSOME's kernels use here (`hsome_core::instruction_set`).
+    pub simd: &'static str,
     pub os: &'static str,
     pub arch: &'static str,
 }
@@ -53,6 +55,7 @@ impl Provenance {
             host: Host {
                 cpu: cpu_model(),
                 cores: std::thread::available_parallelism().map_or(1, usize::from),
+                simd: hsome_core::instruction_set(),
                 os: std::env::consts::OS,
                 arch: std::env::consts::ARCH,
             },
@@ -62,7 +65,8 @@ impl Provenance {
     }
 }
 
-fn cpu_model() -> Option<String> {
+/// The processor's model name from `/proc/cpuinfo`, where the system has one.
+pub(crate) fn cpu_model() -> Option<String> {
     let info = std::fs::read_to_string("/proc/cpuinfo").ok()?;
     info.lines()
         .find_map(|l| l.strip_prefix("model name")?.split_once(':'))

@@ -43,6 +43,10 @@ fn a_copied_scenario_runs_and_its_run_folder_reproduces_itself() {
     assert_eq!(provenance["mujoco"], "3.17.0", "{provenance}");
     assert_eq!(provenance["command_line"][1], "experiment", "{provenance}");
     assert!(provenance["threads"].as_u64().unwrap() >= 1, "{provenance}");
+    assert!(
+        ["avx512", "avx2", "baseline"].contains(&provenance["host"]["simd"].as_str().unwrap()),
+        "{provenance}"
+    );
     let commit = &provenance["git_commit"];
     assert!(
         commit.is_null() || commit.as_str().unwrap().len() == 40,
