@@ -771,9 +771,9 @@ impl pulp::WithSimd for InputMatch<'_> {
 /// `obs`, `m` nodes) to `y`, in exactly the order of `som::squared_distance(node, y)`: four
 /// partial sums over the whole chunks of four dimensions (`partial`, sum `a` of node `i` at
 /// `a * m + i`), then `((s0 + s1) + (s2 + s3)) + tail`. One dimension at a time over all
-/// nodes, so every operation runs down contiguous lanes. Each sum's first term is stored
-/// rather than added to a zeroed buffer (`+0 + t` is `t` for every `t >= +0`, so the bits
-/// are the same), which saves clearing `partial` and `out` at every step.
+/// nodes, so every operation runs down contiguous lanes. Each sum's first term is added to
+/// a literal +0 rather than to a cleared buffer (the same bits), and a sum that does not
+/// exist counts as +0, which saves clearing `partial` and `out` at every step.
 #[inline(always)]
 fn occupied_distances(
     obs: &[f64],
@@ -792,57 +792,30 @@ fn occupied_distances(
             (&mut *out, k == whole)
         };
         // See `som::Tiny`: a scaled observation of exactly 0 against a node whose weight
-        // decayed into the subnormal range would otherwise cost an assist per square. The
-        // first term's sum so far is +0.
+        // decayed into the subnormal range would otherwise cost an assist per square. Both
+        // conditions are the same for the whole loop, which the compiler unswitches.
         let small = yk.abs() < <f64 as crate::som::SomFloat>::SMALL;
-        match (small, first) {
-            (true, true) => {
-                for (s, &w) in sum.iter_mut().zip(w) {
-                    let e = tiny.squash(w - yk, 0.0);
-                    *s = e * e;
-                }
-            }
-            (true, false) => {
-                for (s, &w) in sum.iter_mut().zip(w) {
-                    let e = tiny.squash(w - yk, *s);
-                    *s += e * e;
-                }
-            }
-            (false, true) => {
-                for (s, &w) in sum.iter_mut().zip(w) {
-                    let e = w - yk;
-                    *s = e * e;
-                }
-            }
-            (false, false) => {
-                for (s, &w) in sum.iter_mut().zip(w) {
-                    let e = w - yk;
-                    *s += e * e;
-                }
-            }
+        for (s, &w) in sum.iter_mut().zip(w) {
+            let so_far = if first { 0.0 } else { *s };
+            let e = if small {
+                tiny.squash(w - yk, so_far)
+            } else {
+                w - yk
+            };
+            *s = so_far + e * e;
         }
     }
     let (p01, p23) = partial.split_at(2 * m);
     let (p0, p1) = p01.split_at(m);
     let (p2, p3) = p23.split_at(m);
-    match (whole > 0, y.len() > whole) {
-        (true, true) => {
-            for (i, o) in out.iter_mut().enumerate() {
-                *o = (((p0[i] + p1[i]) + (p2[i] + p3[i])) + *o).sqrt();
-            }
-        }
-        (true, false) => {
-            for (i, o) in out.iter_mut().enumerate() {
-                *o = ((p0[i] + p1[i]) + (p2[i] + p3[i])).sqrt();
-            }
-        }
-        (false, true) => {
-            for o in out.iter_mut() {
-                *o = o.sqrt();
-            }
-        }
-        // No dimension at all: every node is at distance 0.
-        (false, false) => out.fill(0.0),
+    let (chunks, tail) = (whole > 0, y.len() > whole);
+    for (i, o) in out.iter_mut().enumerate() {
+        let head = if chunks {
+            (p0[i] + p1[i]) + (p2[i] + p3[i])
+        } else {
+            0.0
+        };
+        *o = (head + if tail { *o } else { 0.0 }).sqrt();
     }
 }
 
