@@ -59,6 +59,16 @@ fn hsome_swims_the_pool_like_the_cpg_and_a_single_layer_cannot_oscillate() {
     let som: serde_json::Value = serde_json::from_str(&single.text("som.json")).unwrap();
     assert_eq!(som["maps"][0]["map"], "hierarchy");
     assert!(single.summary["pool"][0][1].as_f64().unwrap() > 0.0);
+    // Each chunk's start node is named, one per chunk, and is a node of the bottom map.
+    let starts = r.summary["chunk_start_nodes"].as_array().unwrap();
+    let nodes = r.summary["chunk_observations"].as_array().unwrap().len();
+    assert_eq!(starts.len(), nodes);
+    let bottom: serde_json::Value = serde_json::from_str(&r.text("hierarchy.json")).unwrap();
+    let bottom_nodes = bottom["bottom"]["weights"].as_array().unwrap().len() as u64;
+    assert!(
+        starts.iter().all(|n| n.as_u64().unwrap() < bottom_nodes),
+        "{starts:?}"
+    );
 
     // What the eyes are for: a blind replay of the chunks touches the walls far more. Every
     // trial that counts as a success avoids the walls (the criteria include it); HSOME's

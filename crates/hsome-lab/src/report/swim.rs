@@ -36,6 +36,9 @@ struct Summary<'a> {
     criteria_met: bool,
     /// Initial observation of each selected chunk, sorted.
     chunk_observations: Vec<f64>,
+    /// The bottom node each chunk's first sample wins, in the same order. Chunks that share
+    /// a start node are one choice when a period begins: the input cannot pick between them.
+    chunk_start_nodes: Vec<usize>,
     /// The pool floor, `[[x0, x1], [y0, y1]]`, m: where coverage is measured.
     pool: [[f64; 2]; 2],
     per_trial: &'a [SwimTrialResult],
@@ -91,6 +94,7 @@ pub fn write(
             .iter()
             .map(|c| c.initial_observation)
             .collect(),
+        chunk_start_nodes: chunk_start_nodes(run)?,
         pool: run.pool.map(|(lo, hi)| [lo, hi]),
         per_trial: &run.results,
     };
@@ -290,14 +294,73 @@ fn table(s: &Summary<'_>, scaled: Option<&ScaledFrom>) -> String {
     t
 }
 
+/// The bottom node each chunk's first sample wins under the training distance.
+fn chunk_start_nodes(run: &SwimRun) -> Result<Vec<usize>> {
+    run.recording
+        .chunks
+        .iter()
+        .map(|c| {
+            let first = c
+                .demonstration
+                .samples
+                .first()
+                .context("a swim chunk without samples")?;
+            Ok(run
+                .hierarchy
+                .bottom_winner(&first.observation, &first.action, first.reward)?)
+        })
+        .collect()
+}
+
+/// "10 chunks start at 9 bottom nodes; chunks 4 and 5 share node 10", for the report.
+fn start_nodes_sentence(nodes: &[usize]) -> String {
+    let mut groups: Vec<(usize, Vec<usize>)> = Vec::new();
+    for (chunk, &node) in nodes.iter().enumerate() {
+        match groups.iter_mut().find(|(n, _)| *n == node) {
+            Some((_, chunks)) => chunks.push(chunk),
+            None => groups.push((node, vec![chunk])),
+        }
+    }
+    let shared: Vec<String> = groups
+        .iter()
+        .filter(|(_, chunks)| chunks.len() > 1)
+        .map(|(node, chunks)| {
+            let names: Vec<String> = chunks.iter().map(usize::to_string).collect();
+            let (last, rest) = names.split_last().map_or(("", &[][..]), |(l, r)| (l, r));
+            format!("chunks {} and {last} share node {node}", rest.join(", "))
+        })
+        .collect();
+    let mut out = format!(
+        "The {} chunks start at {} distinct bottom nodes ({nodes:?})",
+        nodes.len(),
+        groups.len()
+    );
+    if shared.is_empty() {
+        out.push_str(": every chunk can be chosen by the eyes when a period begins.");
+    } else {
+        let _ = write!(
+            out,
+            "; {}: when a period begins the eyes choose the node, not which of its chunks follows.",
+            shared.join(", ")
+        );
+    }
+    out
+}
+
 fn report(plan: &Plan<SwimPlan>, s: &Summary<'_>, table: &str, sections: &[&str]) -> String {
     let mut r = String::new();
     let _ = writeln!(r, "# {}\n\n{}\n", plan.name, plan.description);
     let w = s.weights;
     let _ = writeln!(
         r,
-        "Selection weights λ = {}, ψ = {}, φ = {}; {} s per swim; seed {}. Chunks' initial observations: {:.3?}.\n",
-        w.lambda, w.psi, w.phi, s.duration, s.seed, s.chunk_observations
+        "Selection weights λ = {}, ψ = {}, φ = {}; {} s per swim; seed {}. Chunks' initial observations: {:.3?}. {}\n",
+        w.lambda,
+        w.psi,
+        w.phi,
+        s.duration,
+        s.seed,
+        s.chunk_observations,
+        start_nodes_sentence(&s.chunk_start_nodes)
     );
     let _ = writeln!(r, "## Outcomes\n\n{table}");
     for section in sections {
@@ -536,4 +599,27 @@ fn pool_rects(area: &Area) -> Vec<[[f64; 2]; 2]> {
         [[x0 - w, y0], [x0, y1]],
         [[x1, y0], [x1 + w, y1]],
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::start_nodes_sentence;
+
+    #[test]
+    fn shared_start_nodes_are_named_with_their_chunks() {
+        let s = start_nodes_sentence(&[24, 24, 25, 10, 10, 10, 3]);
+        assert!(
+            s.starts_with("The 7 chunks start at 4 distinct bottom nodes"),
+            "{s}"
+        );
+        assert!(
+            s.contains("chunks 0 and 1 share node 24, chunks 3, 4 and 5 share node 10"),
+            "{s}"
+        );
+        let all = start_nodes_sentence(&[1, 2, 3]);
+        assert!(
+            all.contains("3 distinct") && all.contains("every chunk can be chosen"),
+            "{all}"
+        );
+    }
 }

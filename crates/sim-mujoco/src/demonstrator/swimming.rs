@@ -69,6 +69,13 @@ pub struct SwimTeacher {
     /// Over what the chosen chunks are spread: their initial proximity difference (the
     /// paper's, the default) or every value of their initial observation.
     pub spread: Spread,
+    /// Keep only chunks during which the wall stays on the side it was first seen on. In a
+    /// corner the wall can pass from one eye to the other within a period: the proximity
+    /// difference takes the sign opposite to its first value and the CPG turns back the other
+    /// way, so the chunk's commands answer another observation than the one that would choose
+    /// it (measured: such a chunk, chosen for a wall on the left, turns towards it). Default
+    /// false: every whole chunk is a candidate, as in the paper.
+    pub one_sided: bool,
     /// The oscillator. Its control step must be the world's control period.
     #[serde(skip)]
     pub cpg: CpgParams,
@@ -85,6 +92,7 @@ impl Default for SwimTeacher {
             include_clear: true,
             warmup_periods: 2,
             spread: Spread::Difference,
+            one_sided: false,
             cpg: CpgParams::default(),
         }
     }
@@ -264,15 +272,24 @@ impl SwimTeacher {
             log.extend(swim?);
             let skip = self.warmup_periods * self.chunk + self.phase_offset;
             for start in (skip..steps.saturating_sub(self.chunk - 1)).step_by(self.chunk) {
-                candidates.push((log[base + start].observation[0], base + start));
+                let first = base + start;
+                if self.one_sided && switches_side(&log[first..first + self.chunk]) {
+                    continue;
+                }
+                candidates.push((log[first].observation[0], first));
             }
         }
         if candidates.len() < self.count {
             return Err(invalid(
                 "swim duration",
                 format!(
-                    "{} whole chunks after the warm-up, fewer than the {} wanted",
+                    "{} whole chunks after the warm-up{}, fewer than the {} wanted",
                     candidates.len(),
+                    if self.one_sided {
+                        " that keep the wall on one side (one_sided)"
+                    } else {
+                        ""
+                    },
                     self.count
                 ),
             ));
@@ -382,6 +399,13 @@ impl SwimTeacher {
     }
 }
 
+/// Whether the proximity difference (the first observation value) takes, somewhere in
+/// `chunk`, the sign opposite to its first value: the wall passed from one eye to the other.
+fn switches_side(chunk: &[SwimStep]) -> bool {
+    let first = chunk.first().map_or(0.0, |s| s.observation[0]);
+    chunk.iter().any(|s| s.observation[0] * first < 0.0)
+}
+
 /// Indices into `sorted` (ascending by value) of `count` distinct entries nearest to `count`
 /// evenly spaced values from the smallest to the largest, ascending; with `pin`, the value
 /// nearest to it is moved onto it first (if it lies inside the range). `count <= sorted.len()`.
@@ -473,7 +497,38 @@ fn spread_farthest(points: &[&[f64]], count: usize, start: Option<&[f64]>) -> Ve
 
 #[cfg(test)]
 mod tests {
-    use super::{spread, spread_farthest};
+    use super::{SwimStep, spread, spread_farthest, switches_side};
+
+    fn steps(differences: &[f64]) -> Vec<SwimStep> {
+        differences
+            .iter()
+            .enumerate()
+            .map(|(step, &d)| SwimStep {
+                swim: 0,
+                step,
+                time: 0.0,
+                observation: vec![d, 1.0, 0.7],
+                command: [0.0; 10],
+                joints: [0.0; 10],
+                head: [0.0; 3],
+                heading: 0.0,
+                phase: 0.0,
+                wall_contact: false,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_chunk_switches_side_when_the_wall_passes_to_the_other_eye() {
+        // A wall on the left (difference > 0) that passes to the right in a corner.
+        assert!(switches_side(&steps(&[0.25, 0.1, 0.0, -0.3])));
+        assert!(switches_side(&steps(&[-0.1, 0.05])));
+        // Fading to clear water (0) or growing on the same side is not a switch, and a
+        // chunk from clear water has no side to switch from.
+        assert!(!switches_side(&steps(&[0.25, 0.1, 0.0, 0.0])));
+        assert!(!switches_side(&steps(&[-0.1, -0.3, -0.2])));
+        assert!(!switches_side(&steps(&[0.0, 0.2, -0.2])));
+    }
 
     #[test]
     fn farthest_spread_starts_at_clear_water_and_covers_both_values() {
