@@ -459,7 +459,11 @@ impl<F: SomFloat> Som<F> {
         assert_eq!(x.len(), self.dim, "sample dimension must match the map");
         assert_eq!(c.len(), self.dim, "distance weights must match the map");
         let mut dist = vec![F::default(); self.len()];
-        self.distances(x, Weighted::new(c), &mut dist);
+        if all_ones(c) {
+            self.distances(x, Unweighted::new(), &mut dist);
+        } else {
+            self.distances(x, Weighted::new(c), &mut dist);
+        }
         argmin(&dist)
     }
 
@@ -515,8 +519,10 @@ impl<F: SomFloat> Som<F> {
         }
         let arch = pulp::Arch::new();
         match distance_weights {
-            None => self.run(arch, data, steps, schedule, seed, Unweighted::new()),
-            Some(c) => self.run(arch, data, steps, schedule, seed, Weighted::new(c)),
+            Some(c) if !all_ones(c) => {
+                self.run(arch, data, steps, schedule, seed, Weighted::new(c))
+            }
+            _ => self.run(arch, data, steps, schedule, seed, Unweighted::new()),
         }
         Ok(())
     }
@@ -886,6 +892,14 @@ impl<F: SomFloat> Tiny<F> {
             e
         }
     }
+}
+
+/// Whether every distance weight is exactly 1 (the hierarchy's default). Then `c e e` is
+/// `e e` bit for bit (`1 e` is `e`, signed zeros included) and the tiny-term bounds are the
+/// unweighted ones, so the unweighted loops give the same sums with a multiplication a term
+/// fewer.
+fn all_ones<F: SomFloat>(c: &[F]) -> bool {
+    c.iter().all(|&v| v.to_f64() == 1.0)
 }
 
 /// Per-dimension factors of the squared distance, resolved at compile time so the plain
