@@ -515,6 +515,7 @@ fn fused_block<
     for (m, &g) in moves.iter_mut().zip(&gain) {
         *m = F::v_lt(simd, zero, g);
     }
+    let neg_zero = F::v_splat(simd, F::from_f64(-0.0));
     let mut sum = [zero; B];
     let mut floor_reached = false;
     for (k, (&xk, &yk)) in nodes.x.iter().zip(nodes.y).enumerate() {
@@ -528,12 +529,17 @@ fn fused_block<
         for i in 0..B {
             let slot = &mut row[i * l..];
             let w = F::v_load::<S>(slot);
-            let moved = F::v_add(simd, w, F::v_mul(simd, gain[i], F::v_sub(simd, xv, w)));
-            let w = if SKIP_ZERO {
-                F::v_select(simd, moves[i], moved, w)
+            let step = F::v_mul(simd, gain[i], F::v_sub(simd, xv, w));
+            // A node that stays adds -0, which leaves every weight exactly as it is (-0
+            // included). Selecting between the moved and the old weight instead made LLVM
+            // store through a mask (`vmaskmovpd`), which is slow on AMD processors (Zen 1:
+            // a third of the tapping hierarchy's training).
+            let step = if SKIP_ZERO {
+                F::v_select(simd, moves[i], step, neg_zero)
             } else {
-                moved
+                step
             };
+            let w = F::v_add(simd, w, step);
             F::v_store::<S>(slot, w);
             sum[i] = add_term(simd, c, dim, w, sum[i]);
         }
