@@ -577,8 +577,22 @@ impl<F: SomFloat> Som<F> {
         let mut dist = vec![F::default(); n];
         let mut current = rng.random_range(0..n_samples);
         let weights = self.weights.get();
-        kernel::distance(simd, weights, n, 0..n, sample(current), c, &mut dist);
+        let mut best = F::from_f64(f64::INFINITY);
+        kernel::distance::<S, F, W, false>(
+            simd,
+            weights,
+            n,
+            0..n,
+            sample(current),
+            c,
+            &mut dist,
+            &mut best,
+        );
         let mut win = argmin(&dist);
+        // Each sample's last best-matching unit: the map changes little between two draws
+        // of a sample, so that node's distance is a close bound for the search to stop at.
+        let mut last_win = vec![usize::MAX; n_samples];
+        last_win[current] = win;
         for t in 0..steps {
             let x = sample(current);
             // The last step searches its own sample again: a harmless extra pass.
@@ -599,10 +613,12 @@ impl<F: SomFloat> Som<F> {
                 &hc,
                 &mut gain,
                 sample(next),
+                last_win[next],
                 c,
                 &mut dist,
             );
             win = argmin(&dist);
+            last_win[next] = win;
             current = next;
         }
     }
@@ -686,6 +702,7 @@ impl<F: SomFloat> Som<F> {
         hc: &[f64],
         gain: &mut [F],
         next: &[F],
+        hint: usize,
         c: W,
         dist: &mut [F],
     ) {
@@ -724,9 +741,24 @@ impl<F: SomFloat> Som<F> {
                     gain[r * ncols + cols.0..=r * ncols + cols.1].fill(lr);
                 }
                 let w = self.weights.get_mut();
-                kernel::distance(simd, w, n, 0..lo, next, c, dist);
                 kernel::fused::<S, F, W, true>(simd, w, n, lo..hi, x, gain, next, c, dist);
-                kernel::distance(simd, w, n, hi..n, next, c, dist);
+                // The box's distances first: the nearest of them lets the searched-only
+                // blocks stop as soon as they cannot hold the best-matching unit.
+                let mut best =
+                    dist[lo..hi].iter().fold(
+                        F::from_f64(f64::INFINITY),
+                        |m, &d| if d < m { d } else { m },
+                    );
+                // The hint's exact distance (the plain loop gives the kernel's bits); a node
+                // in the box has its distance above already, after its update.
+                if hint < n && !(lo..hi).contains(&hint) {
+                    distance_range(w, n, hint..hint + 1, next, c, dist);
+                    if dist[hint] < best {
+                        best = dist[hint];
+                    }
+                }
+                kernel::distance::<S, F, W, true>(simd, w, n, 0..lo, next, c, dist, &mut best);
+                kernel::distance::<S, F, W, true>(simd, w, n, hi..n, next, c, dist, &mut best);
             }
         }
     }
@@ -1099,6 +1131,7 @@ mod tests {
             &hc,
             &mut gain,
             x,
+            usize::MAX,
             Unweighted::new(),
             &mut dist,
         );

@@ -327,9 +327,17 @@ fn any_small<F: SomFloat, W: DistanceWeights<F>>(y: &[F], c: W) -> bool {
     y.iter().fold(false, |any, &v| any | c.small(v))
 }
 
-/// [`super::distance_range`] for the nodes of `range`, blocked.
+/// [`super::distance_range`] for the nodes of `range`, blocked, for a search of the
+/// smallest distance: `best` is a distance some node already has (`+inf` if none), and a
+/// block whose every partial sum exceeds it stops early and keeps those partial sums.
+/// A sum only grows (its terms are `>= 0`), so such a node's distance is above `best` and
+/// it cannot be the first smallest; every other node gets its exact distance, so the
+/// smallest value and its first position are those of the full distances. `best` is
+/// lowered to the smallest distance of the blocks that ran to the end. Without `PRUNE`
+/// every node gets its full distance.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub(super) fn distance<S: Simd, F: SomFloat, W: DistanceWeights<F>>(
+pub(super) fn distance<S: Simd, F: SomFloat, W: DistanceWeights<F>, const PRUNE: bool>(
     simd: S,
     weights: &[F],
     n: usize,
@@ -337,36 +345,42 @@ pub(super) fn distance<S: Simd, F: SomFloat, W: DistanceWeights<F>>(
     y: &[F],
     c: W,
     dist: &mut [F],
+    best: &mut F,
 ) {
     if S::IS_SCALAR {
         return super::distance_range(weights, n, range, y, c, dist);
     }
     let end = range.end;
-    let mut op = Distance {
+    let mut op = Distance::<S, F, W, PRUNE> {
         simd,
         weights,
         n,
         y,
         c,
         dist: &mut *dist,
+        best: *best,
     };
     let start = ladder(&mut op, range, F::width::<S>(), any_small(y, c));
+    *best = op.best;
     if start < end {
         super::distance_range(weights, n, start..end, y, c, dist);
     }
 }
 
 /// [`distance`]'s blocks.
-struct Distance<'a, S, F, W> {
+struct Distance<'a, S, F, W, const PRUNE: bool> {
     simd: S,
     weights: &'a [F],
     n: usize,
     y: &'a [F],
     c: W,
     dist: &'a mut [F],
+    best: F,
 }
 
-impl<S: Simd, F: SomFloat, W: DistanceWeights<F>> Blocks for Distance<'_, S, F, W> {
+impl<S: Simd, F: SomFloat, W: DistanceWeights<F>, const PRUNE: bool> Blocks
+    for Distance<'_, S, F, W, PRUNE>
+{
     #[inline(always)]
     fn block<const B: usize, const TINY: bool>(&mut self, start: usize) {
         let Distance {
@@ -375,15 +389,42 @@ impl<S: Simd, F: SomFloat, W: DistanceWeights<F>> Blocks for Distance<'_, S, F, 
             n,
             y,
             c,
+            best,
             ..
         } = *self;
-        distance_block::<S, F, W, B, TINY>(simd, weights, n, start, y, c, self.dist);
+        self.best = distance_block::<S, F, W, B, TINY, PRUNE>(
+            simd, weights, n, start, y, c, self.dist, best,
+        );
     }
 }
 
-/// The sums of the `B * width` nodes from `start`, over all dimensions.
+/// The smallest lane of a block's sums.
 #[inline(always)]
-fn distance_block<S: Simd, F: SomFloat, W: DistanceWeights<F>, const B: usize, const TINY: bool>(
+fn sums_min<S: Simd, F: SomFloat, const B: usize>(simd: S, sum: &[F::V<S>; B]) -> F {
+    let mut least = sum[0];
+    for &s in &sum[1..] {
+        least = F::v_min(simd, least, s);
+    }
+    F::v_reduce_min(simd, least)
+}
+
+/// Dimensions between two looks at whether a block can stop early (see [`distance`]): a
+/// look costs a reduction of the block's sums, about a dimension's arithmetic.
+const PRUNE_EVERY: usize = 2;
+
+/// The sums of the `B * width` nodes from `start`, over all dimensions, or partial sums that
+/// all exceed `best` (see [`distance`]); returns `best` lowered to the block's smallest
+/// distance.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn distance_block<
+    S: Simd,
+    F: SomFloat,
+    W: DistanceWeights<F>,
+    const B: usize,
+    const TINY: bool,
+    const PRUNE: bool,
+>(
     simd: S,
     weights: &[F],
     n: usize,
@@ -391,11 +432,17 @@ fn distance_block<S: Simd, F: SomFloat, W: DistanceWeights<F>, const B: usize, c
     y: &[F],
     c: W,
     dist: &mut [F],
-) {
+    best: F,
+) -> F {
     let l = F::width::<S>();
     let mut sum = [F::v_splat(simd, F::default()); B];
     let mut floor_reached = false;
+    let mut pruned = false;
     for (k, &yk) in y.iter().enumerate() {
+        if PRUNE && k > 0 && k % PRUNE_EVERY == 0 && sums_min::<S, F, B>(simd, &sum) > best {
+            pruned = true;
+            break;
+        }
         let mut dim = Dimension::new::<S, F, W, TINY>(simd, c, k, yk);
         if dim.small && !floor_reached {
             floor_reached = sums_reach_floor(simd, c.tiny(), &sum);
@@ -409,6 +456,12 @@ fn distance_block<S: Simd, F: SomFloat, W: DistanceWeights<F>, const B: usize, c
     }
     for (i, s) in sum.into_iter().enumerate() {
         F::v_store::<S>(&mut dist[start + i * l..], s);
+    }
+    if pruned {
+        best
+    } else {
+        let least = sums_min::<S, F, B>(simd, &sum);
+        if least < best { least } else { best }
     }
 }
 
@@ -551,7 +604,7 @@ fn fused_block<
 
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
-    use rand::SeedableRng;
+    use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
     use super::super::tests::{arches, awkward};
@@ -571,8 +624,64 @@ mod tests {
         fn with_simd<S: pulp::Simd>(self, simd: S) -> Vec<f64> {
             let mut dist = vec![f64::NAN; self.n];
             let c = Weighted::new(self.c);
-            super::distance(simd, self.weights, self.n, 0..self.n, self.y, c, &mut dist);
+            let mut best = f64::INFINITY;
+            let (w, n, y) = (self.weights, self.n, self.y);
+            super::distance::<S, f64, _, false>(simd, w, n, 0..n, y, c, &mut dist, &mut best);
             dist
+        }
+    }
+
+    /// [`super::distance`] under one instruction set, with a bound to stop at.
+    struct Pruned<'a> {
+        weights: &'a [f64],
+        n: usize,
+        y: &'a [f64],
+        best: f64,
+    }
+
+    impl pulp::WithSimd for Pruned<'_> {
+        type Output = (Vec<f64>, f64);
+        #[inline(always)]
+        fn with_simd<S: pulp::Simd>(self, simd: S) -> (Vec<f64>, f64) {
+            let mut dist = vec![f64::NAN; self.n];
+            let mut best = self.best;
+            let c = super::super::Unweighted::new();
+            let (w, n, y) = (self.weights, self.n, self.y);
+            super::distance::<S, f64, _, true>(simd, w, n, 0..n, y, c, &mut dist, &mut best);
+            (dist, best)
+        }
+    }
+
+    #[test]
+    fn a_search_that_stops_early_finds_the_same_best_matching_unit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let (n, dim) = (59, 13);
+        for round in 0..200 {
+            let weights: Vec<f64> = (0..n * dim).map(|_| rng.random::<f64>()).collect();
+            let y: Vec<f64> = (0..dim).map(|_| rng.random::<f64>()).collect();
+            let mut plain = vec![0.0; n];
+            let c = super::super::Unweighted::new();
+            distance_range(&weights, n, 0..n, &y, c, &mut plain);
+            let least = plain.iter().copied().fold(f64::INFINITY, f64::min);
+            // Bounds from the nearest node's own distance (ties) to far above it.
+            let given = [least, plain[round % n], 1.5 * least, f64::INFINITY][round % 4];
+            for arch in arches() {
+                let op = Pruned {
+                    weights: &weights,
+                    n,
+                    y: &y,
+                    best: given.max(least),
+                };
+                let (fast, best) = arch.dispatch(op);
+                assert!(least <= best && best <= given.max(least), "round {round}");
+                for (node, (&f, &p)) in fast.iter().zip(&plain).enumerate() {
+                    assert!(
+                        f.to_bits() == p.to_bits() || (f > least && p > least),
+                        "round {round}, node {node}, {arch:?}: {f} against {p}"
+                    );
+                }
+                assert_eq!(super::super::argmin(&fast), super::super::argmin(&plain));
+            }
         }
     }
 
