@@ -447,7 +447,7 @@ impl<F: SomFloat> Som<F> {
     pub fn winner(&self, x: &[F]) -> usize {
         assert_eq!(x.len(), self.dim, "sample dimension must match the map");
         let mut dist = vec![F::default(); self.len()];
-        self.distances(x, Unweighted::new(), &mut dist);
+        self.distances(x, Unweighted::new().tuned(), &mut dist);
         argmin(&dist)
     }
 
@@ -460,9 +460,9 @@ impl<F: SomFloat> Som<F> {
         assert_eq!(c.len(), self.dim, "distance weights must match the map");
         let mut dist = vec![F::default(); self.len()];
         if all_ones(c) {
-            self.distances(x, Unweighted::new(), &mut dist);
+            self.distances(x, Unweighted::new().tuned(), &mut dist);
         } else {
-            self.distances(x, Weighted::new(c), &mut dist);
+            self.distances(x, Weighted::new(c).tuned(), &mut dist);
         }
         argmin(&dist)
     }
@@ -520,9 +520,9 @@ impl<F: SomFloat> Som<F> {
         let arch = pulp::Arch::new();
         match distance_weights {
             Some(c) if !all_ones(c) => {
-                self.run(arch, data, steps, schedule, seed, Weighted::new(c))
+                self.run(arch, data, steps, schedule, seed, Weighted::new(c).tuned())
             }
-            _ => self.run(arch, data, steps, schedule, seed, Unweighted::new()),
+            _ => self.run(arch, data, steps, schedule, seed, Unweighted::new().tuned()),
         }
         Ok(())
     }
@@ -877,11 +877,47 @@ fn fused_range<F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool>(
 /// such samples decay towards 0 through the subnormal range and stay there, and then
 /// `(w - 0)^2` is a subnormal multiplication every step. Replacing such an `e` by 0 before
 /// multiplying gives the same bits without the assist.
+///
+/// Where such a multiplication is not slow (AMD's Zen 1 takes 2 to 4 times a normal one,
+/// not 100), the rule costs more than it saves, and [`Tiny::tuned`] turns it off: the
+/// sums are the same either way.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Tiny<F> {
     bound: F,
     wide: F,
     floor: F,
+    /// Whether the rule is applied at all.
+    on: bool,
+}
+
+/// Whether a multiplication with a subnormal result takes much longer than one with a
+/// normal result on this processor (a microcode assist), measured once a process: the
+/// best of 5 timings of 2,048 products of each kind. The tiny-term rule pays only there.
+pub(crate) fn subnormal_products_are_slow() -> bool {
+    static SLOW: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *SLOW.get_or_init(|| {
+        use std::hint::black_box;
+        let time = |x: f64| {
+            let xs = [x; 256];
+            let scale = black_box(1e-160);
+            let mut out = [0.0f64; 256];
+            let mut best = std::time::Duration::MAX;
+            for _ in 0..5 {
+                let start = std::time::Instant::now();
+                for _ in 0..8 {
+                    for (o, &x) in out.iter_mut().zip(black_box(&xs)) {
+                        *o = x * scale;
+                    }
+                    black_box(&mut out);
+                }
+                best = best.min(start.elapsed());
+            }
+            best
+        };
+        // 1e-160 * 1e-160 is subnormal, 1.5 * 1e-160 normal. About a hundred times slower
+        // on the Intel processor measured, 1.7 times on Zen 1 (docs/performance.md).
+        time(1e-160) > 8 * time(1.5)
+    })
 }
 
 /// `2^-t` as an `f64`, or 0 where that is not a normal number of `F`.
@@ -911,6 +947,15 @@ impl<F: SomFloat> Tiny<F> {
             bound: power_of_two(t),
             wide: power_of_two(u),
             floor: F::from_f64(f64::from_bits(((1023 + F::MIN_EXP + 60) as u64) << 52)),
+            on: true,
+        }
+    }
+
+    /// The rule only where subnormal products are slow ([`subnormal_products_are_slow`]).
+    pub(crate) fn tuned(self) -> Tiny<F> {
+        Tiny {
+            on: subnormal_products_are_slow(),
+            ..self
         }
     }
 
@@ -947,7 +992,7 @@ trait DistanceWeights<F: SomFloat>: Copy {
     /// whose samples are never near 0 need not pay).
     #[inline(always)]
     fn small(&self, y: F) -> bool {
-        y.abs().to_f64() < F::SMALL
+        self.tiny().on && y.abs().to_f64() < F::SMALL
     }
 }
 
@@ -955,8 +1000,14 @@ trait DistanceWeights<F: SomFloat>: Copy {
 struct Unweighted<F>(Tiny<F>);
 
 impl<F: SomFloat> Unweighted<F> {
+    /// With the tiny-term rule on.
     fn new() -> Unweighted<F> {
         Unweighted(Tiny::new(1.0))
+    }
+
+    /// With the rule where it pays ([`Tiny::tuned`]).
+    fn tuned(self) -> Unweighted<F> {
+        Unweighted(self.0.tuned())
     }
 }
 
@@ -986,6 +1037,11 @@ impl<'a, F: SomFloat> Weighted<'a, F> {
     fn new(c: &'a [F]) -> Weighted<'a, F> {
         let c_max = c.iter().fold(0.0f64, |m, v| m.max(v.to_f64()));
         Weighted(c, Tiny::new(c_max))
+    }
+
+    /// With the rule where it pays ([`Tiny::tuned`]).
+    fn tuned(self) -> Weighted<'a, F> {
+        Weighted(self.0, self.1.tuned())
     }
 }
 
@@ -1344,7 +1400,8 @@ mod tests {
             .collect()
     }
 
-    /// The bits of maps trained under every instruction set, for one case.
+    /// The bits of maps trained under every instruction set, with the tiny-term rule and
+    /// without, for one case.
     #[cfg(target_arch = "x86_64")]
     fn bits_per_arch<F: SomFloat>(
         (rows, cols, dim): (usize, usize, usize),
@@ -1356,14 +1413,22 @@ mod tests {
         let c: Vec<F> = (0..dim)
             .map(|k| F::from_f64(0.5 + 0.25 * k as f64))
             .collect();
+        let off = |t: Tiny<F>| Tiny { on: false, ..t };
         arches()
             .into_iter()
-            .map(|arch| {
+            .flat_map(|arch| [(arch, true), (arch, false)])
+            .map(|(arch, rule)| {
                 let mut som = Som::<F>::new(rows, cols, dim, 3).unwrap();
-                if weighted {
-                    som.run(arch, &data, steps, schedule, 5, Weighted::new(&c));
-                } else {
-                    som.run(arch, &data, steps, schedule, 5, Unweighted::new());
+                let (w, u) = (Weighted::new(&c), Unweighted::new());
+                match (weighted, rule) {
+                    (true, true) => som.run(arch, &data, steps, schedule, 5, w),
+                    (true, false) => {
+                        som.run(arch, &data, steps, schedule, 5, Weighted(&c, off(w.1)))
+                    }
+                    (false, true) => som.run(arch, &data, steps, schedule, 5, u),
+                    (false, false) => {
+                        som.run(arch, &data, steps, schedule, 5, Unweighted(off(u.0)))
+                    }
                 }
                 som.to_node_major()
                     .iter()
