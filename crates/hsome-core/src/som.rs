@@ -741,14 +741,10 @@ impl<F: SomFloat> Som<F> {
                     gain[r * ncols + cols.0..=r * ncols + cols.1].fill(lr);
                 }
                 let w = self.weights.get_mut();
-                kernel::fused::<S, F, W, true>(simd, w, n, lo..hi, x, gain, next, c, dist);
                 // The box's distances first: the nearest of them lets the searched-only
                 // blocks stop as soon as they cannot hold the best-matching unit.
                 let mut best =
-                    dist[lo..hi].iter().fold(
-                        F::from_f64(f64::INFINITY),
-                        |m, &d| if d < m { d } else { m },
-                    );
+                    kernel::fused::<S, F, W, true>(simd, w, n, lo..hi, x, gain, next, c, dist);
                 // The hint's exact distance (the plain loop gives the kernel's bits); a node
                 // in the box has its distance above already, after its update.
                 if hint < n && !(lo..hi).contains(&hint) {

@@ -465,7 +465,9 @@ fn distance_block<
     }
 }
 
-/// [`super::fused_range`] for the nodes of `range`, blocked.
+/// [`super::fused_range`] for the nodes of `range`, blocked; returns their smallest
+/// distance (`+inf` for no node), taken block by block from the sums in registers: a pass
+/// over `dist` afterwards is a chain of dependent compares, a tenth of a Moore step.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(super) fn fused<S: Simd, F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool>(
@@ -478,9 +480,13 @@ pub(super) fn fused<S: Simd, F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO
     y: &[F],
     c: W,
     dist: &mut [F],
-) {
+) -> F {
+    let smallest =
+        |values: &[F], from: F| values.iter().fold(from, |m, &d| if d < m { d } else { m });
+    let inf = F::from_f64(f64::INFINITY);
     if S::IS_SCALAR {
-        return super::fused_range::<F, W, SKIP_ZERO>(weights, n, range, x, gain, y, c, dist);
+        super::fused_range::<F, W, SKIP_ZERO>(weights, n, range.clone(), x, gain, y, c, dist);
+        return smallest(&dist[range], inf);
     }
     let end = range.end;
     let mut op = Fused::<S, F, W, SKIP_ZERO> {
@@ -495,11 +501,15 @@ pub(super) fn fused<S: Simd, F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO
         },
         c,
         dist: &mut *dist,
+        best: inf,
     };
     let start = ladder(&mut op, range, F::width::<S>(), any_small(y, c));
+    let best = op.best;
     if start < end {
         super::fused_range::<F, W, SKIP_ZERO>(weights, n, start..end, x, gain, y, c, dist);
+        return smallest(&dist[start..end], best);
     }
+    best
 }
 
 /// [`fused`]'s blocks.
@@ -510,6 +520,8 @@ struct Fused<'a, S, F, W, const SKIP_ZERO: bool> {
     nodes: Nodes<'a, F>,
     c: W,
     dist: &'a mut [F],
+    /// The smallest distance of the blocks so far.
+    best: F,
 }
 
 impl<S: Simd, F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool> Blocks
@@ -522,7 +534,11 @@ impl<S: Simd, F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool> Blocks
             ..self.nodes
         };
         let (simd, n, c) = (self.simd, self.n, self.c);
-        fused_block::<S, F, W, SKIP_ZERO, B, TINY>(simd, self.weights, n, nodes, c, self.dist);
+        let least =
+            fused_block::<S, F, W, SKIP_ZERO, B, TINY>(simd, self.weights, n, nodes, c, self.dist);
+        if least < self.best {
+            self.best = least;
+        }
     }
 }
 
@@ -536,7 +552,8 @@ struct Nodes<'a, F> {
     y: &'a [F],
 }
 
-/// Eq. 1 and the sums of the `B * width` nodes from `nodes.start`, over all dimensions.
+/// Eq. 1 and the sums of the `B * width` nodes from `nodes.start`, over all dimensions;
+/// returns the smallest sum.
 #[inline(always)]
 fn fused_block<
     S: Simd,
@@ -552,7 +569,7 @@ fn fused_block<
     nodes: Nodes<'_, F>,
     c: W,
     dist: &mut [F],
-) {
+) -> F {
     let l = F::width::<S>();
     let start = nodes.start;
     let zero = F::v_splat(simd, F::default());
@@ -597,9 +614,11 @@ fn fused_block<
             sum[i] = add_term(simd, c, dim, w, sum[i]);
         }
     }
+    let least = sums_min::<S, F, B>(simd, &sum);
     for (i, s) in sum.into_iter().enumerate() {
         F::v_store::<S>(&mut dist[start + i * l..], s);
     }
+    least
 }
 
 #[cfg(all(test, target_arch = "x86_64"))]
