@@ -604,7 +604,7 @@ impl<F: SomFloat> Som<F> {
             let f = schedule.decay.factor(t, steps);
             let lr = schedule.learning_rate * f;
             let region = self.neighbourhood(win, f, lr, schedule.neighbourhood, &mut hr, &mut hc);
-            self.update_and_search(
+            let least = self.update_and_search(
                 simd,
                 x,
                 lr,
@@ -617,7 +617,7 @@ impl<F: SomFloat> Som<F> {
                 c,
                 &mut dist,
             );
-            win = argmin(&dist);
+            win = first_of(&dist, least);
             last_win[next] = win;
             current = next;
         }
@@ -684,7 +684,9 @@ impl<F: SomFloat> Som<F> {
         }
     }
 
-    /// Eq. 1 on `region`, then the (weighted) squared distance of every node to `next`.
+    /// Eq. 1 on `region`, then the (weighted) squared distance of every node to `next`;
+    /// returns the smallest. A node that cannot be the nearest may be left with a partial
+    /// distance (above the smallest; see `kernel::distance`).
     ///
     /// The two are fused over the nodes that move: per block of nodes and per dimension, the
     /// weights are updated and their distance terms added at once. A box (Moore, bubble) is
@@ -705,7 +707,7 @@ impl<F: SomFloat> Som<F> {
         hint: usize,
         c: W,
         dist: &mut [F],
-    ) {
+    ) -> F {
         let (n, ncols) = (self.len(), self.cols);
         match region {
             Region::All => {
@@ -725,7 +727,7 @@ impl<F: SomFloat> Som<F> {
                     next,
                     c,
                     dist,
-                );
+                )
             }
             Region::Box { rows, cols } => {
                 // The fused range is the box's rows widened to whole SIMD vectors (gain 0
@@ -755,6 +757,7 @@ impl<F: SomFloat> Som<F> {
                 }
                 kernel::distance::<S, F, W, true>(simd, w, n, 0..lo, next, c, dist, &mut best);
                 kernel::distance::<S, F, W, true>(simd, w, n, hi..n, next, c, dist, &mut best);
+                best
             }
         }
     }
@@ -1096,6 +1099,14 @@ fn argmin<F: SomFloat>(values: &[F]) -> usize {
             min = v;
         }
     }
+    first_of(values, min)
+}
+
+/// The first position of `min` in `values`, which holds it.
+#[inline(always)]
+fn first_of<F: SomFloat>(values: &[F], min: F) -> usize {
+    const LANES: usize = 16;
+    let chunks = values.as_chunks::<LANES>().0;
     // The first position, a whole chunk compared at once (one vector compare, not a
     // branch a node) before the one that holds it is searched.
     let first = chunks

@@ -333,8 +333,9 @@ fn any_small<F: SomFloat, W: DistanceWeights<F>>(y: &[F], c: W) -> bool {
 /// A sum only grows (its terms are `>= 0`), so such a node's distance is above `best` and
 /// it cannot be the first smallest; every other node gets its exact distance, so the
 /// smallest value and its first position are those of the full distances. `best` is
-/// lowered to the smallest distance of the blocks that ran to the end. Without `PRUNE`
-/// every node gets its full distance.
+/// lowered to the smallest distance of the nodes that got their full distance, so, if it
+/// was no smaller than the smallest distance of `range`, it is that distance. Without
+/// `PRUNE` every node gets its full distance.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(super) fn distance<S: Simd, F: SomFloat, W: DistanceWeights<F>, const PRUNE: bool>(
@@ -347,8 +348,12 @@ pub(super) fn distance<S: Simd, F: SomFloat, W: DistanceWeights<F>, const PRUNE:
     dist: &mut [F],
     best: &mut F,
 ) {
+    let smallest =
+        |values: &[F], from: F| values.iter().fold(from, |m, &d| if d < m { d } else { m });
     if S::IS_SCALAR {
-        return super::distance_range(weights, n, range, y, c, dist);
+        super::distance_range(weights, n, range.clone(), y, c, dist);
+        *best = smallest(&dist[range], *best);
+        return;
     }
     let end = range.end;
     let mut op = Distance::<S, F, W, PRUNE> {
@@ -364,6 +369,7 @@ pub(super) fn distance<S: Simd, F: SomFloat, W: DistanceWeights<F>, const PRUNE:
     *best = op.best;
     if start < end {
         super::distance_range(weights, n, start..end, y, c, dist);
+        *best = smallest(&dist[start..end], *best);
     }
 }
 
