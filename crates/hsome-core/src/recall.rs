@@ -284,13 +284,16 @@ pub struct Recall<'h> {
     primed_obs: Vec<f64>,
     /// Per occupied node (`occupied[i]` at `i`, so the passes run down contiguous lanes):
     /// the four partial sums of the squared distance (sum `a` of node `i` at `a * m + i`),
-    /// the distance, IM, HM, AP and DR.
+    /// the squared distance, HM, an upper bound of the AP (see
+    /// [`Recall::select_and_activate`]) and DR. IM and AP are computed only for the
+    /// candidates that may win, and for all of them when asked ([`Recall::input_match`]).
     partial: Vec<f64>,
     c_dist: Vec<f64>,
-    c_im: Vec<f64>,
     c_hm: Vec<f64>,
     c_ap: Vec<f64>,
     c_dr: Vec<f64>,
+    /// The IM's `(farthest distance, farthest - nearest)` at the last step.
+    im_scale: (f64, f64),
     /// Position of every bottom node in `occupied` (`u32::MAX` for the others).
     occupied_index: Vec<u32>,
     tiny: crate::som::Tiny<f64>,
@@ -324,8 +327,9 @@ struct Last {
     period_step: usize,
     reprimed: bool,
     winner: usize,
-    /// The winner's position in `occupied` (its IM, HM and AP in `c_im`, `c_hm`, `c_ap`).
+    /// The winner's position in `occupied` (its HM in `c_hm`).
     candidate: usize,
+    input_match: f64,
     activation_potential: f64,
 }
 
@@ -353,10 +357,10 @@ impl<'h> Recall<'h> {
             primed_obs: vec![0.0; hierarchy.obs_dim],
             partial: vec![0.0; 4 * m],
             c_dist: vec![0.0; m],
-            c_im: vec![0.0; m],
             c_hm: vec![0.0; m],
             c_ap: vec![0.0; m],
             c_dr: vec![0.0; m],
+            im_scale: (0.0, 0.0),
             occupied_index: {
                 let mut index = vec![u32::MAX; n0];
                 for (i, &j) in hierarchy.occupied.iter().enumerate() {
@@ -364,7 +368,7 @@ impl<'h> Recall<'h> {
                 }
                 index
             },
-            tiny: crate::som::Tiny::new(1.0),
+            tiny: crate::som::Tiny::new(1.0).tuned(),
             dr: hierarchy.dr.clone(),
             near: match cfg.reward {
                 RewardScope::Successors { radius } if radius > 0.0 => neighbours(hierarchy, radius),
@@ -416,7 +420,29 @@ impl<'h> Recall<'h> {
 
     /// IM of every bottom node at the last step (0 for nodes that are not candidates).
     pub fn input_match(&self) -> Vec<f64> {
-        self.every_node(&self.c_im)
+        let im: Vec<f64> = (0..self.c_dist.len()).map(|i| self.im(i)).collect();
+        self.every_node(&im)
+    }
+
+    /// IM of candidate `i`: the distance mapped linearly to 1 at the nearest and 0 at the
+    /// farthest candidate (1 for all when all are equally far).
+    fn im(&self, i: usize) -> f64 {
+        let (hi, range) = self.im_scale;
+        if range > 0.0 {
+            (hi - self.c_dist[i].sqrt()) / range
+        } else {
+            1.0
+        }
+    }
+
+    /// AP of candidate `i` (Eq. 4), with the DR of this step.
+    fn ap(&self, i: usize) -> f64 {
+        let w = self.cfg.weights;
+        let dr = match self.cfg.reward {
+            RewardScope::Global => self.h.occupied_dr[i],
+            _ => self.c_dr[i],
+        };
+        w.lambda_im * self.im(i) + w.psi_hm * self.c_hm[i] + w.phi_dr * dr
     }
 
     /// HM of every bottom node at the last step (0 for nodes that are not candidates).
@@ -432,7 +458,8 @@ impl<'h> Recall<'h> {
 
     /// AP of every bottom node at the last step (0 for nodes that are not candidates).
     pub fn activation_potential(&self) -> Vec<f64> {
-        self.every_node(&self.c_ap)
+        let ap: Vec<f64> = (0..self.c_dist.len()).map(|i| self.ap(i)).collect();
+        self.every_node(&ap)
     }
 
     /// A per-candidate vector spread over every bottom node, 0 where there is no candidate.
@@ -505,6 +532,7 @@ impl<'h> Recall<'h> {
             }
         }
         let (winner, candidate, best) = self.select_and_activate();
+        let input_match = self.im(candidate);
 
         let action = h.node_action(winner);
         let expected = h.node_observation(winner);
@@ -521,6 +549,7 @@ impl<'h> Recall<'h> {
             reprimed,
             winner,
             candidate,
+            input_match,
             activation_potential: best,
         });
         self.step += 1;
@@ -532,6 +561,13 @@ impl<'h> Recall<'h> {
     /// Scores every occupied node against the scaled observation and the STM (IM, HM, DR,
     /// AP) and activates the winner in the STM; returns the winner, its position among the
     /// candidates and its AP.
+    ///
+    /// The square root and the division of a candidate's IM (slow: about a fifth of a step
+    /// on Zen 1) are taken only where the AP may be the largest. `IM <= 1` exactly (`hi - d
+    /// <= hi - lo` and rounding is monotonic), and so is `AP <= (lambda + psi HM) + phi DR`,
+    /// the same operations with `IM = 1` and weights `>= 0`. A candidate whose bound is
+    /// below an AP already found cannot be the first largest; the others get their exact
+    /// AP, so the winner and every value reported are those of computing all of them.
     fn select_and_activate(&mut self) -> (usize, usize, f64) {
         let h = self.h;
         self.input_match_pass();
@@ -546,12 +582,26 @@ impl<'h> Recall<'h> {
             }
         }
         let dr = if global { &h.occupied_dr } else { &self.c_dr };
-        for (((a, &im), &hm), &dr) in self.c_ap.iter_mut().zip(&self.c_im).zip(&self.c_hm).zip(dr) {
-            *a = w.lambda_im * im + w.psi_hm * hm + w.phi_dr * dr;
+        // `lambda * 1` is `lambda`.
+        let lambda = w.lambda_im;
+        for ((a, &hm), &dr) in self.c_ap.iter_mut().zip(&self.c_hm).zip(dr) {
+            *a = lambda + w.psi_hm * hm + w.phi_dr * dr;
         }
-        let best_i = first_max(&self.c_ap);
+        // Start from the largest bound's exact AP, then keep the first largest exact AP of
+        // the candidates whose bound reaches the best so far (which only grows).
+        let mut best_i = first_max(&self.c_ap);
+        let mut best = self.ap(best_i);
+        for i in 0..self.c_ap.len() {
+            // A later candidate must beat the best, an earlier one may tie it.
+            let bound = self.c_ap[i];
+            if bound > best || (bound == best && i < best_i) {
+                let ap = self.ap(i);
+                if ap > best || (ap == best && i < best_i) {
+                    (best, best_i) = (ap, i);
+                }
+            }
+        }
         let winner = h.occupied[best_i];
-        let best = self.c_ap[best_i];
 
         let support = &self.support;
         self.memory
@@ -577,7 +627,7 @@ impl<'h> Recall<'h> {
             command: &self.command,
             action: h.node_action(winner),
             expected_observation: h.node_observation(winner),
-            input_match: self.c_im[last.candidate],
+            input_match: last.input_match,
             historical_match: self.c_hm[last.candidate],
             discounted_reward: self.dr[winner],
             activation_potential: last.activation_potential,
@@ -592,8 +642,8 @@ impl<'h> Recall<'h> {
             .is_some_and(|t| crate::som::squared_distance(observation, &self.primed_obs) > t * t)
     }
 
-    /// IM: Euclidean distance in scaled observation space, mapped linearly to 1 at the
-    /// nearest and 0 at the farthest candidate (1 for all when all are equally far).
+    /// The squared Euclidean distances in scaled observation space and the IM's scale
+    /// (see [`Recall::im`]).
     fn input_match_pass(&mut self) {
         let h = self.h;
         pulp::Arch::new().dispatch(InputMatch {
@@ -603,7 +653,7 @@ impl<'h> Recall<'h> {
             tiny: self.tiny,
             partial: &mut self.partial,
             dist: &mut self.c_dist,
-            im: &mut self.c_im,
+            scale: &mut self.im_scale,
         });
     }
 
@@ -746,7 +796,7 @@ struct InputMatch<'a> {
     tiny: crate::som::Tiny<f64>,
     partial: &'a mut [f64],
     dist: &'a mut [f64],
-    im: &'a mut [f64],
+    scale: &'a mut (f64, f64),
 }
 
 impl pulp::WithSimd for InputMatch<'_> {
@@ -755,15 +805,11 @@ impl pulp::WithSimd for InputMatch<'_> {
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) {
         occupied_distances(self.obs, self.m, self.y, self.tiny, self.partial, self.dist);
+        // A square root is monotonic, so the extremes of the distances are the roots of
+        // the squares' extremes, bit for bit.
         let (lo, hi) = min_max(self.dist);
-        let range = hi - lo;
-        if range > 0.0 {
-            for (im, &d) in self.im.iter_mut().zip(self.dist.iter()) {
-                *im = (hi - d) / range;
-            }
-        } else {
-            self.im.fill(1.0);
-        }
+        let (lo, hi) = (lo.sqrt(), hi.sqrt());
+        *self.scale = (hi, hi - lo);
     }
 }
 
@@ -794,7 +840,7 @@ fn occupied_distances(
         // See `som::Tiny`: a scaled observation of exactly 0 against a node whose weight
         // decayed into the subnormal range would otherwise cost an assist per square. Both
         // conditions are the same for the whole loop, which the compiler unswitches.
-        let small = yk.abs() < <f64 as crate::som::SomFloat>::SMALL;
+        let small = tiny.on() && yk.abs() < <f64 as crate::som::SomFloat>::SMALL;
         for (s, &w) in sum.iter_mut().zip(w) {
             let so_far = if first { 0.0 } else { *s };
             let e = if small {
@@ -815,7 +861,7 @@ fn occupied_distances(
         } else {
             0.0
         };
-        *o = (head + if tail { *o } else { 0.0 }).sqrt();
+        *o = head + if tail { *o } else { 0.0 };
     }
 }
 
@@ -929,7 +975,7 @@ mod tests {
                 &mut out,
             );
             for (i, w) in nodes.iter().enumerate() {
-                let expected = crate::som::squared_distance(w, &y).sqrt();
+                let expected = crate::som::squared_distance(w, &y);
                 assert_eq!(out[i].to_bits(), expected.to_bits(), "dim {dim} node {i}");
             }
         }

@@ -958,6 +958,12 @@ impl<F: SomFloat> Tiny<F> {
         }
     }
 
+    /// Whether the rule is applied at all.
+    #[inline(always)]
+    pub(crate) fn on(self) -> bool {
+        self.on
+    }
+
     /// `e`, or 0 where its term cannot change `sum`.
     #[inline(always)]
     pub(crate) fn squash(self, e: F, sum: F) -> F {
