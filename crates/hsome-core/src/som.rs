@@ -447,7 +447,7 @@ impl<F: SomFloat> Som<F> {
     pub fn winner(&self, x: &[F]) -> usize {
         assert_eq!(x.len(), self.dim, "sample dimension must match the map");
         let mut dist = vec![F::default(); self.len()];
-        self.distances(x, Unweighted::new(), &mut dist);
+        self.distances(x, Unweighted::new().tuned(), &mut dist);
         argmin(&dist)
     }
 
@@ -459,7 +459,11 @@ impl<F: SomFloat> Som<F> {
         assert_eq!(x.len(), self.dim, "sample dimension must match the map");
         assert_eq!(c.len(), self.dim, "distance weights must match the map");
         let mut dist = vec![F::default(); self.len()];
-        self.distances(x, Weighted::new(c), &mut dist);
+        if all_ones(c) {
+            self.distances(x, Unweighted::new().tuned(), &mut dist);
+        } else {
+            self.distances(x, Weighted::new(c).tuned(), &mut dist);
+        }
         argmin(&dist)
     }
 
@@ -515,8 +519,10 @@ impl<F: SomFloat> Som<F> {
         }
         let arch = pulp::Arch::new();
         match distance_weights {
-            None => self.run(arch, data, steps, schedule, seed, Unweighted::new()),
-            Some(c) => self.run(arch, data, steps, schedule, seed, Weighted::new(c)),
+            Some(c) if !all_ones(c) => {
+                self.run(arch, data, steps, schedule, seed, Weighted::new(c).tuned())
+            }
+            _ => self.run(arch, data, steps, schedule, seed, Unweighted::new().tuned()),
         }
         Ok(())
     }
@@ -571,8 +577,22 @@ impl<F: SomFloat> Som<F> {
         let mut dist = vec![F::default(); n];
         let mut current = rng.random_range(0..n_samples);
         let weights = self.weights.get();
-        kernel::distance(simd, weights, n, 0..n, sample(current), c, &mut dist);
+        let mut best = F::from_f64(f64::INFINITY);
+        kernel::distance::<S, F, W, false>(
+            simd,
+            weights,
+            n,
+            0..n,
+            sample(current),
+            c,
+            &mut dist,
+            &mut best,
+        );
         let mut win = argmin(&dist);
+        // Each sample's last best-matching unit: the map changes little between two draws
+        // of a sample, so that node's distance is a close bound for the search to stop at.
+        let mut last_win = vec![usize::MAX; n_samples];
+        last_win[current] = win;
         for t in 0..steps {
             let x = sample(current);
             // The last step searches its own sample again: a harmless extra pass.
@@ -584,7 +604,7 @@ impl<F: SomFloat> Som<F> {
             let f = schedule.decay.factor(t, steps);
             let lr = schedule.learning_rate * f;
             let region = self.neighbourhood(win, f, lr, schedule.neighbourhood, &mut hr, &mut hc);
-            self.update_and_search(
+            let least = self.update_and_search(
                 simd,
                 x,
                 lr,
@@ -593,10 +613,12 @@ impl<F: SomFloat> Som<F> {
                 &hc,
                 &mut gain,
                 sample(next),
+                last_win[next],
                 c,
                 &mut dist,
             );
-            win = argmin(&dist);
+            win = first_of(&dist, least);
+            last_win[next] = win;
             current = next;
         }
     }
@@ -662,7 +684,9 @@ impl<F: SomFloat> Som<F> {
         }
     }
 
-    /// Eq. 1 on `region`, then the (weighted) squared distance of every node to `next`.
+    /// Eq. 1 on `region`, then the (weighted) squared distance of every node to `next`;
+    /// returns the smallest. A node that cannot be the nearest may be left with a partial
+    /// distance (above the smallest; see `kernel::distance`).
     ///
     /// The two are fused over the nodes that move: per block of nodes and per dimension, the
     /// weights are updated and their distance terms added at once. A box (Moore, bubble) is
@@ -680,9 +704,10 @@ impl<F: SomFloat> Som<F> {
         hc: &[f64],
         gain: &mut [F],
         next: &[F],
+        hint: usize,
         c: W,
         dist: &mut [F],
-    ) {
+    ) -> F {
         let (n, ncols) = (self.len(), self.cols);
         match region {
             Region::All => {
@@ -702,7 +727,7 @@ impl<F: SomFloat> Som<F> {
                     next,
                     c,
                     dist,
-                );
+                )
             }
             Region::Box { rows, cols } => {
                 // The fused range is the box's rows widened to whole SIMD vectors (gain 0
@@ -718,9 +743,21 @@ impl<F: SomFloat> Som<F> {
                     gain[r * ncols + cols.0..=r * ncols + cols.1].fill(lr);
                 }
                 let w = self.weights.get_mut();
-                kernel::distance(simd, w, n, 0..lo, next, c, dist);
-                kernel::fused::<S, F, W, true>(simd, w, n, lo..hi, x, gain, next, c, dist);
-                kernel::distance(simd, w, n, hi..n, next, c, dist);
+                // The box's distances first: the nearest of them lets the searched-only
+                // blocks stop as soon as they cannot hold the best-matching unit.
+                let mut best =
+                    kernel::fused::<S, F, W, true>(simd, w, n, lo..hi, x, gain, next, c, dist);
+                // The hint's exact distance (the plain loop gives the kernel's bits); a node
+                // in the box has its distance above already, after its update.
+                if hint < n && !(lo..hi).contains(&hint) {
+                    distance_range(w, n, hint..hint + 1, next, c, dist);
+                    if dist[hint] < best {
+                        best = dist[hint];
+                    }
+                }
+                kernel::distance::<S, F, W, true>(simd, w, n, 0..lo, next, c, dist, &mut best);
+                kernel::distance::<S, F, W, true>(simd, w, n, hi..n, next, c, dist, &mut best);
+                best
             }
         }
     }
@@ -839,11 +876,47 @@ fn fused_range<F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool>(
 /// such samples decay towards 0 through the subnormal range and stay there, and then
 /// `(w - 0)^2` is a subnormal multiplication every step. Replacing such an `e` by 0 before
 /// multiplying gives the same bits without the assist.
+///
+/// Where such a multiplication is not slow (AMD's Zen 1 takes 2 to 4 times a normal one,
+/// not 100), the rule costs more than it saves, and [`Tiny::tuned`] turns it off: the
+/// sums are the same either way.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Tiny<F> {
     bound: F,
     wide: F,
     floor: F,
+    /// Whether the rule is applied at all.
+    on: bool,
+}
+
+/// Whether a multiplication with a subnormal result takes much longer than one with a
+/// normal result on this processor (a microcode assist), measured once a process: the
+/// best of 5 timings of 2,048 products of each kind. The tiny-term rule pays only there.
+pub(crate) fn subnormal_products_are_slow() -> bool {
+    static SLOW: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *SLOW.get_or_init(|| {
+        use std::hint::black_box;
+        let time = |x: f64| {
+            let xs = [x; 256];
+            let scale = black_box(1e-160);
+            let mut out = [0.0f64; 256];
+            let mut best = std::time::Duration::MAX;
+            for _ in 0..5 {
+                let start = std::time::Instant::now();
+                for _ in 0..8 {
+                    for (o, &x) in out.iter_mut().zip(black_box(&xs)) {
+                        *o = x * scale;
+                    }
+                    black_box(&mut out);
+                }
+                best = best.min(start.elapsed());
+            }
+            best
+        };
+        // 1e-160 * 1e-160 is subnormal, 1.5 * 1e-160 normal. About a hundred times slower
+        // on the Intel processor measured, 1.7 times on Zen 1 (docs/performance.md).
+        time(1e-160) > 8 * time(1.5)
+    })
 }
 
 /// `2^-t` as an `f64`, or 0 where that is not a normal number of `F`.
@@ -873,7 +946,22 @@ impl<F: SomFloat> Tiny<F> {
             bound: power_of_two(t),
             wide: power_of_two(u),
             floor: F::from_f64(f64::from_bits(((1023 + F::MIN_EXP + 60) as u64) << 52)),
+            on: true,
         }
+    }
+
+    /// The rule only where subnormal products are slow ([`subnormal_products_are_slow`]).
+    pub(crate) fn tuned(self) -> Tiny<F> {
+        Tiny {
+            on: subnormal_products_are_slow(),
+            ..self
+        }
+    }
+
+    /// Whether the rule is applied at all.
+    #[inline(always)]
+    pub(crate) fn on(self) -> bool {
+        self.on
     }
 
     /// `e`, or 0 where its term cannot change `sum`.
@@ -886,6 +974,14 @@ impl<F: SomFloat> Tiny<F> {
             e
         }
     }
+}
+
+/// Whether every distance weight is exactly 1 (the hierarchy's default). Then `c e e` is
+/// `e e` bit for bit (`1 e` is `e`, signed zeros included) and the tiny-term bounds are the
+/// unweighted ones, so the unweighted loops give the same sums with a multiplication a term
+/// fewer.
+fn all_ones<F: SomFloat>(c: &[F]) -> bool {
+    c.iter().all(|&v| v.to_f64() == 1.0)
 }
 
 /// Per-dimension factors of the squared distance, resolved at compile time so the plain
@@ -901,7 +997,7 @@ trait DistanceWeights<F: SomFloat>: Copy {
     /// whose samples are never near 0 need not pay).
     #[inline(always)]
     fn small(&self, y: F) -> bool {
-        y.abs().to_f64() < F::SMALL
+        self.tiny().on && y.abs().to_f64() < F::SMALL
     }
 }
 
@@ -909,8 +1005,14 @@ trait DistanceWeights<F: SomFloat>: Copy {
 struct Unweighted<F>(Tiny<F>);
 
 impl<F: SomFloat> Unweighted<F> {
+    /// With the tiny-term rule on.
     fn new() -> Unweighted<F> {
         Unweighted(Tiny::new(1.0))
+    }
+
+    /// With the rule where it pays ([`Tiny::tuned`]).
+    fn tuned(self) -> Unweighted<F> {
+        Unweighted(self.0.tuned())
     }
 }
 
@@ -940,6 +1042,11 @@ impl<'a, F: SomFloat> Weighted<'a, F> {
     fn new(c: &'a [F]) -> Weighted<'a, F> {
         let c_max = c.iter().fold(0.0f64, |m, v| m.max(v.to_f64()));
         Weighted(c, Tiny::new(c_max))
+    }
+
+    /// With the rule where it pays ([`Tiny::tuned`]).
+    fn tuned(self) -> Weighted<'a, F> {
+        Weighted(self.0, self.1.tuned())
     }
 }
 
@@ -998,6 +1105,14 @@ fn argmin<F: SomFloat>(values: &[F]) -> usize {
             min = v;
         }
     }
+    first_of(values, min)
+}
+
+/// The first position of `min` in `values`, which holds it.
+#[inline(always)]
+fn first_of<F: SomFloat>(values: &[F], min: F) -> usize {
+    const LANES: usize = 16;
+    let chunks = values.as_chunks::<LANES>().0;
     // The first position, a whole chunk compared at once (one vector compare, not a
     // branch a node) before the one that holds it is searched.
     let first = chunks
@@ -1085,6 +1200,7 @@ mod tests {
             &hc,
             &mut gain,
             x,
+            usize::MAX,
             Unweighted::new(),
             &mut dist,
         );
@@ -1297,7 +1413,8 @@ mod tests {
             .collect()
     }
 
-    /// The bits of maps trained under every instruction set, for one case.
+    /// The bits of maps trained under every instruction set, with the tiny-term rule and
+    /// without, for one case.
     #[cfg(target_arch = "x86_64")]
     fn bits_per_arch<F: SomFloat>(
         (rows, cols, dim): (usize, usize, usize),
@@ -1309,14 +1426,22 @@ mod tests {
         let c: Vec<F> = (0..dim)
             .map(|k| F::from_f64(0.5 + 0.25 * k as f64))
             .collect();
+        let off = |t: Tiny<F>| Tiny { on: false, ..t };
         arches()
             .into_iter()
-            .map(|arch| {
+            .flat_map(|arch| [(arch, true), (arch, false)])
+            .map(|(arch, rule)| {
                 let mut som = Som::<F>::new(rows, cols, dim, 3).unwrap();
-                if weighted {
-                    som.run(arch, &data, steps, schedule, 5, Weighted::new(&c));
-                } else {
-                    som.run(arch, &data, steps, schedule, 5, Unweighted::new());
+                let (w, u) = (Weighted::new(&c), Unweighted::new());
+                match (weighted, rule) {
+                    (true, true) => som.run(arch, &data, steps, schedule, 5, w),
+                    (true, false) => {
+                        som.run(arch, &data, steps, schedule, 5, Weighted(&c, off(w.1)))
+                    }
+                    (false, true) => som.run(arch, &data, steps, schedule, 5, u),
+                    (false, false) => {
+                        som.run(arch, &data, steps, schedule, 5, Unweighted(off(u.0)))
+                    }
                 }
                 som.to_node_major()
                     .iter()
