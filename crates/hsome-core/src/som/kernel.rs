@@ -348,8 +348,6 @@ pub(super) fn distance<S: Simd, F: SomFloat, W: DistanceWeights<F>, const PRUNE:
     dist: &mut [F],
     best: &mut F,
 ) {
-    let smallest =
-        |values: &[F], from: F| values.iter().fold(from, |m, &d| if d < m { d } else { m });
     if S::IS_SCALAR {
         super::distance_range(weights, n, range.clone(), y, c, dist);
         *best = smallest(&dist[range], *best);
@@ -371,6 +369,13 @@ pub(super) fn distance<S: Simd, F: SomFloat, W: DistanceWeights<F>, const PRUNE:
         super::distance_range(weights, n, start..end, y, c, dist);
         *best = smallest(&dist[start..end], *best);
     }
+}
+
+/// The smallest of `from` and `values`: the distances the plain loops left for a range's
+/// last nodes, folded into the blocks' minimum.
+#[inline(always)]
+fn smallest<F: SomFloat>(values: &[F], from: F) -> F {
+    values.iter().fold(from, |m, &d| if d < m { d } else { m })
 }
 
 /// [`distance`]'s blocks.
@@ -487,8 +492,6 @@ pub(super) fn fused<S: Simd, F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO
     c: W,
     dist: &mut [F],
 ) -> F {
-    let smallest =
-        |values: &[F], from: F| values.iter().fold(from, |m, &d| if d < m { d } else { m });
     let inf = F::from_f64(f64::INFINITY);
     if S::IS_SCALAR {
         super::fused_range::<F, W, SKIP_ZERO>(weights, n, range.clone(), x, gain, y, c, dist);
