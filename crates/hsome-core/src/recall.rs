@@ -290,7 +290,7 @@ pub struct Recall<'h> {
     partial: Vec<f64>,
     c_dist: Vec<f64>,
     c_hm: Vec<f64>,
-    c_ap: Vec<f64>,
+    c_ap_bound: Vec<f64>,
     c_dr: Vec<f64>,
     /// The IM's `(farthest distance, farthest - nearest)` at the last step.
     im_scale: (f64, f64),
@@ -358,7 +358,7 @@ impl<'h> Recall<'h> {
             partial: vec![0.0; 4 * m],
             c_dist: vec![0.0; m],
             c_hm: vec![0.0; m],
-            c_ap: vec![0.0; m],
+            c_ap_bound: vec![0.0; m],
             c_dr: vec![0.0; m],
             im_scale: (0.0, 0.0),
             occupied_index: {
@@ -584,16 +584,16 @@ impl<'h> Recall<'h> {
         let dr = if global { &h.occupied_dr } else { &self.c_dr };
         // `lambda * 1` is `lambda`.
         let lambda = w.lambda_im;
-        for ((a, &hm), &dr) in self.c_ap.iter_mut().zip(&self.c_hm).zip(dr) {
+        for ((a, &hm), &dr) in self.c_ap_bound.iter_mut().zip(&self.c_hm).zip(dr) {
             *a = lambda + w.psi_hm * hm + w.phi_dr * dr;
         }
         // Start from the largest bound's exact AP, then keep the first largest exact AP of
         // the candidates whose bound reaches the best so far (which only grows).
-        let mut best_i = first_max(&self.c_ap);
+        let mut best_i = first_max(&self.c_ap_bound);
         let mut best = self.ap(best_i);
-        for i in 0..self.c_ap.len() {
+        for i in 0..self.c_ap_bound.len() {
             // A later candidate must beat the best, an earlier one may tie it.
-            let bound = self.c_ap[i];
+            let bound = self.c_ap_bound[i];
             if bound > best || (bound == best && i < best_i) {
                 let ap = self.ap(i);
                 if ap > best || (ap == best && i < best_i) {
