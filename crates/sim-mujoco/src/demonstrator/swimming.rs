@@ -76,6 +76,9 @@ pub struct SwimTeacher {
     /// it (measured: such a chunk, chosen for a wall on the left, turns towards it). Default
     /// false: every whole chunk is a candidate, as in the paper.
     pub one_sided: bool,
+    /// Which of the candidates near each chosen value becomes its chunk ([`Typical`]).
+    /// Default [`Typical::None`]: the one nearest the value, as in the paper.
+    pub typical: Typical,
     /// The oscillator. Its control step must be the world's control period.
     #[serde(skip)]
     pub cpg: CpgParams,
@@ -93,6 +96,7 @@ impl Default for SwimTeacher {
             warmup_periods: 2,
             spread: Spread::Difference,
             one_sided: false,
+            typical: Typical::None,
             cpg: CpgParams::default(),
         }
     }
@@ -111,6 +115,30 @@ pub enum Spread {
     /// ones. With the difference alone, a head-on approach to a wall (both eyes near, the
     /// difference near 0) has no chunk of its own.
     Observation,
+}
+
+/// Which candidate represents a chosen value ([`SwimTeacher::typical`]). Candidates with
+/// nearly the same initial observation can do different things in the recorded swim: one
+/// began while the body was still turning from a wall, another in a corner where the wall
+/// passed to the other eye. HSOME replays a chunk's commands whatever the body is doing, so
+/// an outlier among its neighbours answers its observation the way the CPG rarely did.
+/// With `CommandedTurn` or `HeadingChange`, the chunk for a value is taken among the
+/// candidates within half a grid spacing of it that no other value took: the one whose turn
+/// lies nearest the median turn of that neighbourhood, ties to the one nearest the value.
+/// Only with `spread = "difference"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Typical {
+    /// The candidate nearest the value (the paper's).
+    #[default]
+    None,
+    /// The mean spine command over the chunk: the CPG adds its steering offset to every
+    /// spine joint and the wave averages out over a whole period, so this is the mean
+    /// steering the chunk commands, which is what a reproduction replays.
+    CommandedTurn,
+    /// The head's heading change over the chunk in the recorded swim: what the commands did
+    /// there, including the body's state when the chunk began.
+    HeadingChange,
 }
 
 /// One control step of the log.
@@ -203,6 +231,14 @@ impl SwimTeacher {
                     "{} steps is not within a chunk of {}",
                     self.phase_offset, self.chunk
                 ),
+            ));
+        }
+        if self.typical != Typical::None && self.spread != Spread::Difference {
+            return Err(invalid(
+                "swim typical",
+                "choosing the typical chunk needs spread = \"difference\": the neighbourhood \
+                 of a chosen value is a range of the proximity difference"
+                    .to_string(),
             ));
         }
         let cpg = Cpg::new(self.cpg.clone())?;
@@ -316,7 +352,26 @@ impl SwimTeacher {
         let candidates: Vec<(f64, usize)> = keyed.into_iter().map(|(o, _, f)| (o, f)).collect();
         let chosen = match self.spread {
             Spread::Difference => {
-                spread(&candidates, self.count, self.include_clear.then_some(0.0))
+                let pin = self.include_clear.then_some(0.0);
+                let turn = |first: usize| {
+                    let part = &log[first..first + self.chunk];
+                    match self.typical {
+                        Typical::None => 0.0,
+                        Typical::CommandedTurn => {
+                            part.iter()
+                                .map(|s| s.command[..SPINE].iter().sum::<f64>() / SPINE as f64)
+                                .sum::<f64>()
+                                / part.len() as f64
+                        }
+                        Typical::HeadingChange => part[part.len() - 1].heading - part[0].heading,
+                    }
+                };
+                if self.typical == Typical::None {
+                    spread(&candidates, self.count, pin)
+                } else {
+                    let turns: Vec<f64> = candidates.iter().map(|&(_, f)| turn(f)).collect();
+                    spread_typical(&candidates, &turns, self.count, pin)
+                }
             }
             Spread::Observation => {
                 let points: Vec<&[f64]> = candidates
@@ -399,6 +454,9 @@ impl SwimTeacher {
     }
 }
 
+/// The spine's joints come first in a command (6 spine, 4 limbs).
+const SPINE: usize = 6;
+
 /// Whether the proximity difference (the first observation value) takes, somewhere in
 /// `chunk`, the sign opposite to its first value: the wall passed from one eye to the other.
 fn switches_side(chunk: &[SwimStep]) -> bool {
@@ -410,6 +468,80 @@ fn switches_side(chunk: &[SwimStep]) -> bool {
 /// evenly spaced values from the smallest to the largest, ascending; with `pin`, the value
 /// nearest to it is moved onto it first (if it lies inside the range). `count <= sorted.len()`.
 fn spread(sorted: &[(f64, usize)], count: usize, pin: Option<f64>) -> Vec<usize> {
+    let mut used = vec![false; sorted.len()];
+    let mut out = Vec::with_capacity(count);
+    for target in targets(sorted, count, pin) {
+        if let Some(i) = nearest_unused(sorted, &used, target) {
+            used[i] = true;
+            out.push(i);
+        }
+    }
+    out.sort_unstable();
+    out
+}
+
+/// Like [`spread`], but each value's entry is the typical one among the unused entries
+/// within half a grid spacing of it: the one whose `turns` lies nearest the median of
+/// theirs, ties to the entry nearest the value, then to the lower index. An empty
+/// neighbourhood falls back to the nearest unused entry. With a single value the
+/// neighbourhood is every entry. `turns[i]` belongs to `sorted[i]`.
+fn spread_typical(
+    sorted: &[(f64, usize)],
+    turns: &[f64],
+    count: usize,
+    pin: Option<f64>,
+) -> Vec<usize> {
+    let (lo, hi) = (sorted[0].0, sorted[sorted.len() - 1].0);
+    let half = if count > 1 {
+        0.5 * (hi - lo) / (count - 1) as f64
+    } else {
+        f64::INFINITY
+    };
+    let mut used = vec![false; sorted.len()];
+    let mut out = Vec::with_capacity(count);
+    for target in targets(sorted, count, pin) {
+        let near: Vec<usize> = (0..sorted.len())
+            .filter(|&i| !used[i] && (sorted[i].0 - target).abs() <= half)
+            .collect();
+        let pick = if near.is_empty() {
+            nearest_unused(sorted, &used, target)
+        } else {
+            let mut values: Vec<f64> = near.iter().map(|&i| turns[i]).collect();
+            values.sort_by(f64::total_cmp);
+            let median = values[values.len() / 2];
+            near.iter().copied().min_by(|&a, &b| {
+                (turns[a] - median)
+                    .abs()
+                    .total_cmp(&(turns[b] - median).abs())
+                    .then(
+                        (sorted[a].0 - target)
+                            .abs()
+                            .total_cmp(&(sorted[b].0 - target).abs()),
+                    )
+                    .then(a.cmp(&b))
+            })
+        };
+        if let Some(i) = pick {
+            used[i] = true;
+            out.push(i);
+        }
+    }
+    out.sort_unstable();
+    out
+}
+
+/// The nearest unused entry of `sorted` to `target`; ties go to the lower index.
+fn nearest_unused(sorted: &[(f64, usize)], used: &[bool], target: f64) -> Option<usize> {
+    (0..sorted.len()).filter(|&i| !used[i]).min_by(|&a, &b| {
+        (sorted[a].0 - target)
+            .abs()
+            .total_cmp(&(sorted[b].0 - target).abs())
+    })
+}
+
+/// `count` evenly spaced values from the smallest entry of `sorted` to the largest; with
+/// `pin`, the value nearest to it is moved onto it (if it lies inside the range).
+fn targets(sorted: &[(f64, usize)], count: usize, pin: Option<f64>) -> Vec<f64> {
     let (lo, hi) = (sorted[0].0, sorted[sorted.len() - 1].0);
     let mut targets: Vec<f64> = (0..count)
         .map(|k| {
@@ -427,22 +559,7 @@ fn spread(sorted: &[(f64, usize)], count: usize, pin: Option<f64>) -> Vec<usize>
             targets[i] = p;
         }
     }
-    let mut used = vec![false; sorted.len()];
-    let mut out = Vec::with_capacity(count);
-    for target in targets {
-        // Nearest unused entry; ties go to the lower index.
-        let best = (0..sorted.len()).filter(|&i| !used[i]).min_by(|&a, &b| {
-            (sorted[a].0 - target)
-                .abs()
-                .total_cmp(&(sorted[b].0 - target).abs())
-        });
-        if let Some(i) = best {
-            used[i] = true;
-            out.push(i);
-        }
-    }
-    out.sort_unstable();
-    out
+    targets
 }
 
 /// Indices into `points` of `count` distinct points spread over their range by farthest-point
@@ -497,7 +614,7 @@ fn spread_farthest(points: &[&[f64]], count: usize, start: Option<&[f64]>) -> Ve
 
 #[cfg(test)]
 mod tests {
-    use super::{SwimStep, spread, spread_farthest, switches_side};
+    use super::{SwimStep, spread, spread_farthest, spread_typical, switches_side};
 
     fn steps(differences: &[f64]) -> Vec<SwimStep> {
         differences
@@ -564,6 +681,36 @@ mod tests {
         assert_eq!(picked, vec![2, 0, 4]);
         // Without a start, the first point starts; every point is taken once.
         assert_eq!(spread_farthest(&refs, 6, None), vec![0, 1, 2, 3, 4, 5]);
+    }
+
+    #[test]
+    fn typical_spread_takes_the_median_turn_near_each_value() {
+        // Three values over [-0.4, 0.4] (spacing 0.4, neighbourhoods ±0.2). Near -0.4 the
+        // turns are 0.3, 0.31, -0.2 (one chunk turned back): the median 0.3's chunk is
+        // taken although -0.4 itself is the outlier's. Near 0: 0.05, 0.0, -0.01, so the
+        // chunk turning 0.0. Near 0.4 only two: the median of two is the larger, -0.29.
+        let values = [-0.4, -0.35, -0.3, -0.05, 0.0, 0.1, 0.3, 0.4];
+        let turns = [-0.2, 0.3, 0.31, 0.05, 0.0, -0.01, -0.3, -0.29];
+        let sorted: Vec<(f64, usize)> = values.iter().map(|&v| (v, 0)).collect();
+        assert_eq!(spread_typical(&sorted, &turns, 3, Some(0.0)), vec![1, 4, 7]);
+        // Equal turns go to the entry nearest the value: the plain spread.
+        let flat = [0.0; 8];
+        assert_eq!(
+            spread_typical(&sorted, &flat, 3, Some(0.0)),
+            spread(&sorted, 3, Some(0.0))
+        );
+        // A value with no candidate within half a spacing (0.2 for 5 values, -0.2 has
+        // none) takes the nearest unused entry, as the plain spread does.
+        let sparse = [(-0.4, 0), (-0.39, 0), (0.0, 0), (0.4, 0)];
+        assert_eq!(
+            spread_typical(&sparse, &[0.0; 4], 4, None),
+            vec![0, 1, 2, 3]
+        );
+        // Every entry is taken once even when the neighbourhoods overlap.
+        assert_eq!(
+            spread_typical(&sorted, &turns, 8, None),
+            (0..8).collect::<Vec<_>>()
+        );
     }
 
     #[test]
