@@ -1,13 +1,14 @@
 //! The swimming demonstrator: its chunks are whole CPG periods, all starting at the same
 //! phase, spanning the observations from a wall on the right to a wall on the left; the
-//! recording is reproducible from its seed; a chunk that is not a whole period is refused.
+//! recording is reproducible from its seed; a chunk that is not a whole period is refused,
+//! and so is a typical chunk without the spread over the difference.
 #![allow(clippy::unwrap_used)]
 
 use std::f64::consts::TAU;
 use std::sync::OnceLock;
 
 use sim_mujoco::cpg::CpgParams;
-use sim_mujoco::demonstrator::{SwimRecording, SwimTeacher};
+use sim_mujoco::demonstrator::{Spread, SwimRecording, SwimTeacher, Typical};
 use sim_mujoco::salamander::{SalamanderParams, SalamanderWorld, default_model_path};
 
 fn world() -> &'static SalamanderWorld {
@@ -183,4 +184,21 @@ fn a_chunk_that_is_not_a_whole_period_is_refused() {
     // A CPG stepping at another rate than the world is refused too.
     let e = SwimTeacher::default().check(&webots).unwrap_err();
     assert!(e.to_string().contains("control period"), "{e}");
+}
+
+#[test]
+fn the_typical_chunk_needs_the_spread_over_the_difference() {
+    let teacher = SwimTeacher {
+        spread: Spread::Observation,
+        typical: Typical::CommandedTurn,
+        ..SwimTeacher::default()
+    };
+    let e = teacher.check(world()).unwrap_err();
+    assert!(e.to_string().contains("spread = \"difference\""), "{e}");
+    SwimTeacher {
+        typical: Typical::HeadingChange,
+        ..SwimTeacher::default()
+    }
+    .check(world())
+    .unwrap();
 }
