@@ -190,6 +190,15 @@ pub struct RecallConfig {
     pub historical_match: HistoricalMatch,
     /// Where the discounted reward counts.
     pub reward: RewardScope,
+    /// Clamp each scaled observation value to `[0, 1]`, the range the demonstrations
+    /// covered, before the input match. Min-max scaling stretches a channel the
+    /// demonstrations saw over a narrow range, so a reading far outside it (the swim's eyes
+    /// in a corner, both near, against chunks that each saw one wall) outweighs every other
+    /// channel and picks the node nearest the range's edge in that channel alone, whatever
+    /// the others say. Clamped, the reading counts as the edge of what was demonstrated and
+    /// the other channels decide among the nodes there. `false` (the default) compares the
+    /// reading as it is.
+    pub clamp_observation: bool,
 }
 
 impl RecallConfig {
@@ -203,6 +212,7 @@ impl RecallConfig {
             reprime_entry: ReprimeEntry::default(),
             historical_match: HistoricalMatch::default(),
             reward: RewardScope::default(),
+            clamp_observation: false,
         }
     }
 
@@ -505,8 +515,10 @@ impl<'h> Recall<'h> {
             });
         }
         let scaling = &h.stored.scaling;
+        let clamp = self.cfg.clamp_observation;
         for (k, (s, &o)) in self.scaled_obs.iter_mut().zip(observation).enumerate() {
-            *s = (o - scaling.offset[k]) / scaling.scale[k];
+            let v = (o - scaling.offset[k]) / scaling.scale[k];
+            *s = if clamp { v.clamp(0.0, 1.0) } else { v };
         }
         if self.period_step == 0 {
             self.primed_obs.copy_from_slice(observation);

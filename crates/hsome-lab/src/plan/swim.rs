@@ -122,6 +122,8 @@ struct ReproductionFile {
     reprime_threshold: Option<f64>,
     #[serde(default)]
     reprime_entry: Option<ReprimeEntry>,
+    #[serde(default)]
+    clamp_observation: bool,
 }
 
 /// How far from every wall a random start's straight body lies at least, m.
@@ -226,6 +228,7 @@ pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
         reprime_threshold: r.reprime_threshold,
         reprime_entry: r.reprime_entry.unwrap_or_default(),
         historical_match: r.historical_match,
+        clamp_observation: r.clamp_observation,
         ..RecallConfig::new(weights)
     };
     let experiment = SwimPlan {
