@@ -730,12 +730,15 @@ impl<F: SomFloat> Som<F> {
                 )
             }
             Region::Box { rows, cols } => {
-                // The fused range is the box's rows widened to whole SIMD vectors (gain 0
-                // where the box is not), so the searched-only ranges are whole vectors too,
-                // save at the map's end.
+                // The fused range runs from the box's first node to its last, widened to
+                // whole SIMD vectors (gain 0 where the box is not), so the searched-only
+                // ranges are whole vectors too, save at the map's end. It leaves out the
+                // vectors of the box's first and last rows before and after the box: at
+                // range 0 two of a 12-node row's three. (Leaving out those between the
+                // box's rows too made the blocks short and the step slower.)
                 let lanes = kernel::lanes::<S, F>();
-                let lo = rows.0 * ncols / lanes * lanes;
-                let hi = ((rows.1 + 1) * ncols).div_ceil(lanes) * lanes;
+                let lo = (rows.0 * ncols + cols.0) / lanes * lanes;
+                let hi = (rows.1 * ncols + cols.1 + 1).div_ceil(lanes) * lanes;
                 let hi = hi.min(n);
                 let lr = F::from_f64(lr);
                 gain[lo..hi].fill(F::default());
