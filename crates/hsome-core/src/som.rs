@@ -172,12 +172,18 @@ pub trait SomFloat:
     const TINY_EXP: i32;
     /// The smallest positive normal number's exponent (-1022 for `f64`, -126 for `f32`).
     const MIN_EXP: i32;
+    /// The largest finite value, as an `f64`.
+    const MAX: f64;
+    /// The unit roundoff, half the distance from 1 to the next number (2^-53, 2^-24).
+    const ROUNDOFF: f64;
 }
 
 impl SomFloat for f64 {
     const SMALL: f64 = 1e-120;
     const TINY_EXP: i32 = 1076;
     const MIN_EXP: i32 = f64::MIN_EXP - 1;
+    const MAX: f64 = f64::MAX;
+    const ROUNDOFF: f64 = f64::EPSILON / 2.0;
     #[inline(always)]
     fn from_f64(v: f64) -> Self {
         v
@@ -196,6 +202,8 @@ impl SomFloat for f32 {
     const SMALL: f64 = 1e-12;
     const TINY_EXP: i32 = 151;
     const MIN_EXP: i32 = f32::MIN_EXP - 1;
+    const MAX: f64 = f32::MAX as f64;
+    const ROUNDOFF: f64 = f32::EPSILON as f64 / 2.0;
     #[inline(always)]
     fn from_f64(v: f64) -> Self {
         v as f32
@@ -576,6 +584,7 @@ impl<F: SomFloat> Som<F> {
         let mut gain = vec![F::default(); n];
         let mut dist = vec![F::default(); n];
         let mut current = rng.random_range(0..n_samples);
+        let adds_zero = adding_zero_keeps_weights(self.weights.get(), data, steps);
         let weights = self.weights.get();
         let mut best = F::from_f64(f64::INFINITY);
         kernel::distance::<S, F, W, false>(
@@ -614,6 +623,7 @@ impl<F: SomFloat> Som<F> {
                 &mut gain,
                 sample(next),
                 last_win[next],
+                adds_zero,
                 c,
                 &mut dist,
             );
@@ -705,6 +715,7 @@ impl<F: SomFloat> Som<F> {
         gain: &mut [F],
         next: &[F],
         hint: usize,
+        adds_zero: bool,
         c: W,
         dist: &mut [F],
     ) -> F {
@@ -748,8 +759,11 @@ impl<F: SomFloat> Som<F> {
                 let w = self.weights.get_mut();
                 // The box's distances first: the nearest of them lets the searched-only
                 // blocks stop as soon as they cannot hold the best-matching unit.
-                let mut best =
-                    kernel::fused::<S, F, W, true>(simd, w, n, lo..hi, x, gain, next, c, dist);
+                let mut best = if adds_zero {
+                    kernel::fused::<S, F, W, false>(simd, w, n, lo..hi, x, gain, next, c, dist)
+                } else {
+                    kernel::fused::<S, F, W, true>(simd, w, n, lo..hi, x, gain, next, c, dist)
+                };
                 // The hint's exact distance (the plain loop gives the kernel's bits); a node
                 // in the box has its distance above already, after its update.
                 if hint < n && !(lo..hi).contains(&hint) {
@@ -866,6 +880,32 @@ fn fused_range<F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool>(
             }
         }
     }
+}
+
+/// Whether `w + 0 (x - w)` leaves every weight exactly as it is throughout a training run
+/// of `steps` steps from `weights` on `data`, so that a box step may add the update of
+/// gain 0 to the nodes outside the box instead of selecting their old weights (a blend a
+/// vector and four mask registers, which the 4-vector block spilled: 7 % of the tapping
+/// hierarchy's training on Zen 1, docs/performance.md, fifth round).
+///
+/// `0 (x - w)` is `+0` or `-0`, and `w + (+-0)` is `w` unless `w` is -0 (`-0 + +0` is
+/// `+0`) or `x - w` overflows (`0 inf` is NaN). Neither happens here:
+/// - No weight is -0 at the start, and an update never makes one: a sum is -0 only when
+///   both its terms are -0 (an exact 0 rounds to +0 otherwise, and a sum of two numbers
+///   that is not exactly 0 never rounds to 0), so `w + s` with `w` not -0 is not -0.
+/// - Every weight and sample is at most `MAX 2^-16` in magnitude. With `0 <= g <= 1`,
+///   `fl(w + fl(g fl(x - w)))` is `w + g' (x - w)` rounded, `0 <= g' <= (1 + u)^2`, so
+///   its magnitude is at most `max(|w|, |x|) (1 + 7u)`. After `steps` steps with
+///   `7 u steps <= 10` every weight is below `MAX 2^-16 e^10 < MAX / 3`, and `x - w`
+///   is finite.
+fn adding_zero_keeps_weights<F: SomFloat>(weights: &[F], data: &[F], steps: usize) -> bool {
+    let bound = F::MAX * 2f64.powi(-16);
+    let small = |v: &F| v.to_f64().abs() <= bound;
+    7.0 * F::ROUNDOFF * steps as f64 <= 10.0
+        && weights
+            .iter()
+            .all(|&w| small(&w) && !(w.to_f64() == 0.0 && w.to_f64().is_sign_negative()))
+        && data.iter().all(small)
 }
 
 /// The differences too small to change a distance. A term `c e^2` is left out when it
@@ -1204,6 +1244,7 @@ mod tests {
             &mut gain,
             x,
             usize::MAX,
+            false,
             Unweighted::new(),
             &mut dist,
         );
@@ -1338,6 +1379,66 @@ mod tests {
                 .all(|(a, b)| (a - b).abs() < 1e-12);
             assert!(close, "{schedule:?}");
         }
+    }
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn a_box_step_keeps_weights_of_minus_zero_bit_for_bit() {
+        // A map with weights of -0 keeps selecting the old weight outside the box; one
+        // without adds 0 there (`adding_zero_keeps_weights`). Both give the reference's
+        // bits. Small boxes and few steps, so that many -0 weights lie beside a box.
+        let mut rng = ChaCha8Rng::seed_from_u64(21);
+        let (rows, cols, dim, steps) = (9, 13, 3, 40);
+        let data: Vec<f64> = (0..40 * dim).map(|_| rng.random::<f64>()).collect();
+        let signed: Vec<f64> = (0..rows * cols * dim)
+            .map(|i| {
+                if i % 2 == 0 {
+                    -0.0
+                } else {
+                    rng.random::<f64>()
+                }
+            })
+            .collect();
+        let unsigned: Vec<f64> = signed.iter().map(|&w| w + 0.0).collect();
+        assert!(!adding_zero_keeps_weights(&signed, &data, steps));
+        assert!(adding_zero_keeps_weights(&unsigned, &data, steps));
+        let bubble = |learning_rate| Schedule {
+            learning_rate,
+            neighbourhood: Neighbourhood::Bubble { sigma: 1.5 },
+            decay: Decay::Linear,
+        };
+        let minus_zero = |v: &f64| v.to_bits() == (-0.0f64).to_bits();
+        for schedule in [Schedule::paper(), bubble(0.7), bubble(0.3)] {
+            for start in [&signed, &unsigned] {
+                let mut slow = Som::from_weights(rows, cols, dim, start.clone()).unwrap();
+                reference_training(&mut slow, &data, steps, &schedule, 4);
+                let kept = slow
+                    .to_node_major()
+                    .iter()
+                    .filter(|v| minus_zero(v))
+                    .count();
+                assert!(start == &unsigned || kept > 20, "{kept} weights of -0 kept");
+                let bits = |s: &Som| {
+                    let weights = s.to_node_major();
+                    weights.iter().map(|w| w.to_bits()).collect::<Vec<_>>()
+                };
+                for arch in arches() {
+                    let mut fast = Som::from_weights(rows, cols, dim, start.clone()).unwrap();
+                    fast.run(arch, &data, steps, &schedule, 4, Unweighted::new());
+                    assert_eq!(bits(&fast), bits(&slow), "{schedule:?}, {arch:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn adding_zero_is_trusted_only_within_its_bounds() {
+        assert!(adding_zero_keeps_weights(&[0.0, 1.0], &[-1e300], 1000));
+        assert!(!adding_zero_keeps_weights(&[0.0, 1.0], &[-1e305], 1000));
+        assert!(!adding_zero_keeps_weights(&[1e305], &[0.0], 1000));
+        assert!(adding_zero_keeps_weights(&[0.5f32], &[0.0], 1_000_000));
+        assert!(!adding_zero_keeps_weights(&[0.5f32], &[0.0], 100_000_000));
+        assert!(!adding_zero_keeps_weights(&[-0.0f32], &[0.0], 10));
     }
 
     /// Values across the whole exponent range, subnormals, zeros of both signs included.
