@@ -591,13 +591,24 @@ impl<'h> Recall<'h> {
         // the candidates whose bound reaches the best so far (which only grows).
         let mut best_i = first_max(&self.c_ap_bound);
         let mut best = self.ap(best_i);
-        for i in 0..self.c_ap_bound.len() {
-            // A later candidate must beat the best, an earlier one may tie it.
-            let bound = self.c_ap_bound[i];
-            if bound > best || (bound == best && i < best_i) {
-                let ap = self.ap(i);
-                if ap > best || (ap == best && i < best_i) {
-                    (best, best_i) = (ap, i);
+        // Most candidates' bounds are below the best from the start (about one exact AP a
+        // step in the tapping hierarchy), so a chunk is first looked at whole: one vector
+        // compare, where a branch a candidate was a sixth of the step.
+        const CHUNK: usize = 8;
+        for first in (0..self.c_ap_bound.len()).step_by(CHUNK) {
+            let end = (first + CHUNK).min(self.c_ap_bound.len());
+            let chunk = &self.c_ap_bound[first..end];
+            if !chunk.iter().fold(false, |any, &b| any | (b >= best)) {
+                continue;
+            }
+            for i in first..end {
+                // A later candidate must beat the best, an earlier one may tie it.
+                let bound = self.c_ap_bound[i];
+                if bound > best || (bound == best && i < best_i) {
+                    let ap = self.ap(i);
+                    if ap > best || (ap == best && i < best_i) {
+                        (best, best_i) = (ap, i);
+                    }
                 }
             }
         }
@@ -907,7 +918,16 @@ fn first_max(values: &[f64]) -> usize {
         .iter()
         .chain(tail)
         .fold(f64::NEG_INFINITY, |m, &v| if v > m { v } else { m });
-    values.iter().position(|&v| v == best).unwrap_or(0)
+    // The first position a whole chunk at a time (one vector compare, not a branch a
+    // value) before the chunk that holds it is searched.
+    let first = chunks
+        .iter()
+        .position(|chunk| chunk.iter().fold(false, |hit, &v| hit | (v == best)))
+        .unwrap_or(chunks.len());
+    values[first * LANES..]
+        .iter()
+        .position(|&v| v == best)
+        .map_or(0, |i| first * LANES + i)
 }
 
 /// How many of the live elements equal the stored window's element at the same position.
