@@ -814,11 +814,11 @@ impl pulp::WithSimd for InputMatch<'_> {
     type Output = ();
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
         occupied_distances(self.obs, self.m, self.y, self.tiny, self.partial, self.dist);
         // A square root is monotonic, so the extremes of the distances are the roots of
         // the squares' extremes, bit for bit.
-        let (lo, hi) = min_max(self.dist);
+        let (lo, hi) = min_max(simd, self.dist);
         let (lo, hi) = (lo.sqrt(), hi.sqrt());
         *self.scale = (hi, hi - lo);
     }
@@ -876,27 +876,26 @@ fn occupied_distances(
     }
 }
 
-/// The smallest and the largest of `values` (no NaN), lane by lane so the loop vectorises.
+/// The smallest and the largest of `values` (no NaN), with the instruction set's vector
+/// minimum and maximum: the same loop over plain lanes (`if v < lo { v } else { lo }`)
+/// compiled to compares, packs and blends, not `vminpd` and `vmaxpd`. A minimum and a
+/// maximum are exact, so the order of the lanes does not matter (the distances are sums of
+/// squares from +0, never -0).
 #[inline(always)]
-fn min_max(values: &[f64]) -> (f64, f64) {
-    const LANES: usize = 8;
-    let (chunks, tail) = values.as_chunks::<LANES>();
-    let mut lo = [f64::INFINITY; LANES];
-    let mut hi = [f64::NEG_INFINITY; LANES];
-    for chunk in chunks {
-        for i in 0..LANES {
-            lo[i] = if chunk[i] < lo[i] { chunk[i] } else { lo[i] };
-            hi[i] = if chunk[i] > hi[i] { chunk[i] } else { hi[i] };
-        }
+fn min_max<S: pulp::Simd>(simd: S, values: &[f64]) -> (f64, f64) {
+    let (head, tail) = S::as_simd_f64s(values);
+    let mut lo = simd.splat_f64s(f64::INFINITY);
+    let mut hi = simd.splat_f64s(f64::NEG_INFINITY);
+    for &v in head {
+        lo = simd.min_f64s(v, lo);
+        hi = simd.max_f64s(v, hi);
     }
-    let low = lo
+    let low = tail
         .iter()
-        .chain(tail)
-        .fold(f64::INFINITY, |m, &v| if v < m { v } else { m });
-    let high = hi
+        .fold(simd.reduce_min_f64s(lo), |m, &v| if v < m { v } else { m });
+    let high = tail
         .iter()
-        .chain(tail)
-        .fold(f64::NEG_INFINITY, |m, &v| if v > m { v } else { m });
+        .fold(simd.reduce_max_f64s(hi), |m, &v| if v > m { v } else { m });
     (low, high)
 }
 
