@@ -294,8 +294,6 @@ pub struct Recall<'h> {
     c_dr: Vec<f64>,
     /// The IM's `(farthest distance, farthest - nearest)` at the last step.
     im_scale: (f64, f64),
-    /// Position of every bottom node in `occupied` (`u32::MAX` for the others).
-    occupied_index: Vec<u32>,
     tiny: crate::som::Tiny<f64>,
     /// DR of every bottom node at the last step (the hierarchy's own DR for `Global`).
     dr: Vec<f64>,
@@ -315,10 +313,22 @@ pub struct Recall<'h> {
     /// `D * sum_l D^(l-1)`: the span-weighted sum of a chain that agrees everywhere.
     span_total: f64,
     command: Vec<f64>,
-    /// Live windows per level (index l): the last `p_l` winners of level l-1.
+    /// Live windows per level (index l): the last `p_l` winners of level l-1, then
+    /// [`NO_WINNER`] up to `D`.
     live: Vec<[u32; MAX_STM_CAPACITY]>,
+    /// Every stored window of each sequence level (index l-1) at a stride of `D`: node
+    /// `n`'s element `e` at `n * D + e`, [`PAST_END`] beyond its length. A window's
+    /// agreements with the live one are then `D` plain compares, with no slice of its own.
+    windows: Vec<Vec<u32>>,
+    /// For each level-1 node and position `e`: the candidate (position in `occupied`) its
+    /// window holds at `e`, or `u32::MAX` beyond its length.
+    next_candidate: Vec<u32>,
     last: Option<Last>,
 }
+
+/// A stored window's element beyond its length: never a node (a layer has fewer than
+/// `NO_WINNER` nodes) and never [`NO_WINNER`], so it equals no live element.
+const PAST_END: u32 = NO_WINNER - 1;
 
 /// What [`Recall::last_step`] needs besides the buffers.
 #[derive(Debug, Clone, Copy)]
@@ -347,6 +357,11 @@ impl<'h> Recall<'h> {
             .map(|i| (hierarchy.d as f64).powi(i as i32))
             .collect();
         let span_total = hierarchy.d as f64 * span.iter().sum::<f64>();
+        // Position of every bottom node in `occupied` (`u32::MAX` for the others).
+        let mut occupied_index = vec![u32::MAX; n0];
+        for (i, &j) in hierarchy.occupied.iter().enumerate() {
+            occupied_index[j] = i as u32;
+        }
         Ok(Recall {
             h: hierarchy,
             cfg,
@@ -361,13 +376,6 @@ impl<'h> Recall<'h> {
             c_ap_bound: vec![0.0; m],
             c_dr: vec![0.0; m],
             im_scale: (0.0, 0.0),
-            occupied_index: {
-                let mut index = vec![u32::MAX; n0];
-                for (i, &j) in hierarchy.occupied.iter().enumerate() {
-                    index[j] = i as u32;
-                }
-                index
-            },
             tiny: crate::som::Tiny::new(1.0).tuned(),
             dr: hierarchy.dr.clone(),
             near: match cfg.reward {
@@ -390,7 +398,29 @@ impl<'h> Recall<'h> {
             span,
             span_total,
             command: vec![0.0; hierarchy.act_dim],
-            live: vec![[0; MAX_STM_CAPACITY]; sizes.len()],
+            live: vec![[NO_WINNER; MAX_STM_CAPACITY]; sizes.len()],
+            windows: hierarchy
+                .levels
+                .iter()
+                .map(|level| {
+                    let mut padded = vec![PAST_END; level.used() * hierarchy.d];
+                    for n in 0..level.used() {
+                        let w = level.window(n);
+                        padded[n * hierarchy.d..n * hierarchy.d + w.len()].copy_from_slice(w);
+                    }
+                    padded
+                })
+                .collect(),
+            next_candidate: match hierarchy.levels.first() {
+                Some(level) => (0..level.used() * hierarchy.d)
+                    .map(|i| {
+                        let w = level.window(i / hierarchy.d);
+                        w.get(i % hierarchy.d)
+                            .map_or(u32::MAX, |&j| occupied_index[j as usize])
+                    })
+                    .collect(),
+                None => Vec::new(),
+            },
             last: None,
         })
     }
@@ -722,25 +752,29 @@ impl<'h> Recall<'h> {
         let h = self.h;
         let reading = self.cfg.historical_match;
         let top = h.levels.len();
+        let dd = h.d;
         for l in 1..=top {
-            self.memory.live_window(l, &mut self.live[l]);
+            let p = self.memory.live_window(l, &mut self.live[l]);
+            self.live[l][p..dd].fill(NO_WINNER);
         }
         for l in (1..=top).rev() {
-            let level = &h.levels[l - 1];
             let p = self.memory.fill[l];
-            let live = &self.live[l][..p];
+            // Past `p` the live window holds `NO_WINNER` and a stored one its elements or
+            // `PAST_END`, which never agree: the count over `D` is the count over `p`.
+            let live = &self.live[l][..dd];
             if l < top {
                 // support[l-1][n] = max H_{l+1}(N) over N whose next element is n.
                 let support = &mut self.support[l - 1];
                 support.fill(0.0);
-                let above = &h.levels[l];
                 let p_above = self.memory.fill[l + 1];
-                for (n_above, &h_above) in self.h_level[l].iter().enumerate() {
-                    let w = above.window(n_above);
-                    if p_above < w.len() {
-                        let c = w[p_above] as usize;
-                        if h_above > support[c] {
-                            support[c] = h_above;
+                if p_above < dd {
+                    let above = self.windows[l].chunks_exact(dd);
+                    for (w, &h_above) in above.zip(&self.h_level[l]) {
+                        if w[p_above] != PAST_END {
+                            let c = w[p_above] as usize;
+                            if h_above > support[c] {
+                                support[c] = h_above;
+                            }
                         }
                     }
                 }
@@ -748,8 +782,9 @@ impl<'h> Recall<'h> {
             let span = self.span[l - 1];
             let d = h.d as f64;
             let from_above: &[f64] = if l < top { &self.support[l - 1] } else { &[] };
-            for (n, out) in self.h_level[l - 1].iter_mut().enumerate() {
-                let same = agreements(live, level.window(n)) as f64;
+            let stored = self.windows[l - 1].chunks_exact(dd);
+            for (n, (out, w)) in self.h_level[l - 1].iter_mut().zip(stored).enumerate() {
+                let same = agreements(live, w) as f64;
                 let support = from_above.get(n).copied().unwrap_or(0.0);
                 let mean = |m: f64| if l < top { 0.5 * (m + support) } else { m };
                 *out = match reading {
@@ -761,17 +796,18 @@ impl<'h> Recall<'h> {
             }
         }
         self.c_hm.fill(0.0);
-        let level1 = &h.levels[0];
         let p = self.memory.fill[1];
         // The span reading divides by `span_total` > 0. Division by a positive number is
         // monotonic, so the maximum of the quotients is the quotient of the maximum, bit for
         // bit: dividing the level-1 values (one per node of level 1) gives the same HM as
         // dividing every bottom node's.
         let scale = reading == HistoricalMatch::Span;
-        for (n, &h1) in self.h_level[0].iter().enumerate() {
-            let w = level1.window(n);
-            if p < w.len() {
-                let i = self.occupied_index[w[p] as usize] as usize;
+        if p >= dd {
+            return;
+        }
+        for (next, &h1) in self.next_candidate.chunks_exact(dd).zip(&self.h_level[0]) {
+            if next[p] != u32::MAX {
+                let i = next[p] as usize;
                 let v = if scale { h1 / self.span_total } else { h1 };
                 if v > self.c_hm[i] {
                     self.c_hm[i] = v;
