@@ -622,8 +622,8 @@ impl<'h> Recall<'h> {
         let mut best_i = first_max(&self.c_ap_bound);
         let mut best = self.ap(best_i);
         // Most candidates' bounds are below the best from the start (about one exact AP a
-        // step in the tapping hierarchy), so a chunk is first looked at whole: one vector
-        // compare, where a branch a candidate was a sixth of the step.
+        // step in the tapping hierarchy), so a chunk is first looked at whole, one vector
+        // compare, rather than a compare and a branch a candidate.
         const CHUNK: usize = 8;
         for first in (0..self.c_ap_bound.len()).step_by(CHUNK) {
             let end = (first + CHUNK).min(self.c_ap_bound.len());

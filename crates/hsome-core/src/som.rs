@@ -885,8 +885,8 @@ fn fused_range<F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool>(
 /// Whether `w + 0 (x - w)` leaves every weight exactly as it is throughout a training run
 /// of `steps` steps from `weights` on `data`, so that a box step may add the update of
 /// gain 0 to the nodes outside the box instead of selecting their old weights (a blend a
-/// vector and four mask registers, which the 4-vector block spilled: 7 % of the tapping
-/// hierarchy's training on Zen 1, docs/performance.md, fifth round).
+/// vector and four mask registers, which the 4-vector block spilled: about 5 % of the
+/// tapping hierarchy's training on Zen 1, docs/performance.md, fifth round).
 ///
 /// `0 (x - w)` is `+0` or `-0`, and `w + (+-0)` is `w` unless `w` is -0 (`-0 + +0` is
 /// `+0`) or `x - w` overflows (`0 inf` is NaN). Neither happens here:
