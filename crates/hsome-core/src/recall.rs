@@ -304,8 +304,6 @@ pub struct Recall<'h> {
     c_dr: Vec<f64>,
     /// The IM's `(farthest distance, farthest - nearest)` at the last step.
     im_scale: (f64, f64),
-    /// Position of every bottom node in `occupied` (`u32::MAX` for the others).
-    occupied_index: Vec<u32>,
     tiny: crate::som::Tiny<f64>,
     /// DR of every bottom node at the last step (the hierarchy's own DR for `Global`).
     dr: Vec<f64>,
@@ -325,10 +323,22 @@ pub struct Recall<'h> {
     /// `D * sum_l D^(l-1)`: the span-weighted sum of a chain that agrees everywhere.
     span_total: f64,
     command: Vec<f64>,
-    /// Live windows per level (index l): the last `p_l` winners of level l-1.
+    /// Live windows per level (index l): the last `p_l` winners of level l-1, then
+    /// [`NO_WINNER`] up to `D`.
     live: Vec<[u32; MAX_STM_CAPACITY]>,
+    /// Every stored window of each sequence level (index l-1) at a stride of `D`: node
+    /// `n`'s element `e` at `n * D + e`, [`PAST_END`] beyond its length. A window's
+    /// agreements with the live one are then `D` plain compares, with no slice of its own.
+    windows: Vec<Vec<u32>>,
+    /// For each level-1 node and position `e`: the candidate (position in `occupied`) its
+    /// window holds at `e`, or `u32::MAX` beyond its length.
+    next_candidate: Vec<u32>,
     last: Option<Last>,
 }
+
+/// A stored window's element beyond its length: never a node (a layer has fewer than
+/// `NO_WINNER` nodes) and never [`NO_WINNER`], so it equals no live element.
+const PAST_END: u32 = NO_WINNER - 1;
 
 /// What [`Recall::last_step`] needs besides the buffers.
 #[derive(Debug, Clone, Copy)]
@@ -357,6 +367,11 @@ impl<'h> Recall<'h> {
             .map(|i| (hierarchy.d as f64).powi(i as i32))
             .collect();
         let span_total = hierarchy.d as f64 * span.iter().sum::<f64>();
+        // Position of every bottom node in `occupied` (`u32::MAX` for the others).
+        let mut occupied_index = vec![u32::MAX; n0];
+        for (i, &j) in hierarchy.occupied.iter().enumerate() {
+            occupied_index[j] = i as u32;
+        }
         Ok(Recall {
             h: hierarchy,
             cfg,
@@ -371,13 +386,6 @@ impl<'h> Recall<'h> {
             c_ap_bound: vec![0.0; m],
             c_dr: vec![0.0; m],
             im_scale: (0.0, 0.0),
-            occupied_index: {
-                let mut index = vec![u32::MAX; n0];
-                for (i, &j) in hierarchy.occupied.iter().enumerate() {
-                    index[j] = i as u32;
-                }
-                index
-            },
             tiny: crate::som::Tiny::new(1.0).tuned(),
             dr: hierarchy.dr.clone(),
             near: match cfg.reward {
@@ -400,7 +408,29 @@ impl<'h> Recall<'h> {
             span,
             span_total,
             command: vec![0.0; hierarchy.act_dim],
-            live: vec![[0; MAX_STM_CAPACITY]; sizes.len()],
+            live: vec![[NO_WINNER; MAX_STM_CAPACITY]; sizes.len()],
+            windows: hierarchy
+                .levels
+                .iter()
+                .map(|level| {
+                    let mut padded = vec![PAST_END; level.used() * hierarchy.d];
+                    for n in 0..level.used() {
+                        let w = level.window(n);
+                        padded[n * hierarchy.d..n * hierarchy.d + w.len()].copy_from_slice(w);
+                    }
+                    padded
+                })
+                .collect(),
+            next_candidate: match hierarchy.levels.first() {
+                Some(level) => (0..level.used() * hierarchy.d)
+                    .map(|i| {
+                        let w = level.window(i / hierarchy.d);
+                        w.get(i % hierarchy.d)
+                            .map_or(u32::MAX, |&j| occupied_index[j as usize])
+                    })
+                    .collect(),
+                None => Vec::new(),
+            },
             last: None,
         })
     }
@@ -603,13 +633,24 @@ impl<'h> Recall<'h> {
         // the candidates whose bound reaches the best so far (which only grows).
         let mut best_i = first_max(&self.c_ap_bound);
         let mut best = self.ap(best_i);
-        for i in 0..self.c_ap_bound.len() {
-            // A later candidate must beat the best, an earlier one may tie it.
-            let bound = self.c_ap_bound[i];
-            if bound > best || (bound == best && i < best_i) {
-                let ap = self.ap(i);
-                if ap > best || (ap == best && i < best_i) {
-                    (best, best_i) = (ap, i);
+        // Most candidates' bounds are below the best from the start (about one exact AP a
+        // step in the tapping hierarchy), so a chunk is first looked at whole, one vector
+        // compare, rather than a compare and a branch a candidate.
+        const CHUNK: usize = 8;
+        for first in (0..self.c_ap_bound.len()).step_by(CHUNK) {
+            let end = (first + CHUNK).min(self.c_ap_bound.len());
+            let chunk = &self.c_ap_bound[first..end];
+            if !chunk.iter().fold(false, |any, &b| any | (b >= best)) {
+                continue;
+            }
+            for i in first..end {
+                // A later candidate must beat the best, an earlier one may tie it.
+                let bound = self.c_ap_bound[i];
+                if bound > best || (bound == best && i < best_i) {
+                    let ap = self.ap(i);
+                    if ap > best || (ap == best && i < best_i) {
+                        (best, best_i) = (ap, i);
+                    }
                 }
             }
         }
@@ -723,25 +764,29 @@ impl<'h> Recall<'h> {
         let h = self.h;
         let reading = self.cfg.historical_match;
         let top = h.levels.len();
+        let dd = h.d;
         for l in 1..=top {
-            self.memory.live_window(l, &mut self.live[l]);
+            let p = self.memory.live_window(l, &mut self.live[l]);
+            self.live[l][p..dd].fill(NO_WINNER);
         }
         for l in (1..=top).rev() {
-            let level = &h.levels[l - 1];
             let p = self.memory.fill[l];
-            let live = &self.live[l][..p];
+            // Past `p` the live window holds `NO_WINNER` and a stored one its elements or
+            // `PAST_END`, which never agree: the count over `D` is the count over `p`.
+            let live = &self.live[l][..dd];
             if l < top {
                 // support[l-1][n] = max H_{l+1}(N) over N whose next element is n.
                 let support = &mut self.support[l - 1];
                 support.fill(0.0);
-                let above = &h.levels[l];
                 let p_above = self.memory.fill[l + 1];
-                for (n_above, &h_above) in self.h_level[l].iter().enumerate() {
-                    let w = above.window(n_above);
-                    if p_above < w.len() {
-                        let c = w[p_above] as usize;
-                        if h_above > support[c] {
-                            support[c] = h_above;
+                if p_above < dd {
+                    let above = self.windows[l].chunks_exact(dd);
+                    for (w, &h_above) in above.zip(&self.h_level[l]) {
+                        if w[p_above] != PAST_END {
+                            let c = w[p_above] as usize;
+                            if h_above > support[c] {
+                                support[c] = h_above;
+                            }
                         }
                     }
                 }
@@ -749,8 +794,9 @@ impl<'h> Recall<'h> {
             let span = self.span[l - 1];
             let d = h.d as f64;
             let from_above: &[f64] = if l < top { &self.support[l - 1] } else { &[] };
-            for (n, out) in self.h_level[l - 1].iter_mut().enumerate() {
-                let same = agreements(live, level.window(n)) as f64;
+            let stored = self.windows[l - 1].chunks_exact(dd);
+            for (n, (out, w)) in self.h_level[l - 1].iter_mut().zip(stored).enumerate() {
+                let same = agreements(live, w) as f64;
                 let support = from_above.get(n).copied().unwrap_or(0.0);
                 let mean = |m: f64| if l < top { 0.5 * (m + support) } else { m };
                 *out = match reading {
@@ -762,17 +808,18 @@ impl<'h> Recall<'h> {
             }
         }
         self.c_hm.fill(0.0);
-        let level1 = &h.levels[0];
         let p = self.memory.fill[1];
         // The span reading divides by `span_total` > 0. Division by a positive number is
         // monotonic, so the maximum of the quotients is the quotient of the maximum, bit for
         // bit: dividing the level-1 values (one per node of level 1) gives the same HM as
         // dividing every bottom node's.
         let scale = reading == HistoricalMatch::Span;
-        for (n, &h1) in self.h_level[0].iter().enumerate() {
-            let w = level1.window(n);
-            if p < w.len() {
-                let i = self.occupied_index[w[p] as usize] as usize;
+        if p >= dd {
+            return;
+        }
+        for (next, &h1) in self.next_candidate.chunks_exact(dd).zip(&self.h_level[0]) {
+            if next[p] != u32::MAX {
+                let i = next[p] as usize;
                 let v = if scale { h1 / self.span_total } else { h1 };
                 if v > self.c_hm[i] {
                     self.c_hm[i] = v;
@@ -815,11 +862,11 @@ impl pulp::WithSimd for InputMatch<'_> {
     type Output = ();
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
         occupied_distances(self.obs, self.m, self.y, self.tiny, self.partial, self.dist);
         // A square root is monotonic, so the extremes of the distances are the roots of
         // the squares' extremes, bit for bit.
-        let (lo, hi) = min_max(self.dist);
+        let (lo, hi) = min_max(simd, self.dist);
         let (lo, hi) = (lo.sqrt(), hi.sqrt());
         *self.scale = (hi, hi - lo);
     }
@@ -877,27 +924,26 @@ fn occupied_distances(
     }
 }
 
-/// The smallest and the largest of `values` (no NaN), lane by lane so the loop vectorises.
+/// The smallest and the largest of `values` (no NaN), with the instruction set's vector
+/// minimum and maximum: the same loop over plain lanes (`if v < lo { v } else { lo }`)
+/// compiled to compares, packs and blends, not `vminpd` and `vmaxpd`. A minimum and a
+/// maximum are exact, so the order of the lanes does not matter (the distances are sums of
+/// squares from +0, never -0).
 #[inline(always)]
-fn min_max(values: &[f64]) -> (f64, f64) {
-    const LANES: usize = 8;
-    let (chunks, tail) = values.as_chunks::<LANES>();
-    let mut lo = [f64::INFINITY; LANES];
-    let mut hi = [f64::NEG_INFINITY; LANES];
-    for chunk in chunks {
-        for i in 0..LANES {
-            lo[i] = if chunk[i] < lo[i] { chunk[i] } else { lo[i] };
-            hi[i] = if chunk[i] > hi[i] { chunk[i] } else { hi[i] };
-        }
+fn min_max<S: pulp::Simd>(simd: S, values: &[f64]) -> (f64, f64) {
+    let (head, tail) = S::as_simd_f64s(values);
+    let mut lo = simd.splat_f64s(f64::INFINITY);
+    let mut hi = simd.splat_f64s(f64::NEG_INFINITY);
+    for &v in head {
+        lo = simd.min_f64s(v, lo);
+        hi = simd.max_f64s(v, hi);
     }
-    let low = lo
+    let low = tail
         .iter()
-        .chain(tail)
-        .fold(f64::INFINITY, |m, &v| if v < m { v } else { m });
-    let high = hi
+        .fold(simd.reduce_min_f64s(lo), |m, &v| if v < m { v } else { m });
+    let high = tail
         .iter()
-        .chain(tail)
-        .fold(f64::NEG_INFINITY, |m, &v| if v > m { v } else { m });
+        .fold(simd.reduce_max_f64s(hi), |m, &v| if v > m { v } else { m });
     (low, high)
 }
 
@@ -919,7 +965,16 @@ fn first_max(values: &[f64]) -> usize {
         .iter()
         .chain(tail)
         .fold(f64::NEG_INFINITY, |m, &v| if v > m { v } else { m });
-    values.iter().position(|&v| v == best).unwrap_or(0)
+    // The first position a whole chunk at a time (one vector compare, not a branch a
+    // value) before the chunk that holds it is searched.
+    let first = chunks
+        .iter()
+        .position(|chunk| chunk.iter().fold(false, |hit, &v| hit | (v == best)))
+        .unwrap_or(chunks.len());
+    values[first * LANES..]
+        .iter()
+        .position(|&v| v == best)
+        .map_or(0, |i| first * LANES + i)
 }
 
 /// How many of the live elements equal the stored window's element at the same position.
