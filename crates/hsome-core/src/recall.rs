@@ -965,16 +965,7 @@ fn first_max(values: &[f64]) -> usize {
         .iter()
         .chain(tail)
         .fold(f64::NEG_INFINITY, |m, &v| if v > m { v } else { m });
-    // The first position a whole chunk at a time (one vector compare, not a branch a
-    // value) before the chunk that holds it is searched.
-    let first = chunks
-        .iter()
-        .position(|chunk| chunk.iter().fold(false, |hit, &v| hit | (v == best)))
-        .unwrap_or(chunks.len());
-    values[first * LANES..]
-        .iter()
-        .position(|&v| v == best)
-        .map_or(0, |i| first * LANES + i)
+    crate::som::first_of(values, best)
 }
 
 /// How many of the live elements equal the stored window's element at the same position.

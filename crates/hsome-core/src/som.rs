@@ -1151,9 +1151,10 @@ fn argmin<F: SomFloat>(values: &[F]) -> usize {
     first_of(values, min)
 }
 
-/// The first position of `min` in `values`, which holds it.
+/// The first position of `min` in `values`, which holds it (also the recall step's first
+/// largest AP bound).
 #[inline(always)]
-fn first_of<F: SomFloat>(values: &[F], min: F) -> usize {
+pub(crate) fn first_of<F: SomFloat>(values: &[F], min: F) -> usize {
     const LANES: usize = 16;
     let chunks = values.as_chunks::<LANES>().0;
     // The first position, a whole chunk compared at once (one vector compare, not a
