@@ -525,6 +525,22 @@ fn every_bad_input_in_the_catalogue_is_refused_at_once_naming_where_it_is() {
             "criteria.coverage_ratio=1e300",
             "criteria.coverage_ratio",
         ),
+        // Found once the world is loaded, and blamed on the key that asks for it.
+        case(
+            &[
+                "--scenario",
+                swim.to_str().unwrap(),
+                "--set",
+                "demonstrator.spread=\"observation\"",
+                "--set",
+                "demonstrator.typical=\"commanded_turn\"",
+            ],
+            &[
+                "swim.toml",
+                "key `demonstrator.typical`",
+                "spread = \"difference\"",
+            ],
+        ),
     ];
     let thread_cap = case(
         &[

@@ -270,6 +270,7 @@ pub(crate) fn check_world(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Res
                 "swim duration" => "demonstrator.duration",
                 "swim phase_offset" => "demonstrator.phase_offset",
                 "swim teacher" => "demonstrator",
+                "swim typical" => "demonstrator.typical",
                 // The CPG is fixed; what it disagrees with is the model's control period.
                 _ => "world.model",
             },

@@ -353,24 +353,20 @@ impl SwimTeacher {
         let chosen = match self.spread {
             Spread::Difference => {
                 let pin = self.include_clear.then_some(0.0);
-                let turn = |first: usize| {
-                    let part = &log[first..first + self.chunk];
-                    match self.typical {
-                        Typical::None => 0.0,
-                        Typical::CommandedTurn => {
-                            part.iter()
-                                .map(|s| s.command[..SPINE].iter().sum::<f64>() / SPINE as f64)
-                                .sum::<f64>()
-                                / part.len() as f64
-                        }
-                        Typical::HeadingChange => part[part.len() - 1].heading - part[0].heading,
-                    }
+                let turn: Option<fn(&[SwimStep]) -> f64> = match self.typical {
+                    Typical::None => None,
+                    Typical::CommandedTurn => Some(commanded_turn),
+                    Typical::HeadingChange => Some(heading_change),
                 };
-                if self.typical == Typical::None {
-                    spread(&candidates, self.count, pin)
-                } else {
-                    let turns: Vec<f64> = candidates.iter().map(|&(_, f)| turn(f)).collect();
-                    spread_typical(&candidates, &turns, self.count, pin)
+                match turn {
+                    None => spread(&candidates, self.count, pin),
+                    Some(turn) => {
+                        let turns: Vec<f64> = candidates
+                            .iter()
+                            .map(|&(_, first)| turn(&log[first..first + self.chunk]))
+                            .collect();
+                        spread_typical(&candidates, &turns, self.count, pin)
+                    }
                 }
             }
             Spread::Observation => {
@@ -456,6 +452,20 @@ impl SwimTeacher {
 
 /// The spine's joints come first in a command (6 spine, 4 limbs).
 const SPINE: usize = 6;
+
+/// [`Typical::CommandedTurn`]: the mean over `chunk` of its spine commands' mean.
+fn commanded_turn(chunk: &[SwimStep]) -> f64 {
+    chunk
+        .iter()
+        .map(|s| s.command[..SPINE].iter().sum::<f64>() / SPINE as f64)
+        .sum::<f64>()
+        / chunk.len() as f64
+}
+
+/// [`Typical::HeadingChange`]: the heading at `chunk`'s last step less that at its first.
+fn heading_change(chunk: &[SwimStep]) -> f64 {
+    chunk[chunk.len() - 1].heading - chunk[0].heading
+}
 
 /// Whether the proximity difference (the first observation value) takes, somewhere in
 /// `chunk`, the sign opposite to its first value: the wall passed from one eye to the other.
