@@ -7,7 +7,7 @@ use hsome_core::{HistoricalMatch, RecallConfig, ReprimeEntry};
 use serde::{Deserialize, Serialize};
 use sim_mujoco::SimError;
 use sim_mujoco::demonstrator::SwimTeacher;
-use sim_mujoco::salamander::{EYE_RAYS, Observation, SalamanderWorld};
+use sim_mujoco::salamander::{EYE_RAYS, MAX_EYE_WINDOW, Observation, SalamanderWorld};
 
 /// What a swim trial must achieve relative to the CPG baseline from the same start.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -60,6 +60,8 @@ pub struct SwimPlan {
     pub random_starts: usize,
     /// Rays per eye: 1 (the axis) or 6 (Webots's cone, weighted as Webots does).
     pub eye_rays: usize,
+    /// Control steps over which the observation averages each eye (1: the present reading).
+    pub eye_window: usize,
     /// What the salamander observes: the paper's eyes' difference, or also their mean.
     pub observation: Observation,
     /// What counts as success.
@@ -100,8 +102,14 @@ struct SwimWorldFile {
     model: String,
     #[serde(default = "default_eye_rays")]
     eye_rays: usize,
+    #[serde(default = "default_eye_window")]
+    eye_window: usize,
     #[serde(default)]
     observation: Observation,
+}
+
+fn default_eye_window() -> usize {
+    1
 }
 
 fn default_eye_rays() -> usize {
@@ -185,6 +193,7 @@ pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
             )
             .into());
     }
+    check.count("world.eye_window", f.world.eye_window, 1, MAX_EYE_WINDOW)?;
     if r.starts.iter().flatten().any(|v| !v.is_finite()) {
         return Err(file
             .key_error("reproduction.starts", "every start must be finite")
@@ -238,6 +247,7 @@ pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
         starts,
         random_starts,
         eye_rays: f.world.eye_rays,
+        eye_window: f.world.eye_window,
         observation: f.world.observation,
         criteria: SwimCriteria {
             min_success,

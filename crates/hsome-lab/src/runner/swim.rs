@@ -79,10 +79,12 @@ pub(crate) struct Swim {
 
 /// Loads the plan's world; a missing or malformed model is an error naming the file.
 pub fn load(plan: &Plan<SwimPlan>) -> Result<(SalamanderWorld, f64)> {
-    let (rays, observation) = (plan.experiment.eye_rays, plan.experiment.observation);
+    let s = &plan.experiment;
+    let (rays, window, observation) = (s.eye_rays, s.eye_window, s.observation);
     load_world(plan, |path| {
         Ok(SalamanderWorld::load(path)?
             .with_eye_rays(rays)?
+            .with_eye_window(window)?
             .with_observation(observation))
     })
 }

@@ -6,6 +6,7 @@
 
 mod model;
 
+use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 
 use mujoco_rs::prelude::{MjData, MjModel, MjtObjBase};
@@ -132,8 +133,13 @@ pub struct SalamanderWorld {
     source: PathBuf,
     substeps: usize,
     eye_rays: usize,
+    eye_window: usize,
     observation: Observation,
 }
+
+/// The longest eye window [`SalamanderWorld::with_eye_window`] takes, control steps (about
+/// 18 s at the salamander's 56 Hz).
+pub const MAX_EYE_WINDOW: usize = 1000;
 
 /// One eye's rays: where each reading lives and its weight in the eye's reading.
 #[derive(Debug)]
@@ -282,6 +288,7 @@ impl SalamanderWorld {
             source,
             substeps,
             eye_rays: 1,
+            eye_window: 1,
             observation: Observation::default(),
         })
     }
@@ -333,6 +340,30 @@ impl SalamanderWorld {
     /// How many rays each eye's reading averages (see [`SalamanderWorld::with_eye_rays`]).
     pub fn eye_rays(&self) -> usize {
         self.eye_rays
+    }
+
+    /// Observes each eye's reading averaged over the last `steps` control steps, the current
+    /// one included (fewer right after a placement): 1 observes the present reading, as the
+    /// paper does; the salamander's period (40 steps) averages out the head's sway, so the
+    /// observation says where the body, not the swinging head, points. Only the observation
+    /// is averaged: the CPG steers by the present eyes ([`SalamanderTrial::eyes`]).
+    pub fn with_eye_window(mut self, steps: usize) -> Result<Self, SimError> {
+        if !(1..=MAX_EYE_WINDOW).contains(&steps) {
+            return Err(SimError::InvalidParameter {
+                name: "eye_window",
+                reason: format!(
+                    "control steps to average each eye over: 1 to {MAX_EYE_WINDOW}, not {steps}"
+                ),
+            });
+        }
+        self.eye_window = steps;
+        Ok(self)
+    }
+
+    /// Over how many control steps the observation averages each eye (see
+    /// [`SalamanderWorld::with_eye_window`]).
+    pub fn eye_window(&self) -> usize {
+        self.eye_window
     }
 
     /// The MuJoCo model, shared by all trials.
@@ -395,8 +426,10 @@ impl SalamanderWorld {
             world: self,
             physics,
             swimming: false,
+            seen: VecDeque::with_capacity(self.eye_window),
         };
         t.update_mode();
+        t.remember_eyes();
         Ok(t)
     }
 }
@@ -457,6 +490,9 @@ pub struct SalamanderTrial<'w> {
     world: &'w SalamanderWorld,
     physics: Physics<'w>,
     swimming: bool,
+    /// The eyes (left, right) at the last [`SalamanderWorld::eye_window`] control steps,
+    /// oldest first, the present last.
+    seen: VecDeque<(f64, f64)>,
 }
 
 impl SalamanderTrial<'_> {
@@ -484,6 +520,30 @@ impl SalamanderTrial<'_> {
     pub fn eyes(&self) -> (f64, f64) {
         let [l, r] = &self.world.ids.eyes;
         (self.eye(l), self.eye(r))
+    }
+
+    /// Each eye's reading averaged over the world's eye window: what the trial observes.
+    pub fn observed_eyes(&self) -> (f64, f64) {
+        if self.world.eye_window == 1 {
+            return self.eyes();
+        }
+        let n = self.seen.len() as f64;
+        let (l, r) = self
+            .seen
+            .iter()
+            .fold((0.0, 0.0), |(l, r), &(a, b)| (l + a, r + b));
+        (l / n, r / n)
+    }
+
+    fn remember_eyes(&mut self) {
+        if self.world.eye_window == 1 {
+            return;
+        }
+        if self.seen.len() == self.world.eye_window {
+            self.seen.pop_front();
+        }
+        let eyes = self.eyes();
+        self.seen.push_back(eyes);
     }
 
     /// Right minus left eye reading: the paper's observation and the CPG's spineOffset.
@@ -541,6 +601,8 @@ impl SalamanderTrial<'_> {
         d.forward();
         self.swimming = false;
         self.update_mode();
+        self.seen.clear();
+        self.remember_eyes();
         Ok(())
     }
 
@@ -618,7 +680,7 @@ impl World for SalamanderTrial<'_> {
     }
 
     fn observe(&self) -> Vec<f64> {
-        let (l, r) = self.eyes();
+        let (l, r) = self.observed_eyes();
         self.world.observation_of(l, r, self.swimming)
     }
 
@@ -642,6 +704,7 @@ impl World for SalamanderTrial<'_> {
     fn advance(&mut self) -> Result<(), SimError> {
         self.physics.step(self.world.substeps)?;
         self.update_mode();
+        self.remember_eyes();
         Ok(())
     }
 
