@@ -511,6 +511,9 @@ fn every_bad_input_in_the_catalogue_is_refused_at_once_naming_where_it_is() {
             "criteria.stuck_radius",
         ),
         with_set(&swim, "criteria.max_stuck=1e9", "criteria.max_stuck"),
+        with_set(&swim, "world.eye_window=1000000000", "world.eye_window")
+            .naming("between 1 and 1000"),
+        with_set(&swim, "world.eye_window=0", "world.eye_window"),
         // The swim's trials are its starts, then its random starts: 15 in the shipped file.
         with_set(&swim, "trials=16", "trials").naming("between 1 and 15"),
         with_set(&swim, "trials=0", "trials"),

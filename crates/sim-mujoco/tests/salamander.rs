@@ -392,3 +392,61 @@ fn the_eyes_mean_is_an_optional_third_observation() {
     assert_eq!(t.observe(), vec![0.0, 1.0, EYE_RANGE]);
     assert_eq!(paper.trial().unwrap().observe(), vec![0.0, 1.0]);
 }
+
+#[test]
+fn the_eyes_averaged_over_a_period_follow_the_body_not_the_swinging_head() {
+    use sim_mujoco::salamander::MAX_EYE_WINDOW;
+    for bad in [0, MAX_EYE_WINDOW + 1] {
+        let e = SalamanderWorld::load(&default_model_path())
+            .unwrap()
+            .with_eye_window(bad)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("eye_window") && e.contains(&bad.to_string()),
+            "{e}"
+        );
+    }
+    let w = SalamanderWorld::load(&default_model_path())
+        .unwrap()
+        .with_eye_rays(EYE_RAYS)
+        .unwrap()
+        .with_eye_window(STEPS_PER_PERIOD)
+        .unwrap();
+    assert_eq!(w.eye_window(), STEPS_PER_PERIOD);
+    // Swimming straight north 0.35 m from the east wall: the right eye sees it, and with
+    // every sway of the head it sees it nearer or farther.
+    let mut t = w.trial().unwrap();
+    t.place(3.65, -2.0, std::f64::consts::FRAC_PI_2).unwrap();
+    let mut present = vec![t.proximity_diff()];
+    let mut observed = vec![t.observe()[0]];
+    let mut cpg = Cpg::new(CpgParams::default()).unwrap();
+    for _ in 0..3 * STEPS_PER_PERIOD {
+        t.command(&cpg.step(0.0)).unwrap();
+        t.advance().unwrap();
+        present.push(t.proximity_diff());
+        observed.push(t.observe()[0]);
+    }
+    // The observation is the mean of the present readings over the window (fewer at first).
+    for (k, o) in observed.iter().enumerate() {
+        let seen = &present[(k + 1).saturating_sub(STEPS_PER_PERIOD)..=k];
+        let mean = seen.iter().sum::<f64>() / seen.len() as f64;
+        assert!((o - mean).abs() < 1e-12, "step {k}: {o} against {mean}");
+    }
+    // Over the last period the present difference swings with the head; the average barely.
+    let spread = |v: &[f64]| {
+        let last = &v[v.len() - STEPS_PER_PERIOD..];
+        last.iter().cloned().fold(f64::MIN, f64::max)
+            - last.iter().cloned().fold(f64::MAX, f64::min)
+    };
+    let (swing, averaged) = (spread(&present), spread(&observed));
+    assert!(
+        swing > 0.05,
+        "the wall should be seen nearer and farther: {swing}"
+    );
+    assert!(averaged < 0.1 * swing, "{averaged} against {swing}");
+    assert!(
+        *observed.last().unwrap() < -0.02,
+        "a wall on the right reads negative"
+    );
+}
