@@ -164,6 +164,9 @@ pub trait SomFloat:
     fn to_f64(self) -> f64;
     /// `|self|`.
     fn abs(self) -> Self;
+    /// `self * a + b` rounded once (correctly rounded: the processor's fused multiply-add
+    /// where it has one, a software one where it has not).
+    fn mul_add(self, a: Self, b: Self) -> Self;
     /// A sample value below this in magnitude may leave a distance term's difference tiny
     /// (see [`Tiny`]); at or above it, a difference is 0 or far from the subnormal range.
     const SMALL: f64;
@@ -196,6 +199,10 @@ impl SomFloat for f64 {
     fn abs(self) -> Self {
         f64::abs(self)
     }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        f64::mul_add(self, a, b)
+    }
 }
 
 impl SomFloat for f32 {
@@ -215,6 +222,10 @@ impl SomFloat for f32 {
     #[inline(always)]
     fn abs(self) -> Self {
         f32::abs(self)
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        f32::mul_add(self, a, b)
     }
 }
 
@@ -528,11 +539,31 @@ impl<F: SomFloat> Som<F> {
         let arch = pulp::Arch::new();
         match distance_weights {
             Some(c) if !all_ones(c) => {
-                self.run(arch, data, steps, schedule, seed, Weighted::new(c).tuned())
+                self.train_with(arch, data, steps, schedule, seed, Weighted::new(c).tuned())
             }
-            _ => self.run(arch, data, steps, schedule, seed, Unweighted::new().tuned()),
+            _ => self.train_with(arch, data, steps, schedule, seed, Unweighted::new().tuned()),
         }
         Ok(())
+    }
+
+    /// [`Som::run`] with `c` rounding as the schedule's neighbourhood does: the box step of
+    /// the Moore schedule (the hierarchy's training) rounds twice, the Gaussian and bubble
+    /// updates once ([`DistanceWeights::FUSED`]).
+    fn train_with<W: DistanceWeights<F>>(
+        &mut self,
+        arch: pulp::Arch,
+        data: &[F],
+        steps: usize,
+        schedule: &Schedule,
+        seed: u64,
+        c: W,
+    ) {
+        match schedule.neighbourhood {
+            Neighbourhood::Moore => self.run(arch, data, steps, schedule, seed, c),
+            Neighbourhood::Gaussian { .. } | Neighbourhood::Bubble { .. } => {
+                self.run(arch, data, steps, schedule, seed, c.fused())
+            }
+        }
     }
 
     /// The training loop, compiled for AVX-512, AVX2 and the baseline and run with `arch`
@@ -829,11 +860,11 @@ fn distance_range<F: SomFloat, W: DistanceWeights<F>>(
         if c.small(yk) {
             let tiny = c.tiny();
             for (d, &w) in dist.iter_mut().zip(w) {
-                *d += c.term(ck, tiny.squash(w - yk, *d));
+                *d = c.accumulate(ck, tiny.squash(w - yk, *d), *d);
             }
         } else {
             for (d, &w) in dist.iter_mut().zip(w) {
-                *d += c.term(ck, w - yk);
+                *d = c.accumulate(ck, w - yk, *d);
             }
         }
     }
@@ -864,21 +895,32 @@ fn fused_range<F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool>(
         if c.small(yk) {
             let tiny = c.tiny();
             for ((d, w), &g) in dist.iter_mut().zip(w).zip(gain) {
-                let moved = *w + g * (xk - *w);
+                let moved = update::<F, W>(*w, g, xk);
                 if !(SKIP_ZERO && g == F::default()) {
                     *w = moved;
                 }
-                *d += c.term(ck, tiny.squash(*w - yk, *d));
+                *d = c.accumulate(ck, tiny.squash(*w - yk, *d), *d);
             }
         } else {
             for ((d, w), &g) in dist.iter_mut().zip(w).zip(gain) {
-                let moved = *w + g * (xk - *w);
+                let moved = update::<F, W>(*w, g, xk);
                 if !(SKIP_ZERO && g == F::default()) {
                     *w = moved;
                 }
-                *d += c.term(ck, *w - yk);
+                *d = c.accumulate(ck, *w - yk, *d);
             }
         }
+    }
+}
+
+/// Eq. 1 for one weight: `w + g (x - w)`, rounded twice, or with [`DistanceWeights::FUSED`]
+/// once, `fma(g, x - w, w)`.
+#[inline(always)]
+fn update<F: SomFloat, W: DistanceWeights<F>>(w: F, g: F, x: F) -> F {
+    if W::FUSED {
+        g.mul_add(x - w, w)
+    } else {
+        w + g * (x - w)
     }
 }
 
@@ -889,12 +931,14 @@ fn fused_range<F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool>(
 /// tapping hierarchy's training on Zen 1, docs/performance.md, fifth round).
 ///
 /// `0 (x - w)` is `+0` or `-0`, and `w + (+-0)` is `w` unless `w` is -0 (`-0 + +0` is
-/// `+0`) or `x - w` overflows (`0 inf` is NaN). Neither happens here:
+/// `+0`) or `x - w` overflows (`0 inf` is NaN); the same holds for the fused update
+/// `fma(0, x - w, w)`, whose product is exact. Neither happens here:
 /// - No weight is -0 at the start, and an update never makes one: a sum is -0 only when
 ///   both its terms are -0 (an exact 0 rounds to +0 otherwise, and a sum of two numbers
 ///   that is not exactly 0 never rounds to 0), so `w + s` with `w` not -0 is not -0.
 /// - Every weight and sample is at most `MAX 2^-16` in magnitude. With `0 <= g <= 1`,
-///   `fl(w + fl(g fl(x - w)))` is `w + g' (x - w)` rounded, `0 <= g' <= (1 + u)^2`, so
+///   `fl(w + fl(g fl(x - w)))` is `w + g' (x - w)` rounded, `0 <= g' <= (1 + u)^2` (the
+///   fused `fl(w + g fl(x - w))` likewise, with one rounding fewer), so
 ///   its magnitude is at most `max(|w|, |x|) (1 + 7u)`. After `steps` steps with
 ///   `7 u steps <= 10` every weight is below `MAX 2^-16 e^10 < MAX / 3`, and `x - w`
 ///   is finite.
@@ -1028,12 +1072,33 @@ fn all_ones<F: SomFloat>(c: &[F]) -> bool {
 }
 
 /// Per-dimension factors of the squared distance, resolved at compile time so the plain
-/// Euclidean case does not multiply by 1.
+/// Euclidean case does not multiply by 1, and how training rounds.
 trait DistanceWeights<F: SomFloat>: Copy {
+    /// Whether a training step rounds the update and each distance term once: Eq. 1 as
+    /// `fma(g, x - w, w)` and the sum as `fma(e, e, sum)` (`fma(c e, e, sum)` weighted),
+    /// instead of `w + fl(g fl(x - w))` and `sum + fl(e e)`. The Gaussian and bubble
+    /// neighbourhoods train so (two floating-point operations a weight fewer, and each
+    /// result closer to the exact one); the box step of the Moore schedule, which trains
+    /// every hierarchy and on whose bits every recorded result stands, does not.
+    /// `mul_add` is correctly rounded on every instruction set (a software `fma` on the
+    /// baseline), so every set still gives the same bits.
+    const FUSED: bool;
+    /// The same weights, rounding once.
+    type Fused: DistanceWeights<F>;
+    /// The same weights and tiny-term rule, rounding once.
+    fn fused(self) -> Self::Fused;
     fn get(&self, k: usize) -> F;
-    fn term(&self, ck: F, e: F) -> F;
-    /// [`DistanceWeights::term`] lane by lane.
-    fn term_v<S: pulp::Simd>(&self, simd: S, ck: F::V<S>, e: F::V<S>) -> F::V<S>;
+    /// `sum + c_k e^2`, each operation rounded, or with [`DistanceWeights::FUSED`] the last
+    /// multiplication and the addition rounded once.
+    fn accumulate(&self, ck: F, e: F, sum: F) -> F;
+    /// [`DistanceWeights::accumulate`] lane by lane.
+    fn accumulate_v<S: pulp::Simd>(
+        &self,
+        simd: S,
+        ck: F::V<S>,
+        e: F::V<S>,
+        sum: F::V<S>,
+    ) -> F::V<S>;
     fn tiny(&self) -> Tiny<F>;
     /// Whether the sample value `y` can leave a difference `w - y` tiny: only then is a
     /// dimension's loop run with [`Tiny::squash`] (an extra compare a term, which a map
@@ -1044,33 +1109,56 @@ trait DistanceWeights<F: SomFloat>: Copy {
     }
 }
 
+/// The plain squared distance; `FUSED` as [`DistanceWeights::FUSED`].
 #[derive(Clone, Copy)]
-struct Unweighted<F>(Tiny<F>);
+struct Unweighted<F, const FUSED: bool = false>(Tiny<F>);
 
 impl<F: SomFloat> Unweighted<F> {
-    /// With the tiny-term rule on.
+    /// With the tiny-term rule on, rounding twice.
     fn new() -> Unweighted<F> {
         Unweighted(Tiny::new(1.0))
     }
+}
 
+impl<F: SomFloat, const FUSED: bool> Unweighted<F, FUSED> {
     /// With the rule where it pays ([`Tiny::tuned`]).
-    fn tuned(self) -> Unweighted<F> {
+    fn tuned(self) -> Unweighted<F, FUSED> {
         Unweighted(self.0.tuned())
     }
 }
 
-impl<F: SomFloat> DistanceWeights<F> for Unweighted<F> {
+impl<F: SomFloat, const FUSED: bool> DistanceWeights<F> for Unweighted<F, FUSED> {
+    const FUSED: bool = FUSED;
+    type Fused = Unweighted<F, true>;
+    #[inline(always)]
+    fn fused(self) -> Unweighted<F, true> {
+        Unweighted(self.0)
+    }
     #[inline(always)]
     fn get(&self, _k: usize) -> F {
         F::default()
     }
     #[inline(always)]
-    fn term(&self, _ck: F, e: F) -> F {
-        e * e
+    fn accumulate(&self, _ck: F, e: F, sum: F) -> F {
+        if FUSED {
+            e.mul_add(e, sum)
+        } else {
+            sum + e * e
+        }
     }
     #[inline(always)]
-    fn term_v<S: pulp::Simd>(&self, simd: S, _ck: F::V<S>, e: F::V<S>) -> F::V<S> {
-        F::v_mul(simd, e, e)
+    fn accumulate_v<S: pulp::Simd>(
+        &self,
+        simd: S,
+        _ck: F::V<S>,
+        e: F::V<S>,
+        sum: F::V<S>,
+    ) -> F::V<S> {
+        if FUSED {
+            F::v_mul_add(simd, e, e, sum)
+        } else {
+            F::v_add(simd, sum, F::v_mul(simd, e, e))
+        }
     }
     #[inline(always)]
     fn tiny(&self) -> Tiny<F> {
@@ -1078,33 +1166,58 @@ impl<F: SomFloat> DistanceWeights<F> for Unweighted<F> {
     }
 }
 
+/// The weighted squared distance `sum_k c_k e_k^2`; `FUSED` as [`DistanceWeights::FUSED`].
 #[derive(Clone, Copy)]
-struct Weighted<'a, F>(&'a [F], Tiny<F>);
+struct Weighted<'a, F, const FUSED: bool = false>(&'a [F], Tiny<F>);
 
 impl<'a, F: SomFloat> Weighted<'a, F> {
+    /// With the tiny-term rule on, rounding twice.
     fn new(c: &'a [F]) -> Weighted<'a, F> {
         let c_max = c.iter().fold(0.0f64, |m, v| m.max(v.to_f64()));
         Weighted(c, Tiny::new(c_max))
     }
+}
 
+impl<'a, F: SomFloat, const FUSED: bool> Weighted<'a, F, FUSED> {
     /// With the rule where it pays ([`Tiny::tuned`]).
-    fn tuned(self) -> Weighted<'a, F> {
+    fn tuned(self) -> Weighted<'a, F, FUSED> {
         Weighted(self.0, self.1.tuned())
     }
 }
 
-impl<F: SomFloat> DistanceWeights<F> for Weighted<'_, F> {
+impl<'a, F: SomFloat, const FUSED: bool> DistanceWeights<F> for Weighted<'a, F, FUSED> {
+    const FUSED: bool = FUSED;
+    type Fused = Weighted<'a, F, true>;
+    #[inline(always)]
+    fn fused(self) -> Weighted<'a, F, true> {
+        Weighted(self.0, self.1)
+    }
     #[inline(always)]
     fn get(&self, k: usize) -> F {
         self.0[k]
     }
     #[inline(always)]
-    fn term(&self, ck: F, e: F) -> F {
-        ck * e * e
+    fn accumulate(&self, ck: F, e: F, sum: F) -> F {
+        if FUSED {
+            (ck * e).mul_add(e, sum)
+        } else {
+            sum + ck * e * e
+        }
     }
     #[inline(always)]
-    fn term_v<S: pulp::Simd>(&self, simd: S, ck: F::V<S>, e: F::V<S>) -> F::V<S> {
-        F::v_mul(simd, F::v_mul(simd, ck, e), e)
+    fn accumulate_v<S: pulp::Simd>(
+        &self,
+        simd: S,
+        ck: F::V<S>,
+        e: F::V<S>,
+        sum: F::V<S>,
+    ) -> F::V<S> {
+        let ce = F::v_mul(simd, ck, e);
+        if FUSED {
+            F::v_mul_add(simd, ce, e, sum)
+        } else {
+            F::v_add(simd, sum, F::v_mul(simd, ce, e))
+        }
     }
     #[inline(always)]
     fn tiny(&self) -> Tiny<F> {
@@ -1296,51 +1409,80 @@ mod tests {
         }
     }
 
-    /// The straightforward algorithm: draw, search, update; two passes per step.
-    fn reference_training(
-        som: &mut Som,
-        data: &[f64],
+    /// The straightforward algorithm: draw, search, update; two passes per step, node by
+    /// node, each distance summed over the dimensions in order from +0. It rounds as the
+    /// kernels must: the Moore schedule's box step twice (`w + g (x - w)`, `d + e e`), the
+    /// Gaussian and bubble updates and distance terms once (`mul_add`), and it forms the
+    /// Gaussian's factors by the recurrence `Som::neighbourhood` documents, so a trained
+    /// map has the kernels' bits under every schedule.
+    fn reference_training<F: SomFloat>(
+        som: &mut Som<F>,
+        data: &[F],
         steps: usize,
         schedule: &Schedule,
         seed: u64,
     ) {
+        let fused = !matches!(schedule.neighbourhood, Neighbourhood::Moore);
         let dim = som.dim();
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let (rows, cols) = (som.rows(), som.cols());
+        let n = rows * cols;
         for t in 0..steps {
             let s = rng.random_range(0..data.len() / dim);
             let x = &data[s * dim..(s + 1) * dim];
-            let win = som.winner(x);
-            let (wr, wc) = ((win / cols) as f64, (win % cols) as f64);
+            let (mut win, mut best) = (0, F::from_f64(f64::INFINITY));
+            for node in 0..n {
+                let mut d = F::default();
+                for (k, &xk) in x.iter().enumerate() {
+                    let e = som.weight(node, k) - xk;
+                    d = if fused { e.mul_add(e, d) } else { d + e * e };
+                }
+                if d < best {
+                    (win, best) = (node, d);
+                }
+            }
+            let (wr, wc) = (win / cols, win % cols);
             let f = schedule.decay.factor(t, steps);
             let lr = schedule.learning_rate * f;
-            for node in 0..rows * cols {
-                let (r, c) = ((node / cols) as f64, (node % cols) as f64);
-                let (dr, dc) = ((r - wr).abs(), (c - wc).abs());
-                let h = match schedule.neighbourhood {
-                    Neighbourhood::Moore => {
-                        let reach = moore_range(lr) as f64;
-                        if dr <= reach && dc <= reach { 1.0 } else { 0.0 }
+            // exp(-d^2 / (2 s^2)) for d = 0, 1, ..., by exp(-(d+1)^2 a) = exp(-d^2 a)
+            // exp(-a) exp(-2a)^d; none once the width is at most 1e-12 (the winner alone).
+            let factors = match schedule.neighbourhood {
+                Neighbourhood::Gaussian { sigma } if sigma * f > 1e-12 => {
+                    let s = sigma * f;
+                    let a = 1.0 / (2.0 * s * s);
+                    let (e1, q) = ((-a).exp(), (-2.0 * a).exp());
+                    let (mut value, mut ratio, mut out) = (1.0, e1, vec![]);
+                    for _ in 0..rows.max(cols) {
+                        out.push(value);
+                        value *= ratio;
+                        ratio *= q;
                     }
+                    out
+                }
+                _ => vec![],
+            };
+            for node in 0..n {
+                let (dr, dc) = ((node / cols).abs_diff(wr), (node % cols).abs_diff(wc));
+                let inside = |reach: usize| f64::from(u8::from(dr <= reach && dc <= reach));
+                // (lr h_r) h_c, the kernels' order; lr inside a box.
+                let g = F::from_f64(match schedule.neighbourhood {
+                    Neighbourhood::Moore => lr * inside(moore_range(lr)),
                     Neighbourhood::Bubble { sigma } => {
                         let s = sigma * f;
-                        if (dr < s || dr == 0.0) && (dc < s || dc == 0.0) {
-                            1.0
-                        } else {
-                            0.0
-                        }
+                        let near = |d: usize| d == 0 || (d as f64) < s;
+                        lr * f64::from(u8::from(near(dr) && near(dc)))
                     }
-                    Neighbourhood::Gaussian { sigma } => {
-                        let s = sigma * f;
-                        (-dr * dr / (2.0 * s * s)).exp() * (-dc * dc / (2.0 * s * s)).exp()
-                    }
-                };
-                let g = lr * h;
-                if g != 0.0 {
-                    let n = rows * cols;
-                    for (k, xk) in x.iter().enumerate() {
+                    Neighbourhood::Gaussian { .. } if factors.is_empty() => lr * inside(0),
+                    Neighbourhood::Gaussian { .. } => lr * factors[dr] * factors[dc],
+                });
+                if g != F::default() {
+                    for (k, &xk) in x.iter().enumerate() {
                         let w = &mut som.weights.get_mut()[k * n + node];
-                        *w += g * (xk - *w);
+                        *w = if fused {
+                            g.mul_add(xk - *w, *w)
+                        } else {
+                            *w + g * (xk - *w)
+                        };
                     }
                 }
             }
@@ -1348,9 +1490,11 @@ mod tests {
     }
 
     #[test]
-    fn fused_training_equals_the_reference_algorithm() {
+    #[cfg(target_arch = "x86_64")]
+    fn fused_training_equals_the_reference_algorithm_bit_for_bit() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let data: Vec<f64> = (0..50 * 5).map(|_| rng.random::<f64>()).collect();
+        let data32: Vec<f32> = data.iter().map(|&v| v as f32).collect();
         for schedule in [
             Schedule::paper(),
             Schedule::minisom_gaussian(0.5, 2.0),
@@ -1366,19 +1510,35 @@ mod tests {
                     time_constant: 300.0,
                 },
             },
+            // The width decays below 1e-12: the winner alone, a box step that rounds once.
+            Schedule {
+                learning_rate: 0.7,
+                neighbourhood: Neighbourhood::Gaussian { sigma: 1.5 },
+                decay: Decay::Exponential {
+                    time_constant: 30.0,
+                },
+            },
         ] {
-            let mut fast: Som = Som::new(4, 5, 5, 9).unwrap();
-            let mut slow = fast.clone();
-            fast.train_random(&data, 1000, &schedule, 11).unwrap();
+            let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
+            let bits32 = |v: Vec<f32>| v.into_iter().map(f32::to_bits).collect::<Vec<_>>();
+            let mut slow: Som = Som::new(4, 5, 5, 9).unwrap();
             reference_training(&mut slow, &data, 1000, &schedule, 11);
-            // The same arithmetic per weight; only the Gaussian gain is formed in a different
-            // order, so allow for rounding.
-            let close = fast
-                .to_node_major()
-                .iter()
-                .zip(slow.to_node_major())
-                .all(|(a, b)| (a - b).abs() < 1e-12);
-            assert!(close, "{schedule:?}");
+            let mut slow32: Som<f32> = Som::new(4, 5, 5, 9).unwrap();
+            reference_training(&mut slow32, &data32, 1000, &schedule, 11);
+            for arch in arches() {
+                let mut fast: Som = Som::new(4, 5, 5, 9).unwrap();
+                fast.train_with(arch, &data, 1000, &schedule, 11, Unweighted::new());
+                let what = format!("{schedule:?} {arch:?}");
+                assert_eq!(
+                    bits(fast.to_node_major()),
+                    bits(slow.to_node_major()),
+                    "{what}"
+                );
+                let mut fast: Som<f32> = Som::new(4, 5, 5, 9).unwrap();
+                fast.train_with(arch, &data32, 1000, &schedule, 11, Unweighted::new());
+                let (a, b) = (fast.to_node_major(), slow32.to_node_major());
+                assert_eq!(bits32(a), bits32(b), "f32 {what}");
+            }
         }
     }
 
@@ -1425,7 +1585,7 @@ mod tests {
                 };
                 for arch in arches() {
                     let mut fast = Som::from_weights(rows, cols, dim, start.clone()).unwrap();
-                    fast.run(arch, &data, steps, &schedule, 4, Unweighted::new());
+                    fast.train_with(arch, &data, steps, &schedule, 4, Unweighted::new());
                     assert_eq!(bits(&fast), bits(&slow), "{schedule:?}, {arch:?}");
                 }
             }
@@ -1539,13 +1699,15 @@ mod tests {
                 let mut som = Som::<F>::new(rows, cols, dim, 3).unwrap();
                 let (w, u) = (Weighted::new(&c), Unweighted::new());
                 match (weighted, rule) {
-                    (true, true) => som.run(arch, &data, steps, schedule, 5, w),
+                    (true, true) => som.train_with(arch, &data, steps, schedule, 5, w),
                     (true, false) => {
-                        som.run(arch, &data, steps, schedule, 5, Weighted(&c, off(w.1)))
+                        let w: Weighted<F> = Weighted(&c, off(w.1));
+                        som.train_with(arch, &data, steps, schedule, 5, w)
                     }
-                    (false, true) => som.run(arch, &data, steps, schedule, 5, u),
+                    (false, true) => som.train_with(arch, &data, steps, schedule, 5, u),
                     (false, false) => {
-                        som.run(arch, &data, steps, schedule, 5, Unweighted(off(u.0)))
+                        let u: Unweighted<F> = Unweighted(off(u.0));
+                        som.train_with(arch, &data, steps, schedule, 5, u)
                     }
                 }
                 som.to_node_major()

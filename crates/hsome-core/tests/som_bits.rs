@@ -2,6 +2,11 @@
 //! the SOM's inner loops were rewritten for speed (the hashes were computed by the code
 //! before that rewrite). A change here means the arithmetic changed: explain it in
 //! docs/performance.md and show the quantisation error is no worse before updating a hash.
+//!
+//! The Gaussian and bubble hashes were re-pinned once, when those updates and their
+//! distance terms became fused multiply-adds (one rounding instead of two; docs/performance.md,
+//! sixth round). The Moore hashes and the tapping hierarchy's are the original ones: the box
+//! step of the paper's schedule, which trains every hierarchy, still rounds twice.
 #![allow(clippy::unwrap_used)]
 
 mod common;
@@ -116,13 +121,16 @@ fn cases() -> Vec<(&'static str, u64)> {
 }
 
 const PINNED: &[u64] = &[
-    0x779b_322e_7603_036d,
-    0x4442_961d_2b1d_1dbd,
-    0xf824_669b_a554_d01a,
+    // Fused (sixth round); before: 0x779b_322e_7603_036d, 0x4442_961d_2b1d_1dbd,
+    // 0xf824_669b_a554_d01a.
+    0x8b32_eacd_0419_dfc9,
+    0xb93b_096a_7c3a_5c5e,
+    0xacfe_e6c9_6ba6_b039,
     0x882a_ca93_8f8f_eb99,
     0x2f67_1645_e513_d45b,
-    0x22a4_0b8c_417c_f432,
-    0xbe70_f35c_60fd_b427,
+    // Fused (sixth round); before: 0x22a4_0b8c_417c_f432, 0xbe70_f35c_60fd_b427.
+    0xa614_50c3_3cef_0130,
+    0x0fba_b794_2bc0_2416,
     0xa738_d65d_f3d4_7395,
     0x3707_9ea9_995c_fb76,
 ];

@@ -7,7 +7,11 @@
 //! and store the sum again for every weight.) The arithmetic is exactly the scalar loops':
 //! each weight goes through `w + g * (x - w)`, and each node's sum adds its dimensions'
 //! terms in order, `k = 0, 1, ...`, starting from `+0`; Rust does not fuse a multiply and
-//! an add or reorder a sum, so the results are bit for bit those of the plain loops.
+//! an add or reorder a sum unless told to, so the results are bit for bit those of the
+//! plain loops. The Gaussian and bubble neighbourhoods are told to
+//! ([`super::DistanceWeights::FUSED`]): their update is `fma(g, x - w, w)` and their
+//! terms `fma(e, e, sum)` (`fma(c e, e, sum)` weighted), here and in the plain loops alike
+//! (`mul_add`, correctly rounded everywhere), so those too agree bit for bit.
 //!
 //! The vectors are `pulp`'s (`f64s`/`f32s` of the instruction set chosen at run time):
 //! with them the accumulators are registers. An earlier version that kept 16 sums in a
@@ -43,6 +47,9 @@ pub trait Lanes: Copy + Sized + 'static {
     fn v_sub<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::V<S>;
     /// `a * b`.
     fn v_mul<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::V<S>;
+    /// `a * b + c` rounded once (a fused multiply-add, correctly rounded on every
+    /// instruction set: `pulp`'s scalar fallback calls a software `fma`).
+    fn v_mul_add<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>, c: Self::V<S>) -> Self::V<S>;
     /// `|a|`.
     fn v_abs<S: Simd>(simd: S, a: Self::V<S>) -> Self::V<S>;
     /// The smaller of `a` and `b`, lane by lane.
@@ -65,7 +72,7 @@ pub trait Lanes: Copy + Sized + 'static {
 
 macro_rules! lanes {
     ($t:ty, $v:ident, $m:ident, $lanes:ident, $split:ident, $split_mut:ident,
-     $splat:ident, $add:ident, $sub:ident, $mul:ident, $abs:ident, $min:ident,
+     $splat:ident, $add:ident, $sub:ident, $mul:ident, $mul_add:ident, $abs:ident, $min:ident,
      $reduce_min:ident, $eq:ident, $lt:ident,
      $ge:ident, $and:ident, $or:ident, $select:ident) => {
         impl Lanes for $t {
@@ -98,6 +105,15 @@ macro_rules! lanes {
             #[inline(always)]
             fn v_mul<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>) -> Self::V<S> {
                 simd.$mul(a, b)
+            }
+            #[inline(always)]
+            fn v_mul_add<S: Simd>(
+                simd: S,
+                a: Self::V<S>,
+                b: Self::V<S>,
+                c: Self::V<S>,
+            ) -> Self::V<S> {
+                simd.$mul_add(a, b, c)
             }
             #[inline(always)]
             fn v_abs<S: Simd>(simd: S, a: Self::V<S>) -> Self::V<S> {
@@ -155,6 +171,7 @@ lanes!(
     add_f64s,
     sub_f64s,
     mul_f64s,
+    mul_add_f64s,
     abs_f64s,
     min_f64s,
     reduce_min_f64s,
@@ -176,6 +193,7 @@ lanes!(
     add_f32s,
     sub_f32s,
     mul_f32s,
+    mul_add_f32s,
     abs_f32s,
     min_f32s,
     reduce_min_f32s,
@@ -300,7 +318,8 @@ impl<V: Copy> Dimension<V> {
     }
 }
 
-/// `sum + c_k (w - y_k)^2`, with the tiny-term rule where `y_k` is small.
+/// `sum + c_k (w - y_k)^2` (rounded as [`DistanceWeights::accumulate`] says), with the
+/// tiny-term rule where `y_k` is small.
 #[inline(always)]
 fn add_term<S: Simd, F: SomFloat, W: DistanceWeights<F>>(
     simd: S,
@@ -317,7 +336,7 @@ fn add_term<S: Simd, F: SomFloat, W: DistanceWeights<F>>(
             squash(simd, c.tiny(), e, sum)
         };
     }
-    F::v_add(simd, sum, c.term_v(simd, dim.ck, e))
+    c.accumulate_v(simd, dim.ck, e, sum)
 }
 
 /// Whether any dimension of `y` needs the tiny-term rule. Most samples have none, and then
@@ -595,6 +614,7 @@ fn fused_block<
         *m = F::v_lt(simd, zero, g);
     }
     let neg_zero = F::v_splat(simd, F::from_f64(-0.0));
+    let neg_one = F::v_splat(simd, F::from_f64(-1.0));
     let mut sum = [zero; B];
     let mut floor_reached = false;
     for (k, (&xk, &yk)) in nodes.x.iter().zip(nodes.y).enumerate() {
@@ -608,17 +628,29 @@ fn fused_block<
         for i in 0..B {
             let slot = &mut row[i * l..];
             let w = F::v_load::<S>(slot);
-            let step = F::v_mul(simd, gain[i], F::v_sub(simd, xv, w));
-            // A node that stays adds -0, which leaves every weight exactly as it is (-0
-            // included). Selecting between the moved and the old weight instead made LLVM
-            // store through a mask (`vmaskmovpd`), which is slow on AMD processors (Zen 1:
-            // a third of the tapping hierarchy's training).
-            let step = if SKIP_ZERO {
-                F::v_select(simd, moves[i], step, neg_zero)
+            let w = if W::FUSED {
+                // `fma(g, x - w, w)`, one rounding (see `DistanceWeights::FUSED`). A node
+                // that stays (gain +0) takes `fma(+0, -1, w)`, `w + (-0)`: exactly `w`.
+                let d = F::v_sub(simd, xv, w);
+                let d = if SKIP_ZERO {
+                    F::v_select(simd, moves[i], d, neg_one)
+                } else {
+                    d
+                };
+                F::v_mul_add(simd, gain[i], d, w)
             } else {
-                step
+                let step = F::v_mul(simd, gain[i], F::v_sub(simd, xv, w));
+                // A node that stays adds -0, which leaves every weight exactly as it is (-0
+                // included). Selecting between the moved and the old weight instead made
+                // LLVM store through a mask (`vmaskmovpd`), which is slow on AMD processors
+                // (Zen 1: a third of the tapping hierarchy's training).
+                let step = if SKIP_ZERO {
+                    F::v_select(simd, moves[i], step, neg_zero)
+                } else {
+                    step
+                };
+                F::v_add(simd, w, step)
             };
-            let w = F::v_add(simd, w, step);
             F::v_store::<S>(slot, w);
             sum[i] = add_term(simd, c, dim, w, sum[i]);
         }
