@@ -964,6 +964,13 @@ fn adding_zero_keeps_weights<F: SomFloat>(weights: &[F], data: &[F], steps: usiz
 /// `(w - 0)^2` is a subnormal multiplication every step. Replacing such an `e` by 0 before
 /// multiplying gives the same bits without the assist.
 ///
+/// The fused terms of the Gaussian and bubble training ([`DistanceWeights::FUSED`]),
+/// `fma(c e, e, sum)`, add the exact product `p = fl(c e) e` to the sum with one rounding.
+/// The same bounds hold for `p` (`+ 1` in [`Tiny::new`] covers `fl(c e)`): below `bound`,
+/// `p` is under half the smallest subnormal, so `sum + p` rounds to `sum` (+0 stays +0);
+/// below `wide` with `sum >= floor`, `p` is under half a unit in the sum's last place.
+/// Leaving such a term out gives the fused sums bit for bit too (tested).
+///
 /// Where such a multiplication is not slow (AMD's Zen 1 takes 2 to 4 times a normal one,
 /// not 100), the rule costs more than it saves, and [`Tiny::tuned`] turns it off: the
 /// sums are the same either way.
@@ -1649,6 +1656,26 @@ mod tests {
                 }
             }
             assert_eq!(bits(&fast), bits(&plain), "plain, round {round}");
+            // The fused terms of the Gaussian and bubble training: `fma(c e, e, sum)`.
+            let fused = Weighted::new(&c).fused();
+            distance_range(&weights, n, 0..n, &y, fused, &mut fast);
+            for (node, d) in plain.iter_mut().enumerate() {
+                *d = 0.0;
+                for k in 0..dim {
+                    let e = weights[k * n + node] - y[k];
+                    *d = (c[k] * e).mul_add(e, *d);
+                }
+            }
+            assert_eq!(bits(&fast), bits(&plain), "weighted fused, round {round}");
+            distance_range(&weights, n, 0..n, &y, Unweighted::new().fused(), &mut fast);
+            for (node, d) in plain.iter_mut().enumerate() {
+                *d = 0.0;
+                for k in 0..dim {
+                    let e = weights[k * n + node] - y[k];
+                    *d = e.mul_add(e, *d);
+                }
+            }
+            assert_eq!(bits(&fast), bits(&plain), "plain fused, round {round}");
         }
     }
 

@@ -668,14 +668,15 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     use super::super::tests::{arches, awkward};
-    use super::super::{Weighted, distance_range};
+    use super::super::{DistanceWeights, Weighted, distance_range};
 
-    /// [`super::distance`] under one instruction set.
+    /// [`super::distance`] under one instruction set, rounding twice or (`fused`) once.
     struct Distances<'a> {
         weights: &'a [f64],
         n: usize,
         y: &'a [f64],
         c: &'a [f64],
+        fused: bool,
     }
 
     impl pulp::WithSimd for Distances<'_> {
@@ -686,7 +687,12 @@ mod tests {
             let c = Weighted::new(self.c);
             let mut best = f64::INFINITY;
             let (w, n, y) = (self.weights, self.n, self.y);
-            super::distance::<S, f64, _, false>(simd, w, n, 0..n, y, c, &mut dist, &mut best);
+            if self.fused {
+                let c = c.fused();
+                super::distance::<S, f64, _, false>(simd, w, n, 0..n, y, c, &mut dist, &mut best);
+            } else {
+                super::distance::<S, f64, _, false>(simd, w, n, 0..n, y, c, &mut dist, &mut best);
+            }
             dist
         }
     }
@@ -765,17 +771,24 @@ mod tests {
                 .map(|k| [1.0, 1e6, 0.0, 0.3][(round + k) % 4])
                 .collect();
             let mut plain = vec![0.0; n];
+            let mut plain_fused = vec![0.0; n];
             distance_range(&weights, n, 0..n, &y, Weighted::new(&c), &mut plain);
+            let fused = Weighted::new(&c).fused();
+            distance_range(&weights, n, 0..n, &y, fused, &mut plain_fused);
             for arch in arches() {
-                let op = Distances {
-                    weights: &weights,
-                    n,
-                    y: &y,
-                    c: &c,
-                };
-                let fast = arch.dispatch(op);
-                let bits = |v: &[f64]| v.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(&fast), bits(&plain), "round {round}, {arch:?}");
+                for (fused, plain) in [(false, &plain), (true, &plain_fused)] {
+                    let op = Distances {
+                        weights: &weights,
+                        n,
+                        y: &y,
+                        c: &c,
+                        fused,
+                    };
+                    let fast = arch.dispatch(op);
+                    let bits = |v: &[f64]| v.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+                    let what = format!("round {round}, {arch:?}, fused {fused}");
+                    assert_eq!(bits(&fast), bits(plain), "{what}");
+                }
             }
         }
     }
