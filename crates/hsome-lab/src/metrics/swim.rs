@@ -15,6 +15,9 @@ const SPEED_WINDOW_S: f64 = 1.0;
 pub(crate) const NEAR_WALL_M: f64 = 0.3;
 /// "Open water": both ends of a speed window at least this far from every wall, m.
 const OPEN_WATER_M: f64 = 1.0;
+/// The direction of travel is taken over windows this long, s: about three body waves, so
+/// the head's sway leaves it alone.
+const TURN_WINDOW_S: f64 = 2.0;
 /// An eye reads this when nothing is within its range (Webots's lookup table).
 const EYE_CLEAR: f64 = 0.7;
 /// "Turned away": the direction of travel has turned this far away from the side of the eye
@@ -52,6 +55,11 @@ pub struct SwimMeasures {
     /// Mean speed over the 1-s windows that stay at least 1 m from every wall, m/s
     /// (`None` when no window does).
     pub open_water_speed: Option<f64>,
+    /// How fast the direction of travel turns in open water, rad/s: the mean change of
+    /// direction between consecutive 2-s windows that stay at least 1 m from every wall
+    /// (`None` when no two do). About 0 for a swimmer that goes straight where nothing is
+    /// in sight; a swimmer that circles in open water avoids walls without reacting to them.
+    pub open_water_turn_rate: Option<f64>,
     /// Times an eye saw a wall after it had seen nothing for a second.
     pub sightings: usize,
     /// Sightings after which the direction of travel turned away from that eye's side by
@@ -120,6 +128,12 @@ pub(crate) fn measure(
         share_near_wall: clearance.iter().filter(|&&c| c < NEAR_WALL_M).count() as f64 / n,
         min_clearance: clearance.iter().copied().fold(f64::INFINITY, f64::min),
         open_water_speed: open_water_speed(&path, &clearance, dt, window),
+        open_water_turn_rate: open_water_turn_rate(
+            &path,
+            &clearance,
+            dt,
+            (TURN_WINDOW_S / dt).round() as usize,
+        ),
         sightings,
         turned_away: delays.len(),
         reaction_delay: median(delays),
@@ -177,6 +191,34 @@ fn open_water_speed(path: &[[f64; 2]], clearance: &[f64], dt: f64, window: usize
         .map(|t| distance(&path[t], &path[t + window]) / (window as f64 * dt))
         .collect();
     (!speeds.is_empty()).then(|| speeds.iter().sum::<f64>() / speeds.len() as f64)
+}
+
+/// Mean absolute change of the direction of travel between consecutive `window`-step
+/// windows whose three ends lie in open water, rad/s.
+fn open_water_turn_rate(
+    path: &[[f64; 2]],
+    clearance: &[f64],
+    dt: f64,
+    window: usize,
+) -> Option<f64> {
+    let window = window.max(1);
+    let open = |t: usize| clearance[t] >= OPEN_WATER_M;
+    let direction = |t: usize| {
+        let (a, b) = (path[t], path[t + window]);
+        (b[1] - a[1]).atan2(b[0] - a[0])
+    };
+    let rates: Vec<f64> = (0..path.len().saturating_sub(2 * window))
+        .step_by(window)
+        .filter(|&t| open(t) && open(t + window) && open(t + 2 * window))
+        .map(|t| {
+            let turn = direction(t + window) - direction(t);
+            // Wrapped to (-pi, pi]: the smaller of the two ways round.
+            let turn = (turn + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI;
+            turn.abs() / (window as f64 * dt)
+        })
+        .collect();
+    (!rates.is_empty()).then(|| rates.iter().sum::<f64>() / rates.len() as f64)
 }
 
 /// The strongest non-constant frequency of `signal` (Hz) and its amplitude, from its
@@ -358,6 +400,35 @@ mod tests {
         assert!((f - 1.4).abs() < 0.1, "{f} Hz");
         assert!((a - 0.8).abs() < 0.05, "{a} rad");
         assert_eq!(dominant(&[0.5; 100], dt), (0.0, 0.0));
+    }
+
+    #[test]
+    fn the_open_water_turn_rate_is_zero_on_a_line_and_the_angular_speed_on_a_circle() {
+        let area = Area {
+            x: (-4.0, 4.0),
+            y: (-6.0, 6.0),
+        };
+        let dt = 0.05;
+        let line: Vec<[f64; 2]> = (0..400).map(|i| [-2.0, -4.0 + 0.02 * i as f64]).collect();
+        let clear = |p: &[[f64; 2]]| p.iter().map(|q| area.clearance(*q)).collect::<Vec<_>>();
+        let r = open_water_turn_rate(&line, &clear(&line), dt, 40).unwrap();
+        assert!(r.abs() < 1e-12, "{r}");
+        // A 2-m circle about the centre at 0.1 rad/s, swaying sideways with the head.
+        let circle: Vec<[f64; 2]> = (0..2000)
+            .map(|i| {
+                let (t, a) = (i as f64 * dt, 0.1 * i as f64 * dt);
+                let sway = 0.05 * (2.0 * std::f64::consts::PI * 1.4 * t).sin();
+                [(2.0 + sway) * a.cos(), (2.0 + sway) * a.sin()]
+            })
+            .collect();
+        let r = open_water_turn_rate(&circle, &clear(&circle), dt, 40).unwrap();
+        assert!((r - 0.1).abs() < 0.01, "{r}");
+        // Near a wall nothing counts.
+        let by_wall: Vec<[f64; 2]> = (0..400).map(|i| [3.5, -4.0 + 0.02 * i as f64]).collect();
+        assert_eq!(
+            open_water_turn_rate(&by_wall, &clear(&by_wall), dt, 40),
+            None
+        );
     }
 
     #[test]

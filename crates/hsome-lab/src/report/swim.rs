@@ -204,14 +204,14 @@ fn avoidance_table(s: &Summary<'_>) -> String {
     let mut t = String::from(
         "## Wall avoidance\n\nPer trial and controller: wall-contact episodes per minute, the \
          share of time touching a wall and within 0.3 m of one, the head's smallest clearance, \
-         the speed in open water (1 m from every wall), how often the direction of travel \
-         turned away within 5 s of an eye first seeing a wall and the median delay, the \
+         the speed in open water (1 m from every wall) and how fast the direction of travel \
+         turns there, how often it turned away within 5 s of an eye first seeing a wall and the median delay, the \
          tail joint's dominant frequency and amplitude, and how often a new input re-primed \
          HSOME's period early. The blind controllers replay chunks whatever the eyes see.\n\n\
          | trial | controller | contacts/min | touching | within 0.3 m | min clearance (m) | \
-         open-water speed (m/s) | turned away | reaction (s) | tail Hz / amplitude (rad) | \
-         re-primed |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|\n",
+         open-water speed (m/s) | open-water turn (rad/s) | turned away | reaction (s) | \
+         tail Hz / amplitude (rad) | re-primed |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let opt = |v: Option<f64>, p: usize| v.map_or("—".to_owned(), |v| format!("{v:.p$}"));
     for r in s.per_trial {
@@ -224,13 +224,14 @@ fn avoidance_table(s: &Summary<'_>) -> String {
             let tail = 5.min(m.joint_frequency.len().saturating_sub(1));
             let _ = writeln!(
                 t,
-                "| {} | {name} | {:.1} | {:.1} % | {:.1} % | {:.2} | {} | {} of {} | {} | {:.2} / {:.2} | {} |",
+                "| {} | {name} | {:.1} | {:.1} % | {:.1} % | {:.2} | {} | {} | {} of {} | {} | {:.2} / {:.2} | {} |",
                 r.trial,
                 m.contacts_per_minute,
                 100.0 * m.share_touching,
                 100.0 * m.share_near_wall,
                 m.min_clearance,
                 opt(m.open_water_speed, 3),
+                opt(m.open_water_turn_rate, 3),
                 m.turned_away,
                 m.sightings,
                 opt(m.reaction_delay, 2),
