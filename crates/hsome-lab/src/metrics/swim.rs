@@ -6,6 +6,7 @@ use serde::Serialize;
 
 use crate::plan::swim::SwimCriteria;
 use crate::trace::SwimRow;
+use sim_mujoco::salamander::CPG_FREQUENCY;
 
 /// The first seconds, from a straight body at rest, are left out of the oscillation measure.
 const START_UP_S: f64 = 2.0;
@@ -15,9 +16,10 @@ const SPEED_WINDOW_S: f64 = 1.0;
 pub(crate) const NEAR_WALL_M: f64 = 0.3;
 /// "Open water": both ends of a speed window at least this far from every wall, m.
 const OPEN_WATER_M: f64 = 1.0;
-/// The direction of travel is taken over windows this long, s: about three body waves, so
-/// the head's sway leaves it alone.
-const TURN_WINDOW_S: f64 = 2.0;
+/// The direction of travel is taken over windows of this many CPG periods: whole body waves,
+/// so that both ends of a window see the head at the same phase of its sway and the sway
+/// leaves the direction alone.
+const TURN_WINDOW_PERIODS: f64 = 2.0;
 /// An eye reads this when nothing is within its range (Webots's lookup table).
 const EYE_CLEAR: f64 = 0.7;
 /// "Turned away": the direction of travel has turned this far away from the side of the eye
@@ -56,7 +58,7 @@ pub struct SwimMeasures {
     /// (`None` when no window does).
     pub open_water_speed: Option<f64>,
     /// How fast the direction of travel turns in open water, rad/s: the mean change of
-    /// direction between consecutive 2-s windows that stay at least 1 m from every wall
+    /// direction between consecutive two-period windows that stay at least 1 m from every wall
     /// (`None` when no two do). About 0 for a swimmer that goes straight where nothing is
     /// in sight; a swimmer that circles in open water avoids walls without reacting to them.
     pub open_water_turn_rate: Option<f64>,
@@ -132,7 +134,7 @@ pub(crate) fn measure(
             &path,
             &clearance,
             dt,
-            (TURN_WINDOW_S / dt).round() as usize,
+            (TURN_WINDOW_PERIODS / (CPG_FREQUENCY * dt)).round() as usize,
         ),
         sightings,
         turned_away: delays.len(),
