@@ -23,7 +23,18 @@ fn main() {
     let root = Path::new(&manifest).join("../..");
     let root = root.to_string_lossy();
     let commit = git(&["-C", &root, "rev-parse", "HEAD"]).unwrap_or_default();
-    let dirty = git(&["-C", &root, "status", "--porcelain", "--untracked-files=no"])
+    // `--no-optional-locks`: a plain `git status` refreshes the index's file times and
+    // rewrites `.git/index` when they are stale (after a checkout or a merge), and the
+    // index is watched below, so the next build would run this script, and rebuild the
+    // crate, again for nothing.
+    let dirty = git(&[
+        "-C",
+        &root,
+        "--no-optional-locks",
+        "status",
+        "--porcelain",
+        "--untracked-files=no",
+    ])
         .map_or(String::new(), |s| (!s.is_empty()).to_string());
     println!("cargo:rustc-env=HSOME_GIT_COMMIT={commit}");
     println!("cargo:rustc-env=HSOME_GIT_DIRTY={dirty}");
