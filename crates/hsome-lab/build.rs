@@ -35,7 +35,7 @@ fn main() {
         "--porcelain",
         "--untracked-files=no",
     ])
-        .map_or(String::new(), |s| (!s.is_empty()).to_string());
+    .map_or(String::new(), |s| (!s.is_empty()).to_string());
     println!("cargo:rustc-env=HSOME_GIT_COMMIT={commit}");
     println!("cargo:rustc-env=HSOME_GIT_DIRTY={dirty}");
     // A new commit moves HEAD or a ref; an edit to the sources changes the dirty flag. Only
