@@ -153,10 +153,7 @@ pub(crate) fn measure(
 fn reactions(rows: &[SwimRow], path: &[[f64; 2]], dt: f64) -> (usize, Vec<f64>) {
     let window = ((SPEED_WINDOW_S / dt).round() as usize).max(1);
     // Direction of travel over the next second, so the head's sway averages out.
-    let travel = |t: usize| -> Option<f64> {
-        let (a, b) = (path.get(t)?, path.get(t + window)?);
-        Some((b[1] - a[1]).atan2(b[0] - a[0]))
-    };
+    let travel = |t: usize| travel(path, t, window);
     let limit = (REACTION_LIMIT_S / dt).round() as usize;
     let before = ((CLEAR_BEFORE_S / dt).round() as usize).max(1);
     let mut sightings = 0;
@@ -170,12 +167,8 @@ fn reactions(rows: &[SwimRow], path: &[[f64; 2]], dt: f64) -> (usize, Vec<f64>) 
             }
             sightings += 1;
             let Some(from) = travel(t) else { continue };
-            let turned = (t + 1..(t + limit).min(rows.len())).find(|&u| {
-                travel(u).is_some_and(|d| {
-                    let change = (d - from).sin().atan2((d - from).cos());
-                    change * away >= TURN_AWAY_RAD
-                })
-            });
+            let turned = (t + 1..(t + limit).min(rows.len()))
+                .find(|&u| travel(u).is_some_and(|d| turn(from, d) * away >= TURN_AWAY_RAD));
             if let Some(u) = turned {
                 delays.push((u - t) as f64 * dt);
             }
@@ -192,7 +185,7 @@ fn open_water_speed(path: &[[f64; 2]], clearance: &[f64], dt: f64, window: usize
         .filter(|&t| clearance[t] >= OPEN_WATER_M && clearance[t + window] >= OPEN_WATER_M)
         .map(|t| distance(&path[t], &path[t + window]) / (window as f64 * dt))
         .collect();
-    (!speeds.is_empty()).then(|| speeds.iter().sum::<f64>() / speeds.len() as f64)
+    mean(&speeds)
 }
 
 /// Mean absolute change of the direction of travel between consecutive `window`-step
@@ -205,22 +198,31 @@ fn open_water_turn_rate(
 ) -> Option<f64> {
     let window = window.max(1);
     let open = |t: usize| clearance[t] >= OPEN_WATER_M;
-    let direction = |t: usize| {
-        let (a, b) = (path[t], path[t + window]);
-        (b[1] - a[1]).atan2(b[0] - a[0])
-    };
     let rates: Vec<f64> = (0..path.len().saturating_sub(2 * window))
         .step_by(window)
         .filter(|&t| open(t) && open(t + window) && open(t + 2 * window))
-        .map(|t| {
-            let turn = direction(t + window) - direction(t);
-            // Wrapped to (-pi, pi]: the smaller of the two ways round.
-            let turn = (turn + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-                - std::f64::consts::PI;
-            turn.abs() / (window as f64 * dt)
+        .filter_map(|t| {
+            let (from, to) = (travel(path, t, window)?, travel(path, t + window, window)?);
+            Some(turn(from, to).abs() / (window as f64 * dt))
         })
         .collect();
-    (!rates.is_empty()).then(|| rates.iter().sum::<f64>() / rates.len() as f64)
+    mean(&rates)
+}
+
+/// The direction of travel from `path[t]` to `path[t + window]`, rad (`None` past the end).
+fn travel(path: &[[f64; 2]], t: usize, window: usize) -> Option<f64> {
+    let (a, b) = (path.get(t)?, path.get(t + window)?);
+    Some((b[1] - a[1]).atan2(b[0] - a[0]))
+}
+
+/// The turn from direction `from` to `to`, the shorter way round, in [-pi, pi] rad
+/// (positive anticlockwise).
+fn turn(from: f64, to: f64) -> f64 {
+    (to - from).sin().atan2((to - from).cos())
+}
+
+fn mean(v: &[f64]) -> Option<f64> {
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
 
 /// The strongest non-constant frequency of `signal` (Hz) and its amplitude, from its
