@@ -105,3 +105,33 @@ fn hsome_swims_the_pool_like_the_cpg_and_a_single_layer_cannot_oscillate() {
         .count();
     assert!(blind_covering > 0, "{}", r.table);
 }
+
+/// Seed 23's four demonstration swims meet the walls on one side only: no chunk turns hard
+/// to the other side, and HSOME is trapped in a corner there (docs/results.md). With
+/// `max_swims` the teacher swims on until its chunks reach both sides; without it, it does
+/// not (the ablation that shows the check is what changes the library).
+#[test]
+fn one_sided_demonstrations_swim_on_until_the_chunks_turn_both_ways() {
+    let sets = ["seed=23", "trials=1", "reproduction.duration=5"];
+    let span = |r: &regressions::Run| {
+        let o: Vec<f64> = r.summary["chunk_observations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let (lo, hi) = (
+            o.iter().copied().fold(0.0, f64::min),
+            o.iter().copied().fold(0.0, f64::max),
+        );
+        ((-lo).min(hi), (-lo).max(hi))
+    };
+    let (near, far) = span(&run("swim", &sets, 2));
+    assert!(
+        near < 0.5 * far,
+        "seed 23's four swims: {near} against {far}"
+    );
+    let more = [&sets[..], &["demonstrator.max_swims=8"]].concat();
+    let (near, far) = span(&run("swim", &more, 2));
+    assert!(near >= 0.5 * far, "with max_swims: {near} against {far}");
+}

@@ -455,6 +455,13 @@ fn every_bad_input_in_the_catalogue_is_refused_at_once_naming_where_it_is() {
         with_set(&swim, "demonstrator.duration=1e9", "demonstrator.duration"),
         with_set(&swim, "demonstrator.duration=-1", "demonstrator.duration"),
         with_set(&swim, "demonstrator.swims=1000000000", "demonstrator.swims"),
+        with_set(
+            &swim,
+            "demonstrator.max_swims=1000000000",
+            "demonstrator.max_swims",
+        ),
+        // Fewer than the swims always made.
+        with_set(&swim, "demonstrator.max_swims=2", "demonstrator.max_swims"),
         with_set(&swim, "demonstrator.chunk=100000", "demonstrator.chunk"),
         // Not a whole number of CPG periods: found once the world is loaded.
         with_set(&swim, "demonstrator.chunk=41", "demonstrator.chunk"),

@@ -53,7 +53,8 @@ pub(crate) fn tapping(plan: &Plan<TappingPlan>, world: &TappingWorld) -> Result<
 pub(crate) fn swim(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Result<Cost> {
     let e = &plan.experiment;
     let period = world.control_period();
-    let demo_steps = e.teacher.swims as f64 * e.teacher.duration / period;
+    let swims = e.teacher.max_swims.unwrap_or(e.teacher.swims);
+    let demo_steps = swims as f64 * e.teacher.duration / period;
     let trials = (e.starts.len() + e.random_starts) as f64;
     let swim_steps = trials * 4.0 * e.duration / period;
     let bytes = demo_steps * (size_of::<SwimStep>() as f64 + ROW_HEAP)

@@ -228,6 +228,9 @@ pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
     check.count("demonstrator.chunk", t.chunk, 1, 10_000)?;
     check.count("demonstrator.count", t.count, 1, 1000)?;
     check.count("demonstrator.swims", t.swims, 1, 100)?;
+    if let Some(max) = t.max_swims {
+        check.count("demonstrator.max_swims", max, t.swims, 100)?;
+    }
     check.count("demonstrator.phase_offset", t.phase_offset, 0, t.chunk - 1)?;
     check.count("demonstrator.warmup_periods", t.warmup_periods, 0, 1000)?;
     check.positive_within("demonstrator.duration", t.duration, MAX_SWIM_S, " s")?;

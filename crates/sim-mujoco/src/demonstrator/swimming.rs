@@ -33,6 +33,13 @@ const PERIOD_TOLERANCE: f64 = 1e-6;
 /// room to turn before the eyes (0.7 m) see a wall.
 const START_MARGIN: f64 = 1.0;
 
+/// [`SwimTeacher::max_swims`]: the chunks cover both sides when the nearer of their farthest
+/// initial differences on each side of clear water (0) is at least this share of the
+/// farther. A library whose chunks reach −0.3 on one side and +0.09 on the other (measured:
+/// four swims that met walls on one side only) has no chunk that turns hard to the second
+/// side, and a swimmer that meets a wall there turns too gently and ends in a corner.
+pub const BOTH_SIDES: f64 = 0.5;
+
 /// How the teacher swims and cuts its log.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -43,6 +50,11 @@ pub struct SwimTeacher {
     pub count: usize,
     /// Swims, each from its own seeded random placement and heading.
     pub swims: usize,
+    /// Swim on, `swims` more at a time, up to this many swims in all, while the candidate
+    /// chunks do not cover both sides ([`BOTH_SIDES`]). `None` (the default): exactly
+    /// `swims`, as in the paper. Which swims are added depends only on the seed and on what
+    /// the swims before them recorded.
+    pub max_swims: Option<usize>,
     /// Duration of each swim, s.
     pub duration: f64,
     /// Control steps into each CPG period at which chunks begin (0 = phase 0, where Webots's
@@ -90,6 +102,7 @@ impl Default for SwimTeacher {
             chunk: STEPS_PER_PERIOD,
             count: 10,
             swims: 4,
+            max_swims: None,
             duration: 150.0,
             phase_offset: 0,
             include_clear: true,
@@ -218,6 +231,14 @@ impl SwimTeacher {
                 ),
             ));
         }
+        if let Some(max) = self.max_swims
+            && max < self.swims
+        {
+            return Err(invalid(
+                "swim max_swims",
+                format!("{max} is fewer than the {} swims always made", self.swims),
+            ));
+        }
         if !(self.duration.is_finite() && self.duration > 0.0) {
             return Err(invalid(
                 "swim duration",
@@ -283,36 +304,43 @@ impl SwimTeacher {
             ));
         }
         let steps = (self.duration / self.cpg.control_step).round() as usize;
-        let starts: Vec<(f64, f64, f64)> = (0..self.swims)
-            .map(|_| {
+        let limit = self.max_swims.unwrap_or(self.swims);
+        let mut starts: Vec<(f64, f64, f64)> = Vec::new();
+        let mut log = Vec::with_capacity(self.swims * steps);
+        // (initial observation, first log index) of every whole chunk after the warm-up.
+        let mut candidates: Vec<(f64, usize)> = Vec::new();
+        loop {
+            let batch = self.swims.min(limit - starts.len());
+            let first_swim = starts.len();
+            starts.extend((0..batch).map(|_| {
                 (
                     rng.random_range(x0 + START_MARGIN..x1 - START_MARGIN),
                     rng.random_range(y0 + START_MARGIN..y1 - START_MARGIN),
                     rng.random_range(-PI..PI),
                 )
-            })
-            .collect();
-        // The swims are independent trials on the shared model: run them side by side (on
-        // rayon's pool, so `--threads` bounds them) and join them in order, so the result
-        // does not depend on the scheduling.
-        let swims: Vec<Result<Vec<SwimStep>, SimError>> = starts
-            .par_iter()
-            .enumerate()
-            .map(|(swim, &start)| self.swim(world, swim, start, steps))
-            .collect();
-        let mut log = Vec::with_capacity(self.swims * steps);
-        // (initial observation, first log index) of every whole chunk after the warm-up.
-        let mut candidates: Vec<(f64, usize)> = Vec::new();
-        for swim in swims {
-            let base = log.len();
-            log.extend(swim?);
-            let skip = self.warmup_periods * self.chunk + self.phase_offset;
-            for start in (skip..steps.saturating_sub(self.chunk - 1)).step_by(self.chunk) {
-                let first = base + start;
-                if self.one_sided && switches_side(&log[first..first + self.chunk]) {
-                    continue;
+            }));
+            // The swims are independent trials on the shared model: run them side by side
+            // (on rayon's pool, so `--threads` bounds them) and join them in order, so the
+            // result does not depend on the scheduling.
+            let swims: Vec<Result<Vec<SwimStep>, SimError>> = starts[first_swim..]
+                .par_iter()
+                .enumerate()
+                .map(|(k, &start)| self.swim(world, first_swim + k, start, steps))
+                .collect();
+            for swim in swims {
+                let base = log.len();
+                log.extend(swim?);
+                let skip = self.warmup_periods * self.chunk + self.phase_offset;
+                for start in (skip..steps.saturating_sub(self.chunk - 1)).step_by(self.chunk) {
+                    let first = base + start;
+                    if self.one_sided && switches_side(&log[first..first + self.chunk]) {
+                        continue;
+                    }
+                    candidates.push((log[first].observation[0], first));
                 }
-                candidates.push((log[first].observation[0], first));
+            }
+            if starts.len() >= limit || covers_both_sides(&candidates) {
+                break;
             }
         }
         if candidates.len() < self.count {
@@ -448,6 +476,15 @@ impl SwimTeacher {
         }
         Ok(log)
     }
+}
+
+/// Whether the candidates' initial differences reach both sides of clear water ([`BOTH_SIDES`]).
+fn covers_both_sides(candidates: &[(f64, usize)]) -> bool {
+    let (lo, hi) = candidates
+        .iter()
+        .fold((0.0f64, 0.0f64), |(lo, hi), &(o, _)| (lo.min(o), hi.max(o)));
+    let (near, far) = ((-lo).min(hi), (-lo).max(hi));
+    far > 0.0 && near >= BOTH_SIDES * far
 }
 
 /// The spine's joints come first in a command (6 spine, 4 limbs).
@@ -624,7 +661,9 @@ fn spread_farthest(points: &[&[f64]], count: usize, start: Option<&[f64]>) -> Ve
 
 #[cfg(test)]
 mod tests {
-    use super::{SwimStep, spread, spread_farthest, spread_typical, switches_side};
+    use super::{
+        SwimStep, covers_both_sides, spread, spread_farthest, spread_typical, switches_side,
+    };
 
     fn steps(differences: &[f64]) -> Vec<SwimStep> {
         differences
@@ -643,6 +682,19 @@ mod tests {
                 wall_contact: false,
             })
             .collect()
+    }
+
+    #[test]
+    fn chunks_cover_both_sides_when_each_side_reaches_half_the_other() {
+        let c = |o: &[f64]| o.iter().map(|&v| (v, 0)).collect::<Vec<_>>();
+        assert!(covers_both_sides(&c(&[-0.31, 0.0, 0.2])));
+        assert!(covers_both_sides(&c(&[-0.2, 0.4])));
+        // Seed 23's four swims: a hard turn to one side only.
+        assert!(!covers_both_sides(&c(&[-0.086, 0.0, 0.341])));
+        assert!(!covers_both_sides(&c(&[0.0, 0.1, 0.3])));
+        // Clear water alone has no side at all.
+        assert!(!covers_both_sides(&c(&[0.0, 0.0])));
+        assert!(!covers_both_sides(&[]));
     }
 
     #[test]
