@@ -617,7 +617,12 @@ impl<F: SomFloat> Som<F> {
         let mut current = rng.random_range(0..n_samples);
         let adds_zero = adding_zero_keeps_weights(self.weights.get(), data, steps);
         let weights = self.weights.get();
-        let mut best = F::from_f64(f64::INFINITY);
+        // Whether a sample needs the tiny-term rule, once a sample rather than once a
+        // kernel call (three a box step, about 5 % of it).
+        let small: Vec<bool> = (0..n_samples)
+            .map(|s| kernel::any_small(sample(s), c))
+            .collect();
+        let mut best = kernel::Least::none();
         kernel::distance::<S, F, W, false>(
             simd,
             weights,
@@ -625,6 +630,7 @@ impl<F: SomFloat> Som<F> {
             0..n,
             sample(current),
             c,
+            small[current],
             &mut dist,
             &mut best,
         );
@@ -653,12 +659,13 @@ impl<F: SomFloat> Som<F> {
                 &hc,
                 &mut gain,
                 sample(next),
+                small[next],
                 last_win[next],
                 adds_zero,
                 c,
                 &mut dist,
             );
-            win = first_of(&dist, least);
+            win = least.winner(&dist);
             last_win[next] = win;
             current = next;
         }
@@ -726,7 +733,7 @@ impl<F: SomFloat> Som<F> {
     }
 
     /// Eq. 1 on `region`, then the (weighted) squared distance of every node to `next`;
-    /// returns the smallest. A node that cannot be the nearest may be left with a partial
+    /// returns the smallest and where it is ([`kernel::Least`]). A node that cannot be the nearest may be left with a partial
     /// distance (above the smallest; see `kernel::distance`).
     ///
     /// The two are fused over the nodes that move: per block of nodes and per dimension, the
@@ -745,11 +752,12 @@ impl<F: SomFloat> Som<F> {
         hc: &[f64],
         gain: &mut [F],
         next: &[F],
+        small: bool,
         hint: usize,
         adds_zero: bool,
         c: W,
         dist: &mut [F],
-    ) -> F {
+    ) -> kernel::Least<F> {
         let (n, ncols) = (self.len(), self.cols);
         match region {
             Region::All => {
@@ -768,6 +776,7 @@ impl<F: SomFloat> Som<F> {
                     gain,
                     next,
                     c,
+                    small,
                     dist,
                 )
             }
@@ -790,21 +799,21 @@ impl<F: SomFloat> Som<F> {
                 let w = self.weights.get_mut();
                 // The box's distances first: the nearest of them lets the searched-only
                 // blocks stop as soon as they cannot hold the best-matching unit.
+                let (y, s) = (next, small);
                 let mut best = if adds_zero {
-                    kernel::fused::<S, F, W, false>(simd, w, n, lo..hi, x, gain, next, c, dist)
+                    kernel::fused::<S, F, W, false>(simd, w, n, lo..hi, x, gain, y, c, s, dist)
                 } else {
-                    kernel::fused::<S, F, W, true>(simd, w, n, lo..hi, x, gain, next, c, dist)
+                    kernel::fused::<S, F, W, true>(simd, w, n, lo..hi, x, gain, y, c, s, dist)
                 };
                 // The hint's exact distance (the plain loop gives the kernel's bits); a node
                 // in the box has its distance above already, after its update.
                 if hint < n && !(lo..hi).contains(&hint) {
                     distance_range(w, n, hint..hint + 1, next, c, dist);
-                    if dist[hint] < best {
-                        best = dist[hint];
-                    }
+                    best.offer(dist[hint], hint);
                 }
-                kernel::distance::<S, F, W, true>(simd, w, n, 0..lo, next, c, dist, &mut best);
-                kernel::distance::<S, F, W, true>(simd, w, n, hi..n, next, c, dist, &mut best);
+                let b = &mut best;
+                kernel::distance::<S, F, W, true>(simd, w, n, 0..lo, y, c, s, dist, b);
+                kernel::distance::<S, F, W, true>(simd, w, n, hi..n, y, c, s, dist, b);
                 best
             }
         }
@@ -1364,6 +1373,7 @@ mod tests {
             &hc,
             &mut gain,
             x,
+            kernel::any_small(x, Unweighted::new()),
             usize::MAX,
             false,
             Unweighted::new(),

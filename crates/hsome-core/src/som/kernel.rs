@@ -342,8 +342,8 @@ fn add_term<S: Simd, F: SomFloat, W: DistanceWeights<F>>(
 /// Whether any dimension of `y` needs the tiny-term rule. Most samples have none, and then
 /// the blocks' loops are compiled without the check.
 #[inline(always)]
-fn any_small<F: SomFloat, W: DistanceWeights<F>>(y: &[F], c: W) -> bool {
-    y.iter().fold(false, |any, &v| any | c.small(v))
+pub(super) fn any_small<F: SomFloat, W: DistanceWeights<F>>(y: &[F], c: W) -> bool {
+    c.tiny().on() && y.iter().fold(false, |any, &v| any | c.small(v))
 }
 
 /// [`super::distance_range`] for the nodes of `range`, blocked, for a search of the
@@ -353,8 +353,9 @@ fn any_small<F: SomFloat, W: DistanceWeights<F>>(y: &[F], c: W) -> bool {
 /// it cannot be the first smallest; every other node gets its exact distance, so the
 /// smallest value and its first position are those of the full distances. `best` is
 /// lowered to the smallest distance of the nodes that got their full distance, so, if it
-/// was no smaller than the smallest distance of `range`, it is that distance. Without
-/// `PRUNE` every node gets its full distance.
+/// was no smaller than the smallest distance of `range`, it is that distance (with its
+/// first block, [`Least`]). Without `PRUNE` every node gets its full distance. `small`
+/// is [`any_small`] of `y`, computed once a sample by the caller.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(super) fn distance<S: Simd, F: SomFloat, W: DistanceWeights<F>, const PRUNE: bool>(
@@ -364,12 +365,13 @@ pub(super) fn distance<S: Simd, F: SomFloat, W: DistanceWeights<F>, const PRUNE:
     range: std::ops::Range<usize>,
     y: &[F],
     c: W,
+    small: bool,
     dist: &mut [F],
-    best: &mut F,
+    best: &mut Least<F>,
 ) {
     if S::IS_SCALAR {
         super::distance_range(weights, n, range.clone(), y, c, dist);
-        *best = smallest(&dist[range], *best);
+        best.offer_each(dist, range);
         return;
     }
     let end = range.end;
@@ -382,19 +384,60 @@ pub(super) fn distance<S: Simd, F: SomFloat, W: DistanceWeights<F>, const PRUNE:
         dist: &mut *dist,
         best: *best,
     };
-    let start = ladder(&mut op, range, F::width::<S>(), any_small(y, c));
+    let start = ladder(&mut op, range, F::width::<S>(), small);
     *best = op.best;
     if start < end {
         super::distance_range(weights, n, start..end, y, c, dist);
-        *best = smallest(&dist[start..end], *best);
+        best.offer_each(dist, start..end);
     }
 }
 
-/// The smallest of `from` and `values`: the distances the plain loops left for a range's
-/// last nodes, folded into the blocks' minimum.
-#[inline(always)]
-fn smallest<F: SomFloat>(values: &[F], from: F) -> F {
-    values.iter().fold(from, |m, &d| if d < m { d } else { m })
+/// The smallest distance found so far and the first node of the earliest block (or lone
+/// node) that holds it. The blocks are searched in any order (the box first), so a tie
+/// goes to the lower start; a pruned block's partial sums exceed the smallest distance,
+/// never equal it. The winner is then the first position of the value from `start`, a
+/// scan of one block rather than of the whole map (about 6 % of a Moore step).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Least<F> {
+    pub(super) value: F,
+    start: usize,
+}
+
+impl<F: SomFloat> Least<F> {
+    /// No distance yet.
+    #[inline(always)]
+    pub(super) fn none() -> Least<F> {
+        Least {
+            value: F::from_f64(f64::INFINITY),
+            start: usize::MAX,
+        }
+    }
+
+    /// `value`, the smallest distance of the block or node from `start`.
+    #[inline(always)]
+    pub(super) fn offer(&mut self, value: F, start: usize) {
+        if value < self.value || (value == self.value && start < self.start) {
+            *self = Least { value, start };
+        }
+    }
+
+    /// Every node of `range` (the plain loops' nodes), one by one.
+    #[inline(always)]
+    fn offer_each(&mut self, dist: &[F], range: std::ops::Range<usize>) {
+        for i in range {
+            self.offer(dist[i], i);
+        }
+    }
+
+    /// The first node whose distance is the smallest (`dist` as the kernels left it).
+    #[inline(always)]
+    pub(super) fn winner(&self, dist: &[F]) -> usize {
+        if self.start < dist.len() {
+            self.start + super::first_of(&dist[self.start..], self.value)
+        } else {
+            super::first_of(dist, self.value)
+        }
+    }
 }
 
 /// [`distance`]'s blocks.
@@ -405,7 +448,7 @@ struct Distance<'a, S, F, W, const PRUNE: bool> {
     y: &'a [F],
     c: W,
     dist: &'a mut [F],
-    best: F,
+    best: Least<F>,
 }
 
 impl<S: Simd, F: SomFloat, W: DistanceWeights<F>, const PRUNE: bool> Blocks
@@ -422,9 +465,11 @@ impl<S: Simd, F: SomFloat, W: DistanceWeights<F>, const PRUNE: bool> Blocks
             best,
             ..
         } = *self;
-        self.best = distance_block::<S, F, W, B, TINY, PRUNE>(
-            simd, weights, n, start, y, c, self.dist, best,
-        );
+        if let Some(least) = distance_block::<S, F, W, B, TINY, PRUNE>(
+            simd, weights, n, start, y, c, self.dist, best.value,
+        ) {
+            self.best.offer(least, start);
+        }
     }
 }
 
@@ -443,8 +488,8 @@ fn sums_min<S: Simd, F: SomFloat, const B: usize>(simd: S, sum: &[F::V<S>; B]) -
 const PRUNE_EVERY: usize = 2;
 
 /// The sums of the `B * width` nodes from `start`, over all dimensions, or partial sums that
-/// all exceed `best` (see [`distance`]); returns `best` lowered to the block's smallest
-/// distance.
+/// all exceed `best` (see [`distance`]); returns the block's smallest distance, or `None`
+/// where it stopped early.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn distance_block<
@@ -463,7 +508,7 @@ fn distance_block<
     c: W,
     dist: &mut [F],
     best: F,
-) -> F {
+) -> Option<F> {
     let l = F::width::<S>();
     let mut sum = [F::v_splat(simd, F::default()); B];
     let mut floor_reached = false;
@@ -488,16 +533,16 @@ fn distance_block<
         F::v_store::<S>(&mut dist[start + i * l..], s);
     }
     if pruned {
-        best
+        None
     } else {
-        let least = sums_min::<S, F, B>(simd, &sum);
-        if least < best { least } else { best }
+        Some(sums_min::<S, F, B>(simd, &sum))
     }
 }
 
 /// [`super::fused_range`] for the nodes of `range`, blocked; returns their smallest
-/// distance (`+inf` for no node), taken block by block from the sums in registers: a pass
-/// over `dist` afterwards is a chain of dependent compares, a tenth of a Moore step.
+/// distance and its first block ([`Least`]; `+inf` for no node), taken block by block from
+/// the sums in registers: a pass over `dist` afterwards is a chain of dependent compares,
+/// a tenth of a Moore step. `small` is [`any_small`] of `y`.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(super) fn fused<S: Simd, F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool>(
@@ -509,12 +554,14 @@ pub(super) fn fused<S: Simd, F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO
     gain: &[F],
     y: &[F],
     c: W,
+    small: bool,
     dist: &mut [F],
-) -> F {
-    let inf = F::from_f64(f64::INFINITY);
+) -> Least<F> {
+    let mut least = Least::none();
     if S::IS_SCALAR {
         super::fused_range::<F, W, SKIP_ZERO>(weights, n, range.clone(), x, gain, y, c, dist);
-        return smallest(&dist[range], inf);
+        least.offer_each(dist, range);
+        return least;
     }
     let end = range.end;
     let mut op = Fused::<S, F, W, SKIP_ZERO> {
@@ -529,13 +576,13 @@ pub(super) fn fused<S: Simd, F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO
         },
         c,
         dist: &mut *dist,
-        best: inf,
+        best: least,
     };
-    let start = ladder(&mut op, range, F::width::<S>(), any_small(y, c));
-    let best = op.best;
+    let start = ladder(&mut op, range, F::width::<S>(), small);
+    let mut best = op.best;
     if start < end {
         super::fused_range::<F, W, SKIP_ZERO>(weights, n, start..end, x, gain, y, c, dist);
-        return smallest(&dist[start..end], best);
+        best.offer_each(dist, start..end);
     }
     best
 }
@@ -549,7 +596,7 @@ struct Fused<'a, S, F, W, const SKIP_ZERO: bool> {
     c: W,
     dist: &'a mut [F],
     /// The smallest distance of the blocks so far.
-    best: F,
+    best: Least<F>,
 }
 
 impl<S: Simd, F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool> Blocks
@@ -564,9 +611,7 @@ impl<S: Simd, F: SomFloat, W: DistanceWeights<F>, const SKIP_ZERO: bool> Blocks
         let (simd, n, c) = (self.simd, self.n, self.c);
         let least =
             fused_block::<S, F, W, SKIP_ZERO, B, TINY>(simd, self.weights, n, nodes, c, self.dist);
-        if least < self.best {
-            self.best = least;
-        }
+        self.best.offer(least, start);
     }
 }
 
@@ -685,13 +730,15 @@ mod tests {
         fn with_simd<S: pulp::Simd>(self, simd: S) -> Vec<f64> {
             let mut dist = vec![f64::NAN; self.n];
             let c = Weighted::new(self.c);
-            let mut best = f64::INFINITY;
+            let mut best = super::Least::none();
             let (w, n, y) = (self.weights, self.n, self.y);
+            let small = super::any_small(y, c);
+            let d = &mut dist;
             if self.fused {
                 let c = c.fused();
-                super::distance::<S, f64, _, false>(simd, w, n, 0..n, y, c, &mut dist, &mut best);
+                super::distance::<S, f64, _, false>(simd, w, n, 0..n, y, c, small, d, &mut best);
             } else {
-                super::distance::<S, f64, _, false>(simd, w, n, 0..n, y, c, &mut dist, &mut best);
+                super::distance::<S, f64, _, false>(simd, w, n, 0..n, y, c, small, d, &mut best);
             }
             dist
         }
@@ -706,15 +753,20 @@ mod tests {
     }
 
     impl pulp::WithSimd for Pruned<'_> {
-        type Output = (Vec<f64>, f64);
+        type Output = (Vec<f64>, f64, usize);
         #[inline(always)]
-        fn with_simd<S: pulp::Simd>(self, simd: S) -> (Vec<f64>, f64) {
+        fn with_simd<S: pulp::Simd>(self, simd: S) -> (Vec<f64>, f64, usize) {
             let mut dist = vec![f64::NAN; self.n];
-            let mut best = self.best;
+            // A bound some node beyond the map holds, as the hint's distance is.
+            let mut best = super::Least::none();
+            best.offer(self.best, self.n);
             let c = super::super::Unweighted::new();
             let (w, n, y) = (self.weights, self.n, self.y);
-            super::distance::<S, f64, _, true>(simd, w, n, 0..n, y, c, &mut dist, &mut best);
-            (dist, best)
+            let small = super::any_small(y, c);
+            let d = &mut dist;
+            super::distance::<S, f64, _, true>(simd, w, n, 0..n, y, c, small, d, &mut best);
+            let winner = best.winner(&dist);
+            (dist, best.value, winner)
         }
     }
 
@@ -738,8 +790,10 @@ mod tests {
                     y: &y,
                     best: given.max(least),
                 };
-                let (fast, best) = arch.dispatch(op);
+                let (fast, best, winner) = arch.dispatch(op);
                 assert!(least <= best && best <= given.max(least), "round {round}");
+                assert_eq!(best, least, "round {round}");
+                assert_eq!(winner, super::super::argmin(&plain), "round {round}");
                 for (node, (&f, &p)) in fast.iter().zip(&plain).enumerate() {
                     assert!(
                         f.to_bits() == p.to_bits() || (f > least && p > least),
