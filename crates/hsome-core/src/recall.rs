@@ -327,13 +327,78 @@ pub struct Recall<'h> {
     /// [`NO_WINNER`] up to `D`.
     live: Vec<[u32; MAX_STM_CAPACITY]>,
     /// Every stored window of each sequence level (index l-1) at a stride of `D`: node
-    /// `n`'s element `e` at `n * D + e`, [`PAST_END`] beyond its length. A window's
-    /// agreements with the live one are then `D` plain compares, with no slice of its own.
+    /// `n`'s element `e` at `n * D + e`, [`PAST_END`] beyond its length (which no live
+    /// element equals).
     windows: Vec<Vec<u32>>,
     /// For each level-1 node and position `e`: the candidate (position in `occupied`) its
     /// window holds at `e`, or `u32::MAX` beyond its length.
     next_candidate: Vec<u32>,
+    /// Per sequence level (index l-1): which stored windows hold a given element at a
+    /// given position, and every node's agreements with the live window at this step.
+    holders: Vec<Holders>,
+    same: Vec<Vec<u32>>,
     last: Option<Last>,
+}
+
+/// The nodes of one sequence level whose stored window holds element `v` (a node of the
+/// level below) at position `e`: `nodes[start[e * below + v]..start[e * below + v + 1]]`,
+/// ascending. A node's agreements with the live window are then counted from the live
+/// window's `p` elements, a short list each, instead of `D` compares for every node
+/// (about a tenth of a step in the tapping hierarchy).
+#[derive(Debug, Clone)]
+struct Holders {
+    below: usize,
+    start: Vec<u32>,
+    nodes: Vec<u32>,
+}
+
+impl Holders {
+    fn new(windows: &[u32], d: usize, below: usize) -> Holders {
+        let key = |e: usize, v: u32| (v as usize) < below && e < d;
+        let mut count = vec![0u32; d * below + 1];
+        for w in windows.chunks_exact(d) {
+            for (e, &v) in w.iter().enumerate() {
+                if key(e, v) {
+                    count[e * below + v as usize + 1] += 1;
+                }
+            }
+        }
+        for i in 1..count.len() {
+            count[i] += count[i - 1];
+        }
+        let start = count.clone();
+        let mut nodes = vec![0u32; *count.last().unwrap_or(&0) as usize];
+        for (n, w) in windows.chunks_exact(d).enumerate() {
+            for (e, &v) in w.iter().enumerate() {
+                if key(e, v) {
+                    let slot = &mut count[e * below + v as usize];
+                    nodes[*slot as usize] = n as u32;
+                    *slot += 1;
+                }
+            }
+        }
+        Holders {
+            below,
+            start,
+            nodes,
+        }
+    }
+
+    /// `same[n]` = how many of `live`'s elements node `n`'s window holds at the same
+    /// position (an element that is no node, [`NO_WINNER`], agrees with none).
+    #[inline]
+    fn count(&self, live: &[u32], same: &mut [u32]) {
+        same.fill(0);
+        for (e, &v) in live.iter().enumerate() {
+            if (v as usize) < self.below {
+                let key = e * self.below + v as usize;
+                let holders = &self.nodes[self.start[key] as usize..self.start[key + 1] as usize];
+                for &n in holders {
+                    same[n as usize] += 1;
+                }
+            }
+        }
+    }
 }
 
 /// A stored window's element beyond its length: never a node (a layer has fewer than
@@ -431,7 +496,22 @@ impl<'h> Recall<'h> {
                     .collect(),
                 None => Vec::new(),
             },
+            holders: Vec::new(),
+            same: hierarchy.levels.iter().map(|l| vec![0; l.used()]).collect(),
             last: None,
+        })
+        .map(|mut r: Recall<'h>| {
+            let below = |i: usize| {
+                if i == 0 {
+                    n0
+                } else {
+                    hierarchy.levels[i - 1].used()
+                }
+            };
+            r.holders = (0..r.windows.len())
+                .map(|i| Holders::new(&r.windows[i], hierarchy.d, below(i)))
+                .collect();
+            r
         })
     }
 
@@ -656,11 +736,17 @@ impl<'h> Recall<'h> {
         }
         let winner = h.occupied[best_i];
 
-        let support = &self.support;
+        let (support, holders, same) = (&self.support, &self.holders, &mut self.same);
         self.memory
             .step::<std::convert::Infallible>(winner as u32, |l, window| {
                 let support = support.get(l - 1).filter(|_| l < h.levels.len());
-                Ok(best_match(h, l, window, support.map(Vec::as_slice)))
+                let (holders, same) = (&holders[l - 1], &mut same[l - 1]);
+                Ok(best_match(
+                    window,
+                    support.map(Vec::as_slice),
+                    holders,
+                    same,
+                ))
             })
             .unwrap_or_else(|never| match never {});
         (winner, best_i, best)
@@ -794,9 +880,10 @@ impl<'h> Recall<'h> {
             let span = self.span[l - 1];
             let d = h.d as f64;
             let from_above: &[f64] = if l < top { &self.support[l - 1] } else { &[] };
-            let stored = self.windows[l - 1].chunks_exact(dd);
-            for (n, (out, w)) in self.h_level[l - 1].iter_mut().zip(stored).enumerate() {
-                let same = agreements(live, w) as f64;
+            self.holders[l - 1].count(&live[..p], &mut self.same[l - 1]);
+            let same = &self.same[l - 1];
+            for (n, (out, &same)) in self.h_level[l - 1].iter_mut().zip(same).enumerate() {
+                let same = same as f64;
                 let support = from_above.get(n).copied().unwrap_or(0.0);
                 let mean = |m: f64| if l < top { 0.5 * (m + support) } else { m };
                 *out = match reading {
@@ -968,24 +1055,18 @@ fn first_max(values: &[f64]) -> usize {
     crate::som::first_of(values, best)
 }
 
-/// How many of the live elements equal the stored window's element at the same position.
-#[inline]
-fn agreements(live: &[u32], stored: &[u32]) -> usize {
-    live.iter().zip(stored).filter(|(a, b)| a == b).count()
-}
-
 /// The level-`l` node to activate when level `l-1` completes `window` during reproduction
 /// (no node is created): the node whose stored window has the most elements equal to
 /// `window` at the same positions; among those, the one the level above expects most
 /// (`support`, from this step's HM pass; `None` at the top); then the lowest index. When no
 /// node agrees with any element, no node wins ([`NO_WINNER`]): the past matches no stored
 /// context, and activating one (the expected node, or an arbitrary index) would make the
-/// levels above report an agreement that did not happen (docs/algorithm.md §6).
-fn best_match(h: &Hierarchy, l: usize, window: &[u32], support: Option<&[f64]>) -> u32 {
-    let level = &h.levels[l - 1];
-    let mut best = (0usize, f64::NEG_INFINITY, NO_WINNER);
-    for n in 0..level.used() {
-        let same = agreements(window, level.window(n));
+/// levels above report an agreement that did not happen (docs/algorithm.md §6). The
+/// agreements are counted by `holders` of level `l` into `same` (scratch).
+fn best_match(window: &[u32], support: Option<&[f64]>, holders: &Holders, same: &mut [u32]) -> u32 {
+    holders.count(window, same);
+    let mut best = (0u32, f64::NEG_INFINITY, NO_WINNER);
+    for (n, &same) in same.iter().enumerate() {
         if same == 0 {
             continue;
         }
