@@ -104,15 +104,28 @@ impl Stm {
         // touches at most D nodes.
         self.clear_activations();
         self.ring[self.head] = winner;
-        self.head = (self.head + 1) % d;
+        self.head = if self.head + 1 == d { 0 } else { self.head + 1 };
         if self.len < d {
             self.len += 1;
         }
         for age in 0..self.len {
-            let node = self.ring[(self.head + d - 1 - age) % d];
+            let node = self.ring[self.slot(age)];
             if node != NO_WINNER {
                 self.activations[node as usize] |= 1 << (d - 1 - age);
             }
+        }
+    }
+
+    /// Where in `ring` the winner of `age < D` updates ago is: `(head + D - 1 - age) % D`
+    /// without the division (`D` is known only at run time, and a 64-bit `div` takes tens
+    /// of cycles; a reproduction step took about ten of them).
+    #[inline(always)]
+    fn slot(&self, age: usize) -> usize {
+        let i = self.head + self.capacity - 1 - age;
+        if i >= self.capacity {
+            i - self.capacity
+        } else {
+            i
         }
     }
 
@@ -140,7 +153,7 @@ impl Stm {
         if k >= self.len {
             return None;
         }
-        let node = self.ring[(self.head + self.capacity - 1 - k) % self.capacity];
+        let node = self.ring[self.slot(k)];
         (node != NO_WINNER).then_some(node as usize)
     }
 
@@ -152,11 +165,9 @@ impl Stm {
     #[inline]
     pub(crate) fn window_into(&self, p: usize, out: &mut [u32]) {
         assert!(p <= self.len, "window longer than the memory");
-        let d = self.capacity;
         for (e, slot) in out[..p].iter_mut().enumerate() {
             // Element e of a window of p was won p-1-e updates ago.
-            let age = p - 1 - e;
-            *slot = self.ring[(self.head + d - 1 - age) % d];
+            *slot = self.ring[self.slot(p - 1 - e)];
         }
     }
 
