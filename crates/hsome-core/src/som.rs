@@ -733,8 +733,8 @@ impl<F: SomFloat> Som<F> {
     }
 
     /// Eq. 1 on `region`, then the (weighted) squared distance of every node to `next`;
-    /// returns the smallest and where it is ([`kernel::Least`]). A node that cannot be the nearest may be left with a partial
-    /// distance (above the smallest; see `kernel::distance`).
+    /// returns the smallest and where it is ([`kernel::Least`]). A node that cannot be the
+    /// nearest may be left with any value (see `kernel::distance`).
     ///
     /// The two are fused over the nodes that move: per block of nodes and per dimension, the
     /// weights are updated and their distance terms added at once. A box (Moore, bubble) is

@@ -348,8 +348,8 @@ pub(super) fn any_small<F: SomFloat, W: DistanceWeights<F>>(y: &[F], c: W) -> bo
 
 /// [`super::distance_range`] for the nodes of `range`, blocked, for a search of the
 /// smallest distance: `best` is a distance some node already has (`+inf` if none), and a
-/// block whose every partial sum exceeds it stops early and keeps those partial sums.
-/// A sum only grows (its terms are `>= 0`), so such a node's distance is above `best` and
+/// block whose every partial sum exceeds it stops early and leaves `dist` as it was for
+/// its nodes (the winner is looked for only in the block [`Least`] names). A sum only grows (its terms are `>= 0`), so such a node's distance is above `best` and
 /// it cannot be the first smallest; every other node gets its exact distance, so the
 /// smallest value and its first position are those of the full distances. `best` is
 /// lowered to the smallest distance of the nodes that got their full distance, so, if it
@@ -512,11 +512,12 @@ fn distance_block<
     let l = F::width::<S>();
     let mut sum = [F::v_splat(simd, F::default()); B];
     let mut floor_reached = false;
-    let mut pruned = false;
     for (k, &yk) in y.iter().enumerate() {
         if PRUNE && k > 0 && k % PRUNE_EVERY == 0 && sums_min::<S, F, B>(simd, &sum) > best {
-            pruned = true;
-            break;
+            // No node of the block can be the winner, and the winner is looked for only
+            // in the block that holds the smallest distance (`Least`): its partial sums
+            // need not be stored.
+            return None;
         }
         let mut dim = Dimension::new::<S, F, W, TINY>(simd, c, k, yk);
         if dim.small && !floor_reached {
@@ -532,11 +533,7 @@ fn distance_block<
     for (i, s) in sum.into_iter().enumerate() {
         F::v_store::<S>(&mut dist[start + i * l..], s);
     }
-    if pruned {
-        None
-    } else {
-        Some(sums_min::<S, F, B>(simd, &sum))
-    }
+    Some(sums_min::<S, F, B>(simd, &sum))
 }
 
 /// [`super::fused_range`] for the nodes of `range`, blocked; returns their smallest
@@ -795,12 +792,12 @@ mod tests {
                 assert_eq!(best, least, "round {round}");
                 assert_eq!(winner, super::super::argmin(&plain), "round {round}");
                 for (node, (&f, &p)) in fast.iter().zip(&plain).enumerate() {
+                    // A block that stopped early leaves its nodes' values as they were.
                     assert!(
-                        f.to_bits() == p.to_bits() || (f > least && p > least),
+                        f.to_bits() == p.to_bits() || (f.is_nan() && p > least),
                         "round {round}, node {node}, {arch:?}: {f} against {p}"
                     );
                 }
-                assert_eq!(super::super::argmin(&fast), super::super::argmin(&plain));
             }
         }
     }
