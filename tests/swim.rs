@@ -107,9 +107,10 @@ fn hsome_swims_the_pool_like_the_cpg_and_a_single_layer_cannot_oscillate() {
 }
 
 /// Seed 23's four demonstration swims meet the walls on one side only: no chunk turns hard
-/// to the other side, and HSOME is trapped in a corner there (docs/results.md). With
-/// `max_swims` the teacher swims on until its chunks reach both sides; without it, it does
-/// not (the ablation that shows the check is what changes the library).
+/// to the other side, and HSOME is trapped in a corner there (docs/results.md). With the
+/// scenario's `max_swims` the teacher swims on until its chunks reach both sides; with
+/// four swims only it does not (the ablation that shows the check is what changes the
+/// library).
 #[test]
 fn one_sided_demonstrations_swim_on_until_the_chunks_turn_both_ways() {
     let sets = ["seed=23", "trials=1", "reproduction.duration=5"];
@@ -126,12 +127,12 @@ fn one_sided_demonstrations_swim_on_until_the_chunks_turn_both_ways() {
         );
         ((-lo).min(hi), (-lo).max(hi))
     };
-    let (near, far) = span(&run("swim", &sets, 2));
+    let four = [&sets[..], &["demonstrator.max_swims=4"]].concat();
+    let (near, far) = span(&run("swim", &four, 2));
     assert!(
         near < 0.5 * far,
         "seed 23's four swims: {near} against {far}"
     );
-    let more = [&sets[..], &["demonstrator.max_swims=8"]].concat();
-    let (near, far) = span(&run("swim", &more, 2));
+    let (near, far) = span(&run("swim", &sets, 2));
     assert!(near >= 0.5 * far, "with max_swims: {near} against {far}");
 }
