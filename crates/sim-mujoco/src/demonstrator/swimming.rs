@@ -8,7 +8,8 @@
 //!
 //! One start does not do: a swimmer that first turns one way at a wall tends to keep
 //! circling that way, so it meets walls on one side only and the observations are one-signed.
-//! The teacher therefore swims several times from seeded random placements and headings.
+//! The teacher therefore swims several times from seeded random placements and headings,
+//! and, with [`SwimTeacher::max_swims`], swims on while its chunks still turn one way only.
 
 use std::f64::consts::PI;
 
@@ -35,7 +36,7 @@ const START_MARGIN: f64 = 1.0;
 
 /// [`SwimTeacher::max_swims`]: the chunks cover both sides when the nearer of their farthest
 /// initial differences on each side of clear water (0) is at least this share of the
-/// farther. A library whose chunks reach −0.3 on one side and +0.09 on the other (measured:
+/// farther. A library whose chunks reach +0.34 on one side and −0.09 on the other (measured:
 /// four swims that met walls on one side only) has no chunk that turns hard to the second
 /// side, and a swimmer that meets a wall there turns too gently and ends in a corner.
 pub const BOTH_SIDES: f64 = 0.5;
