@@ -551,6 +551,27 @@ fn every_bad_input_in_the_catalogue_is_refused_at_once_naming_where_it_is() {
                 "spread = \"difference\"",
             ],
         ),
+        case(
+            &[
+                "--scenario",
+                swim.to_str().unwrap(),
+                "--set",
+                "demonstrator.include_clear=false",
+                "--set",
+                "demonstrator.clear_grid=\"anchored\"",
+            ],
+            &[
+                "swim.toml",
+                "key `demonstrator.clear_grid`",
+                "include_clear",
+            ],
+        ),
+        with_set(
+            &swim,
+            "demonstrator.clear_grid=\"even\"",
+            "demonstrator.clear_grid",
+        )
+        .naming("anchored"),
     ];
     let thread_cap = case(
         &[

@@ -284,6 +284,7 @@ pub(crate) fn check_world(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Res
                 "swim phase_offset" => "demonstrator.phase_offset",
                 "swim teacher" => "demonstrator",
                 "swim typical" => "demonstrator.typical",
+                "swim clear_grid" => "demonstrator.clear_grid",
                 // The CPG is fixed; what it disagrees with is the model's control period.
                 _ => "world.model",
             },

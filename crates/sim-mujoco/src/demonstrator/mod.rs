@@ -3,5 +3,5 @@
 pub mod swimming;
 pub mod tapping;
 
-pub use swimming::{Spread, SwimChunk, SwimRecording, SwimStep, SwimTeacher, Typical};
+pub use swimming::{ClearGrid, Spread, SwimChunk, SwimRecording, SwimStep, SwimTeacher, Typical};
 pub use tapping::{TapDemonstration, TapRecord, TapRewards, TapTeacher};

@@ -76,6 +76,9 @@ pub struct SwimTeacher {
     /// part of a wall encounter and carries a turn; in clear water the reproduction then
     /// picks the chunk nearest 0 and circles for ever. Default true.
     pub include_clear: bool,
+    /// How the grid makes room for the clear-water value with `include_clear`
+    /// ([`ClearGrid`]). Default [`ClearGrid::Moved`].
+    pub clear_grid: ClearGrid,
     /// Whole periods discarded at the start of each swim, while the body gets up to speed
     /// from rest with a straight spine.
     pub warmup_periods: usize,
@@ -107,6 +110,7 @@ impl Default for SwimTeacher {
             duration: 150.0,
             phase_offset: 0,
             include_clear: true,
+            clear_grid: ClearGrid::Moved,
             warmup_periods: 2,
             spread: Spread::Difference,
             one_sided: false,
@@ -129,6 +133,24 @@ pub enum Spread {
     /// ones. With the difference alone, a head-on approach to a wall (both eyes near, the
     /// difference near 0) has no chunk of its own.
     Observation,
+}
+
+/// How the grid of chosen values makes room for clear water ([`SwimTeacher::clear_grid`]),
+/// with `spread = "difference"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ClearGrid {
+    /// The even grid from the smallest difference to the largest, its value nearest 0 moved
+    /// onto 0. That leaves a gap of up to one and a half grid spacings on the side the value
+    /// came from and as little as half a spacing on the other: with ten chunks over
+    /// [-0.30, +0.31], the nearest chunks to clear water lie at -0.099 and +0.038, so a wall
+    /// seen faintly on the right (-0.03 to -0.05) chooses the straight clear-water chunk.
+    #[default]
+    Moved,
+    /// 0 and, on each side, values evenly spaced from 0 to that side's extreme, the other
+    /// `count - 1` values shared between the sides in proportion to their ranges (at least
+    /// one each): no gap on either side is larger than that side's own spacing.
+    Anchored,
 }
 
 /// Which candidate represents a chosen value ([`SwimTeacher::typical`]). Candidates with
@@ -253,6 +275,16 @@ impl SwimTeacher {
                     "{} steps is not within a chunk of {}",
                     self.phase_offset, self.chunk
                 ),
+            ));
+        }
+        if self.clear_grid == ClearGrid::Anchored
+            && !(self.include_clear && self.spread == Spread::Difference)
+        {
+            return Err(invalid(
+                "swim clear_grid",
+                "an anchored grid needs include_clear = true and spread = \"difference\": it \
+                 places the clear-water value in the grid of proximity differences"
+                    .to_string(),
             ));
         }
         if self.typical != Typical::None && self.spread != Spread::Difference {
@@ -388,13 +420,13 @@ impl SwimTeacher {
                     Typical::HeadingChange => Some(heading_change),
                 };
                 match turn {
-                    None => spread(&candidates, self.count, pin),
+                    None => spread(&candidates, self.count, pin, self.clear_grid),
                     Some(turn) => {
                         let turns: Vec<f64> = candidates
                             .iter()
                             .map(|&(_, first)| turn(&log[first..first + self.chunk]))
                             .collect();
-                        spread_typical(&candidates, &turns, self.count, pin)
+                        spread_typical(&candidates, &turns, self.count, pin, self.clear_grid)
                     }
                 }
             }
@@ -514,11 +546,12 @@ fn switches_side(chunk: &[SwimStep]) -> bool {
 
 /// Indices into `sorted` (ascending by value) of `count` distinct entries nearest to `count`
 /// evenly spaced values from the smallest to the largest, ascending; with `pin`, the value
-/// nearest to it is moved onto it first (if it lies inside the range). `count <= sorted.len()`.
-fn spread(sorted: &[(f64, usize)], count: usize, pin: Option<f64>) -> Vec<usize> {
+/// nearest to it is moved onto it first (if it lies inside the range), or the grid is
+/// anchored at it ([`ClearGrid`]). `count <= sorted.len()`.
+fn spread(sorted: &[(f64, usize)], count: usize, pin: Option<f64>, grid: ClearGrid) -> Vec<usize> {
     let mut used = vec![false; sorted.len()];
     let mut out = Vec::with_capacity(count);
-    for target in targets(sorted, count, pin) {
+    for target in targets(sorted, count, pin, grid) {
         if let Some(i) = nearest_unused(sorted, &used, target) {
             used[i] = true;
             out.push(i);
@@ -538,8 +571,10 @@ fn spread_typical(
     turns: &[f64],
     count: usize,
     pin: Option<f64>,
+    grid: ClearGrid,
 ) -> Vec<usize> {
     let (lo, hi) = (sorted[0].0, sorted[sorted.len() - 1].0);
+    // The even grid's half spacing, also with an anchored grid, whose spacings are near it.
     let half = if count > 1 {
         0.5 * (hi - lo) / (count - 1) as f64
     } else {
@@ -547,7 +582,7 @@ fn spread_typical(
     };
     let mut used = vec![false; sorted.len()];
     let mut out = Vec::with_capacity(count);
-    for target in targets(sorted, count, pin) {
+    for target in targets(sorted, count, pin, grid) {
         let near: Vec<usize> = (0..sorted.len())
             .filter(|&i| !used[i] && (sorted[i].0 - target).abs() <= half)
             .collect();
@@ -588,9 +623,22 @@ fn nearest_unused(sorted: &[(f64, usize)], used: &[bool], target: f64) -> Option
 }
 
 /// `count` evenly spaced values from the smallest entry of `sorted` to the largest; with
-/// `pin`, the value nearest to it is moved onto it (if it lies inside the range).
-fn targets(sorted: &[(f64, usize)], count: usize, pin: Option<f64>) -> Vec<f64> {
+/// `pin` (if it lies inside the range), the value nearest to it moved onto it, or with
+/// [`ClearGrid::Anchored`] and `pin` strictly inside, `pin` and each side evenly spaced from
+/// it to that side's end.
+fn targets(sorted: &[(f64, usize)], count: usize, pin: Option<f64>, grid: ClearGrid) -> Vec<f64> {
     let (lo, hi) = (sorted[0].0, sorted[sorted.len() - 1].0);
+    if let Some(p) = pin.filter(|p| lo < *p && *p < hi)
+        && grid == ClearGrid::Anchored
+        && count >= 3
+    {
+        let others = count - 1;
+        let below = ((others as f64 * (p - lo) / (hi - lo)).round() as usize).clamp(1, others - 1);
+        let above = others - below;
+        let lower = (0..below).map(|k| lo + (p - lo) * k as f64 / below as f64);
+        let upper = (1..=above).map(|k| p + (hi - p) * k as f64 / above as f64);
+        return lower.chain([p]).chain(upper).collect();
+    }
     let mut targets: Vec<f64> = (0..count)
         .map(|k| {
             if count == 1 {
@@ -663,7 +711,8 @@ fn spread_farthest(points: &[&[f64]], count: usize, start: Option<&[f64]>) -> Ve
 #[cfg(test)]
 mod tests {
     use super::{
-        SwimStep, covers_both_sides, spread, spread_farthest, spread_typical, switches_side,
+        ClearGrid, SwimStep, covers_both_sides, spread, spread_farthest, spread_typical,
+        switches_side, targets,
     };
 
     fn steps(differences: &[f64]) -> Vec<SwimStep> {
@@ -737,7 +786,7 @@ mod tests {
         );
         let mut by_difference: Vec<(f64, usize)> = points.iter().map(|p| p[0]).zip(0..).collect();
         by_difference.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let picked: Vec<usize> = spread(&by_difference, 3, Some(0.0))
+        let picked: Vec<usize> = spread(&by_difference, 3, Some(0.0), ClearGrid::Moved)
             .into_iter()
             .map(|i| by_difference[i].1)
             .collect();
@@ -755,23 +804,26 @@ mod tests {
         let values = [-0.4, -0.35, -0.3, -0.05, 0.0, 0.1, 0.3, 0.4];
         let turns = [-0.2, 0.3, 0.31, 0.05, 0.0, -0.01, -0.3, -0.29];
         let sorted: Vec<(f64, usize)> = values.iter().map(|&v| (v, 0)).collect();
-        assert_eq!(spread_typical(&sorted, &turns, 3, Some(0.0)), vec![1, 4, 7]);
+        assert_eq!(
+            spread_typical(&sorted, &turns, 3, Some(0.0), ClearGrid::Moved),
+            vec![1, 4, 7]
+        );
         // Equal turns go to the entry nearest the value: the plain spread.
         let flat = [0.0; 8];
         assert_eq!(
-            spread_typical(&sorted, &flat, 3, Some(0.0)),
-            spread(&sorted, 3, Some(0.0))
+            spread_typical(&sorted, &flat, 3, Some(0.0), ClearGrid::Moved),
+            spread(&sorted, 3, Some(0.0), ClearGrid::Moved)
         );
         // A value with no candidate within half a spacing (0.2 for 5 values, -0.2 has
         // none) takes the nearest unused entry, as the plain spread does.
         let sparse = [(-0.4, 0), (-0.39, 0), (0.0, 0), (0.4, 0)];
         assert_eq!(
-            spread_typical(&sparse, &[0.0; 4], 4, None),
+            spread_typical(&sparse, &[0.0; 4], 4, None, ClearGrid::Moved),
             vec![0, 1, 2, 3]
         );
         // Every entry is taken once even when the neighbourhoods overlap.
         assert_eq!(
-            spread_typical(&sorted, &turns, 8, None),
+            spread_typical(&sorted, &turns, 8, None, ClearGrid::Moved),
             (0..8).collect::<Vec<_>>()
         );
     }
@@ -780,19 +832,66 @@ mod tests {
     fn spread_takes_both_ends_and_evenly_spaced_values_between() {
         let values = [-0.6, -0.1, 0.0, 0.0, 0.0, 0.0, 0.05, 0.3, 0.59, 0.6];
         let sorted: Vec<(f64, usize)> = values.iter().map(|&v| (v, 0)).collect();
-        let picked: Vec<f64> = spread(&sorted, 4, None)
+        let picked: Vec<f64> = spread(&sorted, 4, None, ClearGrid::Moved)
             .iter()
             .map(|&i| values[i])
             .collect();
         assert_eq!(picked, vec![-0.6, -0.1, 0.3, 0.6]);
         // Pinning 0.05 moves the grid value 0.2 there.
-        let picked = spread(&sorted, 4, Some(0.05));
+        let picked = spread(&sorted, 4, Some(0.05), ClearGrid::Moved);
         assert_eq!(picked, vec![0, 1, 6, 9]);
         // Among equal values the first (the caller sorts the best representative first) wins.
-        let picked = spread(&sorted, 3, Some(0.0));
+        let picked = spread(&sorted, 3, Some(0.0), ClearGrid::Moved);
         assert_eq!(picked, vec![0, 2, 9]);
         // With many equal values, repeated targets take distinct entries.
-        let picked: Vec<usize> = spread(&sorted, 10, None);
+        let picked: Vec<usize> = spread(&sorted, 10, None, ClearGrid::Moved);
         assert_eq!(picked, (0..10).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn an_anchored_grid_spaces_each_side_evenly_from_clear_water() {
+        // Ten values over [-0.30, +0.31], the example of `ClearGrid::Moved`: moving the
+        // nearest grid value onto 0 leaves the negative side's nearest at -0.097 and the
+        // positive side's at +0.039.
+        let sorted = [(-0.30, 0), (0.31, 0)];
+        let moved = targets(&sorted, 10, Some(0.0), ClearGrid::Moved);
+        let near = |t: &[f64]| {
+            let below = t
+                .iter()
+                .copied()
+                .filter(|&v| v < 0.0)
+                .fold(f64::MIN, f64::max);
+            let above = t
+                .iter()
+                .copied()
+                .filter(|&v| v > 0.0)
+                .fold(f64::MAX, f64::min);
+            (below, above)
+        };
+        let (below, above) = near(&moved);
+        assert!((below + 0.0967).abs() < 1e-3 && (above - 0.0389).abs() < 1e-3);
+        // Anchored: 4 of the other 9 below (9 x 0.30 / 0.61 = 4.4) at -0.075 spacing, 5
+        // above at +0.062.
+        let anchored = targets(&sorted, 10, Some(0.0), ClearGrid::Anchored);
+        assert_eq!(anchored.len(), 10);
+        assert!(anchored.windows(2).all(|w| w[0] < w[1]));
+        assert_eq!((anchored[0], anchored[4], anchored[9]), (-0.30, 0.0, 0.31));
+        let (below, above) = near(&anchored);
+        assert!((below + 0.075).abs() < 1e-12 && (above - 0.062).abs() < 1e-12);
+        // Each side keeps at least one value, however lopsided the range.
+        let lopsided = targets(&[(-0.01, 0), (0.5, 0)], 4, Some(0.0), ClearGrid::Anchored);
+        assert_eq!(lopsided.iter().filter(|&&v| v < 0.0).count(), 1);
+        // A pin at an end of the range, or too few values to have both sides, falls back to
+        // the moved grid.
+        let sorted = [(0.0, 0), (0.6, 0)];
+        assert_eq!(
+            targets(&sorted, 4, Some(0.0), ClearGrid::Anchored),
+            targets(&sorted, 4, Some(0.0), ClearGrid::Moved)
+        );
+        let sorted = [(-0.3, 0), (0.3, 0)];
+        assert_eq!(
+            targets(&sorted, 2, Some(0.0), ClearGrid::Anchored),
+            targets(&sorted, 2, Some(0.0), ClearGrid::Moved)
+        );
     }
 }
