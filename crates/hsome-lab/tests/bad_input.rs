@@ -572,6 +572,7 @@ fn every_bad_input_in_the_catalogue_is_refused_at_once_naming_where_it_is() {
             "demonstrator.clear_grid",
         )
         .naming("anchored"),
+        with_set(&swim, "world.eye_summary=\"nearest\"", "world.eye_summary").naming("eye_window"),
     ];
     let thread_cap = case(
         &[

@@ -7,7 +7,7 @@ use hsome_core::{HistoricalMatch, RecallConfig, ReprimeEntry};
 use serde::{Deserialize, Serialize};
 use sim_mujoco::SimError;
 use sim_mujoco::demonstrator::SwimTeacher;
-use sim_mujoco::salamander::{EYE_RAYS, MAX_EYE_WINDOW, Observation, SalamanderWorld};
+use sim_mujoco::salamander::{EYE_RAYS, EyeSummary, MAX_EYE_WINDOW, Observation, SalamanderWorld};
 
 /// What a swim trial must achieve relative to the CPG baseline from the same start.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -62,6 +62,8 @@ pub struct SwimPlan {
     pub eye_rays: usize,
     /// Control steps over which the observation averages each eye (1: the present reading).
     pub eye_window: usize,
+    /// How each eye is summarised over the window: the mean or the nearest reading.
+    pub eye_summary: EyeSummary,
     /// What the salamander observes: the paper's eyes' difference, or also their mean.
     pub observation: Observation,
     /// What counts as success.
@@ -104,6 +106,8 @@ struct SwimWorldFile {
     eye_rays: usize,
     #[serde(default = "default_eye_window")]
     eye_window: usize,
+    #[serde(default)]
+    eye_summary: EyeSummary,
     #[serde(default)]
     observation: Observation,
 }
@@ -194,6 +198,15 @@ pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
             .into());
     }
     check.count("world.eye_window", f.world.eye_window, 1, MAX_EYE_WINDOW)?;
+    if f.world.eye_summary == EyeSummary::Nearest && f.world.eye_window == 1 {
+        return Err(file
+            .key_error(
+                "world.eye_summary",
+                "\"nearest\" summarises each eye over the eye window: it needs eye_window \
+                 above 1 (with 1 it is the present reading)",
+            )
+            .into());
+    }
     if r.starts.iter().flatten().any(|v| !v.is_finite()) {
         return Err(file
             .key_error("reproduction.starts", "every start must be finite")
@@ -251,6 +264,7 @@ pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
         random_starts,
         eye_rays: f.world.eye_rays,
         eye_window: f.world.eye_window,
+        eye_summary: f.world.eye_summary,
         observation: f.world.observation,
         criteria: SwimCriteria {
             min_success,

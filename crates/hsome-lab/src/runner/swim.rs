@@ -81,10 +81,12 @@ pub(crate) struct Swim {
 pub fn load(plan: &Plan<SwimPlan>) -> Result<(SalamanderWorld, f64)> {
     let s = &plan.experiment;
     let (rays, window, observation) = (s.eye_rays, s.eye_window, s.observation);
+    let summary = s.eye_summary;
     load_world(plan, |path| {
         Ok(SalamanderWorld::load(path)?
             .with_eye_rays(rays)?
             .with_eye_window(window)?
+            .with_eye_summary(summary)
             .with_observation(observation))
     })
 }

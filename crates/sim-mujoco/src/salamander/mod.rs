@@ -67,6 +67,20 @@ impl Observation {
     }
 }
 
+/// How the observation summarises each eye over the eye window (`[world] eye_summary`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EyeSummary {
+    /// The mean of the window's readings.
+    #[default]
+    Mean,
+    /// The nearest reading in the window (the smallest distance). The head sways about the
+    /// path, so the eye on a wall's side looks outwards at some phase of every period: a wall
+    /// 0.55 m off and parallel, which the present reading at the period's start misses
+    /// (0.67-0.70), reads about 0.55 at its nearest.
+    Nearest,
+}
+
 /// Action channel names, in [`World::command`] order.
 pub const ACTION_CHANNELS: [&str; 10] = [
     "spine_1", "spine_2", "spine_3", "spine_4", "spine_5", "spine_6", "leg_1", "leg_2", "leg_3",
@@ -134,6 +148,7 @@ pub struct SalamanderWorld {
     substeps: usize,
     eye_rays: usize,
     eye_window: usize,
+    eye_summary: EyeSummary,
     observation: Observation,
 }
 
@@ -289,6 +304,7 @@ impl SalamanderWorld {
             substeps,
             eye_rays: 1,
             eye_window: 1,
+            eye_summary: EyeSummary::default(),
             observation: Observation::default(),
         })
     }
@@ -364,6 +380,18 @@ impl SalamanderWorld {
     /// [`SalamanderWorld::with_eye_window`]).
     pub fn eye_window(&self) -> usize {
         self.eye_window
+    }
+
+    /// Summarises each eye over the eye window by `summary` instead of the mean. With a
+    /// window of 1 step both are the present reading.
+    pub fn with_eye_summary(mut self, summary: EyeSummary) -> Self {
+        self.eye_summary = summary;
+        self
+    }
+
+    /// How the observation summarises each eye over the window.
+    pub fn eye_summary(&self) -> EyeSummary {
+        self.eye_summary
     }
 
     /// The MuJoCo model, shared by all trials.
@@ -522,10 +550,19 @@ impl SalamanderTrial<'_> {
         (self.eye(l), self.eye(r))
     }
 
-    /// Each eye's reading averaged over the world's eye window: what the trial observes.
+    /// Each eye's reading summarised over the world's eye window (averaged, or the nearest
+    /// with [`EyeSummary::Nearest`]): what the trial observes.
     pub fn observed_eyes(&self) -> (f64, f64) {
         if self.world.eye_window == 1 {
             return self.eyes();
+        }
+        if self.world.eye_summary == EyeSummary::Nearest {
+            return self
+                .seen
+                .iter()
+                .fold((EYE_RANGE, EYE_RANGE), |(l, r), &(a, b)| {
+                    (l.min(a), r.min(b))
+                });
         }
         let n = self.seen.len() as f64;
         let (l, r) = self
