@@ -450,3 +450,60 @@ fn the_eyes_averaged_over_a_period_follow_the_body_not_the_swinging_head() {
         "a wall on the right reads negative"
     );
 }
+
+#[test]
+fn the_nearest_reading_over_a_period_shows_a_parallel_wall_the_present_one_misses() {
+    use sim_mujoco::salamander::EyeSummary;
+    let load = |summary| {
+        SalamanderWorld::load(&default_model_path())
+            .unwrap()
+            .with_eye_rays(EYE_RAYS)
+            .unwrap()
+            .with_eye_window(STEPS_PER_PERIOD)
+            .unwrap()
+            .with_eye_summary(summary)
+    };
+    let nearest = load(EyeSummary::Nearest);
+    assert_eq!(nearest.eye_summary(), EyeSummary::Nearest);
+    // Swimming north 0.55 m from the east wall, where the eyes, turned 45° outwards with a
+    // 0.7 m range, see it only when the head sways towards it.
+    let mut t = nearest.trial().unwrap();
+    t.place(3.45, -2.0, std::f64::consts::FRAC_PI_2).unwrap();
+    let mut cpg = Cpg::new(CpgParams::default()).unwrap();
+    let mut seen = Vec::new();
+    for _ in 0..3 * STEPS_PER_PERIOD {
+        t.command(&cpg.step(0.0)).unwrap();
+        t.advance().unwrap();
+        seen.push(t.eyes());
+    }
+    let last = &seen[seen.len() - STEPS_PER_PERIOD..];
+    let nearest_right = last.iter().map(|e| e.1).fold(EYE_RANGE, f64::min);
+    let nearest_left = last.iter().map(|e| e.0).fold(EYE_RANGE, f64::min);
+    // The observation is each eye's nearest reading over the window.
+    let o = t.observe();
+    assert!(
+        (o[0] - (nearest_right - nearest_left)).abs() < 1e-12,
+        "{o:?}"
+    );
+    // Within the period the right eye sees the wall at some phase but not at every one, and
+    // the left never: the nearest reading says "wall on the right" every period.
+    assert!(
+        last.iter().any(|e| e.1 >= EYE_RANGE - 1e-9),
+        "the present reading should miss the wall at some phase: {last:?}"
+    );
+    assert!(
+        nearest_right < 0.65 && nearest_left == EYE_RANGE,
+        "{last:?}"
+    );
+    // In open water both summaries read clear.
+    for summary in [EyeSummary::Mean, EyeSummary::Nearest] {
+        let w = load(summary);
+        let mut t = w.trial().unwrap();
+        t.place(0.0, 0.0, 0.0).unwrap();
+        for _ in 0..STEPS_PER_PERIOD {
+            t.command(&cpg.step(0.0)).unwrap();
+            t.advance().unwrap();
+        }
+        assert_eq!(t.observe()[0], 0.0, "{summary:?}");
+    }
+}
