@@ -1,6 +1,7 @@
 //! Trains the paper's tapping hierarchy (its bottom map: 12x12, 100,000 Moore steps, the
 //! weighted distance over 13 dimensions) `runs` times, as a whole process (for profilers
-//! and paired timings): `train_speed [runs]`.
+//! and paired timings): `train_speed [runs] [f32]` (`f32`: the bottom map trained in single
+//! precision, `bottom.precision = "f32"`).
 #![allow(clippy::unwrap_used)]
 
 use std::time::Instant;
@@ -17,6 +18,9 @@ fn main() -> Result<(), hsome_core::HsomeError> {
         .unwrap_or(3);
     let set = paper::tapping_set();
     let mut config = paper::tapping_config();
+    if std::env::args().nth(2).as_deref() == Some("f32") {
+        config.bottom.precision = hsome_core::Precision::F32;
+    }
     let start = Instant::now();
     let mut checksum = 0u64;
     for seed in 0..runs {

@@ -112,6 +112,31 @@ pub struct BottomConfig {
     /// concatenation, every dimension weighted alike).
     #[serde(default)]
     pub weighting: Weighting,
+    /// The floating-point type the bottom SOM is trained in (default `f64`). `f32` trains
+    /// about twice as many nodes a SIMD vector, so faster, with different maps
+    /// (docs/performance.md, eighth round); the trained weights are kept as `f64` either
+    /// way. Not written to a hierarchy file while it is the default, so files of `f64`
+    /// hierarchies stay as they were.
+    #[serde(default, skip_serializing_if = "Precision::is_f64")]
+    pub precision: Precision,
+}
+
+/// The floating-point type of the bottom SOM's training ([`BottomConfig::precision`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Precision {
+    /// Double precision, the reference: every recorded result was trained so.
+    #[default]
+    F64,
+    /// Single precision: the samples, the distance weights and the map's weights are
+    /// rounded to `f32` for the training.
+    F32,
+}
+
+impl Precision {
+    fn is_f64(&self) -> bool {
+        *self == Precision::F64
+    }
 }
 
 /// How the bottom SOM's distance weighs a channel's dimensions.
@@ -178,6 +203,7 @@ impl Default for BottomConfig {
             seed: 0,
             channel_weights: ChannelWeights::default(),
             weighting: Weighting::default(),
+            precision: Precision::default(),
         }
     }
 }
@@ -428,6 +454,18 @@ mod tests {
                 time_constant: 100.0
             }
         );
+    }
+
+    #[test]
+    fn precision_is_written_only_when_it_is_not_the_default() {
+        let c = config(r#"{"layers":[{"rows":3,"cols":3}],"bottom":{"precision":"f32"}}"#).unwrap();
+        assert_eq!(c.bottom.precision, Precision::F32);
+        let json = serde_json::to_string(&c).unwrap();
+        assert!(json.contains(r#""precision":"f32""#), "{json}");
+        let c = config(r#"{"layers":[{"rows":3,"cols":3}]}"#).unwrap();
+        assert_eq!(c.bottom.precision, Precision::F64);
+        let json = serde_json::to_string(&c).unwrap();
+        assert!(!json.contains("precision"), "{json}");
     }
 
     #[test]

@@ -2,7 +2,7 @@
 
 use std::collections::HashSet;
 
-use crate::config::{HierarchyConfig, LayerShape};
+use crate::config::{HierarchyConfig, LayerShape, Precision};
 use crate::demonstration::{Demonstration, TrainingSet, check_names};
 use crate::error::HsomeError;
 use crate::reward::bottom_values;
@@ -123,16 +123,36 @@ impl Hierarchy {
         }
         let distance_weights = config.bottom.dimension_weights(no, na);
         let b = &config.bottom;
-        let mut som = Som::new(b.rows, b.cols, dim, b.seed)?;
         // A second, independent stream for the sample draws.
         let draw_seed = b.seed ^ 0x9E37_79B9_7F4A_7C15;
-        som.train_random_weighted(
-            &data,
-            b.steps,
-            &b.schedule(),
-            draw_seed,
-            Some(&distance_weights),
-        )?;
+        let som = match b.precision {
+            Precision::F64 => {
+                let mut som = Som::<f64>::new(b.rows, b.cols, dim, b.seed)?;
+                som.train_random_weighted(
+                    &data,
+                    b.steps,
+                    &b.schedule(),
+                    draw_seed,
+                    Some(&distance_weights),
+                )?;
+                som
+            }
+            Precision::F32 => {
+                // The same initial weights and draws, rounded to f32; the encoding below
+                // and the recall use the trained weights widened back to f64.
+                let narrow = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
+                let mut som = Som::<f32>::new(b.rows, b.cols, dim, b.seed)?;
+                som.train_random_weighted(
+                    &narrow(&data),
+                    b.steps,
+                    &b.schedule(),
+                    draw_seed,
+                    Some(&narrow(&distance_weights)),
+                )?;
+                let wide = som.to_node_major().iter().map(|&w| f64::from(w)).collect();
+                Som::<f64>::from_weights(b.rows, b.cols, dim, wide)?
+            }
+        };
 
         let n0 = som.len();
         let mut rewards = vec![f64::NEG_INFINITY; n0];

@@ -56,7 +56,7 @@ mod stm;
 
 pub use config::{
     BottomConfig, ChannelWeights, DEFAULT_DISCOUNT, DEFAULT_STM_CAPACITY, HierarchyConfig,
-    LayerShape, MAX_BOTTOM_STEPS, MAX_LAYER_NODES, Weighting,
+    LayerShape, MAX_BOTTOM_STEPS, MAX_LAYER_NODES, Precision, Weighting,
 };
 pub use demonstration::{Demonstration, Sample, TrainingSet};
 pub use diagnostics::{MapDiagnostics, diagnose};
