@@ -68,13 +68,15 @@ pub trait Lanes: Copy + Sized + 'static {
     fn v_or<S: Simd>(simd: S, a: Self::M<S>, b: Self::M<S>) -> Self::M<S>;
     /// `if m { a } else { b }`, lane by lane.
     fn v_select<S: Simd>(simd: S, m: Self::M<S>, a: Self::V<S>, b: Self::V<S>) -> Self::V<S>;
+    /// Whether any lane of `m` is set.
+    fn v_any<S: Simd>(simd: S, m: Self::M<S>) -> bool;
 }
 
 macro_rules! lanes {
     ($t:ty, $v:ident, $m:ident, $lanes:ident, $split:ident, $split_mut:ident,
      $splat:ident, $add:ident, $sub:ident, $mul:ident, $mul_add:ident, $abs:ident, $min:ident,
      $reduce_min:ident, $eq:ident, $lt:ident,
-     $ge:ident, $and:ident, $or:ident, $select:ident) => {
+     $ge:ident, $and:ident, $or:ident, $select:ident, $first_true:ident) => {
         impl Lanes for $t {
             type V<S: Simd> = S::$v;
             type M<S: Simd> = S::$m;
@@ -156,6 +158,10 @@ macro_rules! lanes {
             ) -> Self::V<S> {
                 simd.$select(m, a, b)
             }
+            #[inline(always)]
+            fn v_any<S: Simd>(simd: S, m: Self::M<S>) -> bool {
+                simd.$first_true(m) < S::$lanes
+            }
         }
     };
 }
@@ -180,7 +186,8 @@ lanes!(
     greater_than_or_equal_f64s,
     and_m64s,
     or_m64s,
-    select_f64s
+    select_f64s,
+    first_true_m64s
 );
 lanes!(
     f32,
@@ -202,7 +209,8 @@ lanes!(
     greater_than_or_equal_f32s,
     and_m32s,
     or_m32s,
-    select_f32s
+    select_f32s,
+    first_true_m32s
 );
 
 /// Nodes a vector holds under `S` (1 where the plain loops run): the kernels' ranges are
@@ -483,6 +491,18 @@ fn sums_min<S: Simd, F: SomFloat, const B: usize>(simd: S, sum: &[F::V<S>; B]) -
     F::v_reduce_min(simd, least)
 }
 
+/// Whether any lane of a block's sums is at most `best`: the lanes' minimum compared as a
+/// vector, one mask test, rather than reduced to one value first (a chain of shuffles and
+/// minima the pruned search waits on at every look).
+#[inline(always)]
+fn any_at_most<S: Simd, F: SomFloat, const B: usize>(simd: S, sum: &[F::V<S>; B], best: F) -> bool {
+    let mut least = sum[0];
+    for &s in &sum[1..] {
+        least = F::v_min(simd, least, s);
+    }
+    F::v_any(simd, F::v_ge(simd, F::v_splat(simd, best), least))
+}
+
 /// Dimensions between two looks at whether a block can stop early (see [`distance`]): a
 /// look costs a reduction of the block's sums, about a dimension's arithmetic.
 const PRUNE_EVERY: usize = 2;
@@ -513,7 +533,7 @@ fn distance_block<
     let mut sum = [F::v_splat(simd, F::default()); B];
     let mut floor_reached = false;
     for (k, &yk) in y.iter().enumerate() {
-        if PRUNE && k > 0 && k % PRUNE_EVERY == 0 && sums_min::<S, F, B>(simd, &sum) > best {
+        if PRUNE && k > 0 && k % PRUNE_EVERY == 0 && !any_at_most::<S, F, B>(simd, &sum, best) {
             // No node of the block can be the winner, and the winner is looked for only
             // in the block that holds the smallest distance (`Least`): its partial sums
             // need not be stored.
