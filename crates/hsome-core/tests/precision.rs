@@ -18,26 +18,6 @@ fn bottom(h: &Hierarchy) -> Vec<f64> {
         .collect()
 }
 
-/// The mean distance of the demonstration's observations to their nearest node's.
-fn quantisation_error(h: &Hierarchy) -> f64 {
-    let set = paper::tapping_set();
-    let samples = &set.demonstrations()[0].samples;
-    let total: f64 = samples
-        .iter()
-        .map(|s| {
-            (0..h.level_shape(0).nodes())
-                .map(|j| {
-                    let d: f64 = (h.node_observation(j).iter().zip(&s.observation))
-                        .map(|(w, x)| (w - x) * (w - x))
-                        .sum();
-                    d.sqrt()
-                })
-                .fold(f64::INFINITY, f64::min)
-        })
-        .sum();
-    total / samples.len() as f64
-}
-
 #[test]
 fn a_single_precision_bottom_map_is_reproducible_and_as_close_to_the_data() {
     let set = paper::tapping_set();
@@ -51,6 +31,12 @@ fn a_single_precision_bottom_map_is_reproducible_and_as_close_to_the_data() {
         bottom(&Hierarchy::train(&narrow, &set).unwrap())
     );
     assert_ne!(bottom(&h32), bottom(&h64));
+    // The map's own quantisation error: its training distance over the scaled samples.
+    let quantisation_error = |h: &Hierarchy| {
+        h.bottom_diagnostics(set.demonstrations())
+            .unwrap()
+            .quantisation_error
+    };
     let (q64, q32) = (quantisation_error(&h64), quantisation_error(&h32));
     assert!(q32 < 1.5 * q64 && q64 < 1.5 * q32, "f64 {q64}, f32 {q32}");
 }
