@@ -342,6 +342,7 @@ impl SwimTeacher {
         let mut log = Vec::with_capacity(self.swims * steps);
         // (initial observation, first log index) of every whole chunk after the warm-up.
         let mut candidates: Vec<(f64, usize)> = Vec::new();
+        let skip = self.warmup_periods * self.chunk + self.phase_offset;
         loop {
             let batch = self.swims.min(limit - starts.len());
             let first_swim = starts.len();
@@ -363,7 +364,6 @@ impl SwimTeacher {
             for swim in swims {
                 let base = log.len();
                 log.extend(swim?);
-                let skip = self.warmup_periods * self.chunk + self.phase_offset;
                 for start in (skip..steps.saturating_sub(self.chunk - 1)).step_by(self.chunk) {
                     let first = base + start;
                     if self.one_sided && switches_side(&log[first..first + self.chunk]) {
