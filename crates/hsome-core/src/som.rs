@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::HsomeError;
 
+mod bounds;
 mod kernel;
 
 /// Shape of the neighbourhood function `h` of Eq. 1.
@@ -559,9 +560,9 @@ impl<F: SomFloat> Som<F> {
         c: W,
     ) {
         match schedule.neighbourhood {
-            Neighbourhood::Moore => self.run(arch, data, steps, schedule, seed, c),
+            Neighbourhood::Moore => self.run(arch, data, steps, schedule, seed, c, true),
             Neighbourhood::Gaussian { .. } | Neighbourhood::Bubble { .. } => {
-                self.run(arch, data, steps, schedule, seed, c.fused())
+                self.run(arch, data, steps, schedule, seed, c.fused(), true)
             }
         }
     }
@@ -572,6 +573,12 @@ impl<F: SomFloat> Som<F> {
     /// The best-matching unit of the next sample is found in the same pass that updates the
     /// weights for the current one: each weight's contribution to the distance is taken
     /// right after its update. The numbers are exactly those of a search after the update.
+    ///
+    /// With `bounded`, the search of the Moore schedule's last phase (the winner alone moves)
+    /// skips the nodes that cached bounds prove farther than the best found so far
+    /// ([`bounds::Bounds`]); the winner is the same, so the numbers are too (tested against
+    /// `bounded = false`).
+    #[allow(clippy::too_many_arguments)]
     fn run<W: DistanceWeights<F>>(
         &mut self,
         arch: pulp::Arch,
@@ -580,6 +587,7 @@ impl<F: SomFloat> Som<F> {
         schedule: &Schedule,
         seed: u64,
         c: W,
+        bounded: bool,
     ) {
         let op = Training {
             som: self,
@@ -588,10 +596,12 @@ impl<F: SomFloat> Som<F> {
             schedule,
             seed,
             c,
+            bounded,
         };
         arch.dispatch(op);
     }
 
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn run_inline<S: pulp::Simd, W: DistanceWeights<F>>(
         &mut self,
@@ -601,6 +611,7 @@ impl<F: SomFloat> Som<F> {
         schedule: &Schedule,
         seed: u64,
         c: W,
+        bounded: bool,
     ) {
         if steps == 0 {
             return;
@@ -635,10 +646,30 @@ impl<F: SomFloat> Som<F> {
             &mut best,
         );
         let mut win = argmin(&dist);
+        // The winner's distance to its sample, before the step moves it.
+        let mut win_dist = dist[win];
         // Each sample's last best-matching unit: the map changes little between two draws
         // of a sample, so that node's distance is a close bound for the search to stop at.
         let mut last_win = vec![usize::MAX; n_samples];
         last_win[current] = win;
+        let moore = schedule.neighbourhood == Neighbourhood::Moore;
+        // The bounds pay where each sample is drawn many times in the last phase.
+        let mut bounds = if bounded && moore && steps >= 8 * n_samples {
+            let (c_sum, c_max) = c.factors(dim);
+            let largest = weights
+                .iter()
+                .chain(data)
+                .fold(0.0f64, |m, v| m.max(v.to_f64().abs()));
+            // Every weight stays at most `largest (1 + 7u)^steps` in magnitude (see
+            // `adding_zero_keeps_weights`); doubled.
+            let r = 2.0 * largest * (7.0 * F::ROUNDOFF * steps as f64).exp();
+            let group = kernel::lanes::<S, F>();
+            bounds::Bounds::new::<F>(n_samples, n, group, dim, c_sum, c_max, r)
+        } else {
+            None
+        };
+        // Whether the bounds describe the map's moves since they were last reset.
+        let mut live = false;
         for t in 0..steps {
             let x = sample(current);
             // The last step searches its own sample again: a harmless extra pass.
@@ -649,6 +680,36 @@ impl<F: SomFloat> Som<F> {
             };
             let f = schedule.decay.factor(t, steps);
             let lr = schedule.learning_rate * f;
+            if let Some(b) = bounds.as_mut()
+                && moore_range(lr) == 0
+            {
+                if !live {
+                    b.reset();
+                    live = true;
+                }
+                let least = self.update_and_search_bounded(
+                    simd,
+                    x,
+                    lr,
+                    win,
+                    win_dist,
+                    &mut gain,
+                    next,
+                    sample(next),
+                    small[next],
+                    last_win[next],
+                    adds_zero,
+                    c,
+                    &mut dist,
+                    b,
+                );
+                win = least.winner(&dist);
+                win_dist = least.value;
+                last_win[next] = win;
+                current = next;
+                continue;
+            }
+            live = false;
             let region = self.neighbourhood(win, f, lr, schedule.neighbourhood, &mut hr, &mut hc);
             let least = self.update_and_search(
                 simd,
@@ -666,6 +727,7 @@ impl<F: SomFloat> Som<F> {
                 &mut dist,
             );
             win = least.winner(&dist);
+            win_dist = least.value;
             last_win[next] = win;
             current = next;
         }
@@ -818,6 +880,49 @@ impl<F: SomFloat> Som<F> {
             }
         }
     }
+
+    /// [`Som::update_and_search`] for a step of the Moore schedule's last phase, where the
+    /// winner `win` alone moves (by `lr` towards `x`, from the squared distance `win_dist`),
+    /// with the search of sample `s` (`next`) cut short by `bounds` ([`bounded_search`]).
+    /// The same weights, and the same smallest distance at the same first node.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn update_and_search_bounded<S: pulp::Simd, W: DistanceWeights<F>>(
+        &mut self,
+        simd: S,
+        x: &[F],
+        lr: f64,
+        win: usize,
+        win_dist: F,
+        gain: &mut [F],
+        s: usize,
+        next: &[F],
+        small: bool,
+        hint: usize,
+        adds_zero: bool,
+        c: W,
+        dist: &mut [F],
+        bounds: &mut bounds::Bounds,
+    ) -> kernel::Least<F> {
+        let n = self.len();
+        // The box of range 0 as `update_and_search` runs it: the winner's vector.
+        let lanes = kernel::lanes::<S, F>();
+        let lo = win / lanes * lanes;
+        let hi = (lo + lanes).min(n);
+        let g = F::from_f64(lr);
+        gain[lo..hi].fill(F::default());
+        gain[win] = g;
+        let w = self.weights.get_mut();
+        let (y, sm) = (next, small);
+        let best = if adds_zero {
+            kernel::fused::<S, F, W, false>(simd, w, n, lo..hi, x, gain, y, c, sm, dist)
+        } else {
+            kernel::fused::<S, F, W, true>(simd, w, n, lo..hi, x, gain, y, c, sm, dist)
+        };
+        // The other nodes of the vector keep their weights (gain 0): only the winner moved.
+        bounds.moved(win, g.to_f64(), win_dist.to_f64());
+        bounded_search(simd, w, n, lo..hi, s, y, c, sm, hint, dist, best, bounds)
+    }
 }
 
 /// [`Som::run`]'s body as a [`pulp::WithSimd`]: `with_simd` is compiled once per
@@ -829,6 +934,7 @@ struct Training<'a, F: SomFloat, W> {
     schedule: &'a Schedule,
     seed: u64,
     c: W,
+    bounded: bool,
 }
 
 impl<F: SomFloat, W: DistanceWeights<F>> pulp::WithSimd for Training<'_, F, W> {
@@ -843,9 +949,87 @@ impl<F: SomFloat, W: DistanceWeights<F>> pulp::WithSimd for Training<'_, F, W> {
             schedule,
             seed,
             c,
+            bounded,
         } = self;
-        som.run_inline(simd, data, steps, schedule, seed, c);
+        som.run_inline(simd, data, steps, schedule, seed, c, bounded);
     }
+}
+
+/// The search of sample `s` (`y`) after a step whose fused range `done` already holds its
+/// distances (after the step's update) and whose smallest is `best`: the hint's vector is
+/// computed next, then every other vector of nodes that `bounds` does not prove farther than
+/// the best so far, consecutive ones together; `bounds` learns every distance computed.
+///
+/// Every node left out has a computed squared distance above the best (strictly: see
+/// [`bounds::Bounds::threshold`]), so it is neither the smallest nor tied with it; every
+/// node computed gets the kernels' exact distance (without early stops), and [`kernel::Least`]
+/// keeps the lowest start on ties, so the smallest distance and its first node are those
+/// of the full search.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn bounded_search<S: pulp::Simd, F: SomFloat, W: DistanceWeights<F>>(
+    simd: S,
+    w: &[F],
+    n: usize,
+    done: std::ops::Range<usize>,
+    s: usize,
+    y: &[F],
+    c: W,
+    small: bool,
+    hint: usize,
+    dist: &mut [F],
+    mut best: kernel::Least<F>,
+    bounds: &mut bounds::Bounds,
+) -> kernel::Least<F> {
+    // `done` and the groups are whole vectors of nodes (but at the map's end).
+    let lanes = bounds.group();
+    let groups = n.div_ceil(lanes);
+    let nodes = |g: std::ops::Range<usize>| g.start * lanes..(g.end * lanes).min(n);
+    let done = done.start / lanes..done.end.div_ceil(lanes);
+    bounds.refresh(simd, s, done.clone(), dist);
+    // The hint (the sample's last winner) is likely the winner again: its vector first,
+    // for the bound to start from.
+    let mut hinted = 0..0;
+    if hint < n && !done.contains(&(hint / lanes)) {
+        hinted = hint / lanes..hint / lanes + 1;
+        let r = nodes(hinted.clone());
+        kernel::distance::<S, F, W, false>(simd, w, n, r, y, c, small, dist, &mut best);
+        bounds.refresh(simd, s, hinted.clone(), dist);
+    }
+    let mut t = bounds.threshold(best.value.to_f64());
+    // Groups already computed, as a mask of a window of 64 groups from `base`.
+    let known = |base: usize| {
+        let bits = |r: &std::ops::Range<usize>| {
+            (r.start.max(base)..r.end.min(base + 64)).fold(0u64, |b, g| b | 1 << (g - base))
+        };
+        bits(&done) | bits(&hinted)
+    };
+    for base in (0..groups).step_by(64) {
+        let window = base..(base + 64).min(groups);
+        let mut left = bounds.near(simd, s, window.clone(), t) & !known(base);
+        while left != 0 {
+            // The first run of consecutive groups that may win, computed together.
+            let first = left.trailing_zeros() as usize;
+            let len = (!(left >> first)).trailing_zeros() as usize;
+            let run = base + first..base + first + len;
+            let r = nodes(run.clone());
+            let before = best.value;
+            kernel::distance::<S, F, W, false>(simd, w, n, r, y, c, small, dist, &mut best);
+            bounds.refresh(simd, s, run.clone(), dist);
+            // The groups after the run, again with the lower bound if it fell.
+            let after = if first + len < 64 {
+                !0u64 << (first + len)
+            } else {
+                0
+            };
+            left &= after;
+            if best.value < before && left != 0 {
+                t = bounds.threshold(best.value.to_f64());
+                left &= bounds.near(simd, s, window.clone(), t);
+            }
+        }
+    }
+    best
 }
 
 /// `dist[node] = sum_k c_k (w[k][node] - y_k)^2` for the nodes of `range`: per dimension,
@@ -1116,6 +1300,9 @@ trait DistanceWeights<F: SomFloat>: Copy {
         sum: F::V<S>,
     ) -> F::V<S>;
     fn tiny(&self) -> Tiny<F>;
+    /// The sum and the largest of the factors `c_k` of the first `dim` dimensions (1 each
+    /// for the plain distance), for the bounds of [`bounds::Bounds`].
+    fn factors(&self, dim: usize) -> (f64, f64);
     /// Whether the sample value `y` can leave a difference `w - y` tiny: only then is a
     /// dimension's loop run with [`Tiny::squash`] (an extra compare a term, which a map
     /// whose samples are never near 0 need not pay).
@@ -1180,6 +1367,9 @@ impl<F: SomFloat, const FUSED: bool> DistanceWeights<F> for Unweighted<F, FUSED>
     fn tiny(&self) -> Tiny<F> {
         self.0
     }
+    fn factors(&self, dim: usize) -> (f64, f64) {
+        (dim as f64, 1.0)
+    }
 }
 
 /// The weighted squared distance `sum_k c_k e_k^2`; `FUSED` as [`DistanceWeights::FUSED`].
@@ -1238,6 +1428,10 @@ impl<'a, F: SomFloat, const FUSED: bool> DistanceWeights<F> for Weighted<'a, F, 
     #[inline(always)]
     fn tiny(&self) -> Tiny<F> {
         self.1
+    }
+    fn factors(&self, dim: usize) -> (f64, f64) {
+        let c = self.0[..dim].iter().map(|c| c.to_f64());
+        (c.clone().sum(), c.fold(0.0, f64::max))
     }
 }
 
@@ -1778,6 +1972,245 @@ mod tests {
                 assert!(all.iter().all(|b| *b == all[0]), "f64 {what}");
                 let all = bits_per_arch::<f32>(shape, 400, &schedule, weighted);
                 assert!(all.iter().all(|b| *b == all[0]), "f32 {what}");
+            }
+        }
+    }
+
+    /// The bits of a Moore training with the bounded search of the last phase and without,
+    /// under every instruction set.
+    #[cfg(target_arch = "x86_64")]
+    fn bounded_and_plain_bits<F: SomFloat>(
+        som: &Som<F>,
+        data: &[F],
+        steps: usize,
+        c: Option<&[F]>,
+    ) -> Vec<Vec<u64>> {
+        arches()
+            .into_iter()
+            .flat_map(|arch| [(arch, true), (arch, false)])
+            .map(|(arch, bounded)| {
+                let mut som = som.clone();
+                let schedule = Schedule::paper();
+                match c {
+                    Some(c) => {
+                        let w = Weighted::new(c).tuned();
+                        som.run(arch, data, steps, &schedule, 5, w, bounded);
+                    }
+                    None => {
+                        let u = Unweighted::new().tuned();
+                        som.run(arch, data, steps, &schedule, 5, u, bounded);
+                    }
+                }
+                som.to_node_major()
+                    .iter()
+                    .map(|w| w.to_f64().to_bits())
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Samples and maps made for ties: values on a coarse dyadic grid (distances are then
+    /// exact and often equal), repeated samples and nodes that are copies of one another.
+    #[cfg(target_arch = "x86_64")]
+    fn tied<F: SomFloat>(rng: &mut ChaCha8Rng, len: usize, dim: usize, copies: usize) -> Vec<F> {
+        let base: Vec<F> = (0..len.div_ceil(copies) * dim)
+            .map(|_| F::from_f64(rng.random_range(0..4) as f64 / 4.0))
+            .collect();
+        (0..len * dim)
+            .map(|i| base[(i / dim / copies) * dim + i % dim])
+            .collect()
+    }
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn the_bounded_search_trains_the_same_bits() {
+        let mut rng = ChaCha8Rng::seed_from_u64(21);
+        for (rows, cols, dim, samples) in [(6, 7, 5, 40), (4, 4, 3, 12), (3, 11, 13, 30)] {
+            let n = rows * cols;
+            let steps = 12 * samples;
+            let c: Vec<f64> = (0..dim).map(|k| [1.0, 0.5, 2.0, 0.0][k % 4]).collect();
+            let c32: Vec<f32> = c.iter().map(|&v| v as f32).collect();
+            let cases: Vec<(Som<f64>, Vec<f64>)> = vec![
+                (
+                    Som::new(rows, cols, dim, 3).unwrap(),
+                    sparse_data(samples, dim, 4),
+                ),
+                (
+                    Som::from_weights(rows, cols, dim, tied(&mut rng, n, dim, 3)).unwrap(),
+                    tied(&mut rng, samples, dim, 2),
+                ),
+                (
+                    Som::from_weights(rows, cols, dim, tied(&mut rng, n, dim, 1)).unwrap(),
+                    tied(&mut rng, samples, dim, 1),
+                ),
+            ];
+            for (case, (som, data)) in cases.iter().enumerate() {
+                let what = format!("{rows}x{cols}x{dim}, case {case}");
+                for weights in [None, Some(&c[..])] {
+                    let all = bounded_and_plain_bits(som, data, steps, weights);
+                    assert!(all.iter().all(|b| *b == all[0]), "f64 {what} {weights:?}");
+                }
+                let som32 = Som::<f32>::from_weights(
+                    rows,
+                    cols,
+                    dim,
+                    som.to_node_major().iter().map(|&w| w as f32).collect(),
+                )
+                .unwrap();
+                let data32: Vec<f32> = data.iter().map(|&v| v as f32).collect();
+                for weights in [None, Some(&c32[..])] {
+                    let all = bounded_and_plain_bits(&som32, &data32, steps, weights);
+                    assert!(all.iter().all(|b| *b == all[0]), "f32 {what} {weights:?}");
+                }
+            }
+        }
+    }
+
+    /// [`bounded_search`] under one instruction set, against the plain distances, over a
+    /// script of searches and moves.
+    #[cfg(target_arch = "x86_64")]
+    struct Script<'a> {
+        /// Node-major.
+        nodes: &'a [f64],
+        n: usize,
+        dim: usize,
+        samples: &'a [f64],
+        c: &'a [f64],
+        seed: u64,
+        /// Gains to move by, drawn from.
+        gains: &'a [f64],
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    impl pulp::WithSimd for Script<'_> {
+        /// Steps whose winner or smallest distance differed, out of the searches.
+        type Output = (usize, usize);
+        #[inline(always)]
+        fn with_simd<S: pulp::Simd>(self, simd: S) -> (usize, usize) {
+            let (n, dim) = (self.n, self.dim);
+            let mut w = vec![0.0; n * dim];
+            for (j, node) in self.nodes.chunks_exact(dim).enumerate() {
+                for (k, &v) in node.iter().enumerate() {
+                    w[k * n + j] = v;
+                }
+            }
+            let count = self.samples.len() / dim;
+            let sample = |s: usize| &self.samples[s * dim..(s + 1) * dim];
+            let c = Weighted::new(self.c);
+            let (c_sum, c_max) = c.factors(dim);
+            let largest = w
+                .iter()
+                .chain(self.samples)
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+            let group = kernel::lanes::<S, f64>();
+            let mut bounds =
+                bounds::Bounds::new::<f64>(count, n, group, dim, c_sum, c_max, 2.0 * largest)
+                    .unwrap();
+            let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+            let mut last = vec![usize::MAX; count];
+            let (mut plain, mut dist) = (vec![0.0; n], vec![0.0; n]);
+            let mut wrong = 0;
+            let searches = 400;
+            for _ in 0..searches {
+                let s = rng.random_range(0..count);
+                distance_range(&w, n, 0..n, sample(s), c, &mut plain);
+                let small = kernel::any_small(sample(s), c);
+                dist.fill(f64::NAN);
+                let best = kernel::Least::none();
+                let least = bounded_search(
+                    simd,
+                    &w,
+                    n,
+                    0..0,
+                    s,
+                    sample(s),
+                    c,
+                    small,
+                    last[s],
+                    &mut dist,
+                    best,
+                    &mut bounds,
+                );
+                let winner = least.winner(&dist);
+                let min = plain.iter().copied().fold(f64::INFINITY, f64::min);
+                if winner != argmin(&plain) || least.value.to_bits() != min.to_bits() {
+                    wrong += 1;
+                }
+                last[s] = winner;
+                // Move the winner, or another node, towards a sample, as a training step
+                // does; `bounds` is told from the squared distance before the move.
+                let j = if rng.random::<bool>() {
+                    winner
+                } else {
+                    rng.random_range(0..n)
+                };
+                let x = sample(rng.random_range(0..count));
+                let g = self.gains[rng.random_range(0..self.gains.len())];
+                let mut d = vec![0.0; n];
+                distance_range(&w, n, j..j + 1, x, c, &mut d);
+                bounds.moved(j, g, d[j]);
+                for (k, &xk) in x.iter().enumerate() {
+                    let v = &mut w[k * n + j];
+                    *v = update::<f64, Weighted<f64>>(*v, g, xk);
+                }
+            }
+            (wrong, searches)
+        }
+    }
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn the_bounded_search_finds_the_plain_winner() {
+        let mut rng = ChaCha8Rng::seed_from_u64(22);
+        let gains = [0.0, 1e-12, 1e-6, 0.01, 0.15, 0.5, 1.0];
+        for round in 0..60 {
+            let (n, dim) = [(29, 5), (16, 13), (7, 2), (40, 1)][round % 4];
+            let count = 1 + round % 9;
+            let c: Vec<f64> = (0..dim)
+                .map(|k| [1.0, 1e6, 0.0, 0.3, 1.0][(round + k) % 5])
+                .collect();
+            let (nodes, samples): (Vec<f64>, Vec<f64>) = match round % 3 {
+                // Exact ties: grid values, copied nodes and samples.
+                0 => (
+                    tied(&mut rng, n, dim, 1 + round % 4),
+                    tied(&mut rng, count, dim, 1),
+                ),
+                // Near ties: copies a few units in the last place apart, samples among them.
+                1 => {
+                    let base: Vec<f64> = (0..dim).map(|_| rng.random()).collect();
+                    let near = |rng: &mut ChaCha8Rng| -> Vec<f64> {
+                        base.iter()
+                            .map(|&v| {
+                                let ulps = rng.random_range(-3i64..=3);
+                                f64::from_bits((v.to_bits() as i64 + ulps) as u64)
+                            })
+                            .collect()
+                    };
+                    let nodes = (0..n).flat_map(|_| near(&mut rng)).collect();
+                    let samples = (0..count).flat_map(|_| near(&mut rng)).collect();
+                    (nodes, samples)
+                }
+                // Values across the exponent range, subnormals included.
+                _ => (
+                    (0..n * dim).map(|_| awkward(&mut rng) * 0.5).collect(),
+                    (0..count * dim).map(|_| awkward(&mut rng) * 0.5).collect(),
+                ),
+            };
+            for arch in arches() {
+                let op = Script {
+                    nodes: &nodes,
+                    n,
+                    dim,
+                    samples: &samples,
+                    c: &c,
+                    seed: round as u64,
+                    gains: &gains,
+                };
+                let (wrong, searches) = arch.dispatch(op);
+                assert_eq!(
+                    wrong, 0,
+                    "round {round}, {arch:?}: {wrong} of {searches} searches"
+                );
             }
         }
     }

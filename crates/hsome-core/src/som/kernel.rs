@@ -50,6 +50,8 @@ pub trait Lanes: Copy + Sized + 'static {
     /// `a * b + c` rounded once (a fused multiply-add, correctly rounded on every
     /// instruction set: `pulp`'s scalar fallback calls a software `fma`).
     fn v_mul_add<S: Simd>(simd: S, a: Self::V<S>, b: Self::V<S>, c: Self::V<S>) -> Self::V<S>;
+    /// `sqrt(a)`, correctly rounded.
+    fn v_sqrt<S: Simd>(simd: S, a: Self::V<S>) -> Self::V<S>;
     /// `|a|`.
     fn v_abs<S: Simd>(simd: S, a: Self::V<S>) -> Self::V<S>;
     /// The smaller of `a` and `b`, lane by lane.
@@ -74,7 +76,8 @@ pub trait Lanes: Copy + Sized + 'static {
 
 macro_rules! lanes {
     ($t:ty, $v:ident, $m:ident, $lanes:ident, $split:ident, $split_mut:ident,
-     $splat:ident, $add:ident, $sub:ident, $mul:ident, $mul_add:ident, $abs:ident, $min:ident,
+     $splat:ident, $add:ident, $sub:ident, $mul:ident, $mul_add:ident, $sqrt:ident,
+     $abs:ident, $min:ident,
      $reduce_min:ident, $eq:ident, $lt:ident,
      $ge:ident, $and:ident, $or:ident, $select:ident, $first_true:ident) => {
         impl Lanes for $t {
@@ -116,6 +119,10 @@ macro_rules! lanes {
                 c: Self::V<S>,
             ) -> Self::V<S> {
                 simd.$mul_add(a, b, c)
+            }
+            #[inline(always)]
+            fn v_sqrt<S: Simd>(simd: S, a: Self::V<S>) -> Self::V<S> {
+                simd.$sqrt(a)
             }
             #[inline(always)]
             fn v_abs<S: Simd>(simd: S, a: Self::V<S>) -> Self::V<S> {
@@ -178,6 +185,7 @@ lanes!(
     sub_f64s,
     mul_f64s,
     mul_add_f64s,
+    sqrt_f64s,
     abs_f64s,
     min_f64s,
     reduce_min_f64s,
@@ -201,6 +209,7 @@ lanes!(
     sub_f32s,
     mul_f32s,
     mul_add_f32s,
+    sqrt_f32s,
     abs_f32s,
     min_f32s,
     reduce_min_f32s,
