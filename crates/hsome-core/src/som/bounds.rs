@@ -166,10 +166,10 @@ impl Bounds {
 
     /// Which groups of `range` (at most 64) may hold a node as near to sample `s` as `t`
     /// (a [`Bounds::threshold`]), that is, are not proven to be farther: bit `i` for group
-    /// `range.start + i`. `G[s][g] > fl(fl(M_g + t) K)` proves `G[s][g] - M_g > t` (`M_g + t
-    /// >= FLOOR` is normal, so the two roundings lose at most `(1 - v)^2`, which `K = 1 +
-    /// rho` more than makes up), and then `dist_now(s, j) >= G[s][g] - M_g > t` for every
-    /// node `j` of the group. Infinite bounds prove nothing (and there is no NaN). A vector
+    /// `range.start + i`. `G[s][g] > fl(fl(M_g + t) K)` proves `G[s][g] - M_g > t` (the sum
+    /// `M_g + t` is at least `FLOOR`, so normal, and the two roundings lose at most `(1 -
+    /// v)^2`, which `K = 1 + rho` more than makes up), and then `dist_now(s, j) >= G[s][g] -
+    /// M_g > t` for every node `j` of the group. Infinite bounds prove nothing (and there is no NaN). A vector
     /// of groups at a time, and one by one only in a vector that has one.
     #[inline(always)]
     pub(super) fn near<S: Simd>(
