@@ -680,52 +680,50 @@ impl<F: SomFloat> Som<F> {
             };
             let f = schedule.decay.factor(t, steps);
             let lr = schedule.learning_rate * f;
-            if let Some(b) = bounds.as_mut()
-                && moore_range(lr) == 0
-            {
-                if !live {
-                    b.reset();
-                    live = true;
+            let least = match bounds.as_mut() {
+                Some(b) if moore_range(lr) == 0 => {
+                    if !live {
+                        b.reset();
+                        live = true;
+                    }
+                    self.update_and_search_bounded(
+                        simd,
+                        x,
+                        lr,
+                        win,
+                        win_dist,
+                        &mut gain,
+                        next,
+                        sample(next),
+                        small[next],
+                        last_win[next],
+                        adds_zero,
+                        c,
+                        &mut dist,
+                        b,
+                    )
                 }
-                let least = self.update_and_search_bounded(
-                    simd,
-                    x,
-                    lr,
-                    win,
-                    win_dist,
-                    &mut gain,
-                    next,
-                    sample(next),
-                    small[next],
-                    last_win[next],
-                    adds_zero,
-                    c,
-                    &mut dist,
-                    b,
-                );
-                win = least.winner(&dist);
-                win_dist = least.value;
-                last_win[next] = win;
-                current = next;
-                continue;
-            }
-            live = false;
-            let region = self.neighbourhood(win, f, lr, schedule.neighbourhood, &mut hr, &mut hc);
-            let least = self.update_and_search(
-                simd,
-                x,
-                lr,
-                &region,
-                &hr,
-                &hc,
-                &mut gain,
-                sample(next),
-                small[next],
-                last_win[next],
-                adds_zero,
-                c,
-                &mut dist,
-            );
+                _ => {
+                    live = false;
+                    let region =
+                        self.neighbourhood(win, f, lr, schedule.neighbourhood, &mut hr, &mut hc);
+                    self.update_and_search(
+                        simd,
+                        x,
+                        lr,
+                        &region,
+                        &hr,
+                        &hc,
+                        &mut gain,
+                        sample(next),
+                        small[next],
+                        last_win[next],
+                        adds_zero,
+                        c,
+                        &mut dist,
+                    )
+                }
+            };
             win = least.winner(&dist);
             win_dist = least.value;
             last_win[next] = win;
