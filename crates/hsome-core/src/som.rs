@@ -841,30 +841,12 @@ impl<F: SomFloat> Som<F> {
                 )
             }
             Region::Box { rows, cols } => {
-                // The fused range runs from the box's first node to its last, widened to
-                // whole SIMD vectors (gain 0 where the box is not), so the searched-only
-                // ranges are whole vectors too, save at the map's end. It leaves out the
-                // vectors of the box's first and last rows before and after the box: at
-                // range 0 two of a 12-node row's three. (Leaving out those between the
-                // box's rows too made the blocks short and the step slower.)
-                let lanes = kernel::lanes::<S, F>();
-                let lo = (rows.0 * ncols + cols.0) / lanes * lanes;
-                let hi = (rows.1 * ncols + cols.1 + 1).div_ceil(lanes) * lanes;
-                let hi = hi.min(n);
-                let lr = F::from_f64(lr);
-                gain[lo..hi].fill(F::default());
-                for r in rows.0..=rows.1 {
-                    gain[r * ncols + cols.0..=r * ncols + cols.1].fill(lr);
-                }
-                let w = self.weights.get_mut();
                 // The box's distances first: the nearest of them lets the searched-only
                 // blocks stop as soon as they cannot hold the best-matching unit.
-                let (y, s) = (next, small);
-                let mut best = if adds_zero {
-                    kernel::fused::<S, F, W, false>(simd, w, n, lo..hi, x, gain, y, c, s, dist)
-                } else {
-                    kernel::fused::<S, F, W, true>(simd, w, n, lo..hi, x, gain, y, c, s, dist)
-                };
+                let (lo, hi, mut best) = self.update_box(
+                    simd, x, lr, *rows, *cols, gain, next, small, adds_zero, c, dist,
+                );
+                let (w, y, s) = (self.weights.get_mut(), next, small);
                 // The hint's exact distance (the plain loop gives the kernel's bits); a node
                 // in the box has its distance above already, after its update.
                 if hint < n && !(lo..hi).contains(&hint) {
@@ -877,6 +859,49 @@ impl<F: SomFloat> Som<F> {
                 best
             }
         }
+    }
+
+    /// Eq. 1 on the box `rows` x `cols` (inclusive), fused with the distances to `next` of
+    /// the nodes it updates: the range from the box's first node to its last, widened to
+    /// whole SIMD vectors (gain 0 where the box is not), so the searched-only ranges are
+    /// whole vectors too, save at the map's end. It leaves out the vectors of the box's
+    /// first and last rows before and after the box: at range 0 two of a 12-node row's
+    /// three. (Leaving out those between the box's rows too made the blocks short and the
+    /// step slower.) Returns the range and the smallest of its distances.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn update_box<S: pulp::Simd, W: DistanceWeights<F>>(
+        &mut self,
+        simd: S,
+        x: &[F],
+        lr: f64,
+        rows: (usize, usize),
+        cols: (usize, usize),
+        gain: &mut [F],
+        next: &[F],
+        small: bool,
+        adds_zero: bool,
+        c: W,
+        dist: &mut [F],
+    ) -> (usize, usize, kernel::Least<F>) {
+        let (n, ncols) = (self.len(), self.cols);
+        let lanes = kernel::lanes::<S, F>();
+        let lo = (rows.0 * ncols + cols.0) / lanes * lanes;
+        let hi = (rows.1 * ncols + cols.1 + 1).div_ceil(lanes) * lanes;
+        let hi = hi.min(n);
+        let lr = F::from_f64(lr);
+        gain[lo..hi].fill(F::default());
+        for r in rows.0..=rows.1 {
+            gain[r * ncols + cols.0..=r * ncols + cols.1].fill(lr);
+        }
+        let w = self.weights.get_mut();
+        let (y, s) = (next, small);
+        let best = if adds_zero {
+            kernel::fused::<S, F, W, false>(simd, w, n, lo..hi, x, gain, y, c, s, dist)
+        } else {
+            kernel::fused::<S, F, W, true>(simd, w, n, lo..hi, x, gain, y, c, s, dist)
+        };
+        (lo, hi, best)
     }
 
     /// [`Som::update_and_search`] for a step of the Moore schedule's last phase, where the
@@ -903,20 +928,13 @@ impl<F: SomFloat> Som<F> {
         bounds: &mut bounds::Bounds,
     ) -> kernel::Least<F> {
         let n = self.len();
-        // The box of range 0 as `update_and_search` runs it: the winner's vector.
-        let lanes = kernel::lanes::<S, F>();
-        let lo = win / lanes * lanes;
-        let hi = (lo + lanes).min(n);
-        let g = F::from_f64(lr);
-        gain[lo..hi].fill(F::default());
-        gain[win] = g;
-        let w = self.weights.get_mut();
-        let (y, sm) = (next, small);
-        let best = if adds_zero {
-            kernel::fused::<S, F, W, false>(simd, w, n, lo..hi, x, gain, y, c, sm, dist)
-        } else {
-            kernel::fused::<S, F, W, true>(simd, w, n, lo..hi, x, gain, y, c, sm, dist)
-        };
+        // The box of range 0, as `update_and_search` runs it: the winner's vector.
+        let rc = (win / self.cols, win % self.cols);
+        let (rows, cols) = ((rc.0, rc.0), (rc.1, rc.1));
+        let (lo, hi, best) = self.update_box(
+            simd, x, lr, rows, cols, gain, next, small, adds_zero, c, dist,
+        );
+        let (w, y, sm, g) = (self.weights.get_mut(), next, small, F::from_f64(lr));
         // The other nodes of the vector keep their weights (gain 0): only the winner moved.
         bounds.moved(win, g.to_f64(), win_dist.to_f64());
         bounded_search(simd, w, n, lo..hi, s, y, c, sm, hint, dist, best, bounds)
