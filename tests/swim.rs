@@ -136,3 +136,50 @@ fn one_sided_demonstrations_swim_on_until_the_chunks_turn_both_ways() {
     let (near, far) = span(&run("swim", &sets, 2));
     assert!(near >= 0.5 * far, "with max_swims: {near} against {far}");
 }
+
+/// Each chunk's initial proximity difference and its mean spine command (the turn it
+/// commands), from the run's `demonstrations.csv`.
+fn chunk_turns(r: &regressions::Run) -> Vec<(f64, f64)> {
+    let text = r.text("demonstrations.csv");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (demo, diff) = (col("demo"), col("obs.proximity_diff"));
+    let spine: Vec<usize> = (1..=6).map(|j| col(&format!("act.spine_{j}"))).collect();
+    // (chunk, first difference, sum of the mean spine command, steps)
+    let mut chunks: Vec<(usize, f64, f64, f64)> = Vec::new();
+    for line in lines {
+        let v: Vec<&str> = line.split(',').collect();
+        let k: usize = v[demo].parse().unwrap();
+        let command = spine.iter().map(|&c| v[c].parse::<f64>().unwrap()).sum::<f64>() / 6.0;
+        match chunks.last_mut() {
+            Some(last) if last.0 == k => {
+                last.2 += command;
+                last.3 += 1.0;
+            }
+            _ => chunks.push((k, v[diff].parse().unwrap(), command, 1.0)),
+        }
+    }
+    chunks.iter().map(|&(_, d, sum, n)| (d, sum / n)).collect()
+}
+
+/// Seed 204's four swims leave two chunks that start with a wall on the left and end in a
+/// corner with it on the right, where the CPG turned back: chosen for a wall on the left,
+/// they turn towards it, and HSOME brushes the corner (docs/results.md). With `one_sided`
+/// every chunk turns away from the wall it starts by seeing; without it (the ablation)
+/// seed 204's library has such chunks.
+#[test]
+fn one_sided_chunks_turn_away_from_the_wall_they_start_by_seeing() {
+    let wrong_way = |one_sided: &str| {
+        let sets = ["seed=204", "trials=1", "reproduction.duration=1", one_sided];
+        let turns = chunk_turns(&run("swim", &sets, 2));
+        assert_eq!(turns.len(), 10);
+        // Clear water reads exactly 0, and its chunk swims straight.
+        turns
+            .iter()
+            .filter(|(d, turn)| d.abs() > 0.02 && d * turn < 0.0)
+            .count()
+    };
+    assert_eq!(wrong_way("demonstrator.one_sided=true"), 0);
+    assert!(wrong_way("demonstrator.one_sided=false") >= 1);
+}
