@@ -112,7 +112,7 @@ fn hsome_swims_the_pool_like_the_cpg_and_a_single_layer_cannot_oscillate() {
 /// four swims only it does not (the ablation that shows the check is what changes the
 /// library).
 #[test]
-fn one_sided_demonstrations_swim_on_until_the_chunks_turn_both_ways() {
+fn swims_that_meet_walls_on_one_side_go_on_until_the_chunks_turn_both_ways() {
     let sets = ["seed=23", "trials=1", "reproduction.duration=5"];
     let span = |r: &regressions::Run| {
         let o: Vec<f64> = r.summary["chunk_observations"]
@@ -151,7 +151,11 @@ fn chunk_turns(r: &regressions::Run) -> Vec<(f64, f64)> {
     for line in lines {
         let v: Vec<&str> = line.split(',').collect();
         let k: usize = v[demo].parse().unwrap();
-        let command = spine.iter().map(|&c| v[c].parse::<f64>().unwrap()).sum::<f64>() / 6.0;
+        let command = spine
+            .iter()
+            .map(|&c| v[c].parse::<f64>().unwrap())
+            .sum::<f64>()
+            / 6.0;
         match chunks.last_mut() {
             Some(last) if last.0 == k => {
                 last.2 += command;
@@ -165,9 +169,9 @@ fn chunk_turns(r: &regressions::Run) -> Vec<(f64, f64)> {
 
 /// Seed 204's four swims leave two chunks that start with a wall on the left and end in a
 /// corner with it on the right, where the CPG turned back: chosen for a wall on the left,
-/// they turn towards it, and HSOME brushes the corner (docs/results.md). With `one_sided`
-/// every chunk turns away from the wall it starts by seeing; without it (the ablation)
-/// seed 204's library has such chunks.
+/// they turn towards it, and HSOME brushes the corner (docs/results.md). With `one_sided`,
+/// the scenario's setting, every chunk turns away from the wall it starts by seeing; without
+/// it (the ablation) seed 204's library has such chunks.
 #[test]
 fn one_sided_chunks_turn_away_from_the_wall_they_start_by_seeing() {
     let wrong_way = |one_sided: &str| {
