@@ -140,31 +140,26 @@ fn swims_that_meet_walls_on_one_side_go_on_until_the_chunks_turn_both_ways() {
 /// Each chunk's initial proximity difference and its mean spine command (the turn it
 /// commands), from the run's `demonstrations.csv`.
 fn chunk_turns(r: &regressions::Run) -> Vec<(f64, f64)> {
-    let text = r.text("demonstrations.csv");
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let (demo, diff) = (col("demo"), col("obs.proximity_diff"));
-    let spine: Vec<usize> = (1..=6).map(|j| col(&format!("act.spine_{j}"))).collect();
-    // (chunk, first difference, sum of the mean spine command, steps)
-    let mut chunks: Vec<(usize, f64, f64, f64)> = Vec::new();
-    for line in lines {
-        let v: Vec<&str> = line.split(',').collect();
-        let k: usize = v[demo].parse().unwrap();
-        let command = spine
-            .iter()
-            .map(|&c| v[c].parse::<f64>().unwrap())
-            .sum::<f64>()
-            / 6.0;
-        match chunks.last_mut() {
-            Some(last) if last.0 == k => {
-                last.2 += command;
-                last.3 += 1.0;
-            }
-            _ => chunks.push((k, v[diff].parse().unwrap(), command, 1.0)),
-        }
-    }
-    chunks.iter().map(|&(_, d, sum, n)| (d, sum / n)).collect()
+    let set = hsome_lab::demo_csv::read(&r.folder.join("demonstrations.csv")).unwrap();
+    let diff = set
+        .observation_names()
+        .iter()
+        .position(|n| n == "proximity_diff")
+        .unwrap();
+    let spine: Vec<usize> = (1..=6)
+        .map(|j| {
+            let name = format!("spine_{j}");
+            set.action_names().iter().position(|n| *n == name).unwrap()
+        })
+        .collect();
+    set.demonstrations()
+        .iter()
+        .map(|demo| {
+            let command = |a: &[f64]| spine.iter().map(|&k| a[k]).sum::<f64>() / 6.0;
+            let turn = demo.samples.iter().map(|s| command(&s.action)).sum::<f64>();
+            (demo.samples[0].observation[diff], turn / demo.len() as f64)
+        })
+        .collect()
 }
 
 /// Seed 204's four swims leave two chunks that start with a wall on the left and end in a
