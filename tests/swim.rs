@@ -165,20 +165,35 @@ fn chunk_turns(r: &regressions::Run) -> Vec<(f64, f64)> {
 /// Seed 204's four swims leave two chunks that start with a wall on the left and end in a
 /// corner with it on the right, where the CPG turned back: chosen for a wall on the left,
 /// they turn towards it, and HSOME brushes the corner (docs/results.md). With `one_sided`,
-/// the scenario's setting, every chunk turns away from the wall it starts by seeing; without
-/// it (the ablation) seed 204's library has such chunks.
+/// the scenario's setting, every chunk turns away from the wall it starts by seeing, and
+/// so with `turns_away` alone, which leaves out exactly such chunks; without either (the
+/// ablation) seed 204's library has such chunks.
 #[test]
-fn one_sided_chunks_turn_away_from_the_wall_they_start_by_seeing() {
-    let wrong_way = |one_sided: &str| {
-        let sets = ["seed=204", "trials=1", "reproduction.duration=1", one_sided];
+fn chunks_chosen_one_sided_or_turning_away_turn_away_from_the_wall_they_start_by_seeing() {
+    // Chunks with an initial difference beyond `beyond` whose mean spine command has the
+    // other sign.
+    let wrong_way = |filters: &[&str], beyond: f64| {
+        let mut sets = vec!["seed=204", "trials=1", "reproduction.duration=1"];
+        sets.extend_from_slice(filters);
         let turns = chunk_turns(&run("swim", &sets, 2));
         assert_eq!(turns.len(), 10);
-        // Clear water reads exactly 0, and its chunk swims straight.
         turns
             .iter()
-            .filter(|(d, turn)| d.abs() > 0.02 && d * turn < 0.0)
+            .filter(|(d, turn)| d.abs() > beyond && d * turn < 0.0)
             .count()
     };
-    assert_eq!(wrong_way("demonstrator.one_sided=true"), 0);
-    assert!(wrong_way("demonstrator.one_sided=false") >= 1);
+    // Clear water reads exactly 0, and its chunk swims straight; `one_sided` makes no
+    // promise about a chunk that starts with a wall barely seen.
+    assert_eq!(wrong_way(&["demonstrator.one_sided=true"], 0.02), 0);
+    assert_eq!(
+        wrong_way(
+            &[
+                "demonstrator.one_sided=false",
+                "demonstrator.turns_away=true"
+            ],
+            0.0
+        ),
+        0
+    );
+    assert!(wrong_way(&["demonstrator.one_sided=false"], 0.02) >= 1);
 }

@@ -92,6 +92,14 @@ pub struct SwimTeacher {
     /// it (measured: such a chunk, chosen for a wall on the left, turns towards it). Default
     /// false: every whole chunk is a candidate, as in the paper.
     pub one_sided: bool,
+    /// Leave out every chunk whose commanded turn (its mean spine command,
+    /// [`Typical::CommandedTurn`]) has the sign opposite to its initial proximity difference:
+    /// the CPG steers by adding the difference to the spine, so such a chunk turns towards
+    /// the wall that would choose it. It is the defect `one_sided` cuts (every such chunk
+    /// measured switched side), cut alone: chunks whose wall switches side but which turn
+    /// the right way stay candidates. Clear water (a difference of exactly 0) has no wall to
+    /// turn from and is always kept. Default false, as in the paper.
+    pub turns_away: bool,
     /// Which of the candidates near each chosen value becomes its chunk ([`Typical`]).
     /// Default [`Typical::None`]: the one nearest the value, as in the paper.
     pub typical: Typical,
@@ -114,6 +122,7 @@ impl Default for SwimTeacher {
             warmup_periods: 2,
             spread: Spread::Difference,
             one_sided: false,
+            turns_away: false,
             typical: Typical::None,
             cpg: CpgParams::default(),
         }
@@ -366,7 +375,10 @@ impl SwimTeacher {
                 log.extend(swim?);
                 for start in (skip..steps.saturating_sub(self.chunk - 1)).step_by(self.chunk) {
                     let first = base + start;
-                    if self.one_sided && switches_side(&log[first..first + self.chunk]) {
+                    let chunk = &log[first..first + self.chunk];
+                    if (self.one_sided && switches_side(chunk))
+                        || (self.turns_away && turns_towards_wall(chunk))
+                    {
                         continue;
                     }
                     candidates.push((log[first].observation[0], first));
@@ -380,10 +392,15 @@ impl SwimTeacher {
             return Err(invalid(
                 "swim duration",
                 format!(
-                    "{} whole chunks after the warm-up{}, fewer than the {} wanted",
+                    "{} whole chunks after the warm-up{}{}, fewer than the {} wanted",
                     candidates.len(),
                     if self.one_sided {
                         " that keep the wall on one side (one_sided)"
+                    } else {
+                        ""
+                    },
+                    if self.turns_away {
+                        " that turn away from the wall they start by seeing (turns_away)"
                     } else {
                         ""
                     },
@@ -542,6 +559,14 @@ fn heading_change(chunk: &[SwimStep]) -> f64 {
 fn switches_side(chunk: &[SwimStep]) -> bool {
     let first = chunk.first().map_or(0.0, |s| s.observation[0]);
     chunk.iter().any(|s| s.observation[0] * first < 0.0)
+}
+
+/// Whether `chunk`'s commanded turn has the sign opposite to its initial proximity
+/// difference ([`SwimTeacher::turns_away`]). A chunk from clear water (difference 0) or one
+/// that commands no turn at all never does.
+fn turns_towards_wall(chunk: &[SwimStep]) -> bool {
+    let first = chunk.first().map_or(0.0, |s| s.observation[0]);
+    first * commanded_turn(chunk) < 0.0
 }
 
 /// Indices into `sorted` (ascending by value) of `count` distinct entries nearest to `count`
@@ -712,7 +737,7 @@ fn spread_farthest(points: &[&[f64]], count: usize, start: Option<&[f64]>) -> Ve
 mod tests {
     use super::{
         ClearGrid, SwimStep, covers_both_sides, spread, spread_farthest, spread_typical,
-        switches_side, targets,
+        switches_side, targets, turns_towards_wall,
     };
 
     fn steps(differences: &[f64]) -> Vec<SwimStep> {
@@ -757,6 +782,41 @@ mod tests {
         assert!(!switches_side(&steps(&[0.25, 0.1, 0.0, 0.0])));
         assert!(!switches_side(&steps(&[-0.1, -0.3, -0.2])));
         assert!(!switches_side(&steps(&[0.0, 0.2, -0.2])));
+    }
+
+    #[test]
+    fn a_chunk_turns_towards_the_wall_when_its_spine_steers_against_its_first_reading() {
+        // (difference, spine offset) per step; the spine's 6 joints carry the offset on a
+        // wave that averages out, the limbs something else.
+        let chunk = |steps_: &[(f64, f64)]| {
+            let mut log = steps(&steps_.iter().map(|s| s.0).collect::<Vec<_>>());
+            for (k, (s, &(_, offset))) in log.iter_mut().zip(steps_).enumerate() {
+                let wave = if k % 2 == 0 { 0.5 } else { -0.5 };
+                s.command = [offset + wave; 10];
+                s.command[6..].copy_from_slice(&[-1.0; 4]);
+            }
+            log
+        };
+        // The traced corner: a wall on the left (+0.21) passes to the right and the CPG
+        // turns back hard: the mean steering is negative, towards the first wall.
+        assert!(turns_towards_wall(&chunk(&[
+            (0.21, 0.21),
+            (-0.3, -0.3),
+            (-0.31, -0.31),
+            (-0.3, -0.3)
+        ])));
+        // The wall switches side but the turn stays with the first reading: kept.
+        assert!(!turns_towards_wall(&chunk(&[
+            (0.3, 0.3),
+            (0.2, 0.2),
+            (-0.05, -0.05),
+            (0.1, 0.1)
+        ])));
+        // Either side, turning away.
+        assert!(!turns_towards_wall(&chunk(&[(-0.2, -0.2), (-0.3, -0.3)])));
+        assert!(turns_towards_wall(&chunk(&[(-0.01, -0.01), (0.2, 0.2)])));
+        // Clear water has no wall to turn towards, whatever the chunk commands later.
+        assert!(!turns_towards_wall(&chunk(&[(0.0, 0.0), (-0.4, -0.4)])));
     }
 
     #[test]
