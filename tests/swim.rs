@@ -164,10 +164,10 @@ fn chunk_turns(r: &regressions::Run) -> Vec<(f64, f64)> {
 
 /// Seed 204's four swims leave two chunks that start with a wall on the left and end in a
 /// corner with it on the right, where the CPG turned back: chosen for a wall on the left,
-/// they turn towards it, and HSOME brushes the corner (docs/results.md). With `one_sided`,
-/// the scenario's setting, every chunk turns away from the wall it starts by seeing, and
-/// so with `turns_away` alone, which leaves out exactly such chunks; without either (the
-/// ablation) seed 204's library has such chunks.
+/// they turn towards it, and HSOME brushes the corner (docs/results.md). With `turns_away`,
+/// the scenario's setting, which leaves out exactly such chunks, every chunk turns away from
+/// the wall it starts by seeing, and so with `one_sided`, which leaves out every chunk whose
+/// wall switches side; without either (the ablation) seed 204's library has such chunks.
 #[test]
 fn chunks_chosen_one_sided_or_turning_away_turn_away_from_the_wall_they_start_by_seeing() {
     // Chunks with an initial difference beyond `beyond` whose mean spine command has the
@@ -184,16 +184,19 @@ fn chunks_chosen_one_sided_or_turning_away_turn_away_from_the_wall_they_start_by
     };
     // Clear water reads exactly 0, and its chunk swims straight; `one_sided` makes no
     // promise about a chunk that starts with a wall barely seen.
-    assert_eq!(wrong_way(&["demonstrator.one_sided=true"], 0.02), 0);
-    assert_eq!(
-        wrong_way(
-            &[
-                "demonstrator.one_sided=false",
-                "demonstrator.turns_away=true"
-            ],
-            0.0
-        ),
-        0
-    );
-    assert!(wrong_way(&["demonstrator.one_sided=false"], 0.02) >= 1);
+    let turns_away = [
+        "demonstrator.one_sided=false",
+        "demonstrator.turns_away=true",
+    ];
+    let one_sided = [
+        "demonstrator.one_sided=true",
+        "demonstrator.turns_away=false",
+    ];
+    let neither = [
+        "demonstrator.one_sided=false",
+        "demonstrator.turns_away=false",
+    ];
+    assert_eq!(wrong_way(&turns_away, 0.0), 0);
+    assert_eq!(wrong_way(&one_sided, 0.02), 0);
+    assert!(wrong_way(&neither, 0.02) >= 1);
 }
