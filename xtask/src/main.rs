@@ -295,14 +295,22 @@ fn bench_peers(args: &[OsString]) -> Result<ExitCode> {
     let script = root.join("xtask/peers/minisom_bench.py");
     let mut figures: [Vec<f64>; 3] = Default::default();
     let mut kernels = None;
+    let hsome_bench = |precision: &str| {
+        let mut bench = Command::new(&hsome);
+        with_mujoco(&mujoco, &mut bench);
+        bench.args(["bench", "som"]).args(PEER_WORK);
+        bench.args(["--lr", "0.5", "--precision", precision]);
+        bench
+    };
+    // One untimed run first: hsome's run lasts a twentieth of a second, and the first one
+    // after an idle spell ran 1.3 to 1.7 times slower than the next (the processor's clock
+    // coming up), where MiniSom's runs last seconds.
+    eprintln!("xtask: warming up");
+    steps_per_second(&mut hsome_bench("f64"), "hsome bench som")?;
     for round in 1..=rounds {
         eprintln!("xtask: round {round} of {rounds}");
         for (i, precision) in ["f64", "f32"].iter().enumerate() {
-            let mut bench = Command::new(&hsome);
-            with_mujoco(&mujoco, &mut bench);
-            bench.args(["bench", "som"]).args(PEER_WORK);
-            bench.args(["--lr", "0.5", "--precision", precision]);
-            let (speed, text) = steps_per_second(&mut bench, "hsome bench som")?;
+            let (speed, text) = steps_per_second(&mut hsome_bench(precision), "hsome bench som")?;
             figures[i].push(speed);
             kernels = kernels.or_else(|| {
                 text.lines()
