@@ -7,6 +7,8 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use toml_edit::{Document, Item, Table, Value};
 
+mod locate;
+
 /// A `--set key.path=value` override of one scenario key.
 #[derive(Debug, Clone)]
 pub struct Override {
@@ -42,6 +44,10 @@ impl Override {
 
     pub fn key(&self) -> String {
         self.path.join(".")
+    }
+
+    fn path_str(&self) -> Vec<&str> {
+        self.path.iter().map(String::as_str).collect()
     }
 
     /// This override with `prefix.` taken off its key, if its key lies below `prefix`
@@ -213,27 +219,38 @@ impl ConfigFile {
         self.doc.as_table().get(key).and_then(Item::as_str)
     }
 
+    /// Where the byte range `span` of the resolved text is, as the user wrote it: in the
+    /// file as written (the overrides move its lines), or in the `--set` override that
+    /// set or inserted the key or value that holds it.
     fn origin_of(&self, span: Range<usize>) -> Origin {
-        for o in &self.overrides {
-            let path: Vec<&str> = o.path.iter().map(String::as_str).collect();
-            if let Some(s) = self.entry_span(&path)
-                && s.start <= span.start
-                && span.start < s.end.max(s.start + 1)
-            {
-                return Origin::Override(o.raw.clone());
-            }
+        if self.overrides.is_empty() {
+            let (line, column) = line_column(&self.text, span.start);
+            return Origin::File { line, column };
         }
-        let (line, column) = line_column(&self.text, span.start);
-        Origin::File { line, column }
-    }
-
-    /// The span of a key and its value together (an unknown key is blamed on the key, a
-    /// bad value on the value).
-    fn entry_span(&self, path: &[&str]) -> Option<Range<usize>> {
-        let (key, item) = self.entry(path)?;
-        match (key.span(), item.span()) {
-            (Some(k), Some(v)) => Some(k.start.min(v.start)..k.end.max(v.end)),
-            (k, v) => k.or(v),
+        let Some(place) = locate::locate(self.doc.as_table(), span.start) else {
+            return Origin::Whole;
+        };
+        let keys = place.leading_keys();
+        // The override that set this value or a value holding it (an inline table).
+        let set = self
+            .overrides
+            .iter()
+            .find(|o| keys.starts_with(&o.path_str()));
+        if let Some(o) = set {
+            return Origin::Override(o.raw.clone());
+        }
+        match locate::find(self.written.as_table(), &place.path, place.part) {
+            Some(written) => {
+                let within = (span.start - place.span.start).min(written.len().saturating_sub(1));
+                let (line, column) = line_column(self.written.raw(), written.start + within);
+                Origin::File { line, column }
+            }
+            // Not in the file as written: a table an override inserted.
+            None => self
+                .overrides
+                .iter()
+                .find(|o| o.path_str().starts_with(&keys))
+                .map_or(Origin::Whole, |o| Origin::Override(o.raw.clone())),
         }
     }
 
@@ -393,6 +410,75 @@ mod tests {
             "{err}"
         );
         assert!(err.message.contains("unknown field `tapz`"), "{err}");
+    }
+
+    /// A scenario whose `[demonstrator]` takes any keys, and whose other tables are given.
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Loose {
+        seed: u64,
+        demonstrator: toml::Table,
+        #[serde(default)]
+        item: Vec<Element>,
+    }
+
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Element {
+        a: u32,
+    }
+
+    fn loose(text: &str, sets: &[&str]) -> (ConfigFile, ConfigError) {
+        let sets: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+        let file = ConfigFile::from_text(Path::new("s.toml"), text, &sets).unwrap();
+        let err = file.deserialize::<Loose>().unwrap_err();
+        (file, err)
+    }
+
+    #[test]
+    fn a_line_after_an_inserted_key_is_named_as_written() {
+        // The overrides insert two lines into `[demonstrator]`; `[other]` is at lines 7-8
+        // of the file as written and 9-10 of the text that is deserialised.
+        let text = "seed = 7\n\n[demonstrator]\n# two taps\ntaps = 2\n\n[other]\nv = 1\n";
+        let (file, err) = loose(text, &["demonstrator.noise=0.5", "demonstrator.more=0.5"]);
+        assert!(file.text.contains("more = 0.5\n\n[other]"), "{}", file.text);
+        assert_eq!(err.origin, Origin::File { line: 7, column: 2 }, "{err}");
+        assert!(err.message.contains("unknown field `other`"), "{err}");
+        assert_eq!(
+            file.key_error("other.v", "bad").to_string(),
+            "s.toml:8:5: key `other.v`: bad"
+        );
+        // A value an override lengthened moves nothing after it.
+        let (file, _) = loose(text, &["seed=70000"]);
+        assert_eq!(
+            file.key_error("demonstrator.taps", "bad").origin,
+            Origin::File { line: 5, column: 8 }
+        );
+    }
+
+    #[test]
+    fn a_table_an_override_inserts_is_blamed_on_the_override() {
+        let err = read(TEXT, &["physics.timestep=1e9"]).unwrap_err();
+        assert_eq!(
+            err.origin,
+            Origin::Override("physics.timestep=1e9".into()),
+            "{err}"
+        );
+        assert!(err.message.contains("unknown field `physics`"), "{err}");
+    }
+
+    #[test]
+    fn an_array_of_tables_element_is_found_as_written() {
+        let text = "seed = 1\n[demonstrator]\nold = 0\n\n[[item]]\na = 1\n\n[[item]]\na = -2\n";
+        let (file, err) = loose(text, &["demonstrator.new=1"]);
+        assert_eq!(err.origin, Origin::File { line: 9, column: 5 }, "{err}");
+        assert!(err.message.contains("-2"), "{err}");
+        assert_eq!(
+            file.key_error("demonstrator.new", "bad").origin,
+            Origin::Override("demonstrator.new=1".into())
+        );
     }
 
     #[test]
