@@ -231,10 +231,12 @@ impl ConfigFile {
             return Origin::Whole;
         };
         let keys = place.leading_keys();
-        // The override that set this value or a value holding it (an inline table).
+        // The override that set this value or a value holding it (an inline table); of two
+        // that set the same key, the last, whose value stands.
         let set = self
             .overrides
             .iter()
+            .rev()
             .find(|o| keys.starts_with(&o.path_str()));
         if let Some(o) = set {
             return Origin::Override(o.raw.clone());
@@ -310,7 +312,11 @@ fn set(table: &mut Table, path: &[String], value: Value) -> Result<(), String> {
 
 /// 1-based line and column of a byte offset.
 fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
+    let mut end = offset.min(text.len());
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    let before = &text[..end];
     let line = before.matches('\n').count() + 1;
     let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (line, column)
@@ -479,6 +485,50 @@ mod tests {
             file.key_error("demonstrator.new", "bad").origin,
             Origin::Override("demonstrator.new=1".into())
         );
+    }
+
+    proptest::proptest! {
+        /// Whatever the overrides insert or replace, every key the file has is reported at
+        /// the line and column it has as written, and every key an override set at the
+        /// override.
+        #[test]
+        fn every_key_is_found_where_it_was_written(
+            tables in proptest::collection::vec(1usize..4, 1..5),
+            sets in proptest::collection::vec((0usize..5, 0usize..5, 0usize..40), 0..6),
+        ) {
+            let mut text = String::from("# a scenario\ntop = 1\n");
+            let mut keys = vec!["top".to_owned()];
+            for (t, &n) in tables.iter().enumerate() {
+                text.push_str(&format!("\n[t{t}]\n"));
+                for k in 0..n {
+                    text.push_str(&format!("k{k} = {k}  # note\n"));
+                    keys.push(format!("t{t}.k{k}"));
+                }
+            }
+            // Each override replaces `t.k` if the file has it, or inserts it (a new key
+            // `k3`, `k4`, or a new table `t4`), with a value `len` characters long.
+            let sets: Vec<Override> = sets
+                .iter()
+                .map(|&(t, k, len)| {
+                    Override::parse(&format!("t{t}.k{k}=\"{}\"", "x".repeat(len))).unwrap()
+                })
+                .collect();
+            let plain = ConfigFile::from_text(Path::new("s.toml"), &text, &[]).unwrap();
+            let file = ConfigFile::from_text(Path::new("s.toml"), &text, &sets).unwrap();
+            keys.extend(sets.iter().map(Override::key));
+            for key in &keys {
+                let origin = file.key_error(key, "bad").origin;
+                match sets.iter().rev().find(|o| o.key() == *key) {
+                    Some(o) => {
+                        proptest::prop_assert_eq!(origin, Origin::Override(o.raw.clone()), "{}", key)
+                    }
+                    None => {
+                        let written = plain.key_error(key, "bad").origin;
+                        proptest::prop_assert_eq!(origin, written, "{}", key)
+                    }
+                }
+            }
+        }
     }
 
     #[test]
