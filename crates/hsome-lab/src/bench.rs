@@ -112,6 +112,16 @@ impl SomBench {
                 self.dim
             );
         }
+        let work = self.steps as f64 * nodes as f64 * self.dim as f64;
+        if let Some(problem) = crate::plan::cost::training_problem(work) {
+            bail!(
+                "--steps {} on --map {}x{} with --dim {}: the training {problem}",
+                self.steps,
+                self.rows,
+                self.cols,
+                self.dim
+            );
+        }
         Ok(())
     }
 

@@ -44,6 +44,10 @@ enum Command {
         /// Where to write the trained hierarchy (JSON).
         #[arg(long)]
         out: PathBuf,
+        /// Train even if the bottom map's training is estimated at more than a day on one
+        /// core (steps x nodes x sample values above 1e14).
+        #[arg(long)]
+        force: bool,
     },
     /// Replay a trained hierarchy: one reproduction step per row of `obs.<name>` columns.
     Recall {
@@ -143,8 +147,8 @@ struct ExperimentArgs {
     /// Seed of the run (same as --set seed=S).
     #[arg(long)]
     seed: Option<u64>,
-    /// Run even if the run's estimated memory or physics steps exceed this machine (same as
-    /// --set allow_large_run=true).
+    /// Run even if the run's estimated memory, physics steps or training work exceed this
+    /// machine (same as --set allow_large_run=true).
     #[arg(long)]
     force: bool,
     /// Exit with 0 even when the scenario's [criteria] are not met (default: exit code 3).
@@ -362,8 +366,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Rerun(args) => return rerun(args),
         Command::Sweep(args) => sweep(args),
         Command::Tune(args) => tune(args),
-        Command::Train { config, demos, out } => {
-            let hierarchy = own_data::train(&config, &demos, &out)?;
+        Command::Train {
+            config,
+            demos,
+            out,
+            force,
+        } => {
+            let hierarchy = own_data::train(&config, &demos, &out, force)?;
             println!(
                 "trained a hierarchy of height {} (occupied nodes per level: {:?}); wrote {}",
                 hierarchy.height(),

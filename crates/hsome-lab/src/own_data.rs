@@ -3,19 +3,35 @@
 
 use crate::demo_csv;
 use crate::output;
-use crate::plan::load_hierarchy_config;
+use crate::plan::{cost, load_hierarchy_config};
 use anyhow::{Context, Result, bail};
 use hsome_core::readable;
 use hsome_core::{Hierarchy, Recall, RecallConfig, SelectionWeights};
 use std::path::Path;
 
 /// `hsome train`: demonstrations (a CSV file or a folder of them) to a saved hierarchy.
-/// The model is written whole or not at all, and never over one of the inputs.
-pub fn train(config: &Path, demos: &Path, out: &Path) -> Result<Hierarchy> {
-    let file =
-        output::check_output_file("--out", out, &[("--config", config), ("--demos", demos)])?;
-    let config = load_hierarchy_config(config, &[])?;
+/// The model is written whole or not at all, and never over one of the inputs. A training
+/// estimated at more than a day ([`cost::MAX_TRAINING_WORK`]) is refused unless `force`.
+pub fn train(config_path: &Path, demos: &Path, out: &Path, force: bool) -> Result<Hierarchy> {
+    let file = output::check_output_file(
+        "--out",
+        out,
+        &[("--config", config_path), ("--demos", demos)],
+    )?;
+    let config = load_hierarchy_config(config_path, &[])?;
     let set = demo_csv::read(demos)?;
+    let maps = cost::Maps {
+        config: &config,
+        count: 1,
+        dim: set.observation_names().len() + set.action_names().len() + 1,
+    };
+    if let Some(problem) = cost::training_problem(maps.work()).filter(|_| !force) {
+        bail!(
+            "{}: the bottom map {problem}; check its rows, cols and steps, or give --force for a \
+             deliberate big one",
+            config_path.display()
+        );
+    }
     let hierarchy = Hierarchy::train(&config, &set)
         .with_context(|| format!("training on {}", demos.display()))?;
     create_parent(&file)?;

@@ -224,6 +224,12 @@ fn a_hierarchy_json_of_another_version_or_with_a_bad_index_is_rejected() {
         "demo,step,obs.x,act.dx,reward\n0,0,0,1,0\n0,1,1,1,0\n0,2,2,0,1\n",
     )
     .unwrap();
+    let big_map = config_with(
+        tmp.path(),
+        "big.toml",
+        "rows = 8\ncols = 8\nsteps = 20000",
+        "rows = 1000\ncols = 1000\nsteps = 100000000",
+    );
     let model = tmp.path().join("m.json");
     let config = repo("configs/abstract.toml");
     let ok = Command::new(env!("CARGO_BIN_EXE_hsome"))
@@ -511,6 +517,26 @@ fn every_bad_input_in_the_catalogue_is_refused_at_once_naming_where_it_is() {
             ],
             &["double-tap.toml", "key `allow_large_run`", "--force"],
         ),
+        // Every key within its range, but 20 maps of 1024x1024 trained for 10^6 steps
+        // would take days.
+        case(
+            &[
+                "--scenario",
+                tapping.to_str().unwrap(),
+                "--set",
+                "hierarchy.bottom.rows=1024",
+                "--set",
+                "hierarchy.bottom.cols=1024",
+                "--set",
+                "hierarchy.bottom.steps=1000000",
+            ],
+            &[
+                "double-tap.toml",
+                "key `allow_large_run`",
+                "weight-steps of training",
+                "--force",
+            ],
+        ),
         with_set(&swim, "criteria.cell=1e-9", "criteria.cell"),
         with_set(
             &swim,
@@ -644,6 +670,12 @@ fn every_bad_input_in_the_catalogue_is_refused_at_once_naming_where_it_is() {
         "[bottom]",
         "[bottom.channel_weights]\nobservation = 1e308\n\n[bottom]",
     );
+    let big_map = config_with(
+        tmp.path(),
+        "big.toml",
+        "rows = 8\ncols = 8\nsteps = 20000",
+        "rows = 1000\ncols = 1000\nsteps = 100000000",
+    );
     let model = tmp.path().join("m.json");
     let not_json = csv("not-json.json", "{\"format_version\": 1, \"config\": ");
     let abstract_config = repo("configs/abstract.toml");
@@ -703,6 +735,14 @@ fn every_bad_input_in_the_catalogue_is_refused_at_once_naming_where_it_is() {
             vec!["--out".into(), "--demos".into(), shown(&demos)],
         ),
         (
+            train(&big_map, &demos),
+            vec![
+                shown(&big_map),
+                "weight-steps of training".into(),
+                "--force".into(),
+            ],
+        ),
+        (
             train(&abstract_config, &missing),
             vec![shown(&missing), "no such file".into()],
         ),
@@ -742,6 +782,15 @@ fn every_bad_input_in_the_catalogue_is_refused_at_once_naming_where_it_is() {
                 .map(String::from)
                 .to_vec(),
             vec!["--map 4096x4096".into()],
+        ),
+        (
+            ["bench", "som", "--map", "1000x1000", "--steps", "100000000"]
+                .map(String::from)
+                .to_vec(),
+            vec![
+                "--steps 100000000".into(),
+                "weight-steps of training".into(),
+            ],
         ),
     ];
     for (args, names) in &others {

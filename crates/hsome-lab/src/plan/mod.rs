@@ -199,9 +199,15 @@ pub(crate) fn locate(name_or_path: &str) -> Result<PathBuf> {
     }
 }
 
-/// The project's own `scenarios/` folder (where the binary was built).
+/// The project's own `scenarios/` folder (where the binary was built), two folders above
+/// this crate's, named without `..` so that messages and run folders show a plain path.
 fn project_scenarios() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
+    let crate_dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    crate_dir
+        .ancestors()
+        .nth(2)
+        .unwrap_or(crate_dir)
+        .join("scenarios")
 }
 
 /// Reads, overrides and checks a scenario file. Overrides of `hierarchy.<key>` apply to the
