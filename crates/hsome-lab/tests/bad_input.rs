@@ -224,12 +224,6 @@ fn a_hierarchy_json_of_another_version_or_with_a_bad_index_is_rejected() {
         "demo,step,obs.x,act.dx,reward\n0,0,0,1,0\n0,1,1,1,0\n0,2,2,0,1\n",
     )
     .unwrap();
-    let big_map = config_with(
-        tmp.path(),
-        "big.toml",
-        "rows = 8\ncols = 8\nsteps = 20000",
-        "rows = 1000\ncols = 1000\nsteps = 100000000",
-    );
     let model = tmp.path().join("m.json");
     let config = repo("configs/abstract.toml");
     let ok = Command::new(env!("CARGO_BIN_EXE_hsome"))
