@@ -13,7 +13,8 @@ usage: cargo xtask <command> [args...]
 
 commands:
   setup                 fetch and check MuJoCo 3.17.0 (once; later runs download nothing)
-  test                  setup, then cargo fmt --check, clippy -D warnings, and every test
+  test                  setup, then cargo fmt --check, clippy -D warnings, the libraries'
+                        docs without a broken link, and every test
   fuzz [--cases N]      setup, then the file readers' fuzz properties with N cases each
                         (default 100000; `cargo xtask test` runs 5000)
   experiment <args...>  setup, then the release `hsome experiment <args...>`
@@ -121,7 +122,7 @@ fn exit_code(status: ExitStatus) -> ExitCode {
 fn test(extra: &[OsString]) -> Result<ExitCode> {
     let root = workspace_root()?;
     let mujoco = setup()?;
-    let steps: [(&str, &[&str]); 5] = [
+    let steps: [(&str, &[&str]); 6] = [
         ("cargo fmt --check", &["fmt", "--all", "--check"]),
         (
             "cargo clippy",
@@ -164,6 +165,12 @@ fn test(extra: &[OsString]) -> Result<ExitCode> {
                 "warnings",
             ],
         ),
+        (
+            // The libraries' API documentation: no broken or private links
+            // (RUSTDOCFLAGS below).
+            "cargo doc",
+            &["doc", "--workspace", "--no-deps", "--lib"],
+        ),
         ("cargo test", &["test", "--workspace"]),
     ];
     for (what, args) in steps {
@@ -172,6 +179,9 @@ fn test(extra: &[OsString]) -> Result<ExitCode> {
         command.args(args);
         if what == "cargo test" {
             command.args(extra);
+        }
+        if what == "cargo doc" {
+            command.env("RUSTDOCFLAGS", "-D warnings");
         }
         let status = run(command, what)?;
         if !status.success() {

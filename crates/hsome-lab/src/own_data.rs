@@ -11,7 +11,7 @@ use std::path::Path;
 
 /// `hsome train`: demonstrations (a CSV file or a folder of them) to a saved hierarchy.
 /// The model is written whole or not at all, and never over one of the inputs. A training
-/// estimated at more than a day ([`cost::MAX_TRAINING_WORK`]) is refused unless `force`.
+/// estimated at more than a day (`cost::MAX_TRAINING_WORK`) is refused unless `force`.
 pub fn train(config_path: &Path, demos: &Path, out: &Path, force: bool) -> Result<Hierarchy> {
     let file = output::check_output_file(
         "--out",

@@ -1,6 +1,6 @@
-//! Scenario files, as researchers edit them, become checked plans. [`load`] reads a file,
+//! Scenario files, as researchers edit them, become checked plans. `load` reads a file,
 //! applies the `--set` overrides, checks every key once (errors name the file, the line and
-//! the key), resolves the paths it names, and returns a [`Plan`] that the runners consume:
+//! the key), resolves the paths it names, and returns a `Plan` that the runners consume:
 //! they never see TOML. Every key is documented in `docs/scenarios.md`.
 
 pub(crate) mod cost;

@@ -6,7 +6,7 @@
 //! 5600 states of its free-floating body), and checks the run's reproducibility on the way.
 //!
 //! The frames are rendered offscreen (EGL; Mesa's software device works headless) and
-//! written twice by [`encode`]: an animated GIF that markdown viewers show inline, and an
+//! written twice by `encode`: an animated GIF that markdown viewers show inline, and an
 //! MP4 (H.264) for browsers and players.
 
 pub(crate) mod encode;
