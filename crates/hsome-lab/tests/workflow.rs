@@ -127,10 +127,14 @@ fn a_path_that_resolves_nowhere_names_both_places_looked() {
     );
     let err = stderr(&out);
     assert!(!out.status.success());
+    // Both named without `folder/..`: beside the copy in `mine/`, and beside the project's
+    // `scenarios/`.
+    let beside = tmp.path().join("configs/nowhere.toml");
     assert!(
         err.contains("key `hierarchy`")
-            && err.contains("mine/../configs/nowhere.toml")
-            && err.contains("scenarios/../configs/nowhere.toml"),
+            && err.contains(&format!("{} (beside the scenario)", beside.display()))
+            && err.contains("/configs/nowhere.toml (beside the project's scenarios)")
+            && !err.contains("/../"),
         "{err}"
     );
 }

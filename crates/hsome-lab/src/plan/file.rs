@@ -4,7 +4,7 @@
 use serde::de::DeserializeOwned;
 use std::fmt;
 use std::ops::Range;
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 use toml_edit::{Document, Item, Table, Value};
 
 mod locate;
@@ -322,16 +322,42 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
     (line, column)
 }
 
-/// Resolves a path written in a configuration file: relative to that file's folder.
+/// Resolves a path written in a configuration file: relative to that file's folder
+/// ([`tidy`]: `scenarios/../configs/x.toml` is `configs/x.toml`).
 pub fn relative_to(file: &Path, path: &str) -> PathBuf {
     let candidate = Path::new(path);
     if candidate.is_absolute() {
         candidate.to_path_buf()
     } else {
-        file.parent()
-            .unwrap_or_else(|| Path::new("."))
-            .join(candidate)
+        tidy(
+            &file
+                .parent()
+                .unwrap_or_else(|| Path::new("."))
+                .join(candidate),
+        )
     }
+}
+
+/// `path` with each `folder/..` taken out where `folder` is a real folder, not a symbolic
+/// link (through a link, `..` is the link target's parent, which only the file system
+/// knows): the same file, named as a reader expects.
+pub fn tidy(path: &Path) -> PathBuf {
+    let mut out = PathBuf::new();
+    for part in path.components() {
+        let removable =
+            matches!(out.components().next_back(), Some(Component::Normal(_))) && !out.is_symlink();
+        match part {
+            Component::ParentDir if removable => {
+                out.pop();
+            }
+            Component::CurDir if !out.as_os_str().is_empty() => {}
+            other => out.push(other),
+        }
+    }
+    if out.as_os_str().is_empty() {
+        out.push(".");
+    }
+    out
 }
 
 #[cfg(test)]
@@ -572,6 +598,26 @@ mod tests {
         let overrides = [Override::parse("demonstrator=3").unwrap()];
         let err = ConfigFile::from_text(Path::new("s.toml"), TEXT, &overrides).unwrap_err();
         assert!(err.message.contains("is a table"), "{err}");
+    }
+
+    #[test]
+    fn a_path_beside_a_file_is_named_without_folder_dot_dot() {
+        let p = |s: &str| PathBuf::from(s);
+        assert_eq!(
+            relative_to(Path::new("scenarios/x.toml"), "../configs/t.toml"),
+            p("configs/t.toml")
+        );
+        assert_eq!(tidy(Path::new("/a/b/../../c/./d")), p("/c/d"));
+        assert_eq!(tidy(Path::new("../a/../../b")), p("../../b"));
+        assert_eq!(tidy(Path::new("a/..")), p("."));
+        assert_eq!(tidy(Path::new("./a/./b")), p("./a/b"));
+        // Through a symbolic link `..` is the target's parent: kept.
+        let dir = tempfile::tempdir().unwrap();
+        let (real, link) = (dir.path().join("deep/real"), dir.path().join("link"));
+        std::fs::create_dir_all(&real).unwrap();
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        assert_eq!(tidy(&link.join("../x")), link.join("../x"));
+        assert_eq!(tidy(&real.join("../x")), dir.path().join("deep/x"));
     }
 
     #[test]

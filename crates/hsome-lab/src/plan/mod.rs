@@ -323,9 +323,11 @@ fn resolve_path(file: &ConfigFile, key: &str, written: &str) -> Result<PathBuf, 
         return Ok(beside);
     }
     let scenarios = project_scenarios();
-    let project = std::fs::canonicalize(&scenarios)
-        .unwrap_or(scenarios)
-        .join(written);
+    let project = file::tidy(
+        &std::fs::canonicalize(&scenarios)
+            .unwrap_or(scenarios)
+            .join(written),
+    );
     if project.exists() {
         return Ok(project);
     }
