@@ -132,15 +132,10 @@ fn in_item(
 ) -> Option<(Part, Range<usize>)> {
     let inner = match item {
         Item::Table(t) => in_table(t, at, path),
-        Item::ArrayOfTables(a) => a.iter().enumerate().find_map(|(i, t)| {
-            path.push(Step::Index(i));
-            let found =
-                in_table(t, at, path).or_else(|| holds(t.span(), at).map(|s| (Part::Value, s)));
-            if found.is_none() {
-                path.pop();
-            }
-            found
-        }),
+        Item::ArrayOfTables(a) => a
+            .iter()
+            .enumerate()
+            .find_map(|(i, t)| in_element(path, i, t.span(), at, |path| in_table(t, at, path))),
         Item::Value(v) => in_value(v, at, path),
         Item::None => None,
     };
@@ -153,15 +148,27 @@ fn in_item(
 fn in_value(value: &Value, at: usize, path: &mut Vec<Step>) -> Option<(Part, Range<usize>)> {
     match value {
         Value::InlineTable(t) => in_table(t, at, path),
-        Value::Array(a) => a.iter().enumerate().find_map(|(i, v)| {
-            path.push(Step::Index(i));
-            let found =
-                in_value(v, at, path).or_else(|| holds(v.span(), at).map(|s| (Part::Value, s)));
-            if found.is_none() {
-                path.pop();
-            }
-            found
-        }),
+        Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .find_map(|(i, v)| in_element(path, i, v.span(), at, |path| in_value(v, at, path))),
         _ => None,
     }
+}
+
+/// The innermost place in element `i` of an array (whose own span is `own`): `inner`'s,
+/// else the element itself.
+fn in_element(
+    path: &mut Vec<Step>,
+    i: usize,
+    own: Option<Range<usize>>,
+    at: usize,
+    inner: impl FnOnce(&mut Vec<Step>) -> Option<(Part, Range<usize>)>,
+) -> Option<(Part, Range<usize>)> {
+    path.push(Step::Index(i));
+    let found = inner(path).or_else(|| holds(own, at).map(|s| (Part::Value, s)));
+    if found.is_none() {
+        path.pop();
+    }
+    found
 }
