@@ -169,7 +169,8 @@ pub trait SomFloat:
     /// where it has one, a software one where it has not).
     fn mul_add(self, a: Self, b: Self) -> Self;
     /// A sample value below this in magnitude may leave a distance term's difference tiny
-    /// (see the tiny-term rule, `Tiny`); at or above it, a difference is 0 or far from the subnormal range.
+    /// (see the tiny-term rule, `Tiny`); at or above it, a difference is 0 or far from the
+    /// subnormal range.
     const SMALL: f64;
     /// `e` with `c e^2 < 2^-TINY_EXP` for every `c <= 1` rounds to +0: 2^-1076 is below
     /// half the smallest subnormal `f64` (2^-1075), 2^-151 the same for `f32`.

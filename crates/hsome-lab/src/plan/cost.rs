@@ -22,7 +22,7 @@ pub(crate) struct Cost {
     pub bytes: f64,
     /// Physics steps simulated.
     pub physics_steps: f64,
-    /// Weight-steps of the bottom maps. training ([`Maps::work`]).
+    /// Weight-steps of the bottom maps' training ([`Maps::work`]).
     pub training_work: f64,
 }
 
@@ -41,8 +41,9 @@ impl Maps<'_> {
         (b.rows * b.cols) as f64 * self.dim as f64
     }
 
-    /// Bytes the trained hierarchies hold at once: each bottom map's weights twice (the
-    /// hierarchy's own and the recall's), in `f64`.
+    /// Bytes the trained hierarchies hold at once, about: each bottom map's weights twice
+    /// in `f64`, as stored and unscaled for the recall (the observation part, held a third
+    /// time scaled, is left out).
     pub fn bytes(&self) -> f64 {
         self.count as f64 * self.weights() * 16.0
     }

@@ -546,7 +546,8 @@ mod tests {
                 let origin = file.key_error(key, "bad").origin;
                 match sets.iter().rev().find(|o| o.key() == *key) {
                     Some(o) => {
-                        proptest::prop_assert_eq!(origin, Origin::Override(o.raw.clone()), "{}", key)
+                        let set = Origin::Override(o.raw.clone());
+                        proptest::prop_assert_eq!(origin, set, "{}", key)
                     }
                     None => {
                         let written = plain.key_error(key, "bad").origin;
