@@ -5,6 +5,7 @@
 
 pub use crate::runner::progress;
 
+use crate::plan::cost::Cost;
 use crate::plan::{self, AnyPlan, Override, Plan};
 use crate::provenance::Provenance;
 use crate::report;
@@ -12,6 +13,10 @@ use crate::run_folder::RunFolder;
 use crate::runner::{swim, tapping};
 use anyhow::{Context, Result};
 use progress::Progress;
+use sim_mujoco::salamander::SalamanderWorld;
+use sim_mujoco::tapping::TappingWorld;
+use std::collections::HashMap;
+use std::collections::hash_map::Entry;
 use std::path::{Path, PathBuf};
 
 /// What `hsome experiment` was asked to do.
@@ -42,16 +47,8 @@ pub struct Finished {
 
 /// A plan with its world loaded and checked against it.
 enum Prepared<'a> {
-    Tapping(
-        &'a Plan<plan::TappingPlan>,
-        Box<sim_mujoco::tapping::TappingWorld>,
-        f64,
-    ),
-    Swim(
-        &'a Plan<plan::SwimPlan>,
-        Box<sim_mujoco::salamander::SalamanderWorld>,
-        f64,
-    ),
+    Tapping(&'a Plan<plan::TappingPlan>, Box<TappingWorld>, f64),
+    Swim(&'a Plan<plan::SwimPlan>, Box<SalamanderWorld>, f64),
 }
 
 /// Loads the plan's world and makes the checks that need it.
@@ -70,10 +67,35 @@ fn prepare(plan: &AnyPlan) -> Result<Prepared<'_>> {
     })
 }
 
-/// Everything `run` checks before it creates a folder: the scenario with its overrides,
-/// the hierarchy configuration, the world's model and what needs the world.
-pub(crate) fn check(path: &Path, overrides: &[Override]) -> Result<()> {
-    prepare(&plan::load(path, overrides)?).map(|_| ())
+/// Worlds loaded to check plans against, one per model file: a sweep checks every point
+/// and loads each model it names once.
+#[derive(Default)]
+pub(crate) struct Worlds {
+    tapping: HashMap<PathBuf, TappingWorld>,
+    swim: HashMap<PathBuf, SalamanderWorld>,
+}
+
+impl Worlds {
+    /// Everything `run` checks before it creates a folder, for a plan already loaded: the
+    /// world's model and what needs the world. Returns the run's cost estimate.
+    pub(crate) fn check(&mut self, plan: &AnyPlan) -> Result<Cost> {
+        match plan {
+            AnyPlan::Tapping(t) => {
+                let world = match self.tapping.entry(t.model.clone()) {
+                    Entry::Occupied(o) => o.into_mut(),
+                    Entry::Vacant(v) => v.insert(tapping::load(t)?.0),
+                };
+                plan::tapping::check_world(t, world)
+            }
+            AnyPlan::Swim(s) => {
+                let world = match self.swim.entry(s.model.clone()) {
+                    Entry::Occupied(o) => o.into_mut(),
+                    Entry::Vacant(v) => v.insert(swim::load(s)?.0),
+                };
+                plan::swim::check_world(s, world)
+            }
+        }
+    }
 }
 
 /// Runs a scenario and writes its run folder.

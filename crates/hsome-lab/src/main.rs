@@ -147,7 +147,7 @@ struct ExperimentArgs {
     /// Seed of the run (same as --set seed=S).
     #[arg(long)]
     seed: Option<u64>,
-    /// Run even if the run's estimated memory, physics steps or training work exceed this
+    /// Run even if the run's estimated memory, physics time or training work exceed this
     /// machine (same as --set allow_large_run=true).
     #[arg(long)]
     force: bool,
@@ -224,6 +224,10 @@ struct SweepArgs {
     /// share when SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT are set).
     #[arg(long, value_name = "K/N")]
     shard: Option<String>,
+    /// Run even if the points together would exceed this machine's memory or a day of
+    /// physics or training (same as --set allow_large_run=true for every point).
+    #[arg(long)]
+    force: bool,
     #[command(flatten)]
     run: RunArgs,
 }
@@ -266,6 +270,10 @@ struct TuneArgs {
     /// SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT are set).
     #[arg(long, value_name = "K/N")]
     shard: Option<String>,
+    /// Run even if the seeds and points together would exceed this machine's memory or a
+    /// day of physics or training (same as --set allow_large_run=true).
+    #[arg(long)]
+    force: bool,
     #[command(flatten)]
     run: RunArgs,
 }
@@ -483,9 +491,7 @@ fn experiment(args: ExperimentArgs) -> Result<ExitCode> {
     if let Some(seed) = args.seed {
         sets.push(format!("seed={seed}"));
     }
-    if args.force {
-        sets.push("allow_large_run=true".to_owned());
-    }
+    sets.extend(forced(args.force));
     let options = RunOptions {
         scenario,
         overrides: args.run.overrides(&sets)?,
@@ -635,7 +641,7 @@ fn tune(args: TuneArgs) -> Result<()> {
         judge_seeds: args.judge_seeds,
         rounds: args.rounds,
         keep: args.keep,
-        overrides: args.run.overrides(&[])?,
+        overrides: args.run.overrides(&forced(args.force))?,
         out: args.run.out,
         runs: PathBuf::from("runs"),
         threads: args.run.threads,
@@ -646,6 +652,15 @@ fn tune(args: TuneArgs) -> Result<()> {
     println!("{}", tuned.table);
     println!("tune folder: {}", tuned.folder.display());
     Ok(())
+}
+
+/// What `--force` sets.
+fn forced(force: bool) -> Vec<String> {
+    if force {
+        vec!["allow_large_run=true".to_owned()]
+    } else {
+        Vec::new()
+    }
 }
 
 /// `--threads`: at least 1 and at most 8 per core (more only adds scheduling).
@@ -692,7 +707,7 @@ fn sweep(args: SweepArgs) -> Result<()> {
             .map(|g| sweep::GridAxis::parse(g))
             .collect::<Result<_>>()?,
         seeds: args.seeds,
-        overrides: args.run.overrides(&[])?,
+        overrides: args.run.overrides(&forced(args.force))?,
         out: args.run.out,
         runs: PathBuf::from("runs"),
         threads: args.run.threads,

@@ -4,6 +4,7 @@
 //! the calibration seed apart from the seeds that judge the choice.
 
 use crate::experiment::{self, RunOptions, progress::Progress};
+use crate::plan::cost::Cost;
 use crate::plan::{self, Override};
 use crate::run_folder::RunFolder;
 
@@ -216,15 +217,26 @@ pub fn run(options: &SweepOptions) -> Result<Swept> {
         options.seeds.clone()
     };
     let plan = settings(options, &seeds)?;
-    // Every point's input is checked before the sweep folder exists. The world is loaded
-    // and checked for the first point, and for any point whose grid names another model.
-    for (k, setting) in plan.iter().enumerate() {
-        let overrides = point_overrides(&options.overrides, setting)?;
-        if k == 0 || setting.grid.iter().any(|(key, _)| key == "world.model") {
-            experiment::check(&path, &overrides)?;
-        } else {
-            plan::load(&path, &overrides)?;
-        }
+    let mine: Vec<usize> = (0..plan.len())
+        .filter(|&k| options.shard.is_none_or(|s| s.owns(k)))
+        .collect();
+    // Every point's input is checked before the sweep folder exists, against its world
+    // (each model loaded once), and so is the cost of this shard's points together.
+    let mut worlds = experiment::Worlds::default();
+    let mut costs = Vec::with_capacity(plan.len());
+    let mut forced = true;
+    for setting in &plan {
+        let loaded = plan::load(&path, &point_overrides(&options.overrides, setting)?)?;
+        costs.push(worlds.check(&loaded).with_context(|| describe(setting))?);
+        forced &= loaded.allow_large_run();
+    }
+    let total = Cost::in_turn(mine.iter().map(|&k| costs[k]));
+    if let Some(problem) = total.problem().filter(|_| !forced) {
+        bail!(
+            "this sweep of {} points {problem}. Sweep fewer values or seeds at once (or \
+             shard it with --shard), or give --force for a deliberate big sweep",
+            mine.len()
+        );
     }
     let stem = path
         .file_stem()
@@ -243,9 +255,6 @@ pub fn run(options: &SweepOptions) -> Result<Swept> {
         .iter()
         .enumerate()
         .map(|(k, setting)| point_name(k, setting))
-        .collect();
-    let mine: Vec<usize> = (0..plan.len())
-        .filter(|&k| options.shard.is_none_or(|s| s.owns(k)))
         .collect();
     let result = (|| {
         if let Some(shard) = options.shard {
@@ -285,7 +294,16 @@ fn check_keys(options: &SweepOptions) -> Result<()> {
             bail!("--set {}: `{key}` is on the --grid too", o.raw);
         }
     }
+    check_distinct("--seeds", &options.seeds)?;
     for (i, axis) in options.grid.iter().enumerate() {
+        if let Some((_, v)) = axis
+            .values
+            .iter()
+            .enumerate()
+            .find(|&(j, v)| axis.values[..j].contains(v))
+        {
+            bail!("--grid {}: the value {v} is given twice", axis.key);
+        }
         if axis.key == "seed" {
             bail!("--grid {}: sweep seeds with --seeds", axis.key);
         }
@@ -300,6 +318,18 @@ fn check_keys(options: &SweepOptions) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Refuses a list of seeds that names one twice: its runs would only repeat.
+pub(crate) fn check_distinct(flag: &str, seeds: &[u64]) -> Result<()> {
+    match seeds
+        .iter()
+        .enumerate()
+        .find(|&(i, s)| seeds[..i].contains(s))
+    {
+        Some((_, s)) => bail!("{flag}: seed {s} is named twice"),
+        None => Ok(()),
+    }
 }
 
 /// Every point in order: weights, then the grid's keys (the last fastest), then seeds.

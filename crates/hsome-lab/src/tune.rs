@@ -11,13 +11,14 @@
 
 use crate::experiment::{self, RunOptions, progress::Progress};
 use crate::metrics::tapping::Outcome;
+use crate::plan::cost::Cost;
 use crate::plan::{self, AnyPlan, Override, Plan, TappingPlan};
 use crate::report::plots::{Dot, Figure, Line, Panel};
 use crate::report::save_figures;
 use crate::run_folder::RunFolder;
 use crate::runner::tapping::{self as runner, Taught};
 use crate::runner::timing::Timing;
-use crate::sweep::{Shard, check_complete, read_shards};
+use crate::sweep::{Shard, check_complete, check_distinct, read_shards};
 use anyhow::{Context, Result, bail};
 use hsome_core::{RecallConfig, SelectionWeights};
 use sim_mujoco::tapping::TappingWorld;
@@ -157,7 +158,22 @@ pub fn run(options: &TuneOptions) -> Result<Tuned> {
     if let Some(out) = &options.out {
         RunFolder::check(out)?;
     }
-    let (path, plans, world) = prepare(options)?;
+    let (path, plans, world, costs) = prepare(options)?;
+    match options.shard {
+        Some(shard) => {
+            let share = (0..grid(FIRST_STEP).len())
+                .filter(|k| k % shard.count == shard.index - 1)
+                .count();
+            check_cost(options, &plans, &costs, share, false)?;
+        }
+        None => check_cost(
+            options,
+            &plans,
+            &costs,
+            most_points(options.rounds, options.keep),
+            true,
+        )?,
+    }
     let pool = pool(options.threads)?;
     let stem = path
         .file_stem()
@@ -233,7 +249,10 @@ pub fn merge(
         progress,
         shard: None,
     };
-    let (path, plans, world) = prepare(&options)?;
+    let (path, plans, world, costs) = prepare(&options)?;
+    let refinements =
+        most_points(options.rounds, options.keep).saturating_sub(grid(FIRST_STEP).len());
+    check_cost(&options, &plans, &costs, refinements, true)?;
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     if text != first.scenario_text {
@@ -264,11 +283,17 @@ pub fn merge(
     })
 }
 
+/// A tune's scenario, its plans (the choosing seeds', then the judging seeds'), their world
+/// and each plan's cost estimate.
+type Prepared = (PathBuf, Vec<Plan<TappingPlan>>, TappingWorld, Vec<Cost>);
+
 /// Checks the request and loads every plan and the world, before any folder exists.
-fn prepare(options: &TuneOptions) -> Result<(PathBuf, Vec<Plan<TappingPlan>>, TappingWorld)> {
+fn prepare(options: &TuneOptions) -> Result<Prepared> {
     if options.seeds.is_empty() {
         bail!("name the seeds that choose, e.g. --seeds 7,11,99");
     }
+    check_distinct("--seeds", &options.seeds)?;
+    check_distinct("--judge-seeds", &options.judge_seeds)?;
     if options.rounds > MAX_ROUNDS {
         bail!(
             "--rounds {}: at most {MAX_ROUNDS} refinements of the 0.1 grid (down to a step of \
@@ -303,10 +328,48 @@ fn prepare(options: &TuneOptions) -> Result<(PathBuf, Vec<Plan<TappingPlan>>, Ta
         .map(|&seed| tapping_plan(&path, &options.overrides, seed))
         .collect::<Result<Vec<_>>>()?;
     let (world, _) = runner::load(&plans[0])?;
-    for p in &plans {
-        plan::tapping::check_world(p, &world)?;
+    let costs = plans
+        .iter()
+        .map(|p| plan::tapping::check_world(p, &world))
+        .collect::<Result<Vec<_>>>()?;
+    Ok((path, plans, world, costs))
+}
+
+/// Most points a search evaluates: the first grid, then at most 25 around each point a
+/// refinement keeps (the finer grid's points within the coarser step of it: 5 values of λ
+/// by 5 of ψ), never more than the finest grid holds.
+fn most_points(rounds: usize, keep: usize) -> usize {
+    let mut step = FIRST_STEP;
+    let mut points = grid(step).len();
+    for _ in 0..rounds {
+        step /= 2;
+        points = points.saturating_add(keep.saturating_mul(25));
     }
-    Ok((path, plans, world))
+    points.min(grid(step).len())
+}
+
+/// Refuses a tune whose runs together would exceed the machine (each alone was checked
+/// with its plan): the choosing seeds taught once and reproduced at up to `points` weights,
+/// then, if `judged`, every judging seed run once.
+fn check_cost(
+    options: &TuneOptions,
+    plans: &[Plan<TappingPlan>],
+    costs: &[Cost],
+    points: usize,
+    judged: bool,
+) -> Result<()> {
+    let (choosing, judging) = costs.split_at(options.seeds.len());
+    let judging = if judged { judging } else { &[] };
+    let forced = plans.iter().all(|p| p.allow_large_run);
+    match Cost::tune(choosing, points, judging).problem() {
+        Some(problem) if !forced => bail!(
+            "this tune of {} seeds at up to {points} weight points {problem}. Choose and judge \
+             on fewer seeds, search fewer points (--rounds, --keep) or shard it (--shard), or \
+             give --force for a deliberate big tune",
+            choosing.len() + judging.len()
+        ),
+        _ => Ok(()),
+    }
 }
 
 fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {

@@ -131,8 +131,31 @@ fn a_grid_sweeps_any_key_hierarchy_keys_included() {
 fn a_sweep_refuses_bad_weights_and_keys_it_sets_itself() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("sweep");
-    let cases: [(&[&str], &str); 7] = [
+    let forty: Vec<String> = (1..=40).map(|s| s.to_string()).collect();
+    let forty = forty.join(",");
+    let cases: [(&[&str], &str); 11] = [
         (&["--weights", "0.5,0.5,0.5"], "sum"),
+        (&["--seeds", "3,4,3"], "seed 3 is named twice"),
+        (&["--grid", "trials=1,2,1"], "the value 1 is given twice"),
+        // Each point alone is within the limits (10,000 trials: about an hour of physics),
+        // forty of them are not.
+        (
+            &["--set", "trials=10000", "--seeds", &forty],
+            "this sweep of 40 points would simulate for about",
+        ),
+        // Every point is checked against its world before the first runs, not only the
+        // first: the second's map of a million nodes would train for days.
+        (
+            &[
+                "--grid",
+                "hierarchy.bottom.cols=12,10000",
+                "--set",
+                "hierarchy.bottom.rows=100",
+                "--set",
+                "hierarchy.bottom.steps=1000000",
+            ],
+            "hierarchy.bottom.cols=10000, seed 2026: ",
+        ),
         (&["--weights", "0.5,0.5"], "three numbers"),
         (
             &["--weights", "0.1,0.9,0", "--set", "seed=3"],
@@ -158,6 +181,9 @@ fn a_sweep_refuses_bad_weights_and_keys_it_sets_itself() {
         let stderr = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success(), "{args:?} succeeded");
         assert!(stderr.contains(expected), "{args:?}: {stderr}");
+        if expected.starts_with("this sweep") {
+            assert!(stderr.contains("--force"), "{stderr}");
+        }
         assert!(!stderr.contains("panicked"), "{stderr}");
         assert!(!out.exists(), "{args:?} left {}", out.display());
     }

@@ -119,6 +119,8 @@ fn a_tune_chooses_the_best_worst_seed_and_its_scenario_runs_as_it_is() {
 fn a_tune_refuses_bad_requests_before_writing_anything() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("tune");
+    let eighty: Vec<String> = (1..=80).map(|s| s.to_string()).collect();
+    let eighty = eighty.join(",");
     for (args, expected) in [
         (
             vec!["--seeds", "7", "--judge-seeds", "7"],
@@ -134,6 +136,17 @@ fn a_tune_refuses_bad_requests_before_writing_anything() {
         ),
         (vec!["--seeds", "7", "--rounds", "9"], "at most 3"),
         (vec!["--seeds", "7", "--keep", "0"], "at least one point"),
+        (vec!["--seeds", "7,11,7"], "seed 7 is named twice"),
+        (
+            vec!["--seeds", "7", "--judge-seeds", "5,5"],
+            "--judge-seeds: seed 5 is named twice",
+        ),
+        // Every seed alone is a short run; eighty choosing seeds reproduced at up to 216
+        // points are days of physics.
+        (
+            vec!["--seeds", &eighty],
+            "this tune of 80 seeds at up to 216 weight points would simulate for about",
+        ),
     ] {
         let mut all = vec!["tune", "single-tap", "--out", out.to_str().unwrap()];
         all.extend(args.iter().copied());

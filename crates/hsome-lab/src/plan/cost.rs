@@ -1,6 +1,5 @@
 //! What a run will cost before it starts: the memory its recordings, traces and trained
-//! hierarchies hold, the physics steps it simulates and the work of training its bottom
-//! maps. Every key has its own range, but ranges multiply (10,000 trials of the longest
+//! hierarchies hold, the time its physics takes and the work of training its bottom maps. Every key has its own range, but ranges multiply (10,000 trials of the longest
 //! demonstration, 1000 starts of an hour's swim, a 1024x1024 map trained for 10^8 steps); a
 //! run whose estimate exceeds the machine is refused with the estimate, unless the scenario
 //! says `allow_large_run = true` (`hsome experiment --force`).
@@ -15,15 +14,85 @@ use super::tapping::Training;
 use super::{Plan, SwimPlan, TappingPlan};
 use crate::trace::{SwimRow, TraceRow};
 
-/// The estimate.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The estimate, in the parts a tuner repeats or keeps: teaching (the demonstrations and
+/// the training, done once per seed) and reproducing (done again for every point a tuner
+/// tries).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct Cost {
-    /// Bytes of recordings and traces held at once.
-    pub bytes: f64,
-    /// Physics steps simulated.
-    pub physics_steps: f64,
+    /// Bytes teaching leaves held until the run ends: the demonstrations' recordings and the
+    /// trained hierarchies.
+    pub taught_bytes: f64,
+    /// Bytes the reproductions hold at once: their traces.
+    pub traced_bytes: f64,
+    /// Seconds one core simulates the demonstrations for, about (their physics steps at
+    /// the world's typical speed).
+    pub teach_seconds: f64,
+    /// Seconds one core simulates the reproductions for, about.
+    pub reproduce_seconds: f64,
     /// Weight-steps of the bottom maps' training ([`Maps::work`]).
     pub training_work: f64,
+}
+
+impl Cost {
+    fn bytes(&self) -> f64 {
+        self.taught_bytes + self.traced_bytes
+    }
+
+    fn physics_seconds(&self) -> f64 {
+        self.teach_seconds + self.reproduce_seconds
+    }
+
+    /// Runs made one after another, each freeing its memory before the next starts (a
+    /// sweep's points): the most memory any one holds, and the sum of the rest.
+    pub(crate) fn in_turn(costs: impl IntoIterator<Item = Cost>) -> Cost {
+        costs.into_iter().fold(Cost::default(), |all, c| Cost {
+            taught_bytes: 0.0,
+            traced_bytes: all.bytes().max(c.bytes()),
+            teach_seconds: all.teach_seconds + c.teach_seconds,
+            reproduce_seconds: all.reproduce_seconds + c.reproduce_seconds,
+            training_work: all.training_work + c.training_work,
+        })
+    }
+
+    /// A weight tune: every choosing seed taught once and kept, its reproductions repeated
+    /// at each of `points` weights (one seed's at a time), then each judging seed run once,
+    /// in turn, while the choosing seeds' teaching is still held.
+    pub(crate) fn tune(choosing: &[Cost], points: usize, judging: &[Cost]) -> Cost {
+        let sum = |costs: &[Cost], part: fn(&Cost) -> f64| costs.iter().map(part).sum::<f64>();
+        let most =
+            |costs: &[Cost], part: fn(&Cost) -> f64| costs.iter().map(part).fold(0.0, f64::max);
+        Cost {
+            taught_bytes: sum(choosing, |c| c.taught_bytes),
+            traced_bytes: most(choosing, |c| c.traced_bytes).max(most(judging, Cost::bytes)),
+            teach_seconds: sum(choosing, |c| c.teach_seconds) + sum(judging, |c| c.teach_seconds),
+            reproduce_seconds: points as f64 * sum(choosing, |c| c.reproduce_seconds)
+                + sum(judging, |c| c.reproduce_seconds),
+            training_work: sum(choosing, |c| c.training_work) + sum(judging, |c| c.training_work),
+        }
+    }
+
+    /// What is wrong with a run of this cost, if it exceeds the machine: "would hold …",
+    /// "would simulate …" or "needs …", naming the estimate and the limit.
+    pub(crate) fn problem(&self) -> Option<String> {
+        let (memory, source) = memory_limit();
+        let gib = |b: f64| b / f64::from(1u32 << 30);
+        if self.bytes() > memory {
+            Some(format!(
+                "would hold about {:.1} GiB of recordings, traces and hierarchies in memory, \
+                 more than the {:.1} GiB allowed ({source})",
+                gib(self.bytes()),
+                gib(memory)
+            ))
+        } else if self.physics_seconds() > MAX_PHYSICS_SECONDS {
+            Some(format!(
+                "would simulate for about {:.0} hours on one core, more than the {:.0} allowed",
+                self.physics_seconds() / 3600.0,
+                MAX_PHYSICS_SECONDS / 3600.0
+            ))
+        } else {
+            training_problem(self.training_work)
+        }
+    }
 }
 
 /// The bottom maps a run trains: how many, of which configuration, on samples of how many
@@ -62,9 +131,14 @@ impl Maps<'_> {
 /// 3.7e9.
 pub(crate) const MAX_TRAINING_WORK: f64 = 1e14;
 
-/// Most physics steps a run may take unasked: about a day on one core of this project's
-/// machine at the salamander's 10,000 steps a second.
-const MAX_PHYSICS_STEPS: f64 = 1e9;
+/// Most simulated physics a run may take unasked: a day on one core.
+const MAX_PHYSICS_SECONDS: f64 = 86_400.0;
+/// Physics steps one core simulates a second, about: the slow end of what `hsome bench sim`
+/// measures on this project's machines (the tapping pair 48,000 to 80,000, the salamander's
+/// aquarium 7,900 to 10,000). Only the estimate uses them: a refused run is one that would
+/// take more than a day even at these speeds.
+const TAPPING_STEPS_PER_SECOND: f64 = 40_000.0;
+const SALAMANDER_STEPS_PER_SECOND: f64 = 8_000.0;
 /// Heap a row's vectors add beyond its own size (level winners, an observation).
 const ROW_HEAP: f64 = 64.0;
 
@@ -76,8 +150,8 @@ pub(crate) fn tapping(plan: &Plan<TappingPlan>, world: &TappingWorld) -> Result<
     let period = world.control_period();
     let segments = t.taps as f64 * (t.approach + t.dwell + t.retract + t.pause);
     let demo_seconds = (t.settle + segments + t.to_rest + t.hold_rest) * (1.0 + t.timing_jitter);
-    let demo_steps = demo_seconds / period;
-    let reproduction_steps =
+    let demo_periods = demo_seconds / period;
+    let reproduction_periods =
         e.reproduction.settle / period + (e.reproduction.max_decisions * t.sample_every) as f64;
     let trials = e.trials as f64;
     let maps = Maps {
@@ -88,14 +162,14 @@ pub(crate) fn tapping(plan: &Plan<TappingPlan>, world: &TappingWorld) -> Result<
         },
         dim: tapping::OBSERVATION.len() + tapping::ACTION_CHANNELS.len() + 1,
     };
-    let bytes = trials
-        * (demo_steps * (size_of::<TapRecord>() as f64)
-            + e.reproduction.max_decisions as f64 * (size_of::<TraceRow>() as f64 + ROW_HEAP))
-        + maps.bytes();
-    let physics_steps = trials * (demo_steps + reproduction_steps) * world.substeps() as f64;
+    let per_period = world.substeps() as f64 / TAPPING_STEPS_PER_SECOND;
     Ok(Cost {
-        bytes,
-        physics_steps,
+        taught_bytes: trials * demo_periods * (size_of::<TapRecord>() as f64) + maps.bytes(),
+        traced_bytes: trials
+            * e.reproduction.max_decisions as f64
+            * (size_of::<TraceRow>() as f64 + ROW_HEAP),
+        teach_seconds: trials * demo_periods * per_period,
+        reproduce_seconds: trials * reproduction_periods * per_period,
         training_work: maps.work(),
     })
 }
@@ -105,58 +179,38 @@ pub(crate) fn swim(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Result<Cos
     let e = &plan.experiment;
     let period = world.control_period();
     let swims = e.teacher.max_swims.unwrap_or(e.teacher.swims);
-    let demo_steps = swims as f64 * e.teacher.duration / period;
+    let demo_periods = swims as f64 * e.teacher.duration / period;
     let trials = (e.starts.len() + e.random_starts) as f64;
-    let swim_steps = trials * 4.0 * e.duration / period;
+    let swim_periods = trials * 4.0 * e.duration / period;
     let maps = Maps {
         config: &plan.hierarchy,
         count: 1,
         dim: world.observation_channels().len() + salamander::ACTION_CHANNELS.len() + 1,
     };
-    let bytes = demo_steps * (size_of::<SwimStep>() as f64 + ROW_HEAP)
-        + swim_steps * size_of::<SwimRow>() as f64
-        + maps.bytes();
-    let physics_steps = (demo_steps + swim_steps) * world.substeps() as f64;
+    let per_period = world.substeps() as f64 / SALAMANDER_STEPS_PER_SECOND;
     Ok(Cost {
-        bytes,
-        physics_steps,
+        taught_bytes: demo_periods * (size_of::<SwimStep>() as f64 + ROW_HEAP) + maps.bytes(),
+        traced_bytes: swim_periods * size_of::<SwimRow>() as f64,
+        teach_seconds: demo_periods * per_period,
+        reproduce_seconds: swim_periods * per_period,
         training_work: maps.work(),
     })
 }
 
-/// Refuses a run that would not fit, naming the estimate, the limit and the way out.
-pub(crate) fn check<E>(plan: &Plan<E>, cost: Cost) -> Result<()> {
-    if plan.allow_large_run {
-        return Ok(());
+/// Refuses a run that would not fit, naming the estimate, the limit and the way out;
+/// returns the estimate.
+pub(crate) fn check<E>(plan: &Plan<E>, cost: Cost) -> Result<Cost> {
+    match cost.problem().filter(|_| !plan.allow_large_run) {
+        None => Ok(cost),
+        Some(problem) => Err(plan.key_error(
+            "allow_large_run",
+            format!(
+                "this run {problem}. Check the trials, starts and durations and the bottom \
+                 map's rows, cols and steps, or set \
+                 `allow_large_run = true` (`--force`) for a deliberate big run"
+            ),
+        )),
     }
-    let (memory, source) = memory_limit();
-    let gib = |b: f64| b / f64::from(1u32 << 30);
-    let problem = if cost.bytes > memory {
-        format!(
-            "would hold about {:.1} GiB of recordings, traces and hierarchies in memory, more \
-             than the {:.1} GiB allowed ({source})",
-            gib(cost.bytes),
-            gib(memory)
-        )
-    } else if cost.physics_steps > MAX_PHYSICS_STEPS {
-        format!(
-            "would simulate about {:.1e} physics steps, more than the {MAX_PHYSICS_STEPS:.0e} \
-             allowed (about a day on one core)",
-            cost.physics_steps
-        )
-    } else if let Some(problem) = training_problem(cost.training_work) {
-        problem
-    } else {
-        return Ok(());
-    };
-    Err(plan.key_error(
-        "allow_large_run",
-        format!(
-            "this run {problem}. Check the trials, starts and durations and the bottom \
-             map's rows, cols and steps, or set \
-             `allow_large_run = true` (`hsome experiment --force`) for a deliberate big run"
-        ),
-    ))
 }
 
 /// What is wrong with training for `work` weight-steps, if it is too much.
@@ -183,5 +237,60 @@ fn memory_limit() -> (f64, &'static str) {
             8.0 * f64::from(1u32 << 30),
             "8 GiB where the available memory is unknown",
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(taught: f64, traced: f64, teach: f64, reproduce: f64, work: f64) -> Cost {
+        Cost {
+            taught_bytes: taught,
+            traced_bytes: traced,
+            teach_seconds: teach,
+            reproduce_seconds: reproduce,
+            training_work: work,
+        }
+    }
+
+    #[test]
+    fn runs_in_turn_hold_the_most_memory_of_one_and_take_the_time_of_all() {
+        let total = Cost::in_turn([run(5.0, 1.0, 10.0, 20.0, 3.0), run(2.0, 2.0, 1.0, 2.0, 4.0)]);
+        assert_eq!(total.bytes(), 6.0);
+        assert_eq!(total.physics_seconds(), 33.0);
+        assert_eq!(total.training_work, 7.0);
+        assert_eq!(Cost::in_turn([]), Cost::default());
+    }
+
+    #[test]
+    fn a_tune_keeps_every_choosing_seed_taught_and_repeats_only_reproductions() {
+        let choosing = [
+            run(5.0, 1.0, 10.0, 20.0, 3.0),
+            run(7.0, 3.0, 10.0, 30.0, 3.0),
+        ];
+        let judging = [run(4.0, 4.0, 10.0, 20.0, 3.0)];
+        let total = Cost::tune(&choosing, 100, &judging);
+        // Both choosing seeds' teaching, and the largest of one choosing seed's traces
+        // and one judging run.
+        assert_eq!(total.bytes(), 12.0 + 8.0);
+        assert_eq!(total.teach_seconds, 30.0);
+        assert_eq!(total.reproduce_seconds, 100.0 * 50.0 + 20.0);
+        assert_eq!(total.training_work, 9.0);
+        // A shard evaluates points without judging.
+        assert_eq!(Cost::tune(&choosing, 3, &[]).reproduce_seconds, 150.0);
+    }
+
+    #[test]
+    fn a_cost_beyond_a_day_or_the_memory_is_a_problem_and_names_its_estimate() {
+        assert_eq!(run(1e6, 1e6, 3600.0, 3600.0, 3.7e9).problem(), None);
+        let slow = run(1e6, 1e6, 50_000.0, 50_000.0, 0.0)
+            .problem()
+            .unwrap_or_default();
+        assert!(slow.contains("about 28 hours"), "{slow}");
+        let big = run(1e6, 1e6, 0.0, 0.0, 2e14).problem().unwrap_or_default();
+        assert!(big.contains("2.0e14 weight-steps"), "{big}");
+        let huge = run(1e18, 0.0, 0.0, 0.0, 0.0).problem().unwrap_or_default();
+        assert!(huge.contains("GiB"), "{huge}");
     }
 }

@@ -133,6 +133,14 @@ impl AnyPlan {
         }
     }
 
+    /// Whether the run may exceed the cost check's limits (`allow_large_run`).
+    pub(crate) fn allow_large_run(&self) -> bool {
+        match self {
+            AnyPlan::Tapping(t) => t.allow_large_run,
+            AnyPlan::Swim(s) => s.allow_large_run,
+        }
+    }
+
     /// Which trials the report shows as videos.
     pub(crate) fn videos(&self) -> Videos {
         match self {

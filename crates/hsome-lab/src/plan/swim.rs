@@ -1,5 +1,6 @@
 //! The swimming scenario: its file's keys and the plan they make.
 
+use super::cost::Cost;
 use super::file::{ConfigFile, Override};
 use super::{Checks, Common, ExperimentKind, Plan, ReportFile, Videos, Weights, assemble};
 use anyhow::Result;
@@ -287,9 +288,10 @@ pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
 
 /// The checks that need the world, made once it is loaded and before anything is swum: the
 /// teacher's chunk against the CPG's period at the world's control period, and every start
-/// inside the pool by the world's own placement rule.
-pub(crate) fn check_world(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Result<()> {
-    super::cost::check(plan, super::cost::swim(plan, world)?)?;
+/// inside the pool by the world's own placement rule. Returns the run's cost
+/// estimate.
+pub(crate) fn check_world(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Result<Cost> {
+    let cost = super::cost::check(plan, super::cost::swim(plan, world)?)?;
     if let Err(e) = plan.experiment.teacher.check(world) {
         let key = match &e {
             SimError::InvalidParameter { name, .. } => match *name {
@@ -312,5 +314,5 @@ pub(crate) fn check_world(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Res
             return Err(plan.key_error("reproduction.starts", format!("start {i}: {e}")));
         }
     }
-    Ok(())
+    Ok(cost)
 }

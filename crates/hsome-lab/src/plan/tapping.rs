@@ -1,5 +1,6 @@
 //! The tapping scenario: its file's keys and the plan they make.
 
+use super::cost::Cost;
 use super::file::{ConfigFile, Override};
 use super::{
     Checks, Common, ExperimentKind, Plan, ReportFile, Videos, Weights, WorldFile, assemble,
@@ -356,9 +357,10 @@ pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Tapp
 }
 
 /// The checks that need the world, made once it is loaded and before anything runs: every
-/// push names a body of the model (else it would fail each trial as if the arm diverged).
-pub(crate) fn check_world(plan: &Plan<TappingPlan>, world: &TappingWorld) -> Result<()> {
-    super::cost::check(plan, super::cost::tapping(plan, world)?)?;
+/// push names a body of the model (else it would fail each trial as if the arm diverged). Returns the run's cost
+/// estimate.
+pub(crate) fn check_world(plan: &Plan<TappingPlan>, world: &TappingWorld) -> Result<Cost> {
+    let cost = super::cost::check(plan, super::cost::tapping(plan, world)?)?;
     for (i, p) in plan.experiment.reproduction.push.iter().enumerate() {
         if let Err(e) = world.check_body(&p.body) {
             return Err(plan.key_error(
@@ -367,5 +369,5 @@ pub(crate) fn check_world(plan: &Plan<TappingPlan>, world: &TappingWorld) -> Res
             ));
         }
     }
-    Ok(())
+    Ok(cost)
 }
