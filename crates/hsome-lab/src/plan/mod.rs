@@ -10,7 +10,7 @@ pub(crate) mod swim;
 pub(crate) mod tapping;
 
 pub use file::Override;
-use file::{ConfigError, ConfigFile};
+use file::{ConfigError, ConfigFile, Origin};
 #[cfg(test)]
 pub(crate) use hierarchy::hierarchy_config_from_text;
 pub(crate) use hierarchy::load_hierarchy_config;
@@ -229,7 +229,57 @@ pub(crate) fn load(path: &Path, overrides: &[Override]) -> Result<AnyPlan> {
         .iter()
         .filter_map(|o| o.within(HIERARCHY_KEY))
         .collect();
-    from_file(ConfigFile::read(path, &own)?, &nested)
+    from_file(ConfigFile::read(path, &own)?, &nested).map_err(hint_misplaced)
+}
+
+/// The top-level keys of the tapping and swim scenario files, and of a hierarchy
+/// configuration (`a_misplaced_key_is_named_on_its_side` keeps them in step with the files'
+/// own lists).
+const SCENARIO_KEYS: [&str; 14] = [
+    "experiment",
+    "name",
+    "description",
+    "seed",
+    "allow_large_run",
+    "trials",
+    "hierarchy",
+    "training",
+    "world",
+    "demonstrator",
+    "reward",
+    "reproduction",
+    "criteria",
+    "report",
+];
+const HIERARCHY_KEYS: [&str; 5] = ["stm_capacity", "height", "bottom", "layers", "discount"];
+
+/// An override refused as an unknown field that is a key of the other file, the scenario's
+/// or its hierarchy configuration's, says how to reach it (`--set bottom.rows=8` is
+/// `--set hierarchy.bottom.rows=8`; the same for a sweep's `--grid`).
+fn hint_misplaced(mut err: anyhow::Error) -> anyhow::Error {
+    if let Some(e) = err.downcast_mut::<ConfigError>()
+        && let Origin::Override(raw) = &e.origin
+        && let Some(field) = e
+            .message
+            .strip_prefix("unknown field `")
+            .and_then(|m| m.split('`').next())
+    {
+        let prefix = format!("{HIERARCHY_KEY}.");
+        let hint = match raw.strip_prefix(&prefix) {
+            Some(rest) if SCENARIO_KEYS.contains(&field) => Some(format!(
+                "`{field}` is a key of the scenario, not of its hierarchy configuration, set \
+                 as {rest}"
+            )),
+            None if HIERARCHY_KEYS.contains(&field) => Some(format!(
+                "`{field}` is a key of the hierarchy configuration, set as {prefix}{raw}"
+            )),
+            _ => None,
+        };
+        if let Some(hint) = hint {
+            e.message = format!("{}. {hint}", e.message);
+        }
+    }
+    err
 }
 
 /// The scenario key naming the hierarchy configuration; `--set hierarchy.<key>=…` reaches
@@ -482,5 +532,61 @@ impl ScaledFrom {
                 s.min_success, s.trials
             )
         })
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    fn error(scenario: &str, set: &str) -> String {
+        let path = project_scenarios().join(scenario);
+        let err = load(&path, &[Override::parse(set).unwrap()]).err().unwrap();
+        format!("{err:#}")
+    }
+
+    /// The keys a file's own "unknown field" error lists as expected.
+    fn expected(message: &str) -> Vec<String> {
+        let list = message.split("expected one of ").nth(1).unwrap();
+        let list = list.split(". ").next().unwrap();
+        list.split(", ")
+            .map(|k| k.trim_matches('`').to_owned())
+            .collect()
+    }
+
+    #[test]
+    fn a_misplaced_key_is_named_on_its_side() {
+        let tapping = error("double-tap.toml", "zzz=1");
+        let swim = error("swim.toml", "zzz=1");
+        let hierarchy = error("double-tap.toml", "hierarchy.zzz=1");
+        // The lists above are the files' own.
+        let mut scenario = expected(&tapping);
+        scenario.extend(expected(&swim));
+        scenario.sort();
+        scenario.dedup();
+        let mut ours = SCENARIO_KEYS.map(String::from).to_vec();
+        ours.sort();
+        assert_eq!(scenario, ours);
+        assert_eq!(expected(&hierarchy), HIERARCHY_KEYS.map(String::from));
+        // A typo gets no hint.
+        for e in [&tapping, &swim, &hierarchy] {
+            assert!(!e.contains("is a key of"), "{e}");
+        }
+        let e = error("double-tap.toml", "bottom.rows=8");
+        assert!(
+            e.ends_with(
+                "`bottom` is a key of the hierarchy configuration, set as hierarchy.bottom.rows=8"
+            ),
+            "{e}"
+        );
+        let e = error("swim.toml", "hierarchy.reproduction.duration=5");
+        assert!(
+            e.ends_with(
+                "`reproduction` is a key of the scenario, not of its hierarchy configuration, \
+                 set as reproduction.duration=5"
+            ),
+            "{e}"
+        );
     }
 }
