@@ -335,15 +335,15 @@ fn prepare(options: &TuneOptions) -> Result<Prepared> {
     Ok((path, plans, world, costs))
 }
 
-/// Most points a search evaluates: the first grid, then at most 25 around each point a
-/// refinement keeps (the finer grid's points within the coarser step of it: 5 values of λ
-/// by 5 of ψ), never more than the finest grid holds.
+/// Most points a search evaluates: the first grid, then at most 19 around each point a
+/// refinement keeps (the finer grid's points within the coarser step of it in each of λ, ψ
+/// and φ: a hexagon two steps across each way), never more than the finest grid holds.
 fn most_points(rounds: usize, keep: usize) -> usize {
     let mut step = FIRST_STEP;
     let mut points = grid(step).len();
     for _ in 0..rounds {
         step /= 2;
-        points = points.saturating_add(keep.saturating_mul(25));
+        points = points.saturating_add(keep.saturating_mul(19));
     }
     points.min(grid(step).len())
 }
@@ -900,6 +900,23 @@ mod tests {
         assert_eq!(g.len(), 66);
         assert!(g.iter().all(|p| p.iter().sum::<u32>() == DENOM));
         assert!(g.contains(&[DENOM, 0, 0]) && g.contains(&[0, 0, DENOM]));
+    }
+
+    #[test]
+    fn the_cost_check_counts_every_point_a_search_can_evaluate() {
+        // A refinement adds at most 19 points around each kept point, wherever it is.
+        let mut step = FIRST_STEP;
+        for _ in 0..MAX_ROUNDS {
+            let reach = step;
+            let coarse = grid(step);
+            step /= 2;
+            let most = coarse.iter().map(|&c| around(c, step, reach).len()).max();
+            assert_eq!(most, Some(19));
+        }
+        assert_eq!(most_points(0, 3), 66);
+        assert_eq!(most_points(2, 3), 66 + 57 + 57);
+        // Never more than the finest grid: 41 x 42 / 2 at a step of 1/40.
+        assert_eq!(most_points(2, 1000), 861);
     }
 
     #[test]

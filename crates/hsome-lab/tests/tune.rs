@@ -141,11 +141,11 @@ fn a_tune_refuses_bad_requests_before_writing_anything() {
             vec!["--seeds", "7", "--judge-seeds", "5,5"],
             "--judge-seeds: seed 5 is named twice",
         ),
-        // Every seed alone is a short run; eighty choosing seeds reproduced at up to 216
+        // Every seed alone is a short run; eighty choosing seeds reproduced at up to 180
         // points are days of physics.
         (
             vec!["--seeds", &eighty],
-            "this tune of 80 seeds at up to 216 weight points would simulate for about",
+            "this tune of 80 seeds at up to 180 weight points would simulate for about",
         ),
     ] {
         let mut all = vec!["tune", "single-tap", "--out", out.to_str().unwrap()];
