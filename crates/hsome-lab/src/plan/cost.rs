@@ -134,9 +134,8 @@ pub(crate) const MAX_TRAINING_WORK: f64 = 1e14;
 /// Most simulated physics a run may take unasked: a day on one core.
 const MAX_PHYSICS_SECONDS: f64 = 86_400.0;
 /// Physics steps one core simulates a second, about: the slow end of what `hsome bench sim`
-/// measures on this project's machines (the tapping pair 48,000 to 80,000, the salamander's
-/// aquarium 7,900 to 10,000). Only the estimate uses them: a refused run is one that would
-/// take more than a day even at these speeds.
+/// measured on this project's machine (24 December 2026: the tapping pair 39,500 to 48,300,
+/// the salamander's aquarium 7,100 to 8,200). Only the estimate uses them.
 const TAPPING_STEPS_PER_SECOND: f64 = 40_000.0;
 const SALAMANDER_STEPS_PER_SECOND: f64 = 8_000.0;
 /// Heap a row's vectors add beyond its own size (level winners, an observation).
