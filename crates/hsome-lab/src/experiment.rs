@@ -81,21 +81,23 @@ impl Worlds {
     pub(crate) fn check(&mut self, plan: &AnyPlan) -> Result<Cost> {
         match plan {
             AnyPlan::Tapping(t) => {
-                let world = match self.tapping.entry(t.model.clone()) {
-                    Entry::Occupied(o) => o.into_mut(),
-                    Entry::Vacant(v) => v.insert(tapping::load(t)?.0),
-                };
-                plan::tapping::check_world(t, world)
+                plan::tapping::check_world(t, loaded(&mut self.tapping, t, tapping::load)?)
             }
-            AnyPlan::Swim(s) => {
-                let world = match self.swim.entry(s.model.clone()) {
-                    Entry::Occupied(o) => o.into_mut(),
-                    Entry::Vacant(v) => v.insert(swim::load(s)?.0),
-                };
-                plan::swim::check_world(s, world)
-            }
+            AnyPlan::Swim(s) => plan::swim::check_world(s, loaded(&mut self.swim, s, swim::load)?),
         }
     }
+}
+
+/// The plan's world from `worlds`, loaded with `load` the first time its model is asked for.
+fn loaded<'a, E, W>(
+    worlds: &'a mut HashMap<PathBuf, W>,
+    plan: &Plan<E>,
+    load: fn(&Plan<E>) -> Result<(W, f64)>,
+) -> Result<&'a W> {
+    Ok(match worlds.entry(plan.model.clone()) {
+        Entry::Occupied(o) => o.into_mut(),
+        Entry::Vacant(v) => v.insert(load(plan)?.0),
+    })
 }
 
 /// Runs a scenario and writes its run folder.

@@ -160,7 +160,8 @@ impl Shard {
         Shard::parse(&format!("{}/{count}", index + 1)).map(Some)
     }
 
-    fn owns(&self, k: usize) -> bool {
+    /// Whether the `k`-th item (counted from 0) is this shard's.
+    pub(crate) fn owns(&self, k: usize) -> bool {
         k % self.count == self.index - 1
     }
 }
@@ -296,12 +297,7 @@ fn check_keys(options: &SweepOptions) -> Result<()> {
     }
     check_distinct("--seeds", &options.seeds)?;
     for (i, axis) in options.grid.iter().enumerate() {
-        if let Some((_, v)) = axis
-            .values
-            .iter()
-            .enumerate()
-            .find(|&(j, v)| axis.values[..j].contains(v))
-        {
+        if let Some(v) = first_repeat(&axis.values) {
             bail!("--grid {}: the value {v} is given twice", axis.key);
         }
         if axis.key == "seed" {
@@ -322,14 +318,19 @@ fn check_keys(options: &SweepOptions) -> Result<()> {
 
 /// Refuses a list of seeds that names one twice: its runs would only repeat.
 pub(crate) fn check_distinct(flag: &str, seeds: &[u64]) -> Result<()> {
-    match seeds
-        .iter()
-        .enumerate()
-        .find(|&(i, s)| seeds[..i].contains(s))
-    {
-        Some((_, s)) => bail!("{flag}: seed {s} is named twice"),
+    match first_repeat(seeds) {
+        Some(s) => bail!("{flag}: seed {s} is named twice"),
         None => Ok(()),
     }
+}
+
+/// The first item that an earlier one equals.
+fn first_repeat<T: PartialEq>(items: &[T]) -> Option<&T> {
+    items
+        .iter()
+        .enumerate()
+        .find(|&(i, item)| items[..i].contains(item))
+        .map(|(_, item)| item)
 }
 
 /// Every point in order: weights, then the grid's keys (the last fastest), then seeds.

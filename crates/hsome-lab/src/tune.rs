@@ -162,7 +162,7 @@ pub fn run(options: &TuneOptions) -> Result<Tuned> {
     match options.shard {
         Some(shard) => {
             let share = (0..grid(FIRST_STEP).len())
-                .filter(|k| k % shard.count == shard.index - 1)
+                .filter(|&k| shard.owns(k))
                 .count();
             check_cost(options, &plans, &costs, share, false)?;
         }
@@ -402,7 +402,7 @@ fn search_shard(
     let mine: Vec<Grid> = grid(FIRST_STEP)
         .into_iter()
         .enumerate()
-        .filter(|(k, _)| k % shard.count == shard.index - 1)
+        .filter(|&(k, _)| shard.owns(k))
         .map(|(_, p)| p)
         .collect();
     let bar = options.progress.bar("tune", mine.len());

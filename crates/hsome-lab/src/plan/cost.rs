@@ -1,8 +1,10 @@
 //! What a run will cost before it starts: the memory its recordings, traces and trained
-//! hierarchies hold, the time its physics takes and the work of training its bottom maps. Every key has its own range, but ranges multiply (10,000 trials of the longest
+//! hierarchies hold, the time its physics takes and the work of training its bottom maps.
+//! Every key has its own range, but ranges multiply (10,000 trials of the longest
 //! demonstration, 1000 starts of an hour's swim, a 1024x1024 map trained for 10^8 steps); a
 //! run whose estimate exceeds the machine is refused with the estimate, unless the scenario
-//! says `allow_large_run = true` (`hsome experiment --force`).
+//! says `allow_large_run = true` (`--force`). A sweep's points and a tune's seeds and points
+//! are estimated together too ([`Cost::in_turn`], [`Cost::tune`]).
 
 use anyhow::Result;
 use hsome_core::HierarchyConfig;
