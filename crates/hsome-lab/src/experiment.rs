@@ -5,18 +5,13 @@
 
 pub use crate::runner::progress;
 
-use crate::plan::cost::Cost;
-use crate::plan::{self, AnyPlan, Override, Plan};
+use crate::kind::Scenario;
+use crate::kinds;
+use crate::plan::{self, Override};
 use crate::provenance::Provenance;
-use crate::report;
 use crate::run_folder::RunFolder;
-use crate::runner::{swim, tapping};
 use anyhow::{Context, Result};
 use progress::Progress;
-use sim_mujoco::salamander::SalamanderWorld;
-use sim_mujoco::tapping::TappingWorld;
-use std::collections::HashMap;
-use std::collections::hash_map::Entry;
 use std::path::{Path, PathBuf};
 
 /// What `hsome experiment` was asked to do.
@@ -45,61 +40,6 @@ pub struct Finished {
     pub criteria_met: bool,
 }
 
-/// A plan with its world loaded and checked against it.
-enum Prepared<'a> {
-    Tapping(&'a Plan<plan::TappingPlan>, Box<TappingWorld>, f64),
-    Swim(&'a Plan<plan::SwimPlan>, Box<SalamanderWorld>, f64),
-}
-
-/// Loads the plan's world and makes the checks that need it.
-fn prepare(plan: &AnyPlan) -> Result<Prepared<'_>> {
-    Ok(match plan {
-        AnyPlan::Tapping(t) => {
-            let (w, secs) = tapping::load(t)?;
-            plan::tapping::check_world(t, &w)?;
-            Prepared::Tapping(t, Box::new(w), secs)
-        }
-        AnyPlan::Swim(s) => {
-            let (w, secs) = swim::load(s)?;
-            plan::swim::check_world(s, &w)?;
-            Prepared::Swim(s, Box::new(w), secs)
-        }
-    })
-}
-
-/// Worlds loaded to check plans against, one per model file: a sweep checks every point
-/// and loads each model it names once.
-#[derive(Default)]
-pub(crate) struct Worlds {
-    tapping: HashMap<PathBuf, TappingWorld>,
-    swim: HashMap<PathBuf, SalamanderWorld>,
-}
-
-impl Worlds {
-    /// Everything `run` checks before it creates a folder, for a plan already loaded: the
-    /// world's model and what needs the world. Returns the run's cost estimate.
-    pub(crate) fn check(&mut self, plan: &AnyPlan) -> Result<Cost> {
-        match plan {
-            AnyPlan::Tapping(t) => {
-                plan::tapping::check_world(t, loaded(&mut self.tapping, t, tapping::load)?)
-            }
-            AnyPlan::Swim(s) => plan::swim::check_world(s, loaded(&mut self.swim, s, swim::load)?),
-        }
-    }
-}
-
-/// The plan's world from `worlds`, loaded with `load` the first time its model is asked for.
-fn loaded<'a, E, W>(
-    worlds: &'a mut HashMap<PathBuf, W>,
-    plan: &Plan<E>,
-    load: fn(&Plan<E>) -> Result<(W, f64)>,
-) -> Result<&'a W> {
-    Ok(match worlds.entry(plan.model.clone()) {
-        Entry::Occupied(o) => o.into_mut(),
-        Entry::Vacant(v) => v.insert(load(plan)?.0),
-    })
-}
-
 /// Runs a scenario and writes its run folder.
 pub fn run(options: &RunOptions) -> Result<Finished> {
     if let Some(out) = &options.out {
@@ -107,44 +47,112 @@ pub fn run(options: &RunOptions) -> Result<Finished> {
     }
     let path = plan::locate(&options.scenario)?;
     // Everything that can be wrong with the input is found before a folder exists.
-    let plan = plan::load(&path, &options.overrides)?;
+    let plan = kinds::load(&path, &options.overrides)?;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(n) = options.threads {
         pool = pool.num_threads(n);
     }
     let pool = pool.build().context("starting the worker threads")?;
     // The model is read and checked before any folder exists too.
-    let prepared = prepare(&plan)?;
-    let name = match &prepared {
-        Prepared::Tapping(t, ..) => &t.name,
-        Prepared::Swim(s, ..) => &s.name,
-    };
+    let prepared = plan.prepare()?;
     let folder = match &options.out {
         Some(out) => RunFolder::create(out)?,
-        None => RunFolder::create_timestamped(&options.runs, name)?,
+        None => RunFolder::create_timestamped(&options.runs, plan.name())?,
     };
     let threads = pool.current_num_threads();
-    let result = write_provenance(&folder, threads).and_then(|()| {
-        pool.install(|| match &prepared {
-            Prepared::Tapping(t, world, secs) => {
-                let run = tapping::run(t, world, *secs, &options.progress)?;
-                report::tapping::write(&folder, t, &run, threads)
-            }
-            Prepared::Swim(s, world, secs) => {
-                let run = swim::run(s, world, *secs, &options.progress)?;
-                report::swim::write(&folder, s, &run, threads)
-            }
-        })
-    });
+    let result = write_provenance(&folder, threads)
+        .and_then(|()| pool.install(|| prepared.run(&folder, &options.progress, threads)));
     // Videos of the trials `[report] videos` names; where none can be made, report.md says
     // why and the run is complete without them.
-    let result = result.and_then(|written| report::add_videos(&folder, &plan).map(|()| written));
+    let result = result.and_then(|written| add_videos(&folder, &*plan).map(|()| written));
     let (folder, written) = folder.conclude(result)?;
     Ok(Finished {
         folder,
         table: written.table,
         criteria_met: written.criteria_met,
     })
+}
+
+/// Appends the videos `[report] videos` asks for to `report.md` (a section saying why there
+/// are none where they cannot be made; nothing else of the run depends on them).
+fn add_videos(folder: &RunFolder, plan: &dyn Scenario) -> Result<()> {
+    let section = videos_section(plan, &folder.path(""));
+    if section.is_empty() {
+        return Ok(());
+    }
+    let path = folder.path("report.md");
+    let mut report =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    report.push('\n');
+    report.push_str(&section);
+    folder.write("report.md", report)?;
+    Ok(())
+}
+
+#[cfg(not(feature = "video"))]
+fn videos_section(plan: &dyn Scenario, _: &Path) -> String {
+    match plan.videos() {
+        plan::Videos::None => String::new(),
+        _ => {
+            "## Videos\n\nNo video: this hsome was built without its `video` feature.\n".to_owned()
+        }
+    }
+}
+
+/// The `report.md` section of the videos `plan`'s `[report] videos` asks for, rendered into
+/// `<folder>/videos/` (the run just written there); empty for none. Where rendering is not
+/// available, the section says why, the same paragraph goes to the standard error, and
+/// nothing else changes.
+#[cfg(feature = "video")]
+fn videos_section(plan: &dyn Scenario, folder: &Path) -> String {
+    use crate::video::{REPORT_FPS, VideoOptions, no_video, summary};
+    let summary = match summary(folder) {
+        Ok(s) => s,
+        Err(e) => return no_video(&e),
+    };
+    let count = summary
+        .get("per_trial")
+        .and_then(serde_json::Value::as_array)
+        .map_or(0, Vec::len);
+    let trials: Vec<usize> = match plan.videos() {
+        plan::Videos::None => return String::new(),
+        plan::Videos::First => (0..count.min(1)).collect(),
+        plan::Videos::All => (0..count).collect(),
+    };
+    let options = VideoOptions {
+        fps: REPORT_FPS,
+        ..VideoOptions::default()
+    };
+    let out = folder.join("videos");
+    let rendered = std::fs::create_dir_all(&out)
+        .with_context(|| format!("creating {}", out.display()))
+        .and_then(|()| plan.render(folder, &summary, &trials, &options, &out));
+    let rendered = match rendered {
+        Ok(r) => r,
+        Err(e) => return no_video(&e),
+    };
+    let panes = plan.panes();
+    let mut md = format!(
+        "## Videos\n\n{panes} Each trial was simulated again from this folder and checked \
+         against summary.json; `hsome video <run-folder> --trial N` renders any other.\n\n"
+    );
+    for r in rendered {
+        let name = |p: &Path| {
+            p.file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+        };
+        md.push_str(&format!(
+            "### Trial {t}\n\n![trial {t}](videos/{gif})\n\n([MP4](videos/{mp4}), {s:.1} s, \
+             {fps} frames/s; rendered in {took:.1} s)\n\n",
+            t = r.trial,
+            gif = name(&r.video.gif),
+            mp4 = name(&r.video.mp4),
+            s = r.video.seconds(),
+            fps = r.video.fps,
+            took = r.seconds,
+        ));
+    }
+    md
 }
 
 fn write_provenance(folder: &RunFolder, threads: usize) -> Result<()> {

@@ -200,10 +200,10 @@ proptest! {
         // The paths in the shipped scenarios resolve against scenarios/.
         let scenario = repo("scenarios/double-tap-push.toml");
         let mutant = mutate(&read("scenarios/double-tap-push.toml"), &edits);
-        let _ = within_limit(&mutant, |m| crate::plan::load_text(&scenario, m).map(|_| ()))?;
+        let _ = within_limit(&mutant, |m| crate::kinds::load_text(&scenario, m).map(|_| ()))?;
         let swim = repo("scenarios/swim.toml");
         let mutant = mutate(&read("scenarios/swim.toml"), &edits);
-        let _ = within_limit(&mutant, |m| crate::plan::load_text(&swim, m).map(|_| ()))?;
+        let _ = within_limit(&mutant, |m| crate::kinds::load_text(&swim, m).map(|_| ()))?;
     }
 
     #[test]

@@ -5,7 +5,7 @@ use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
 use hsome_lab::experiment::{self, RunOptions, progress::Progress};
 use hsome_lab::plan::Override;
-use hsome_lab::{bench, compare, own_data, report, sweep, tune};
+use hsome_lab::{bench, compare, own_data, replay, sweep, tune};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -406,7 +406,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             Ok(())
         }
         Command::Plot { folder, out } => {
-            for file in report::plot(&folder, out.as_deref())? {
+            for file in replay::plot(&folder, out.as_deref())? {
                 println!("wrote {}", file.display());
             }
             Ok(())
@@ -558,7 +558,7 @@ fn video(args: &VideoArgs) -> Result<()> {
         fps: video::check_fps(args.fps)?,
         size: video::parse_size(&args.size)?,
     };
-    for r in video::render_run(&args.run, &options)? {
+    for r in replay::render_run(&args.run, &options)? {
         println!(
             "trial {}: {} and {} ({} frames, {:.1} s; GIF {:.1} MB, MP4 {:.1} MB; took {:.1} s)",
             r.trial,
@@ -593,7 +593,7 @@ fn view(args: &ViewArgs) -> Result<()> {
         shadows: args.shadows,
         quit_after: args.quit_after,
     };
-    let shown = view::view(&args.target, &options)?;
+    let shown = replay::view(&args.target, &options)?;
     println!(
         "{}: {} frames in {:.1} s ({:.1} frames/s), up to {:.2} s of {:.2} s",
         shown.title,
@@ -677,10 +677,10 @@ fn check_threads(threads: Option<usize>) -> Result<()> {
 }
 
 /// `--shard K/N`, or else the Slurm job array task's share, or else none.
-fn shard(arg: Option<&str>) -> Result<Option<sweep::Shard>> {
+fn shard(arg: Option<&str>) -> Result<Option<hsome_lab::shard::Shard>> {
     match arg {
-        Some(text) => sweep::Shard::parse(text).map(Some),
-        None => sweep::Shard::from_slurm(|name| std::env::var(name).ok()),
+        Some(text) => hsome_lab::shard::Shard::parse(text).map(Some),
+        None => hsome_lab::shard::Shard::from_slurm(|name| std::env::var(name).ok()),
     }
 }
 

@@ -10,15 +10,18 @@
 //! every point only reproduces.
 
 use crate::experiment::{self, RunOptions, progress::Progress};
-use crate::metrics::tapping::Outcome;
+use crate::kinds::tapping::metrics::Outcome;
+use crate::kinds::tapping::plan::TappingPlan;
+use crate::kinds::tapping::runner::{self, Taught};
+use crate::kinds::{self, tapping};
 use crate::plan::cost::Cost;
-use crate::plan::{self, AnyPlan, Override, Plan, TappingPlan};
-use crate::report::plots::{Dot, Figure, Line, Panel};
+use crate::plan::{self, Override, Plan};
+use crate::plots::{Dot, Figure, Line, Panel};
 use crate::report::save_figures;
 use crate::run_folder::RunFolder;
-use crate::runner::tapping::{self as runner, Taught};
 use crate::runner::timing::Timing;
-use crate::sweep::{Shard, check_complete, check_distinct, read_shards};
+use crate::shard::{Shard, check_complete, read_shards};
+use crate::sweep::check_distinct;
 use anyhow::{Context, Result, bail};
 use hsome_core::{RecallConfig, SelectionWeights};
 use sim_mujoco::tapping::TappingWorld;
@@ -330,7 +333,7 @@ fn prepare(options: &TuneOptions) -> Result<Prepared> {
     let (world, _) = runner::load(&plans[0])?;
     let costs = plans
         .iter()
-        .map(|p| plan::tapping::check_world(p, &world))
+        .map(|p| tapping::plan::check_world(p, &world))
         .collect::<Result<Vec<_>>>()?;
     Ok((path, plans, world, costs))
 }
@@ -447,12 +450,14 @@ fn search_shard(
 fn tapping_plan(path: &Path, common: &[Override], seed: u64) -> Result<Plan<TappingPlan>> {
     let mut overrides = common.to_vec();
     overrides.push(Override::parse(&format!("seed={seed}")).map_err(anyhow::Error::msg)?);
-    match plan::load(path, &overrides)? {
-        AnyPlan::Tapping(p) => Ok(*p),
-        AnyPlan::Swim(_) => bail!(
-            "{}: `hsome tune` searches tapping scenarios; for the swim, compare weights with \
-             `hsome sweep`",
-            path.display()
+    let loaded = kinds::load(path, &overrides)?;
+    match tapping::plan_of(&*loaded) {
+        Some(p) => Ok(p.clone()),
+        None => bail!(
+            "{}: `hsome tune` searches tapping scenarios, and this is a {} scenario; compare \
+             its weights with `hsome sweep`",
+            path.display(),
+            loaded.kind()
         ),
     }
 }
@@ -646,8 +651,8 @@ fn tuned_scenario(
     ] {
         overrides.push(Override::parse(&text).map_err(anyhow::Error::msg)?);
     }
-    let tuned = plan::load(path, &overrides)?;
-    let AnyPlan::Tapping(tuned) = tuned else {
+    let loaded = kinds::load(path, &overrides)?;
+    let Some(tuned) = tapping::plan_of(&*loaded) else {
         bail!("{}: not a tapping scenario", path.display());
     };
     let seeds = |s: &[u64]| s.iter().map(u64::to_string).collect::<Vec<_>>().join(",");

@@ -58,7 +58,7 @@ fn a_run_reports_a_video_of_its_first_trial_and_any_trial_renders_again() {
         fps: 4,
         size: (160, 120),
     };
-    let done = video::render_run(&finished.folder, &small).unwrap();
+    let done = hsome_lab::replay::render_run(&finished.folder, &small).unwrap();
     assert_eq!(done.len(), 1);
     let (frames, seconds) = video::mp4_frames(&done[0].video.mp4).unwrap();
     assert_eq!(frames as usize, done[0].video.frames);
@@ -69,7 +69,7 @@ fn a_run_reports_a_video_of_its_first_trial_and_any_trial_renders_again() {
         trials: Trials::One(2),
         ..small.clone()
     };
-    let err = video::render_run(&finished.folder, &none).unwrap_err();
+    let err = hsome_lab::replay::render_run(&finished.folder, &none).unwrap_err();
     assert!(format!("{err:#}").contains("--trial 2"), "{err:#}");
     let path = finished.folder.join("summary.json");
     let text = std::fs::read_to_string(&path).unwrap();
@@ -77,7 +77,7 @@ fn a_run_reports_a_video_of_its_first_trial_and_any_trial_renders_again() {
     let taps = summary["per_trial"][1]["taps"].as_u64().unwrap();
     summary["per_trial"][1]["taps"] = serde_json::json!(taps + 1);
     std::fs::write(&path, serde_json::to_string(&summary).unwrap()).unwrap();
-    let err = video::render_run(&finished.folder, &small).unwrap_err();
+    let err = hsome_lab::replay::render_run(&finished.folder, &small).unwrap_err();
     assert!(
         format!("{err:#}").contains("does not give the outcome"),
         "{err:#}"

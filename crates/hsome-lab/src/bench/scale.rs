@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 use std::time::Instant;
 
-use crate::report::plots::{Figure, Line, Panel};
+use crate::plots::{Figure, Line, Panel};
 
 /// Bottom map sides (square maps) of the map-size axis.
 pub const MAP_SIDES: [usize; 6] = [12, 16, 24, 32, 48, 64];

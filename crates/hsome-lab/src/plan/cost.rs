@@ -8,13 +8,8 @@
 
 use anyhow::Result;
 use hsome_core::HierarchyConfig;
-use sim_mujoco::demonstrator::{SwimStep, TapRecord};
-use sim_mujoco::salamander::{self, SalamanderWorld};
-use sim_mujoco::tapping::{self, TappingWorld};
 
-use super::tapping::Training;
-use super::{Plan, SwimPlan, TappingPlan};
-use crate::trace::{SwimRow, TraceRow};
+use super::Plan;
 
 /// The estimate, in the parts a tuner repeats or keeps: teaching (the demonstrations and
 /// the training, done once per seed) and reproducing (done again for every point a tuner
@@ -135,68 +130,8 @@ pub(crate) const MAX_TRAINING_WORK: f64 = 1e14;
 
 /// Most simulated physics a run may take unasked: a day on one core.
 const MAX_PHYSICS_SECONDS: f64 = 86_400.0;
-/// Physics steps one core simulates a second, about: the slow end of what `hsome bench sim`
-/// measured on this project's machine (24 December 2026: the tapping pair 39,500 to 48,300,
-/// the salamander's aquarium 7,100 to 8,200). Only the estimate uses them.
-const TAPPING_STEPS_PER_SECOND: f64 = 40_000.0;
-const SALAMANDER_STEPS_PER_SECOND: f64 = 8_000.0;
 /// Heap a row's vectors add beyond its own size (level winners, an observation).
-const ROW_HEAP: f64 = 64.0;
-
-/// The tapping experiment: every trial's demonstration (each control period recorded) and
-/// its reproduction (each decision traced, `sample_every` control periods apart).
-pub(crate) fn tapping(plan: &Plan<TappingPlan>, world: &TappingWorld) -> Result<Cost> {
-    let e = &plan.experiment;
-    let t = &e.teacher;
-    let period = world.control_period();
-    let segments = t.taps as f64 * (t.approach + t.dwell + t.retract + t.pause);
-    let demo_seconds = (t.settle + segments + t.to_rest + t.hold_rest) * (1.0 + t.timing_jitter);
-    let demo_periods = demo_seconds / period;
-    let reproduction_periods =
-        e.reproduction.settle / period + (e.reproduction.max_decisions * t.sample_every) as f64;
-    let trials = e.trials as f64;
-    let maps = Maps {
-        config: &plan.hierarchy,
-        count: match e.training {
-            Training::PerTrial => e.trials,
-            Training::Pooled => 1,
-        },
-        dim: tapping::OBSERVATION.len() + tapping::ACTION_CHANNELS.len() + 1,
-    };
-    let per_period = world.substeps() as f64 / TAPPING_STEPS_PER_SECOND;
-    Ok(Cost {
-        taught_bytes: trials * demo_periods * (size_of::<TapRecord>() as f64) + maps.bytes(),
-        traced_bytes: trials
-            * e.reproduction.max_decisions as f64
-            * (size_of::<TraceRow>() as f64 + ROW_HEAP),
-        teach_seconds: trials * demo_periods * per_period,
-        reproduce_seconds: trials * reproduction_periods * per_period,
-        training_work: maps.work(),
-    })
-}
-
-/// The swim: the teacher's logs and, per trial, four swims traced every control period.
-pub(crate) fn swim(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Result<Cost> {
-    let e = &plan.experiment;
-    let period = world.control_period();
-    let swims = e.teacher.max_swims.unwrap_or(e.teacher.swims);
-    let demo_periods = swims as f64 * e.teacher.duration / period;
-    let trials = (e.starts.len() + e.random_starts) as f64;
-    let swim_periods = trials * 4.0 * e.duration / period;
-    let maps = Maps {
-        config: &plan.hierarchy,
-        count: 1,
-        dim: world.observation_channels().len() + salamander::ACTION_CHANNELS.len() + 1,
-    };
-    let per_period = world.substeps() as f64 / SALAMANDER_STEPS_PER_SECOND;
-    Ok(Cost {
-        taught_bytes: demo_periods * (size_of::<SwimStep>() as f64 + ROW_HEAP) + maps.bytes(),
-        traced_bytes: swim_periods * size_of::<SwimRow>() as f64,
-        teach_seconds: demo_periods * per_period,
-        reproduce_seconds: swim_periods * per_period,
-        training_work: maps.work(),
-    })
-}
+pub(crate) const ROW_HEAP: f64 = 64.0;
 
 /// Refuses a run that would not fit, naming the estimate, the limit and the way out;
 /// returns the estimate.

@@ -6,32 +6,19 @@
 pub(crate) mod cost;
 mod file;
 mod hierarchy;
-pub(crate) mod swim;
-pub(crate) mod tapping;
 
+pub(crate) use file::ConfigFile;
 pub use file::Override;
-use file::{ConfigError, ConfigFile, Origin};
+use file::{ConfigError, Origin};
 #[cfg(test)]
 pub(crate) use hierarchy::hierarchy_config_from_text;
 pub(crate) use hierarchy::load_hierarchy_config;
-pub(crate) use swim::{RANDOM_START_CLEARANCE, SwimPlan};
-pub(crate) use tapping::TappingPlan;
 
 use anyhow::{Context, Result, bail};
 use file::relative_to;
 use hsome_core::{HierarchyConfig, SelectionWeights, readable};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-
-/// Which experiment a scenario file describes (its top-level `experiment` key).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub(crate) enum ExperimentKind {
-    /// The tactile-gesture experiments (double tap, single tap, with or without a push).
-    Tapping,
-    /// The salamander's swimming.
-    Swim,
-}
 
 /// Selection weights as a scenario writes them (paper Eq. 4), and as `summary.json` reports
 /// them.
@@ -117,39 +104,6 @@ impl<E> Plan<E> {
     }
 }
 
-/// A plan of either experiment.
-#[derive(Debug, Clone)]
-pub(crate) enum AnyPlan {
-    Tapping(Box<Plan<TappingPlan>>),
-    Swim(Box<Plan<SwimPlan>>),
-}
-
-impl AnyPlan {
-    /// The run's seed, overrides applied.
-    pub(crate) fn seed(&self) -> u64 {
-        match self {
-            AnyPlan::Tapping(t) => t.seed,
-            AnyPlan::Swim(s) => s.seed,
-        }
-    }
-
-    /// Whether the run may exceed the cost check's limits (`allow_large_run`).
-    pub(crate) fn allow_large_run(&self) -> bool {
-        match self {
-            AnyPlan::Tapping(t) => t.allow_large_run,
-            AnyPlan::Swim(s) => s.allow_large_run,
-        }
-    }
-
-    /// Which trials the report shows as videos.
-    pub(crate) fn videos(&self) -> Videos {
-        match self {
-            AnyPlan::Tapping(t) => t.videos,
-            AnyPlan::Swim(s) => s.videos,
-        }
-    }
-}
-
 /// Which trials a run's report shows as videos (`[report] videos`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -209,7 +163,7 @@ pub(crate) fn locate(name_or_path: &str) -> Result<PathBuf> {
 
 /// The project's own `scenarios/` folder (where the binary was built), two folders above
 /// this crate's, named without `..` so that messages and run folders show a plain path.
-fn project_scenarios() -> PathBuf {
+pub(crate) fn project_scenarios() -> PathBuf {
     let crate_dir = Path::new(env!("CARGO_MANIFEST_DIR"));
     crate_dir
         .ancestors()
@@ -218,24 +172,60 @@ fn project_scenarios() -> PathBuf {
         .join("scenarios")
 }
 
-/// Reads, overrides and checks a scenario file. Overrides of `hierarchy.<key>` apply to the
-/// hierarchy configuration the scenario names; the rest to the scenario.
-pub(crate) fn load(path: &Path, overrides: &[Override]) -> Result<AnyPlan> {
-    let (nested, own): (Vec<_>, Vec<_>) = overrides
-        .iter()
-        .cloned()
-        .partition(|o| o.within(HIERARCHY_KEY).is_some());
-    let nested: Vec<Override> = nested
-        .iter()
-        .filter_map(|o| o.within(HIERARCHY_KEY))
-        .collect();
-    from_file(ConfigFile::read(path, &own)?, &nested).map_err(hint_misplaced)
+/// A scenario file as read, with the `--set` overrides of the scenario applied and those
+/// of the hierarchy configuration it names (`hierarchy.<key>`) kept apart, prefix removed,
+/// before the kind its `experiment` key names checks the rest.
+pub(crate) struct ScenarioFile {
+    file: ConfigFile,
+    hierarchy: Vec<Override>,
+}
+
+impl ScenarioFile {
+    /// Reads `path` and applies `overrides`.
+    pub(crate) fn read(path: &Path, overrides: &[Override]) -> Result<ScenarioFile> {
+        let (nested, own): (Vec<_>, Vec<_>) = overrides
+            .iter()
+            .cloned()
+            .partition(|o| o.within(HIERARCHY_KEY).is_some());
+        let hierarchy = nested
+            .iter()
+            .filter_map(|o| o.within(HIERARCHY_KEY))
+            .collect();
+        Ok(ScenarioFile {
+            file: ConfigFile::read(path, &own)?,
+            hierarchy,
+        })
+    }
+
+    /// A scenario's text as if read from `path`.
+    #[cfg(test)]
+    pub(crate) fn from_text(path: &Path, text: &str) -> Result<ScenarioFile> {
+        Ok(ScenarioFile {
+            file: ConfigFile::from_text(path, text, &[])?,
+            hierarchy: Vec::new(),
+        })
+    }
+
+    /// The value of its `experiment` key, if it is a string.
+    pub(crate) fn experiment(&self) -> Option<&str> {
+        self.file.top_level_str("experiment")
+    }
+
+    /// An error about `key`, located like every load-time error.
+    pub(crate) fn key_error(&self, key: &str, message: impl Into<String>) -> anyhow::Error {
+        self.file.key_error(key, message).into()
+    }
+
+    /// The file, and the overrides of its hierarchy configuration.
+    pub(crate) fn into_parts(self) -> (ConfigFile, Vec<Override>) {
+        (self.file, self.hierarchy)
+    }
 }
 
 /// The top-level keys of the tapping and swim scenario files, and of a hierarchy
 /// configuration (`a_misplaced_key_is_named_on_its_side` keeps them in step with the files'
 /// own lists).
-const SCENARIO_KEYS: [&str; 14] = [
+pub(crate) const SCENARIO_KEYS: [&str; 14] = [
     "experiment",
     "name",
     "description",
@@ -251,12 +241,13 @@ const SCENARIO_KEYS: [&str; 14] = [
     "criteria",
     "report",
 ];
-const HIERARCHY_KEYS: [&str; 5] = ["stm_capacity", "height", "bottom", "layers", "discount"];
+pub(crate) const HIERARCHY_KEYS: [&str; 5] =
+    ["stm_capacity", "height", "bottom", "layers", "discount"];
 
 /// An override refused as an unknown field that is a key of the other file, the scenario's
 /// or its hierarchy configuration's, says how to reach it (`--set bottom.rows=8` is
 /// `--set hierarchy.bottom.rows=8`; the same for a sweep's `--grid`).
-fn hint_misplaced(mut err: anyhow::Error) -> anyhow::Error {
+pub(crate) fn hint_misplaced(mut err: anyhow::Error) -> anyhow::Error {
     if let Some(e) = err.downcast_mut::<ConfigError>()
         && let Origin::Override(raw) = &e.origin
         && let Some(field) = e
@@ -285,33 +276,6 @@ fn hint_misplaced(mut err: anyhow::Error) -> anyhow::Error {
 /// The scenario key naming the hierarchy configuration; `--set hierarchy.<key>=…` reaches
 /// into that file.
 const HIERARCHY_KEY: &str = "hierarchy";
-
-/// Checks a scenario's text as if read from `path` (paths in it resolve against `path`'s
-/// folder).
-#[cfg(test)]
-pub(crate) fn load_text(path: &Path, text: &str) -> Result<AnyPlan> {
-    from_file(ConfigFile::from_text(path, text, &[])?, &[])
-}
-
-/// `hierarchy` holds the overrides of the hierarchy configuration, prefix removed.
-fn from_file(file: ConfigFile, hierarchy: &[Override]) -> Result<AnyPlan> {
-    match file.top_level_str("experiment") {
-        Some("tapping") => Ok(AnyPlan::Tapping(Box::new(tapping::plan(file, hierarchy)?))),
-        Some("swim") => Ok(AnyPlan::Swim(Box::new(swim::plan(file, hierarchy)?))),
-        Some(other) => Err(file
-            .key_error(
-                "experiment",
-                format!("`{other}` is not an experiment; expected \"tapping\" or \"swim\""),
-            )
-            .into()),
-        None => Err(file
-            .key_error(
-                "experiment",
-                "missing: expected experiment = \"tapping\" or \"swim\"",
-            )
-            .into()),
-    }
-}
 
 /// The plan's common part around the experiment's own, with the hierarchy configuration
 /// read (with `hierarchy_sets` applied to it) and the model's path resolved.
@@ -532,61 +496,5 @@ impl ScaledFrom {
                 s.min_success, s.trials
             )
         })
-    }
-}
-
-#[cfg(test)]
-#[allow(clippy::unwrap_used)]
-mod tests {
-    use super::*;
-
-    fn error(scenario: &str, set: &str) -> String {
-        let path = project_scenarios().join(scenario);
-        let err = load(&path, &[Override::parse(set).unwrap()]).err().unwrap();
-        format!("{err:#}")
-    }
-
-    /// The keys a file's own "unknown field" error lists as expected.
-    fn expected(message: &str) -> Vec<String> {
-        let list = message.split("expected one of ").nth(1).unwrap();
-        let list = list.split(". ").next().unwrap();
-        list.split(", ")
-            .map(|k| k.trim_matches('`').to_owned())
-            .collect()
-    }
-
-    #[test]
-    fn a_misplaced_key_is_named_on_its_side() {
-        let tapping = error("double-tap.toml", "zzz=1");
-        let swim = error("swim.toml", "zzz=1");
-        let hierarchy = error("double-tap.toml", "hierarchy.zzz=1");
-        // The lists above are the files' own.
-        let mut scenario = expected(&tapping);
-        scenario.extend(expected(&swim));
-        scenario.sort();
-        scenario.dedup();
-        let mut ours = SCENARIO_KEYS.map(String::from).to_vec();
-        ours.sort();
-        assert_eq!(scenario, ours);
-        assert_eq!(expected(&hierarchy), HIERARCHY_KEYS.map(String::from));
-        // A typo gets no hint.
-        for e in [&tapping, &swim, &hierarchy] {
-            assert!(!e.contains("is a key of"), "{e}");
-        }
-        let e = error("double-tap.toml", "bottom.rows=8");
-        assert!(
-            e.ends_with(
-                "`bottom` is a key of the hierarchy configuration, set as hierarchy.bottom.rows=8"
-            ),
-            "{e}"
-        );
-        let e = error("swim.toml", "hierarchy.reproduction.duration=5");
-        assert!(
-            e.ends_with(
-                "`reproduction` is a key of the scenario, not of its hierarchy configuration, \
-                 set as reproduction.duration=5"
-            ),
-            "{e}"
-        );
     }
 }

@@ -1,10 +1,7 @@
 //! What a run folder holds besides its numbers: the inputs as run, the figures, and
 //! `report.md`. One file per experiment writes its summary, traces and report.
 
-pub(crate) mod plots;
 pub(crate) mod stored;
-pub(crate) mod swim;
-pub(crate) mod tapping;
 
 use anyhow::{Context, Result, bail};
 use hsome_core::{MapDiagnostics, TrainingSet, readable};
@@ -14,8 +11,8 @@ use std::path::{Path, PathBuf};
 
 use crate::demo_csv;
 use crate::plan::Plan;
+use crate::plots::{self, Cell, Figure, Marker, Panel, Shape, colour};
 use crate::run_folder::RunFolder;
-use plots::{Cell, Figure, Marker, Panel, Shape, colour};
 
 /// The run folder's copy of the hierarchy configuration as run.
 const HIERARCHY_FILE: &str = "hierarchy.toml";
@@ -50,19 +47,14 @@ pub(crate) struct Drawn {
     pub caption: String,
 }
 
-/// Draws the figures of the run folder `folder` from its files (`summary.json` says which
-/// experiment it holds) into the folder `out`, as SVG and PNG, and returns their section of
-/// `report.md`. A run and `hsome plot` both draw through here, so a redraw is the run's.
-pub(crate) fn draw_figures(folder: &Path, out: &Path) -> Result<(String, Vec<PathBuf>)> {
-    let summary = stored::json(folder, "summary.json")?;
-    let mut figures = match summary["experiment"].as_str() {
-        Some("tapping") => tapping::figures(folder)?,
-        Some("swim") => swim::figures(folder)?,
-        other => bail!(
-            "{}: `experiment` is {other:?}, expected \"tapping\" or \"swim\"",
-            folder.join("summary.json").display()
-        ),
-    };
+/// Saves a run folder's figures into `out`, as SVG and PNG: `figures`, its kind's, and the
+/// bottom SOM's, all drawn from the folder's files; returns their section of `report.md` and
+/// the files. A run and `hsome plot` both save through here, so a redraw is the run's.
+pub(crate) fn save_report_figures(
+    folder: &Path,
+    out: &Path,
+    mut figures: Vec<Drawn>,
+) -> Result<(String, Vec<PathBuf>)> {
     figures.push(som_figure(folder)?);
     save_drawn(out, &figures)
 }
@@ -295,46 +287,6 @@ fn som_figure(folder: &Path) -> Result<Drawn> {
             stored::number(&som["median"], "topographic_error", "som.json")?,
         ),
     })
-}
-
-/// `hsome plot`: redraws the run folder `folder`'s figures from its files into `out`
-/// (default: the folder itself); returns the figures' files.
-///
-/// # Errors
-/// If `folder` is not a run folder, or a file the figures need is missing or malformed.
-pub fn plot(folder: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>> {
-    if !folder.join("summary.json").is_file() {
-        bail!(
-            "{}: not a run folder (expected the summary.json that `hsome experiment` writes)",
-            folder.display()
-        );
-    }
-    let out = out.unwrap_or(folder);
-    Ok(draw_figures(folder, out)?.1)
-}
-
-/// Appends the videos `[report] videos` asks for to `report.md` (a section saying why there
-/// are none where they cannot be made; nothing else of the run depends on them).
-pub(crate) fn add_videos(folder: &RunFolder, plan: &crate::plan::AnyPlan) -> Result<()> {
-    #[cfg(feature = "video")]
-    let section = crate::video::report_section(plan, &folder.path(""));
-    #[cfg(not(feature = "video"))]
-    let section = match plan.videos() {
-        crate::plan::Videos::None => return Ok(()),
-        _ => {
-            "## Videos\n\nNo video: this hsome was built without its `video` feature.\n".to_owned()
-        }
-    };
-    if section.is_empty() {
-        return Ok(());
-    }
-    let path = folder.path("report.md");
-    let mut report =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    report.push('\n');
-    report.push_str(&section);
-    folder.write("report.md", report)?;
-    Ok(())
 }
 
 /// What a report writer hands back to the command that ran the experiment.

@@ -4,8 +4,6 @@
 
 pub mod progress;
 pub(crate) mod seeds;
-pub(crate) mod swim;
-pub(crate) mod tapping;
 pub(crate) mod timing;
 
 use crate::plan::Plan;
@@ -16,7 +14,7 @@ use std::path::Path;
 use std::time::Instant;
 
 /// Loads the plan's MJCF file with `load`, timing it; an error names the scenario's key.
-fn load_world<E, W>(
+pub(crate) fn load_world<E, W>(
     plan: &Plan<E>,
     load: impl Fn(&Path) -> Result<W, SimError>,
 ) -> Result<(W, f64)> {
@@ -26,7 +24,7 @@ fn load_world<E, W>(
 }
 
 /// A training set on a world's channels.
-fn training_set(
+pub(crate) fn training_set(
     observations: &[Channel],
     actions: &[&str],
     demos: Vec<Demonstration>,

@@ -10,11 +10,8 @@
 //! MP4 (H.264) for browsers and players.
 
 pub(crate) mod encode;
-mod overlay;
-pub(crate) mod swim;
-pub(crate) mod tapping;
+pub(crate) mod overlay;
 
-use crate::plan::{self, AnyPlan};
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -97,19 +94,6 @@ pub struct Rendered {
     pub seconds: f64,
 }
 
-/// The plan of a run folder: its `scenario.toml` as run, which names the folder's own
-/// copies of the hierarchy configuration and the model.
-pub(crate) fn run_plan(folder: &Path) -> Result<AnyPlan> {
-    let scenario = folder.join("scenario.toml");
-    if !scenario.is_file() {
-        bail!(
-            "{} is not a finished run folder: it has no scenario.toml",
-            folder.display()
-        );
-    }
-    plan::load(&scenario, &[])
-}
-
 /// The run's `summary.json`.
 pub(crate) fn summary(folder: &Path) -> Result<serde_json::Value> {
     let path = folder.join("summary.json");
@@ -143,7 +127,11 @@ fn differences(measured: &serde_json::Value, again: &serde_json::Value) -> Vec<S
 }
 
 /// Refuses a re-simulation whose outcome differs from what the run measured.
-fn check_same(what: &str, measured: &serde_json::Value, again: &serde_json::Value) -> Result<()> {
+pub(crate) fn check_same(
+    what: &str,
+    measured: &serde_json::Value,
+    again: &serde_json::Value,
+) -> Result<()> {
     let diff = differences(measured, again);
     if diff.is_empty() {
         return Ok(());
@@ -156,55 +144,8 @@ fn check_same(what: &str, measured: &serde_json::Value, again: &serde_json::Valu
     )
 }
 
-/// Renders the chosen trials of the run in `folder` into `<folder>/videos/`.
-pub fn render_run(folder: &Path, options: &VideoOptions) -> Result<Vec<Rendered>> {
-    let plan = run_plan(folder)?;
-    let summary = summary(folder)?;
-    let count = summary
-        .get("per_trial")
-        .and_then(serde_json::Value::as_array)
-        .map_or(0, Vec::len);
-    let trials: Vec<usize> = match options.trials {
-        Trials::All => (0..count).collect(),
-        Trials::One(n) if n < count => vec![n],
-        Trials::One(n) => bail!(
-            "--trial {n}: the run in {} has trials 0 to {}",
-            folder.display(),
-            count.saturating_sub(1)
-        ),
-    };
-    let out = folder.join("videos");
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    render_trials(&plan, folder, &summary, &trials, options, &out)
-}
-
-/// Renders `trials` of a run whose plan and summary are given; videos go to `out`.
-pub(crate) fn render_trials(
-    plan: &AnyPlan,
-    folder: &Path,
-    summary: &serde_json::Value,
-    trials: &[usize],
-    options: &VideoOptions,
-    out: &Path,
-) -> Result<Vec<Rendered>> {
-    match plan {
-        AnyPlan::Tapping(p) => {
-            let (world, _) = crate::runner::tapping::load(p)?;
-            timed(trials, |trial| {
-                tapping::render(p, &world, folder, summary, trial, options, out)
-            })
-        }
-        AnyPlan::Swim(p) => {
-            let (world, _) = crate::runner::swim::load(p)?;
-            timed(trials, |trial| {
-                swim::render(p, &world, folder, summary, trial, options, out)
-            })
-        }
-    }
-}
-
 /// Renders each of `trials` with `render`, in order, timing each.
-fn timed(
+pub(crate) fn timed(
     trials: &[usize],
     mut render: impl FnMut(usize) -> Result<Encoded>,
 ) -> Result<Vec<Rendered>> {
@@ -225,67 +166,8 @@ fn timed(
 /// The frame rate of the report's videos (half the default: half the rendering time).
 pub const REPORT_FPS: u32 = 15;
 
-/// The `report.md` section of the videos `plan`'s `[report] videos` asks for, rendered into
-/// `<folder>/videos/` (the run just written there); empty for none. Where rendering is not
-/// available, the section says why, the same paragraph goes to the standard error, and
-/// nothing else changes.
-pub(crate) fn report_section(plan: &AnyPlan, folder: &Path) -> String {
-    let summary = match summary(folder) {
-        Ok(s) => s,
-        Err(e) => return no_video(&e),
-    };
-    let count = summary
-        .get("per_trial")
-        .and_then(serde_json::Value::as_array)
-        .map_or(0, Vec::len);
-    let trials: Vec<usize> = match plan.videos() {
-        plan::Videos::None => return String::new(),
-        plan::Videos::First => (0..count.min(1)).collect(),
-        plan::Videos::All => (0..count).collect(),
-    };
-    let options = VideoOptions {
-        fps: REPORT_FPS,
-        ..VideoOptions::default()
-    };
-    let out = folder.join("videos");
-    let rendered = std::fs::create_dir_all(&out)
-        .with_context(|| format!("creating {}", out.display()))
-        .and_then(|()| render_trials(plan, folder, &summary, &trials, &options, &out));
-    let rendered = match rendered {
-        Ok(r) => r,
-        Err(e) => return no_video(&e),
-    };
-    let panes = match plan {
-        AnyPlan::Tapping(_) => {
-            "Left: the demonstration; right: HSOME's reproduction, on one clock."
-        }
-        AnyPlan::Swim(_) => "Left: HSOME; right: the CPG baseline from the same start.",
-    };
-    let mut md = format!(
-        "## Videos\n\n{panes} Each trial was simulated again from this folder and checked \
-         against summary.json; `hsome video <run-folder> --trial N` renders any other.\n\n"
-    );
-    for r in rendered {
-        let name = |p: &Path| {
-            p.file_name()
-                .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
-        };
-        md.push_str(&format!(
-            "### Trial {t}\n\n![trial {t}](videos/{gif})\n\n([MP4](videos/{mp4}), {s:.1} s, \
-             {fps} frames/s; rendered in {took:.1} s)\n\n",
-            t = r.trial,
-            gif = name(&r.video.gif),
-            mp4 = name(&r.video.mp4),
-            s = r.video.seconds(),
-            fps = r.video.fps,
-            took = r.seconds,
-        ));
-    }
-    md
-}
-
 /// The section, and the paragraph on the standard error, of a run without its video.
-fn no_video(err: &anyhow::Error) -> String {
+pub(crate) fn no_video(err: &anyhow::Error) -> String {
     let why = crate::error_text(err);
     eprintln!(
         "hsome: no video of this run: {why}. The run is complete without it. Rendering needs \
@@ -297,7 +179,7 @@ fn no_video(err: &anyhow::Error) -> String {
 }
 
 /// The file stem of trial `n`'s video.
-fn stem(out: &Path, trial: usize) -> PathBuf {
+pub(crate) fn stem(out: &Path, trial: usize) -> PathBuf {
     out.join(format!("trial-{trial:02}"))
 }
 
@@ -308,7 +190,7 @@ pub(crate) fn at(times: &[f64], t: f64) -> usize {
 }
 
 /// Copies an RGB pane of `pw` x `ph` into a frame `fw` wide at column `x0`.
-fn blit(frame: &mut [u8], fw: usize, pane: &[u8], pw: usize, x0: usize) {
+pub(crate) fn blit(frame: &mut [u8], fw: usize, pane: &[u8], pw: usize, x0: usize) {
     for (y, row) in pane.chunks_exact(pw * 3).enumerate() {
         let start = (y * fw + x0) * 3;
         frame[start..start + pw * 3].copy_from_slice(row);
@@ -329,61 +211,6 @@ mod tests {
         assert!(check_fps(0).is_err());
         assert!(check_fps(121).is_err());
         assert_eq!(check_fps(30).ok(), Some(30));
-    }
-
-    /// The frame at a tapping demonstration's first contact: not blank, and the red fingertip
-    /// is seen where the camera projects it (needs an EGL device; Mesa's software one does).
-    #[test]
-    fn the_fingertip_is_in_view_at_the_first_contact() -> Result<()> {
-        use sim_mujoco::World;
-        use sim_mujoco::demonstrator::TapTeacher;
-        use sim_mujoco::render::{Decorations, Renderer};
-        use sim_mujoco::tapping::{TappingPose, TappingWorld, default_model_path};
-        let world = TappingWorld::load(&default_model_path())?;
-        let demo = TapTeacher::default().demonstrate(&world, 3)?;
-        let first = demo
-            .contacts
-            .first()
-            .context("the demonstration has taps")?;
-        let record = &demo.recording[first.start];
-        let mut arm = world.trial(TappingPose::Start);
-        arm.command(&record.target)?;
-        arm.set_joints(&record.joints)?;
-        let (w, h) = (160u32, 120u32);
-        let mut renderer = Renderer::new(world.model(), w, h, Decorations { contacts: true })?;
-        let camera = tapping::camera(record.fingertip_position);
-        renderer.set_camera(camera);
-        let rgb = renderer.render(arm.data())?.to_vec();
-        assert_eq!(rgb.len(), (w * h * 3) as usize);
-        let colours: std::collections::HashSet<&[u8]> = rgb.chunks_exact(3).collect();
-        assert!(
-            colours.len() > 100,
-            "a blank frame: {} colours",
-            colours.len()
-        );
-        let (px, py) = camera
-            .project(renderer.fovy(), (w, h), arm.fingertip_position())
-            .context("the fingertip is in front of the camera")?;
-        assert!(
-            (8.0..f64::from(w) - 8.0).contains(&px) && (8.0..f64::from(h) - 8.0).contains(&py),
-            "the fingertip projects to ({px}, {py}), outside the frame"
-        );
-        let red = (-4i32..=4)
-            .flat_map(|dy| (-4i32..=4).map(move |dx| (dx, dy)))
-            .filter(|&(dx, dy)| {
-                let (x, y) = (px as i32 + dx, py as i32 + dy);
-                let i = ((y * w as i32 + x) * 3) as usize;
-                let p = &rgb[i..i + 3];
-                p[0] > 120
-                    && u16::from(p[1]) * 2 < u16::from(p[0])
-                    && u16::from(p[2]) * 2 < u16::from(p[0])
-            })
-            .count();
-        assert!(
-            red >= 3,
-            "the fingertip (red) is hidden: {red} red pixels around ({px}, {py})"
-        );
-        Ok(())
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! Captions and paths drawn onto rendered frames, with the report's own font (compiled into
 //! the binary, so a video looks the same on every machine).
 
-use crate::report::plots::{FONT, register_font};
+use crate::plots::{FONT, register_font};
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
 

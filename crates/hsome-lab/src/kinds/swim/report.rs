@@ -10,15 +10,16 @@ use sim_mujoco::Channel;
 use sim_mujoco::salamander::{ACTION_CHANNELS, OBSERVATION, ROOT_JOINTS};
 use std::fmt::Write as _;
 
-use super::plots::{Figure, Line, Panel, colour, start_and_end};
-use super::stored::{self, Table};
-use super::{Drawn, Written, draw_figures, write_inputs, write_som};
-use crate::metrics::swim::{Area, SwimTrialResult};
-use crate::plan::swim::SwimCriteria;
-use crate::plan::{Plan, ScaledFrom, SwimPlan, Weights};
+use super::metrics::{Area, SwimTrialResult};
+use super::plan::{SwimCriteria, SwimPlan};
+use super::runner::SwimRun;
+use super::trace::SwimRow;
+use crate::kind::Experiment;
+use crate::plan::{Plan, ScaledFrom, Weights};
+use crate::plots::{Figure, Line, Panel, colour, start_and_end};
+use crate::report::stored::{self, Table};
+use crate::report::{Drawn, Written, save_report_figures, write_inputs, write_som};
 use crate::run_folder::RunFolder;
-use crate::runner::swim::SwimRun;
-use crate::trace::SwimRow;
 use hsome_core::HistoricalMatch;
 use std::path::Path;
 
@@ -79,7 +80,7 @@ pub fn write(
     let criteria_met = success >= s.criteria.min_success;
     let summary = Summary {
         scenario: &plan.name,
-        experiment: "swim",
+        experiment: <super::Swim as Experiment>::NAME,
         seed: plan.seed,
         trials: run.results.len(),
         weights: s.recall.weights.into(),
@@ -104,7 +105,8 @@ pub fn write(
     )?;
     let simulated = s.duration * 2.0 * run.results.len() as f64;
     run.timing.write(folder, threads, simulated)?;
-    let (figures_md, _) = draw_figures(&folder.path(""), &folder.path(""))?;
+    let here = folder.path("");
+    let (figures_md, _) = save_report_figures(&here, &here, figures(&here)?)?;
     let table = table(&summary, plan.scaled_from.as_ref());
     let timing_md = run.timing.markdown(threads);
     folder.write(

@@ -3,12 +3,12 @@
 //! met the receiver's skin, with the contact forces drawn and a caption of time, taps and
 //! outcome.
 
-use super::overlay::pane_captions;
-use super::{at, blit, check_same, stem};
-use crate::plan::tapping::Training;
-use crate::plan::{Plan, TappingPlan};
+use super::plan::{TappingPlan, Training};
+use super::trace::TraceRow;
+use crate::plan::Plan;
 use crate::runner::seeds::{Stream, derive};
-use crate::trace::TraceRow;
+use crate::video::overlay::pane_captions;
+use crate::video::{Encoded, VideoOptions, at, blit, check_same, encode, stem};
 use anyhow::{Context, Result};
 use hsome_core::Hierarchy;
 use sim_mujoco::World;
@@ -87,8 +87,7 @@ pub(crate) fn simulate_with(
         .teacher
         .demonstrate(world, derive(plan.seed, Stream::Demonstration, trial))
         .with_context(|| format!("trial {trial}: the demonstration"))?;
-    let r =
-        crate::runner::tapping::reproduce_trial(plan, world, hierarchy, t.recall, &demo, trial)?;
+    let r = super::runner::reproduce_trial(plan, world, hierarchy, t.recall, &demo, trial)?;
     let again: serde_json::Value = serde_json::from_str(&serde_json::to_string(&r.result)?)?;
 
     let d = &demo.recording;
@@ -156,9 +155,9 @@ pub(crate) fn render(
     folder: &Path,
     summary: &serde_json::Value,
     trial: usize,
-    options: &super::VideoOptions,
+    options: &VideoOptions,
     out: &Path,
-) -> Result<super::Encoded> {
+) -> Result<Encoded> {
     let footage = simulate(plan, world, folder, summary, trial)?;
     let (w, h) = options.size;
     let pw = w / 2;
@@ -169,7 +168,7 @@ pub(crate) fn render(
         .filter_map(|p| p.times.last().copied())
         .fold(0.0, f64::max);
     let frames = ((end * f64::from(options.fps)).round() as usize).max(1);
-    let mut video = super::encode::VideoWriter::create(&stem(out, trial), w, h, options.fps)?;
+    let mut video = encode::VideoWriter::create(&stem(out, trial), w, h, options.fps)?;
     let mut arms = [
         world.trial(TappingPose::Start),
         world.trial(TappingPose::Start),
@@ -210,4 +209,64 @@ pub(crate) fn render(
         video.push(&frame)?;
     }
     video.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The frame at a tapping demonstration's first contact: not blank, and the red fingertip
+    /// is seen where the camera projects it (needs an EGL device; Mesa's software one does).
+    #[test]
+    fn the_fingertip_is_in_view_at_the_first_contact() -> Result<()> {
+        use sim_mujoco::World;
+        use sim_mujoco::demonstrator::TapTeacher;
+        use sim_mujoco::render::{Decorations, Renderer};
+        use sim_mujoco::tapping::{TappingPose, TappingWorld, default_model_path};
+        let world = TappingWorld::load(&default_model_path())?;
+        let demo = TapTeacher::default().demonstrate(&world, 3)?;
+        let first = demo
+            .contacts
+            .first()
+            .context("the demonstration has taps")?;
+        let record = &demo.recording[first.start];
+        let mut arm = world.trial(TappingPose::Start);
+        arm.command(&record.target)?;
+        arm.set_joints(&record.joints)?;
+        let (w, h) = (160u32, 120u32);
+        let mut renderer = Renderer::new(world.model(), w, h, Decorations { contacts: true })?;
+        let camera = camera(record.fingertip_position);
+        renderer.set_camera(camera);
+        let rgb = renderer.render(arm.data())?.to_vec();
+        assert_eq!(rgb.len(), (w * h * 3) as usize);
+        let colours: std::collections::HashSet<&[u8]> = rgb.chunks_exact(3).collect();
+        assert!(
+            colours.len() > 100,
+            "a blank frame: {} colours",
+            colours.len()
+        );
+        let (px, py) = camera
+            .project(renderer.fovy(), (w, h), arm.fingertip_position())
+            .context("the fingertip is in front of the camera")?;
+        assert!(
+            (8.0..f64::from(w) - 8.0).contains(&px) && (8.0..f64::from(h) - 8.0).contains(&py),
+            "the fingertip projects to ({px}, {py}), outside the frame"
+        );
+        let red = (-4i32..=4)
+            .flat_map(|dy| (-4i32..=4).map(move |dx| (dx, dy)))
+            .filter(|&(dx, dy)| {
+                let (x, y) = (px as i32 + dx, py as i32 + dy);
+                let i = ((y * w as i32 + x) * 3) as usize;
+                let p = &rgb[i..i + 3];
+                p[0] > 120
+                    && u16::from(p[1]) * 2 < u16::from(p[0])
+                    && u16::from(p[2]) * 2 < u16::from(p[0])
+            })
+            .count();
+        assert!(
+            red >= 3,
+            "the fingertip (red) is hidden: {red} red pixels around ({px}, {py})"
+        );
+        Ok(())
+    }
 }

@@ -1,8 +1,9 @@
 //! The swimming scenario: its file's keys and the plan they make.
 
-use super::cost::Cost;
-use super::file::{ConfigFile, Override};
-use super::{Checks, Common, ExperimentKind, Plan, ReportFile, Videos, Weights, assemble};
+use crate::plan::cost::{self, Cost};
+use crate::plan::{
+    Checks, Common, ConfigFile, Override, Plan, ReportFile, Videos, Weights, assemble,
+};
 use anyhow::Result;
 use hsome_core::{HistoricalMatch, RecallConfig, ReprimeEntry};
 use serde::{Deserialize, Serialize};
@@ -76,7 +77,7 @@ pub struct SwimPlan {
 #[serde(deny_unknown_fields)]
 struct SwimFile {
     #[allow(dead_code, reason = "read by `plan::load` to choose this file's shape")]
-    experiment: ExperimentKind,
+    experiment: String,
     #[serde(default)]
     name: Option<String>,
     #[serde(default)]
@@ -146,7 +147,7 @@ pub const RANDOM_START_CLEARANCE: f64 = 0.5;
 const MAX_SWIM_S: f64 = 3600.0;
 
 /// Checks every key of a swim file and builds its plan.
-pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<SwimPlan>> {
+pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<SwimPlan>> {
     let f: SwimFile = file.deserialize()?;
     let check = Checks { file: &file };
     let r = &f.reproduction;
@@ -291,7 +292,7 @@ pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
 /// inside the pool by the world's own placement rule. Returns the run's cost
 /// estimate.
 pub(crate) fn check_world(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Result<Cost> {
-    let cost = super::cost::check(plan, super::cost::swim(plan, world)?)?;
+    let cost = cost::check(plan, super::cost::estimate(plan, world)?)?;
     if let Err(e) = plan.experiment.teacher.check(world) {
         let key = match &e {
             SimError::InvalidParameter { name, .. } => match *name {

@@ -12,14 +12,15 @@ use sim_mujoco::cpg::{Cpg, spine_offset};
 use sim_mujoco::demonstrator::SwimRecording;
 use sim_mujoco::salamander::{ACTION_CHANNELS, SalamanderTrial, SalamanderWorld};
 
-use super::progress::Progress;
-use super::seeds::{Stream, derive};
-use super::timing::Phase::{Demonstrate, Reproduce, Train};
-use super::timing::Timing;
-use super::{load_world, training_set};
-use crate::metrics::swim::{Area, SwimTrialResult, compare, measure};
-use crate::plan::{Plan, RANDOM_START_CLEARANCE, SwimPlan};
-use crate::trace::{Decision, SwimRow};
+use super::metrics::{Area, SwimTrialResult, compare, measure};
+use super::plan::{RANDOM_START_CLEARANCE, SwimPlan};
+use super::trace::{Decision, SwimRow};
+use crate::plan::Plan;
+use crate::runner::progress::Progress;
+use crate::runner::seeds::{Stream, derive};
+use crate::runner::timing::Phase::{Demonstrate, Reproduce, Train};
+use crate::runner::timing::Timing;
+use crate::runner::{load_world, training_set};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

@@ -1,9 +1,8 @@
 //! The tapping scenario: its file's keys and the plan they make.
 
-use super::cost::Cost;
-use super::file::{ConfigFile, Override};
-use super::{
-    Checks, Common, ExperimentKind, Plan, ReportFile, Videos, Weights, WorldFile, assemble,
+use crate::plan::cost::{self, Cost};
+use crate::plan::{
+    Checks, Common, ConfigFile, Override, Plan, ReportFile, Videos, Weights, WorldFile, assemble,
 };
 use anyhow::Result;
 use hsome_core::{HistoricalMatch, RecallConfig, RewardScope};
@@ -90,7 +89,7 @@ pub struct TapReproduction {
 #[serde(deny_unknown_fields)]
 struct TappingFile {
     #[allow(dead_code, reason = "read by `plan::load` to choose this file's shape")]
-    experiment: ExperimentKind,
+    experiment: String,
     #[serde(default)]
     name: Option<String>,
     #[serde(default)]
@@ -152,7 +151,7 @@ const MAX_TAPS: usize = 20;
 const MAX_SEGMENT_S: f64 = 60.0;
 
 /// Checks every key of a tapping file and builds its plan.
-pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<TappingPlan>> {
+pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<TappingPlan>> {
     let f: TappingFile = file.deserialize()?;
     let check = Checks { file: &file };
     let terminal = check.positive_within("reward.terminal", f.reward.terminal, 1e6, "")?;
@@ -360,7 +359,7 @@ pub(super) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Tapp
 /// push names a body of the model (else it would fail each trial as if the arm diverged). Returns the run's cost
 /// estimate.
 pub(crate) fn check_world(plan: &Plan<TappingPlan>, world: &TappingWorld) -> Result<Cost> {
-    let cost = super::cost::check(plan, super::cost::tapping(plan, world)?)?;
+    let cost = cost::check(plan, super::cost::estimate(plan, world)?)?;
     for (i, p) in plan.experiment.reproduction.push.iter().enumerate() {
         if let Err(e) = world.check_body(&p.body) {
             return Err(plan.key_error(

@@ -13,15 +13,15 @@ use sim_mujoco::demonstrator::TapDemonstration;
 use sim_mujoco::noise::{Noisy, SensorNoise};
 use sim_mujoco::tapping::{ACTION_CHANNELS, OBSERVATION, TappingPose, TappingTrial, TappingWorld};
 
-use super::progress::Progress;
-use super::seeds::{Stream, derive};
-use super::timing::Phase::{Demonstrate, Reproduce, Train};
-use super::timing::Timing;
-use super::{load_world, training_set};
-use crate::metrics::tapping::{TrialResult, measure};
-use crate::plan::tapping::Training;
-use crate::plan::{Plan, TappingPlan};
-use crate::trace::TraceRow;
+use super::metrics::{TrialResult, measure};
+use super::plan::{TappingPlan, Training};
+use super::trace::TraceRow;
+use crate::plan::Plan;
+use crate::runner::progress::Progress;
+use crate::runner::seeds::{Stream, derive};
+use crate::runner::timing::Phase::{Demonstrate, Reproduce, Train};
+use crate::runner::timing::Timing;
+use crate::runner::{load_world, training_set};
 
 /// Everything a tapping run produced.
 #[derive(Debug)]

@@ -2,12 +2,13 @@
 //! seen from straight above by a camera that follows its head, with the head's path drawn
 //! and the eyes' rangefinder rays visible, played faster than real time.
 
-use super::overlay::{pane_captions, path};
-use super::{at, blit, check_same, stem};
-use crate::metrics::swim::{Area, measure};
-use crate::plan::{Plan, SwimPlan};
-use crate::runner::swim::{cpg_swim_watched, hsome_swim_watched, starts};
-use crate::trace::SwimRow;
+use super::metrics::{Area, measure};
+use super::plan::SwimPlan;
+use super::runner::{cpg_swim_watched, hsome_swim_watched, starts};
+use super::trace::SwimRow;
+use crate::plan::Plan;
+use crate::video::overlay::{pane_captions, path};
+use crate::video::{Encoded, VideoOptions, at, blit, check_same, encode, stem};
 use anyhow::{Context, Result};
 use hsome_core::Hierarchy;
 use sim_mujoco::render::{Aim, Camera, Decorations, Renderer, Replay, State};
@@ -127,9 +128,9 @@ pub(crate) fn render(
     folder: &Path,
     summary: &serde_json::Value,
     trial: usize,
-    options: &super::VideoOptions,
+    options: &VideoOptions,
     out: &Path,
-) -> Result<super::Encoded> {
+) -> Result<Encoded> {
     let swimmers = simulate(plan, world, folder, summary, trial)?;
     let (w, h) = options.size;
     let pw = w / 2;
@@ -141,7 +142,7 @@ pub(crate) fn render(
         .filter_map(|s| s.states.last().map(|x| x.time))
         .fold(0.0, f64::max);
     let frames = ((end / SPEED * f64::from(options.fps)).round() as usize).max(1);
-    let mut video = super::encode::VideoWriter::create(&stem(out, trial), w, h, options.fps)?;
+    let mut video = encode::VideoWriter::create(&stem(out, trial), w, h, options.fps)?;
     let mut frame = vec![0u8; (w * h * 3) as usize];
     let band = ((f64::from(h) * CAPTION) as u32).max(20);
     let font = f64::from(band) / 2.6;

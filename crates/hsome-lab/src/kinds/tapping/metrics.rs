@@ -9,8 +9,8 @@ use sim_mujoco::closed_loop::LoopOutcome;
 use sim_mujoco::demonstrator::TapDemonstration;
 use std::ops::Range;
 
-use crate::plan::TappingPlan;
-use crate::trace::TraceRow;
+use super::plan::TappingPlan;
+use super::trace::TraceRow;
 
 /// How a trial ended, in the paper's terms (V-A2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, PartialOrd, Ord)]

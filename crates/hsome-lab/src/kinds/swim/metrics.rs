@@ -4,8 +4,8 @@
 
 use serde::Serialize;
 
-use crate::plan::swim::SwimCriteria;
-use crate::trace::SwimRow;
+use super::plan::SwimCriteria;
+use super::trace::SwimRow;
 use sim_mujoco::salamander::CPG_FREQUENCY;
 
 /// The first seconds, from a straight body at rest, are left out of the oscillation measure.

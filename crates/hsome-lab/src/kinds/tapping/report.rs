@@ -10,15 +10,17 @@ use sim_mujoco::tapping::{ACTION_CHANNELS, OBSERVATION};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use super::plots::{Figure, Line, Panel, colour, quantile, start_and_end};
-use super::stored::{self, Table};
-use super::{Drawn, Written, draw_figures, write_csv, write_inputs, write_som};
-use crate::metrics::tapping::{Outcome, TrialResult};
-use crate::plan::tapping::{Reward, TappingCriteria, Training};
-use crate::plan::{Plan, ScaledFrom, TappingPlan, Weights};
+use super::Tapping;
+use super::metrics::{Outcome, TrialResult};
+use super::plan::{Reward, TappingCriteria, TappingPlan, Training};
+use super::runner::TappingRun;
+use super::trace::TraceRow;
+use crate::kind::Experiment;
+use crate::plan::{Plan, ScaledFrom, Weights};
+use crate::plots::{Figure, Line, Panel, colour, quantile, start_and_end};
+use crate::report::stored::{self, Table};
+use crate::report::{Drawn, Written, save_report_figures, write_csv, write_inputs, write_som};
 use crate::run_folder::RunFolder;
-use crate::runner::tapping::TappingRun;
-use crate::trace::TraceRow;
 use hsome_core::{HistoricalMatch, RewardScope};
 use sim_mujoco::demonstrator::{TapDemonstration, TapRewards};
 use std::path::Path;
@@ -119,7 +121,7 @@ pub fn write(
     let reached: Vec<&TrialResult> = results.iter().filter(|r| r.reached_goal).collect();
     let summary = Summary {
         scenario: &plan.name,
-        experiment: "tapping",
+        experiment: Tapping::NAME,
         seed: plan.seed,
         trials: s.trials,
         training: s.training,
@@ -162,7 +164,8 @@ pub fn write(
         .filter_map(|t| t.last().map(|r| r.time))
         .sum();
     run.timing.write(folder, threads, simulated)?;
-    let (figures_md, _) = draw_figures(&folder.path(""), &folder.path(""))?;
+    let here = folder.path("");
+    let (figures_md, _) = save_report_figures(&here, &here, figures(&here)?)?;
     let table = outcome_table(&summary, plan.scaled_from.as_ref());
     let timing_md = run.timing.markdown(threads);
     folder.write(

@@ -1,0 +1,81 @@
+//! A finished run folder (or a scenario) looked at again: `hsome plot` redraws its figures,
+//! `hsome video` renders its trials, `hsome view` plays one in the viewer. Each reads the
+//! run's own plan back through the registry and hands it to its kind.
+
+use crate::{kinds, report};
+use anyhow::{Result, bail};
+use std::path::{Path, PathBuf};
+
+/// `hsome plot`: redraws the run folder `folder`'s figures from its files into `out`
+/// (default: the folder itself); returns the figures' files.
+///
+/// # Errors
+/// If `folder` is not a run folder, or a file the figures need is missing or malformed.
+pub fn plot(folder: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>> {
+    if !folder.join("summary.json").is_file() {
+        bail!(
+            "{}: not a run folder (expected the summary.json that `hsome experiment` writes)",
+            folder.display()
+        );
+    }
+    let out = out.unwrap_or(folder);
+    Ok(report::save_report_figures(folder, out, kinds::figures(folder)?)?.1)
+}
+
+/// The plan of a run folder: its `scenario.toml` as run, which names the folder's own
+/// copies of the hierarchy configuration and the model.
+#[cfg(any(feature = "video", feature = "viewer"))]
+fn run_plan(folder: &Path) -> Result<Box<dyn crate::kind::Scenario>> {
+    let scenario = folder.join("scenario.toml");
+    if !scenario.is_file() {
+        bail!(
+            "{} is not a finished run folder: it has no scenario.toml",
+            folder.display()
+        );
+    }
+    kinds::load(&scenario, &[])
+}
+
+/// Renders the chosen trials of the run in `folder` into `<folder>/videos/`.
+#[cfg(feature = "video")]
+pub fn render_run(
+    folder: &Path,
+    options: &crate::video::VideoOptions,
+) -> Result<Vec<crate::video::Rendered>> {
+    let plan = run_plan(folder)?;
+    let summary = crate::video::summary(folder)?;
+    let count = summary
+        .get("per_trial")
+        .and_then(serde_json::Value::as_array)
+        .map_or(0, Vec::len);
+    let trials: Vec<usize> = match options.trials {
+        crate::video::Trials::All => (0..count).collect(),
+        crate::video::Trials::One(n) if n < count => vec![n],
+        crate::video::Trials::One(n) => bail!(
+            "--trial {n}: the run in {} has trials 0 to {}",
+            folder.display(),
+            count.saturating_sub(1)
+        ),
+    };
+    let out = folder.join("videos");
+    anyhow::Context::with_context(std::fs::create_dir_all(&out), || {
+        format!("creating {}", out.display())
+    })?;
+    plan.render(folder, &summary, &trials, options, &out)
+}
+
+/// Shows trial `options.trial` of `target` (a run folder, a scenario name or a scenario
+/// file) in the viewer until the window is closed.
+#[cfg(feature = "viewer")]
+pub fn view(target: &str, options: &crate::view::ViewOptions) -> Result<crate::view::Shown> {
+    let folder = Path::new(target);
+    let from_run = folder.is_dir();
+    let (plan, source) = if from_run {
+        (run_plan(folder)?, format!("run {}", folder.display()))
+    } else {
+        let path = crate::plan::locate(target)?;
+        let plan = kinds::load(&path, &[])?;
+        (plan, format!("scenario {}", path.display()))
+    };
+    plan.view(from_run.then_some(folder), &source, options)
+}
