@@ -51,9 +51,9 @@ fn xtask_links_nothing_of_the_project() {
     );
 }
 
-/// The modules of `hsome-lab`, from the top down (`docs/architecture.md`, "Modules"). A
-/// module may use only modules of lower layers; `kinds/<name>` stands for each kind's folder,
-/// and no kind uses another.
+/// The modules of `hsome-lab`, from the top down (`docs/architecture.md`, "Invariants, and
+/// what keeps each"). A module may use only modules of lower layers; `kinds/<name>` stands
+/// for each kind's folder, and no kind uses another.
 const LAB_LAYERS: &[&[&str]] = &[
     &["tune", "compare", "bench", "own_data", "fuzz"],
     &["sweep"],

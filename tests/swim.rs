@@ -164,7 +164,8 @@ fn chunk_turns(r: &regressions::Run) -> Vec<(f64, f64)> {
 
 /// Seed 204's four swims leave two chunks that start with a wall on the left and end in a
 /// corner with it on the right, where the CPG turned back: chosen for a wall on the left,
-/// they turn towards it, and HSOME brushes the corner (docs/results.md). With `turns_away`,
+/// they turn towards it, and HSOME brushes the corner
+/// (docs/notebook/2026-12-17-wrong-way-chunks-one-sided.md). With `turns_away`,
 /// the scenario's setting, which leaves out exactly such chunks, every chunk turns away from
 /// the wall it starts by seeing, and so with `one_sided`, which leaves out every chunk whose
 /// wall switches side; without either (the ablation) seed 204's library has such chunks.

@@ -119,7 +119,7 @@ fn a_single_tap_emerges_from_the_discounted_reward() {
 
 #[test]
 fn the_papers_weights_give_the_papers_mix_under_the_capacity_reading() {
-    // docs/results.md, "The other reading of the historical match": with the match counted
+    // docs/notebook/2026-12-15-three-historical-match-readings.md: with the match counted
     // over the STM capacity, the paper's own weights give single taps, double taps and
     // trials without contact, as the paper reports; under the default (span) reading they
     // give none.

@@ -114,9 +114,9 @@ pub struct BottomConfig {
     pub weighting: Weighting,
     /// The floating-point type the bottom SOM is trained in (default `f64`). `f32` trains
     /// about twice as many nodes a SIMD vector, so faster, with different maps
-    /// (docs/performance.md, eighth round); the trained weights are kept as `f64` either
-    /// way. Not written to a hierarchy file while it is the default, so files of `f64`
-    /// hierarchies stay as they were.
+    /// (docs/performance.md, "Decisions in force"); the trained weights are kept as `f64`
+    /// either way. Not written to a hierarchy file while it is the default, so files of
+    /// `f64` hierarchies stay as they were.
     #[serde(default, skip_serializing_if = "Precision::is_f64")]
     pub precision: Precision,
 }

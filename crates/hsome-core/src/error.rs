@@ -119,3 +119,12 @@ pub fn readable(v: f64) -> String {
         format!("{v}")
     }
 }
+
+impl From<crate::range::OutOfRange> for HsomeError {
+    fn from(e: crate::range::OutOfRange) -> HsomeError {
+        HsomeError::Config {
+            field: e.field,
+            message: e.message,
+        }
+    }
+}

@@ -97,7 +97,7 @@ pub struct Hierarchy {
     /// `V` min-max scaled to [0, 1] over the occupied nodes (DR of Eq. 4).
     pub(crate) dr: Vec<f64>,
     /// For every bottom node, the bottom nodes that follow it somewhere in the encoded
-    /// demonstrations, ascending (docs/algorithm.md §5, "Successors").
+    /// demonstrations, ascending (docs/training.md §5, "Successors").
     pub(crate) successors: Vec<Vec<u32>>,
     /// For each action channel, the observation channel of the same name.
     pub(crate) act_to_obs: Vec<Option<usize>>,

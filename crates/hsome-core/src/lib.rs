@@ -8,7 +8,8 @@
 //!   cheap to create and allocation-free per [`Recall::step`].
 //!
 //! The exact algorithm, with the paper's equation numbers and every definition this project
-//! adds where the paper is silent, is in `docs/algorithm.md`.
+//! adds where the paper is silent, is in `docs/training.md` (training) and
+//! `docs/algorithm.md` (reproduction).
 //!
 //! ```
 //! use hsome_core::{Demonstration, Hierarchy, HierarchyConfig, LayerShape, Recall,
@@ -48,6 +49,7 @@ mod diagnostics;
 mod error;
 mod hierarchy;
 mod io;
+pub mod range;
 mod recall;
 mod reward;
 mod sequence;
@@ -64,7 +66,8 @@ pub use error::{HsomeError, readable};
 pub use hierarchy::Hierarchy;
 pub use io::FORMAT_VERSION;
 pub use recall::{
-    HistoricalMatch, Recall, RecallConfig, ReprimeEntry, RewardScope, SelectionWeights, StepView,
+    HistoricalMatch, MAX_PERIOD, MAX_REPRIME_THRESHOLD, Recall, RecallConfig, ReprimeEntry,
+    RewardScope, SelectionWeights, StepView,
 };
 pub use som::{Decay, Neighbourhood, Schedule, Som, SomFloat, instruction_set};
 pub use stm::{MAX_STM_CAPACITY, Stm};

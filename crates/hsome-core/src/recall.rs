@@ -5,59 +5,56 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::HsomeError;
+use crate::error::{HsomeError, readable};
 use crate::hierarchy::Hierarchy;
+use crate::range;
 use crate::stm::{MAX_STM_CAPACITY, Memory, NO_WINNER};
 
-/// The weights of Eq. 4: `AP = lambda_im * IM + psi_hm * HM + phi_dr * DR`.
+/// The weights of Eq. 4: `AP = lambda * IM + psi * HM + phi * DR` (λ, ψ and φ in the
+/// paper; `lambda`, `psi` and `phi` in scenario files too).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SelectionWeights {
-    lambda_im: f64,
-    psi_hm: f64,
-    phi_dr: f64,
+    lambda: f64,
+    psi: f64,
+    phi: f64,
 }
 
 impl SelectionWeights {
     /// Each weight must be finite and >= 0, and they must sum to 1 (within 1e-6).
-    pub fn new(lambda_im: f64, psi_hm: f64, phi_dr: f64) -> Result<SelectionWeights, HsomeError> {
-        for (name, v) in [
-            ("lambda_im", lambda_im),
-            ("psi_hm", psi_hm),
-            ("phi_dr", phi_dr),
-        ] {
+    pub fn new(lambda: f64, psi: f64, phi: f64) -> Result<SelectionWeights, HsomeError> {
+        for (name, v) in [("lambda", lambda), ("psi", psi), ("phi", phi)] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(HsomeError::Recall(format!(
-                    "selection weight {name} must be a finite number >= 0, got {v}"
-                )));
+                return Err(HsomeError::Config {
+                    field: format!("weights.{name}"),
+                    message: format!("must be a finite number >= 0, got {}", readable(v)),
+                });
             }
         }
-        let sum = lambda_im + psi_hm + phi_dr;
+        let sum = lambda + psi + phi;
         if (sum - 1.0).abs() > 1e-6 {
-            return Err(HsomeError::Recall(format!(
-                "selection weights must sum to 1, but lambda_im + psi_hm + phi_dr = \
-                 {lambda_im} + {psi_hm} + {phi_dr} = {sum}"
-            )));
+            return Err(HsomeError::Config {
+                field: "weights".into(),
+                message: format!(
+                    "must sum to 1, but lambda + psi + phi = {lambda} + {psi} + {phi} = {sum}"
+                ),
+            });
         }
-        Ok(SelectionWeights {
-            lambda_im,
-            psi_hm,
-            phi_dr,
-        })
+        Ok(SelectionWeights { lambda, psi, phi })
     }
 
     /// Weight of the input match.
-    pub fn lambda_im(&self) -> f64 {
-        self.lambda_im
+    pub fn lambda(&self) -> f64 {
+        self.lambda
     }
 
     /// Weight of the historical match.
-    pub fn psi_hm(&self) -> f64 {
-        self.psi_hm
+    pub fn psi(&self) -> f64 {
+        self.psi
     }
 
     /// Weight of the expected discounted future reward.
-    pub fn phi_dr(&self) -> f64 {
-        self.phi_dr
+    pub fn phi(&self) -> f64 {
+        self.phi
     }
 }
 
@@ -216,40 +213,36 @@ impl RecallConfig {
         }
     }
 
-    fn validate(&self) -> Result<(), HsomeError> {
-        if !(self.recovery.is_finite() && (0.0..=1.0).contains(&self.recovery)) {
-            return Err(HsomeError::Recall(format!(
-                "recovery weight must be in [0, 1], got {}",
-                self.recovery
-            )));
+    /// Checks every setting; [`Recall::new`] does so too. Errors name the field as a path
+    /// in this value (`recovery`, `connection_radius`, `weights.psi`).
+    ///
+    /// # Errors
+    /// [`HsomeError::Config`] for a setting out of its range.
+    pub fn check(&self) -> Result<(), HsomeError> {
+        range::within("recovery", self.recovery, (0.0, 1.0), "")?;
+        if let Some(p) = self.period {
+            range::count("period", p, 1, MAX_PERIOD)?;
         }
-        if self.period == Some(0) {
-            return Err(HsomeError::Recall(
-                "period must be at least 1 step (or absent)".into(),
-            ));
+        if let Some(t) = self.reprime_threshold {
+            range::positive_within("reprime_threshold", t, MAX_REPRIME_THRESHOLD, "")?;
+            if self.period.is_none() {
+                return Err(HsomeError::Config {
+                    field: "reprime_threshold".into(),
+                    message: "re-priming needs a period (the endogenous rhythmic mode)".into(),
+                });
+            }
         }
-        if let Some(t) = self.reprime_threshold
-            && !(t.is_finite() && t > 0.0)
-        {
-            return Err(HsomeError::Recall(format!(
-                "the re-priming threshold must be a finite number > 0 (or absent), got {t}"
-            )));
-        }
-        if self.reprime_threshold.is_some() && self.period.is_none() {
-            return Err(HsomeError::Recall(
-                "re-priming needs a period (the endogenous rhythmic mode)".into(),
-            ));
-        }
-        if let RewardScope::Successors { radius } = self.reward
-            && !(radius.is_finite() && radius >= 0.0)
-        {
-            return Err(HsomeError::Recall(format!(
-                "the successors' connection radius must be a finite number >= 0, got {radius}"
-            )));
+        if let RewardScope::Successors { radius } = self.reward {
+            range::non_negative("connection_radius", radius)?;
         }
         Ok(())
     }
 }
+
+/// The longest period of endogenous rhythm, in steps.
+pub const MAX_PERIOD: usize = 10_000;
+/// The largest re-priming threshold, in the observation's units.
+pub const MAX_REPRIME_THRESHOLD: f64 = 1e6;
 
 /// What one reproduction step decided.
 #[derive(Debug, Clone, Copy)]
@@ -421,7 +414,7 @@ struct Last {
 impl<'h> Recall<'h> {
     /// A fresh reproduction (empty STM) over `hierarchy`.
     pub fn new(hierarchy: &'h Hierarchy, cfg: RecallConfig) -> Result<Recall<'h>, HsomeError> {
-        cfg.validate()?;
+        cfg.check()?;
         let n0 = hierarchy.level_shape(0).nodes();
         let m = hierarchy.occupied.len();
         // Level l's STM only ever holds occupied nodes of level l.
@@ -562,7 +555,7 @@ impl<'h> Recall<'h> {
             RewardScope::Global => self.h.occupied_dr[i],
             _ => self.c_dr[i],
         };
-        w.lambda_im * self.im(i) + w.psi_hm * self.c_hm[i] + w.phi_dr * dr
+        w.lambda * self.im(i) + w.psi * self.c_hm[i] + w.phi * dr
     }
 
     /// HM of every bottom node at the last step (0 for nodes that are not candidates).
@@ -584,7 +577,8 @@ impl<'h> Recall<'h> {
 
     /// A per-candidate vector spread over every bottom node, 0 where there is no candidate.
     /// Built on request rather than at each step: a step then writes only the candidates'
-    /// values (the scatter cost a sixth of a step, docs/performance.md).
+    /// values (the scatter cost a sixth of a step,
+    /// docs/notebook/2026-12-16-perf-second-machine-zen1.md).
     fn every_node(&self, per_candidate: &[f64]) -> Vec<f64> {
         let mut out = vec![0.0; self.h.level_shape(0).nodes()];
         for (&j, &v) in self.h.occupied.iter().zip(per_candidate) {
@@ -705,9 +699,9 @@ impl<'h> Recall<'h> {
         }
         let dr = if global { &h.occupied_dr } else { &self.c_dr };
         // `lambda * 1` is `lambda`.
-        let lambda = w.lambda_im;
+        let lambda = w.lambda;
         for ((a, &hm), &dr) in self.c_ap_bound.iter_mut().zip(&self.c_hm).zip(dr) {
-            *a = lambda + w.psi_hm * hm + w.phi_dr * dr;
+            *a = lambda + w.psi * hm + w.phi * dr;
         }
         // Start from the largest bound's exact AP, then keep the first largest exact AP of
         // the candidates whose bound reaches the best so far (which only grows).

@@ -256,8 +256,8 @@ pub fn instruction_set() -> &'static str {
 /// one dimension of consecutive nodes, and one training step runs, per block of such vectors,
 /// down all the dimensions, updating the weights and accumulating every node's distance to
 /// the next sample in registers, with no per-node reduction (the `kernel` module; see
-/// docs/performance.md). [`Som::node_weights`] and [`Som::to_node_major`] give the usual
-/// view.
+/// docs/notebook/2026-12-16-perf-round-3-register-blocked-kernel.md). [`Som::node_weights`]
+/// and [`Som::to_node_major`] give the usual view.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Som<F: SomFloat = f64> {
     rows: usize,
@@ -273,7 +273,8 @@ pub struct Som<F: SomFloat = f64> {
 /// widths where a row is a whole number of lines, like 12x12): an AVX-512 load or store
 /// across two lines costs about twice one within a line, and an ordinary `Vec` lands on
 /// whatever 16-byte boundary the allocator gives, which changed a Gaussian step by 10 to
-/// 15 % from one build to the next (docs/performance.md, third round). The buffer holds
+/// 15 % from one build to the next
+/// (docs/notebook/2026-12-16-perf-round-3-register-blocked-kernel.md). The buffer holds
 /// one line more than it needs and uses the part that starts on a line; the offset is
 /// found from the address (a safe `align_offset`) each time, and a clone finds its own.
 struct Lines<F> {
@@ -1138,7 +1139,8 @@ fn update<F: SomFloat, W: DistanceWeights<F>>(w: F, g: F, x: F) -> F {
 /// of `steps` steps from `weights` on `data`, so that a box step may add the update of
 /// gain 0 to the nodes outside the box instead of selecting their old weights (a blend a
 /// vector and four mask registers, which the 4-vector block spilled: about 5 % of the
-/// tapping hierarchy's training on Zen 1, docs/performance.md, fifth round).
+/// tapping hierarchy's training on Zen 1,
+/// docs/notebook/2026-12-16-perf-round-5-box-registers-recall-passes.md).
 ///
 /// `0 (x - w)` is `+0` or `-0`, and `w + (+-0)` is `w` unless `w` is -0 (`-0 + +0` is
 /// `+0`) or `x - w` overflows (`0 inf` is NaN); the same holds for the fused update
@@ -1168,7 +1170,8 @@ fn adding_zero_keeps_weights<F: SomFloat>(weights: &[F], data: &[F], steps: usiz
 /// (`|e| < wide`): either way adding it leaves the sum exactly as it is.
 ///
 /// Why it matters: a multiplication with a subnormal operand or result costs about a
-/// hundred times a normal one on x86 (a microcode assist; measured in docs/performance.md).
+/// hundred times a normal one on x86 (a microcode assist; measured in
+/// docs/notebook/2026-12-16-perf-round-2-subnormals.md).
 /// Min-max scaling puts each dimension's smallest sample at exactly 0, nodes that learn
 /// such samples decay towards 0 through the subnormal range and stay there, and then
 /// `(w - 0)^2` is a subnormal multiplication every step. Replacing such an `e` by 0 before
@@ -1218,7 +1221,8 @@ pub(crate) fn subnormal_products_are_slow() -> bool {
             best
         };
         // 1e-160 * 1e-160 is subnormal, 1.5 * 1e-160 normal. About a hundred times slower
-        // on the Intel processor measured, 1.7 times on Zen 1 (docs/performance.md).
+        // on the Intel processor measured, 1.7 times on Zen 1 (docs/performance.md, "What
+        // limits it").
         time(1e-160) > 8 * time(1.5)
     })
 }

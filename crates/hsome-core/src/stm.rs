@@ -191,7 +191,7 @@ impl Stm {
 ///
 /// Level 0 updates on every step; level `l` updates when level `l-1` has completed a window
 /// of D updates, i.e. every `D^l` steps. `fill[l]` (l >= 1) counts the level-(l-1) updates in
-/// the current level-l window (`p_l` in docs/algorithm.md).
+/// the current level-l window (`p_l` in docs/training.md §3, "Clocks").
 #[derive(Debug, Clone)]
 pub(crate) struct Memory {
     pub(crate) levels: Vec<Stm>,

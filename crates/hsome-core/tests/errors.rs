@@ -5,7 +5,7 @@ mod common;
 use common::*;
 use hsome_core::{
     Demonstration, Hierarchy, HierarchyConfig, HsomeError, LayerShape, Recall, RecallConfig,
-    Sample, SelectionWeights, TrainingSet,
+    RewardScope, Sample, SelectionWeights, TrainingSet,
 };
 
 fn small_set() -> TrainingSet {
@@ -32,7 +32,10 @@ fn selection_weights_are_validated() {
     let err = SelectionWeights::new(0.5, 0.6, 0.0).unwrap_err();
     assert!(err.to_string().contains("sum to 1"), "{err}");
     let err = SelectionWeights::new(-0.1, 1.1, 0.0).unwrap_err();
-    assert!(err.to_string().contains("lambda_im"), "{err}");
+    assert!(
+        matches!(err, HsomeError::Config { ref field, .. } if field == "weights.lambda"),
+        "{err}"
+    );
     assert!(SelectionWeights::new(0.5, 0.5, f64::NAN).is_err());
     assert!(SelectionWeights::new(0.3, 0.3, 0.3).is_err());
 }
@@ -41,21 +44,49 @@ fn selection_weights_are_validated() {
 fn recall_settings_are_validated() {
     let h = Hierarchy::train(&config(2, 4), &small_set()).unwrap();
     let w = SelectionWeights::new(0.1, 0.9, 0.0).unwrap();
-    for cfg in [
-        RecallConfig {
-            recovery: 1.5,
-            ..RecallConfig::new(w)
-        },
-        RecallConfig {
-            recovery: -0.1,
-            ..RecallConfig::new(w)
-        },
-        RecallConfig {
-            period: Some(0),
-            ..RecallConfig::new(w)
-        },
+    for (cfg, wrong) in [
+        (
+            RecallConfig {
+                recovery: 1.5,
+                ..RecallConfig::new(w)
+            },
+            "recovery",
+        ),
+        (
+            RecallConfig {
+                recovery: -0.1,
+                ..RecallConfig::new(w)
+            },
+            "recovery",
+        ),
+        (
+            RecallConfig {
+                period: Some(0),
+                ..RecallConfig::new(w)
+            },
+            "period",
+        ),
+        (
+            RecallConfig {
+                reprime_threshold: Some(0.5),
+                ..RecallConfig::new(w)
+            },
+            "reprime_threshold",
+        ),
+        (
+            RecallConfig {
+                reward: RewardScope::Successors { radius: f64::NAN },
+                ..RecallConfig::new(w)
+            },
+            "connection_radius",
+        ),
     ] {
-        assert!(matches!(Recall::new(&h, cfg), Err(HsomeError::Recall(_))));
+        let err = Recall::new(&h, cfg).unwrap_err();
+        assert!(
+            matches!(err, HsomeError::Config { ref field, .. } if field == wrong),
+            "{wrong}: {err}"
+        );
+        assert!(cfg.check().is_err());
     }
 }
 

@@ -1,5 +1,5 @@
 //! A hierarchy written by hand as JSON, small enough that every IM, HM, DR and AP value of a
-//! reproduction can be worked out on paper (docs/algorithm.md, sections 5 and 6).
+//! reproduction can be worked out on paper (docs/training.md §5 and docs/algorithm.md §6).
 #![allow(clippy::unwrap_used)]
 
 use hsome_core::{Hierarchy, HistoricalMatch, Recall, RecallConfig, SelectionWeights};

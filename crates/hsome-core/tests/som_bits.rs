@@ -1,12 +1,13 @@
 //! A fixed seed gives the same map to the last bit: hashes of trained weights, pinned when
 //! the SOM's inner loops were rewritten for speed (the hashes were computed by the code
-//! before that rewrite). A change here means the arithmetic changed: explain it in
-//! docs/performance.md and show the quantisation error is no worse before updating a hash.
+//! before that rewrite). A change here means the arithmetic changed: explain it in a dated
+//! file of docs/notebook/ and show the quantisation error is no worse before updating a hash.
 //!
 //! The Gaussian and bubble hashes were re-pinned once, when those updates and their
-//! distance terms became fused multiply-adds (one rounding instead of two; docs/performance.md,
-//! sixth round). The Moore hashes and the tapping hierarchy's are the original ones: the box
-//! step of the paper's schedule, which trains every hierarchy, still rounds twice.
+//! distance terms became fused multiply-adds (one rounding instead of two;
+//! docs/notebook/2026-12-16-perf-round-6-fma-gaussian-bubble.md). The Moore hashes and the
+//! tapping hierarchy's are the original ones: the box step of the paper's schedule, which
+//! trains every hierarchy, still rounds twice.
 #![allow(clippy::unwrap_used)]
 
 mod common;

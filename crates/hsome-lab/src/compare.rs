@@ -8,6 +8,8 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
+use crate::kind::Tally;
+use crate::kinds;
 use crate::report::stored;
 
 /// The comparison of run folders `a` and `b`, as Markdown tables.
@@ -16,17 +18,14 @@ use crate::report::stored;
 /// If either folder lacks a readable `summary.json`, `scenario.toml` or `hierarchy.toml`, or
 /// the two ran different experiments.
 pub fn compare(a: &Path, b: &Path) -> Result<String> {
-    let (sa, sb) = (
-        stored::json(a, "summary.json")?,
-        stored::json(b, "summary.json")?,
-    );
-    if sa["experiment"] != sb["experiment"] {
+    let (sa, sb) = (kinds::summary(a)?, kinds::summary(b)?);
+    if sa.experiment() != sb.experiment() {
         bail!(
             "{} is a {} run and {} a {} run: only runs of one experiment compare",
             a.display(),
-            sa["experiment"],
+            sa.experiment(),
             b.display(),
-            sb["experiment"]
+            sb.experiment()
         );
     }
     let mut out = String::new();
@@ -67,38 +66,38 @@ pub fn compare(a: &Path, b: &Path) -> Result<String> {
     let mut rows = vec![
         (
             "trials".to_owned(),
-            sa["trials"].clone(),
-            sb["trials"].clone(),
+            Value::from(sa.trials()),
+            Value::from(sb.trials()),
         ),
         (
             "success".to_owned(),
-            sa["success"].clone(),
-            sb["success"].clone(),
+            Value::from(sa.success()),
+            Value::from(sb.success()),
         ),
         (
             "criteria_met".to_owned(),
-            sa["criteria_met"].clone(),
-            sb["criteria_met"].clone(),
+            Value::from(sa.criteria_met()),
+            Value::from(sb.criteria_met()),
         ),
     ];
-    let by_taps = |s: &Value| {
-        s["outcomes_by_taps"]
-            .as_object()
-            .cloned()
-            .unwrap_or_default()
-    };
-    let (ta, tb) = (by_taps(&sa), by_taps(&sb));
-    let mut taps: Vec<&String> = ta.keys().chain(tb.keys()).collect();
-    taps.sort_by_key(|k| (k.parse::<usize>().unwrap_or(usize::MAX), k.to_string()));
-    taps.dedup();
-    for k in taps {
-        let label = match k.parse::<usize>() {
-            Ok(1) => "trials with 1 tap".to_owned(),
-            Ok(n) => format!("trials with {n} taps"),
-            Err(_) => format!("trials {k}"),
+    // Each side's counts, in their kind's order; one missing on a side counts 0 there.
+    let (ta, tb) = (sa.tallies(), sb.tallies());
+    let mut tallies: Vec<(usize, &str)> = ta
+        .iter()
+        .chain(&tb)
+        .map(|t| (t.order, t.label.as_str()))
+        .collect();
+    tallies.sort_unstable();
+    tallies.dedup();
+    for (_, label) in tallies {
+        let get = |side: &[Tally]| {
+            Value::from(
+                side.iter()
+                    .find(|t| t.label == label)
+                    .map_or(0, |t| t.count),
+            )
         };
-        let get = |m: &serde_json::Map<String, Value>| m.get(k).cloned().unwrap_or(Value::from(0));
-        rows.push((label, get(&ta), get(&tb)));
+        rows.push((label.to_owned(), get(&ta), get(&tb)));
     }
     for (name, va, vb) in rows {
         let _ = writeln!(
@@ -115,7 +114,7 @@ pub fn compare(a: &Path, b: &Path) -> Result<String> {
          `per_trial.*`) and the bottom maps' medians of som.json (`som.*`).\n"
     );
     let _ = writeln!(out, "| measure | a | b | b − a |\n|---|---|---|---|");
-    let (ma, mb) = (measures(a, &sa)?, measures(b, &sb)?);
+    let (ma, mb) = (measures(a, &sa.to_json()?)?, measures(b, &sb.to_json()?)?);
     let keys: std::collections::BTreeSet<&String> = ma.keys().chain(mb.keys()).collect();
     for key in keys {
         let (va, vb) = (ma.get(key), mb.get(key));

@@ -105,15 +105,11 @@ fn videos_section(plan: &dyn Scenario, _: &Path) -> String {
 /// nothing else changes.
 #[cfg(feature = "video")]
 fn videos_section(plan: &dyn Scenario, folder: &Path) -> String {
-    use crate::video::{REPORT_FPS, VideoOptions, no_video, summary};
-    let summary = match summary(folder) {
-        Ok(s) => s,
+    use crate::video::{REPORT_FPS, VideoOptions, no_video};
+    let count = match kinds::summary(folder) {
+        Ok(s) => s.trials(),
         Err(e) => return no_video(&e),
     };
-    let count = summary
-        .get("per_trial")
-        .and_then(serde_json::Value::as_array)
-        .map_or(0, Vec::len);
     let trials: Vec<usize> = match plan.videos() {
         plan::Videos::None => return String::new(),
         plan::Videos::First => (0..count.min(1)).collect(),
@@ -126,7 +122,7 @@ fn videos_section(plan: &dyn Scenario, folder: &Path) -> String {
     let out = folder.join("videos");
     let rendered = std::fs::create_dir_all(&out)
         .with_context(|| format!("creating {}", out.display()))
-        .and_then(|()| plan.render(folder, &summary, &trials, &options, &out));
+        .and_then(|()| plan.render(folder, &trials, &options, &out));
     let rendered = match rendered {
         Ok(r) => r,
         Err(e) => return no_video(&e),

@@ -11,7 +11,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 use crate::plan::cost::Cost;
-use crate::plan::{ConfigFile, Override, Plan, Videos};
+use crate::plan::{ConfigFile, Override, Plan, Videos, Weights};
 use crate::report::{Drawn, Written};
 use crate::run_folder::RunFolder;
 use crate::runner::progress::Progress;
@@ -27,6 +27,8 @@ pub(crate) trait Experiment: fmt::Debug + Send + Sync + 'static {
     type World: Send + Sync + 'static;
     /// What a run produced, for [`Experiment::write`].
     type Run;
+    /// Its `summary.json`, written by [`Experiment::write`] and read back by every command.
+    type Summary: RunSummary + serde::Serialize + serde::de::DeserializeOwned + 'static;
 
     /// Reads and checks this kind's keys of a scenario file (`hierarchy`: the overrides of
     /// the hierarchy configuration it names).
@@ -64,7 +66,7 @@ pub(crate) trait Experiment: fmt::Debug + Send + Sync + 'static {
         plan: &Plan<Self::Part>,
         world: &Self::World,
         folder: &Path,
-        summary: &serde_json::Value,
+        summary: &Self::Summary,
         trial: usize,
         options: &crate::video::VideoOptions,
         out: &Path,
@@ -83,6 +85,34 @@ pub(crate) trait Experiment: fmt::Debug + Send + Sync + 'static {
     ) -> Result<crate::view::Shown>;
 }
 
+/// What every kind's `summary.json` says, read through the kind's own type: what
+/// `hsome compare`, `sweep` and `tune` tabulate without knowing the kind.
+pub(crate) trait RunSummary: Send + Sync {
+    /// The kind's name, as the file holds it.
+    fn experiment(&self) -> &str;
+    fn trials(&self) -> usize;
+    /// Trials that met the criteria.
+    fn success(&self) -> usize;
+    /// Whether enough did.
+    fn criteria_met(&self) -> bool;
+    /// The selection weights the run reproduced with.
+    fn weights(&self) -> Weights;
+    /// Trials by outcome class, by the classes' names (none for a kind without classes).
+    fn outcomes(&self) -> Vec<(String, usize)>;
+    /// The counts `hsome compare` shows below trials and success, in their order.
+    fn tallies(&self) -> Vec<Tally>;
+    /// The summary as its file holds it: `hsome compare`'s measures are its numbers.
+    fn to_json(&self) -> serde_json::Result<serde_json::Value>;
+}
+
+/// A count of trials, with where it sorts among its kind's counts.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct Tally {
+    pub order: usize,
+    pub label: String,
+    pub count: usize,
+}
+
 /// An experiment kind as the registry holds it.
 pub(crate) trait Kind: Sync {
     fn name(&self) -> &'static str;
@@ -90,6 +120,8 @@ pub(crate) trait Kind: Sync {
     fn plan(&self, file: ConfigFile, hierarchy: &[Override]) -> Result<Box<dyn Scenario>>;
     /// The figures of one of its run folders.
     fn figures(&self, folder: &Path) -> Result<Vec<Drawn>>;
+    /// The `summary.json` of one of its run folders.
+    fn summary(&self, folder: &Path) -> Result<Box<dyn RunSummary>>;
 }
 
 impl<E: Experiment> Kind for E {
@@ -103,6 +135,12 @@ impl<E: Experiment> Kind for E {
 
     fn figures(&self, folder: &Path) -> Result<Vec<Drawn>> {
         E::figures(folder)
+    }
+
+    fn summary(&self, folder: &Path) -> Result<Box<dyn RunSummary>> {
+        Ok(Box::new(crate::report::stored::summary::<E::Summary>(
+            folder,
+        )?))
     }
 }
 
@@ -129,7 +167,6 @@ pub(crate) trait Scenario: fmt::Debug + Send + Sync {
     fn render(
         &self,
         folder: &Path,
-        summary: &serde_json::Value,
         trials: &[usize],
         options: &crate::video::VideoOptions,
         out: &Path,
@@ -216,14 +253,14 @@ impl<E: Experiment> Scenario for Planned<E> {
     fn render(
         &self,
         folder: &Path,
-        summary: &serde_json::Value,
         trials: &[usize],
         options: &crate::video::VideoOptions,
         out: &Path,
     ) -> Result<Vec<crate::video::Rendered>> {
+        let summary: E::Summary = crate::report::stored::summary(folder)?;
         let (world, _) = E::load(&self.0)?;
         crate::video::timed(trials, |trial| {
-            E::render(&self.0, &world, folder, summary, trial, options, out)
+            E::render(&self.0, &world, folder, &summary, trial, options, out)
         })
     }
 

@@ -43,11 +43,7 @@ pub fn render_run(
     options: &crate::video::VideoOptions,
 ) -> Result<Vec<crate::video::Rendered>> {
     let plan = run_plan(folder)?;
-    let summary = crate::video::summary(folder)?;
-    let count = summary
-        .get("per_trial")
-        .and_then(serde_json::Value::as_array)
-        .map_or(0, Vec::len);
+    let count = kinds::summary(folder)?.trials();
     let trials: Vec<usize> = match options.trials {
         crate::video::Trials::All => (0..count).collect(),
         crate::video::Trials::One(n) if n < count => vec![n],
@@ -61,7 +57,7 @@ pub fn render_run(
     anyhow::Context::with_context(std::fs::create_dir_all(&out), || {
         format!("creating {}", out.display())
     })?;
-    plan.render(folder, &summary, &trials, options, &out)
+    plan.render(folder, &trials, options, &out)
 }
 
 /// Shows trial `options.trial` of `target` (a run folder, a scenario name or a scenario

@@ -4,7 +4,7 @@
 //! the calibration seed apart from the seeds that judge the choice.
 
 use crate::experiment::{self, RunOptions, progress::Progress};
-use crate::kind::Worlds;
+use crate::kind::{RunSummary, Worlds};
 use crate::kinds;
 use crate::plan::cost::Cost;
 use crate::plan::{self, Override};
@@ -13,7 +13,6 @@ use crate::shard::{Shard, check_complete, read_shards};
 
 use anyhow::{Context, Result, bail};
 use hsome_core::SelectionWeights;
-use serde_json::Value;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
@@ -286,7 +285,7 @@ fn settings(options: &SweepOptions, seeds: &[u64]) -> Result<Vec<Setting>> {
         options
             .weights
             .iter()
-            .map(|w| Some([w.lambda_im(), w.psi_hm(), w.phi_dr()]))
+            .map(|w| Some([w.lambda(), w.psi(), w.phi()]))
             .collect()
     };
     let combinations = options
@@ -374,10 +373,8 @@ fn run_points(
             progress: Progress::hidden(),
         };
         let finished = experiment::run(&run).with_context(|| describe(setting))?;
-        let summary = std::fs::read_to_string(finished.folder.join("summary.json"))
-            .context("reading a point's summary.json")?;
-        let summary: Value = serde_json::from_str(&summary).context("a point's summary.json")?;
-        points.push(point(&summary, setting, name)?);
+        let summary = kinds::summary(&finished.folder).context("reading a point's summary")?;
+        points.push(point(summary.as_ref(), setting, name));
         bar.inc(1);
     }
     bar.finish_and_clear();
@@ -425,11 +422,8 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Swept> {
             let dir = owner[k % count].context("every shard is present")?;
             let from = dir.join(name);
             copy_tree(&from, &folder.path(&name.display().to_string()))?;
-            let summary = std::fs::read_to_string(from.join("summary.json"))
-                .with_context(|| format!("reading {}", from.join("summary.json").display()))?;
-            let summary: Value = serde_json::from_str(&summary)
-                .with_context(|| format!("{}: summary.json", from.display()))?;
-            points.push(point(&summary, setting, name.clone())?);
+            let summary = kinds::summary(&from)?;
+            points.push(point(summary.as_ref(), setting, name.clone()));
         }
         let keys: Vec<GridAxis> = first.points.first().map_or_else(Vec::new, |(s, _)| {
             s.grid
@@ -491,36 +485,18 @@ fn point_overrides(common: &[Override], setting: &Setting) -> Result<Vec<Overrid
     Ok(all)
 }
 
-fn point(summary: &Value, setting: &Setting, folder: PathBuf) -> Result<Point> {
-    let count = |key: &str| {
-        summary[key]
-            .as_u64()
-            .map(|n| n as usize)
-            .with_context(|| format!("summary.json has no count `{key}`"))
-    };
-    let weight = |key: &str| {
-        summary["weights"][key]
-            .as_f64()
-            .with_context(|| format!("summary.json has no weight `{key}`"))
-    };
-    let outcomes = summary["outcomes"]
-        .as_object()
-        .map(|o| {
-            o.iter()
-                .filter_map(|(k, v)| Some((k.clone(), v.as_u64()? as usize)))
-                .collect()
-        })
-        .unwrap_or_default();
-    Ok(Point {
-        weights: [weight("lambda")?, weight("psi")?, weight("phi")?],
+fn point(summary: &dyn RunSummary, setting: &Setting, folder: PathBuf) -> Point {
+    let w = summary.weights();
+    Point {
+        weights: [w.lambda, w.psi, w.phi],
         grid: setting.grid.clone(),
         seed: setting.seed,
-        trials: count("trials")?,
-        success: count("success")?,
-        criteria_met: summary["criteria_met"].as_bool().unwrap_or(false),
-        outcomes,
+        trials: summary.trials(),
+        success: summary.success(),
+        criteria_met: summary.criteria_met(),
+        outcomes: summary.outcomes(),
         folder,
-    })
+    }
 }
 
 /// Writes `sweep.csv` and `report.md`; returns the markdown table. `grid` names the grid's

@@ -705,19 +705,13 @@ fn judge(options: &TuneOptions, tuned: &Path, folder: &RunFolder) -> Result<Vec<
                 progress: Progress::hidden(),
             };
             let finished = experiment::run(&run).with_context(|| format!("judging seed {seed}"))?;
-            let summary: serde_json::Value = serde_json::from_str(
-                &std::fs::read_to_string(finished.folder.join("summary.json"))
-                    .context("reading a judged run's summary.json")?,
-            )?;
-            let count = |v: &serde_json::Value| v.as_u64().unwrap_or(0) as usize;
+            let summary =
+                kinds::summary(&finished.folder).context("reading a judged run's summary.json")?;
             Ok(Judged {
                 seed,
-                success: count(&summary["success"]),
-                trials: count(&summary["trials"]),
-                outcomes: summary["outcomes"]
-                    .as_object()
-                    .map(|o| o.iter().map(|(k, v)| (k.clone(), count(v))).collect())
-                    .unwrap_or_default(),
+                success: summary.success(),
+                trials: summary.trials(),
+                outcomes: summary.outcomes().into_iter().collect(),
             })
         })
         .collect()

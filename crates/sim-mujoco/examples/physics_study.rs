@@ -5,8 +5,9 @@
 //! feedback swims 180 s from the swim scenario's three starts, and open loop it swims straight
 //! and turns. Every variant is compared with a converged reference (RK4 at a quarter of the
 //! step): mean speed, how far its head path strays from the reference's at the same time (as a
-//! share of the reference's path length), wall contact, and the CPU time it took. `docs/worlds.md` records
-//! the outcome and the choice.
+//! share of the reference's path length), wall contact, and the CPU time it took.
+//! `docs/salamander-world.md` ("Integrator and timestep") records the choice, and
+//! `docs/notebook/2026-12-16-integrator-and-timestep.md` the study.
 
 /// This thread's time on a CPU, s (Linux's schedstat), so that another process sharing the
 /// machine does not count; falls back to wall-clock time elsewhere.

@@ -4,7 +4,7 @@
 //!
 //! Paper vs Webots: the paper says one period lasts 40 steps; with Webots's 32 ms step and
 //! 1.4 Hz a period is 1 / (1.4 * 0.032) = 22.3 steps. The defaults keep 1.4 Hz and shorten the
-//! step to 1 / (1.4 * 40) s (docs/worlds.md says why); every constant stays a field.
+//! step to 1 / (1.4 * 40) s (docs/salamander-world.md says why); every constant stays a field.
 
 use std::f64::consts::{FRAC_PI_3, PI};
 
@@ -58,23 +58,28 @@ impl Cpg {
     /// A CPG at phase 0.
     pub fn new(params: CpgParams) -> Result<Self, SimError> {
         for (name, v) in [
-            ("cpg frequency", params.frequency),
-            ("cpg amplitude", params.amplitude),
-            ("cpg phase_lag", params.phase_lag),
-            ("cpg control_step", params.control_step),
-            ("cpg joint_limit", params.joint_limit),
-            ("cpg leg_target", params.leg_target),
+            ("frequency", params.frequency),
+            ("amplitude", params.amplitude),
+            ("phase_lag", params.phase_lag),
+            ("control_step", params.control_step),
+            ("joint_limit", params.joint_limit),
+            ("leg_target", params.leg_target),
         ] {
             if !v.is_finite() {
                 return Err(SimError::InvalidParameter {
-                    name,
+                    field: name.to_owned(),
                     reason: format!("{v} is not finite"),
                 });
             }
         }
         if params.control_step <= 0.0 || params.joint_limit <= 0.0 {
+            let field = if params.control_step <= 0.0 {
+                "control_step"
+            } else {
+                "joint_limit"
+            };
             return Err(SimError::InvalidParameter {
-                name: "cpg control_step / joint_limit",
+                field: field.into(),
                 reason: "must be positive".into(),
             });
         }

@@ -61,11 +61,12 @@ pub enum SimError {
         value: f64,
     },
     /// A world or controller parameter is out of its meaningful range.
-    #[error("invalid parameter {name}: {reason}")]
+    #[error("invalid parameter `{field}`: {reason}")]
     InvalidParameter {
-        /// The parameter.
-        name: &'static str,
-        /// Why it was refused.
+        /// The parameter: a field's path in the checked value (`episodes.min_gap`), or what
+        /// was asked for where no field holds it (`placement`).
+        field: String,
+        /// Why it was refused, and what would be accepted.
         reason: String,
     },
     /// The physics blew up; the trial's state is no longer meaningful.
@@ -90,4 +91,13 @@ pub enum SimError {
         /// What went wrong, and what to do about it.
         message: String,
     },
+}
+
+impl From<hsome_core::range::OutOfRange> for SimError {
+    fn from(e: hsome_core::range::OutOfRange) -> SimError {
+        SimError::InvalidParameter {
+            field: e.field,
+            reason: e.message,
+        }
+    }
 }

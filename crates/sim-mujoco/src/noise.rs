@@ -42,7 +42,7 @@ impl NoiseModel {
                     ChannelKind::Flag => return Ok(None),
                 };
                 let bad = |why: String| SimError::InvalidParameter {
-                    name: "sensor noise",
+                    field: "sensor noise".into(),
                     reason: format!("channel {}: standard deviation {sd}: {why}", c.name),
                 };
                 if !(sd.is_finite() && sd >= 0.0) {

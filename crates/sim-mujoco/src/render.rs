@@ -106,7 +106,7 @@ impl Renderer {
         for (name, v) in [("width", width), ("height", height)] {
             if !(16..=MAX_SIDE).contains(&v) {
                 return Err(SimError::InvalidParameter {
-                    name: "frame size",
+                    field: "frame size".into(),
                     reason: format!("{name} {v}: expected 16 to {MAX_SIDE} pixels"),
                 });
             }

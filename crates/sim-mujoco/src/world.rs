@@ -76,13 +76,13 @@ pub(crate) fn check_command(
 pub(crate) fn check_push(force: [f64; 3], duration: f64) -> Result<(), SimError> {
     if !force.iter().all(|f| f.is_finite()) {
         return Err(SimError::InvalidParameter {
-            name: "push force",
+            field: "force".into(),
             reason: format!("{force:?} is not finite"),
         });
     }
     if !(duration.is_finite() && duration >= 0.0) {
         return Err(SimError::InvalidParameter {
-            name: "push duration",
+            field: "duration".into(),
             reason: format!("{duration} s must be finite and >= 0"),
         });
     }

@@ -1,6 +1,6 @@
 //! Cached lower bounds on the distances of the training samples to the nodes, for an exact
-//! best-matching-unit search that skips nodes which cannot win (docs/performance.md, ninth
-//! round).
+//! best-matching-unit search that skips nodes which cannot win
+//! (docs/notebook/2026-12-17-perf-round-9-cached-bounds.md).
 //!
 //! In the last phase of the Moore schedule only the winner moves, by a small fraction of
 //! its distance to the sample, and each of the few hundred samples is drawn again a few

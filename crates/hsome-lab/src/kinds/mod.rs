@@ -5,7 +5,7 @@
 pub(crate) mod swim;
 pub(crate) mod tapping;
 
-use crate::kind::{Kind, Scenario};
+use crate::kind::{Kind, RunSummary, Scenario};
 use crate::plan::{self, Override, ScenarioFile};
 use anyhow::Result;
 use std::path::Path;
@@ -61,18 +61,32 @@ fn from_file(file: ScenarioFile) -> Result<Box<dyn Scenario>> {
     kind.plan(file, &hierarchy).map_err(plan::hint_misplaced)
 }
 
+/// The kind of the run folder `folder`, as its `summary.json` names it.
+fn kind_of(folder: &Path) -> Result<&'static dyn Kind> {
+    /// The one key every kind's summary has.
+    #[derive(serde::Deserialize)]
+    struct Named {
+        experiment: String,
+    }
+    let named: Named = crate::report::stored::summary(folder)?;
+    find(&named.experiment).ok_or_else(|| {
+        anyhow::anyhow!(
+            "{}: `experiment` is \"{}\", expected {}",
+            folder.join("summary.json").display(),
+            named.experiment,
+            names()
+        )
+    })
+}
+
 /// The figures of the run folder `folder`, drawn by the kind its `summary.json` names.
 pub(crate) fn figures(folder: &Path) -> Result<Vec<crate::report::Drawn>> {
-    let summary = crate::report::stored::json(folder, "summary.json")?;
-    let name = summary["experiment"].as_str();
-    match name.and_then(find) {
-        Some(kind) => kind.figures(folder),
-        None => anyhow::bail!(
-            "{}: `experiment` is {name:?}, expected {}",
-            folder.join("summary.json").display(),
-            names()
-        ),
-    }
+    kind_of(folder)?.figures(folder)
+}
+
+/// The `summary.json` of the run folder `folder`, read by the kind it names.
+pub(crate) fn summary(folder: &Path) -> Result<Box<dyn RunSummary>> {
+    kind_of(folder)?.summary(folder)
 }
 
 #[cfg(test)]

@@ -185,10 +185,11 @@ impl ConfigFile {
     /// An error about a key that parsed but holds an invalid value.
     pub fn key_error(&self, key: &str, message: impl Into<String>) -> ConfigError {
         let path: Vec<&str> = key.split('.').collect();
-        let origin = match self.span_of(&path) {
-            Some(span) => self.origin_of(span),
-            None => Origin::Whole,
-        };
+        // A key the file leaves to its default is pointed at by its nearest written table.
+        let origin = (1..=path.len())
+            .rev()
+            .find_map(|n| self.span_of(&path[..n]))
+            .map_or(Origin::Whole, |span| self.origin_of(span));
         ConfigError {
             file: self.path.clone(),
             origin,

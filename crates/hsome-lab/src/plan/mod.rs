@@ -16,8 +16,9 @@ pub(crate) use hierarchy::load_hierarchy_config;
 
 use anyhow::{Context, Result, bail};
 use file::relative_to;
-use hsome_core::{HierarchyConfig, SelectionWeights, readable};
+use hsome_core::{HierarchyConfig, HsomeError, SelectionWeights, range};
 use serde::{Deserialize, Serialize};
+use sim_mujoco::SimError;
 use std::path::{Path, PathBuf};
 
 /// Selection weights as a scenario writes them (paper Eq. 4), and as `summary.json` reports
@@ -36,9 +37,9 @@ pub(crate) struct Weights {
 impl From<SelectionWeights> for Weights {
     fn from(w: SelectionWeights) -> Weights {
         Weights {
-            lambda: w.lambda_im(),
-            psi: w.psi_hm(),
-            phi: w.phi_dr(),
+            lambda: w.lambda(),
+            psi: w.psi(),
+            phi: w.phi(),
         }
     }
 }
@@ -373,13 +374,7 @@ impl Checks<'_> {
     /// A count or size in `lo..=hi`: every count has a range, so a typo (1e9 for 1) is an
     /// error at load time, never a run that exhausts the machine.
     pub fn count(&self, key: &str, v: usize, lo: usize, hi: usize) -> Result<usize, ConfigError> {
-        if (lo..=hi).contains(&v) {
-            Ok(v)
-        } else {
-            Err(self
-                .file
-                .key_error(key, format!("must be between {lo} and {hi}, got {v}")))
-        }
+        range::count(key, v, lo, hi).map_err(|e| self.out_of_range(e))
     }
 
     /// A finite number in `[lo, hi]`, in `unit`.
@@ -387,20 +382,10 @@ impl Checks<'_> {
         &self,
         key: &str,
         v: f64,
-        (lo, hi): (f64, f64),
+        bounds: (f64, f64),
         unit: &str,
     ) -> Result<f64, ConfigError> {
-        if v.is_finite() && (lo..=hi).contains(&v) {
-            Ok(v)
-        } else {
-            Err(self.file.key_error(
-                key,
-                format!(
-                    "must be a number between {lo} and {hi}{unit}, got {}",
-                    readable(v)
-                ),
-            ))
-        }
+        range::within(key, v, bounds, unit).map_err(|e| self.out_of_range(e))
     }
 
     /// A finite number in `(0, hi]`, in `unit`.
@@ -411,35 +396,41 @@ impl Checks<'_> {
         hi: f64,
         unit: &str,
     ) -> Result<f64, ConfigError> {
-        if v.is_finite() && v > 0.0 && v <= hi {
-            Ok(v)
-        } else {
-            Err(self.file.key_error(
-                key,
-                format!(
-                    "must be a number > 0 and at most {hi}{unit}, got {}",
-                    readable(v)
-                ),
-            ))
-        }
+        range::positive_within(key, v, hi, unit).map_err(|e| self.out_of_range(e))
     }
 
-    /// A finite number >= 0.
-    pub fn non_negative(&self, key: &str, v: f64) -> Result<f64, ConfigError> {
-        if v.is_finite() && v >= 0.0 {
-            Ok(v)
-        } else {
-            Err(self.file.key_error(
-                key,
-                format!("must be a finite number >= 0, got {}", readable(v)),
-            ))
-        }
+    fn out_of_range(&self, e: range::OutOfRange) -> ConfigError {
+        self.file.key_error(&e.field, e.message)
     }
 
     /// The selection weights of Eq. 4 (`reproduction.weights`).
     pub fn weights(&self, w: Weights) -> Result<SelectionWeights, ConfigError> {
-        SelectionWeights::new(w.lambda, w.psi, w.phi)
-            .map_err(|e| self.file.key_error("reproduction.weights", e.to_string()))
+        self.core(
+            "reproduction",
+            SelectionWeights::new(w.lambda, w.psi, w.phi),
+        )
+    }
+
+    /// A value `hsome_core` built and checked, whose fields sit at `table` in the file: its
+    /// error at the key it names.
+    pub fn core<T>(&self, table: &str, built: Result<T, HsomeError>) -> Result<T, ConfigError> {
+        built.map_err(|e| match e {
+            HsomeError::Config { field, message } => {
+                self.file.key_error(&format!("{table}.{field}"), message)
+            }
+            other => self.file.key_error(table, other.to_string()),
+        })
+    }
+
+    /// A value `sim_mujoco` checked, whose fields sit at `table` in the file: its error at
+    /// the key it names.
+    pub fn sim<T>(&self, table: &str, checked: Result<T, SimError>) -> Result<T, ConfigError> {
+        checked.map_err(|e| match e {
+            SimError::InvalidParameter { field, reason } => {
+                self.file.key_error(&format!("{table}.{field}"), reason)
+            }
+            other => self.file.key_error(table, other.to_string()),
+        })
     }
 
     /// `criteria.min_success` for the `trials` run. When the overrides run fewer trials

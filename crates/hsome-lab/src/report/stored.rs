@@ -71,6 +71,31 @@ pub(crate) fn json(folder: &Path, name: &str) -> Result<Value> {
     serde_json::from_str(&text).with_context(|| format!("{}: not valid JSON", path.display()))
 }
 
+/// The run folder's `summary.json`, read as its kind's type `T`.
+pub(crate) fn summary<T: serde::de::DeserializeOwned>(folder: &Path) -> Result<T> {
+    let path = folder.join("summary.json");
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("{}: cannot read (is this a run folder?)", path.display()))?;
+    serde_json::from_str(&text).with_context(|| {
+        format!(
+            "{}: not the summary an `hsome experiment` run writes",
+            path.display()
+        )
+    })
+}
+
+/// Reads a number that JSON stored as `null`: serde_json writes a NaN or an infinity so, and
+/// a measure of a trial that had nothing to measure is NaN.
+pub(crate) fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(<Option<f64> as serde::Deserialize>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// [`nan_if_null`] for each number of a list.
+pub(crate) fn nans_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    let v = <Vec<Option<f64>> as serde::Deserialize>::deserialize(d)?;
+    Ok(v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+}
+
 /// `value[key]` as a number, or an error naming the file and key.
 pub(crate) fn number(value: &Value, key: &str, file: &str) -> Result<f64> {
     value[key]

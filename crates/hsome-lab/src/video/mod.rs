@@ -12,7 +12,7 @@
 pub(crate) mod encode;
 pub(crate) mod overlay;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -94,14 +94,6 @@ pub struct Rendered {
     pub seconds: f64,
 }
 
-/// The run's `summary.json`.
-pub(crate) fn summary(folder: &Path) -> Result<serde_json::Value> {
-    let path = folder.join("summary.json");
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    serde_json::from_str(&text).with_context(|| format!("reading {}", path.display()))
-}
-
 /// The fields of `measured` (the summary's) that `again` (the re-simulation's) does not
 /// reproduce, named by their paths.
 fn differences(measured: &serde_json::Value, again: &serde_json::Value) -> Vec<String> {
@@ -126,13 +118,13 @@ fn differences(measured: &serde_json::Value, again: &serde_json::Value) -> Vec<S
     out
 }
 
-/// Refuses a re-simulation whose outcome differs from what the run measured.
-pub(crate) fn check_same(
-    what: &str,
-    measured: &serde_json::Value,
-    again: &serde_json::Value,
-) -> Result<()> {
-    let diff = differences(measured, again);
+/// Refuses a re-simulation whose outcome differs from what the run measured, compared as
+/// `summary.json` holds them (a NaN is `null` in both).
+pub(crate) fn check_same<T: serde::Serialize>(what: &str, measured: &T, again: &T) -> Result<()> {
+    let diff = differences(
+        &serde_json::to_value(measured)?,
+        &serde_json::to_value(again)?,
+    );
     if diff.is_empty() {
         return Ok(());
     }

@@ -13,7 +13,7 @@
 
 use std::f64::consts::PI;
 
-use hsome_core::Demonstration;
+use hsome_core::{Demonstration, range};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -68,7 +68,7 @@ pub struct SwimTeacher {
     /// HSOME, which looks only at each period's start, swims into the corner and stays there
     /// (measured: stuck 64 s of 180 s; the same at 28 steps, the other head-straight point).
     /// The swim scenario observes the eyes' mean too, which tells a corner from open water,
-    /// and starts its chunks at 8. docs/worlds.md has the numbers.
+    /// and starts its chunks at 8. docs/salamander-world.md has the numbers.
     pub phase_offset: usize,
     /// Move the grid value nearest to the clear-water reading (0: both eyes see nothing) onto
     /// it. Most of a swim is in clear water, but an even spread over [min, max] (with 10
@@ -246,51 +246,38 @@ impl SwimRecording {
     }
 }
 
-fn invalid(name: &'static str, reason: String) -> SimError {
-    SimError::InvalidParameter { name, reason }
+fn invalid(field: &str, reason: String) -> SimError {
+    SimError::InvalidParameter {
+        field: field.to_owned(),
+        reason,
+    }
 }
 
+/// The longest chunk, in control steps.
+pub const MAX_CHUNK: usize = 10_000;
+/// The most swims a teacher makes.
+pub const MAX_SWIMS: usize = 100;
+/// The longest swim, s.
+pub const MAX_SWIM_S: f64 = 3600.0;
+
 impl SwimTeacher {
-    /// Checks the settings against the world: the CPG must run at the world's control period,
-    /// and `chunk` must be a whole number of CPG periods.
-    pub fn check(&self, world: &SalamanderWorld) -> Result<(), SimError> {
-        if self.chunk == 0 || self.count == 0 || self.swims == 0 {
-            return Err(invalid(
-                "swim teacher",
-                format!(
-                    "chunk ({}), count ({}) and swims ({}) must be at least 1",
-                    self.chunk, self.count, self.swims
-                ),
-            ));
+    /// Checks every setting of its own; [`SwimTeacher::check`] adds the checks that need the
+    /// world. Errors name the field (`chunk`, `max_swims`).
+    pub fn validate(&self) -> Result<(), SimError> {
+        range::count("chunk", self.chunk, 1, MAX_CHUNK)?;
+        range::count("count", self.count, 1, 1000)?;
+        range::count("swims", self.swims, 1, MAX_SWIMS)?;
+        if let Some(max) = self.max_swims {
+            range::count("max_swims", max, self.swims, MAX_SWIMS)?;
         }
-        if let Some(max) = self.max_swims
-            && max < self.swims
-        {
-            return Err(invalid(
-                "swim max_swims",
-                format!("{max} is fewer than the {} swims always made", self.swims),
-            ));
-        }
-        if !(self.duration.is_finite() && self.duration > 0.0) {
-            return Err(invalid(
-                "swim duration",
-                format!("{} s must be positive", self.duration),
-            ));
-        }
-        if self.phase_offset >= self.chunk {
-            return Err(invalid(
-                "swim phase_offset",
-                format!(
-                    "{} steps is not within a chunk of {}",
-                    self.phase_offset, self.chunk
-                ),
-            ));
-        }
+        range::count("phase_offset", self.phase_offset, 0, self.chunk - 1)?;
+        range::count("warmup_periods", self.warmup_periods, 0, 1000)?;
+        range::positive_within("duration", self.duration, MAX_SWIM_S, " s")?;
         if self.clear_grid == ClearGrid::Anchored
             && !(self.include_clear && self.spread == Spread::Difference)
         {
             return Err(invalid(
-                "swim clear_grid",
+                "clear_grid",
                 "an anchored grid needs include_clear = true and spread = \"difference\": it \
                  places the clear-water value in the grid of proximity differences"
                     .to_string(),
@@ -298,17 +285,30 @@ impl SwimTeacher {
         }
         if self.typical != Typical::None && self.spread != Spread::Difference {
             return Err(invalid(
-                "swim typical",
+                "typical",
                 "choosing the typical chunk needs spread = \"difference\": the neighbourhood \
                  of a chosen value is a range of the proximity difference"
                     .to_string(),
             ));
         }
-        let cpg = Cpg::new(self.cpg.clone())?;
+        Ok(())
+    }
+
+    /// Checks the settings, and against the world: the CPG must run at the world's control
+    /// period (an error names `cpg.control_step`), and `chunk` must be a whole number of CPG
+    /// periods.
+    pub fn check(&self, world: &SalamanderWorld) -> Result<(), SimError> {
+        self.validate()?;
+        let cpg = Cpg::new(self.cpg.clone()).map_err(|e| match e {
+            SimError::InvalidParameter { field, reason } => {
+                invalid(&format!("cpg.{field}"), reason)
+            }
+            other => other,
+        })?;
         let world_period = world.substeps() as f64 * world.model().ffi().opt.timestep;
         if (self.cpg.control_step - world_period).abs() > 1e-9 * world_period {
             return Err(invalid(
-                "cpg control_step",
+                "cpg.control_step",
                 format!(
                     "{} s is not the world's control period {world_period} s",
                     self.cpg.control_step
@@ -319,7 +319,7 @@ impl SwimTeacher {
         let periods = (self.chunk as f64 / per_period).round();
         if periods < 1.0 || (self.chunk as f64 - periods * per_period).abs() > PERIOD_TOLERANCE {
             return Err(invalid(
-                "swim chunk",
+                "chunk",
                 format!(
                     "{} steps is not a whole number of CPG periods: a period is {per_period:.4} \
                      steps ({} Hz at {} s per step)",
@@ -341,7 +341,7 @@ impl SwimTeacher {
         let [(x0, x1), (y0, y1)] = world.pool();
         if x1 - x0 <= 2.0 * START_MARGIN || y1 - y0 <= 2.0 * START_MARGIN {
             return Err(invalid(
-                "swim pool",
+                "pool",
                 format!("x [{x0}, {x1}], y [{y0}, {y1}] leaves no room to start"),
             ));
         }
@@ -390,7 +390,7 @@ impl SwimTeacher {
         }
         if candidates.len() < self.count {
             return Err(invalid(
-                "swim duration",
+                "duration",
                 format!(
                     "{} whole chunks after the warm-up{}{}, fewer than the {} wanted",
                     candidates.len(),
@@ -469,7 +469,7 @@ impl SwimTeacher {
                     part.iter().map(|s| s.observation.to_vec()).collect(),
                     part.iter().map(|s| s.command.to_vec()).collect(),
                 )
-                .map_err(|e| invalid("swim demonstration", e.to_string()))?;
+                .map_err(|e| invalid("demonstration", e.to_string()))?;
                 Ok(SwimChunk {
                     first,
                     initial_observation,

@@ -12,7 +12,7 @@
 //! rest pose, or it is refused.
 
 use crate::noise::{NoiseModel, SensorNoise};
-use hsome_core::{Demonstration, Sample};
+use hsome_core::{Demonstration, Sample, range};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -46,29 +46,32 @@ impl Default for TapRewards {
 }
 
 impl TapRewards {
-    /// `terminal` finite and > 0; `contact_end` finite, >= 0 and below `terminal`.
+    /// `terminal` in (0, 1e6]; `contact_end` finite, >= 0 and below `terminal`. Errors name
+    /// the field (`terminal`, `contact_end`).
     pub fn validate(&self) -> Result<(), SimError> {
-        if !(self.terminal.is_finite() && self.terminal > 0.0) {
+        let terminal = range::positive_within("terminal", self.terminal, MAX_REWARD, "")?;
+        let contact_end = range::non_negative("contact_end", self.contact_end)?;
+        if contact_end >= terminal {
             return Err(SimError::InvalidParameter {
-                name: "terminal reward",
-                reason: format!("must be a finite number > 0, got {}", self.terminal),
-            });
-        }
-        if !(self.contact_end.is_finite()
-            && self.contact_end >= 0.0
-            && self.contact_end < self.terminal)
-        {
-            return Err(SimError::InvalidParameter {
-                name: "contact_end reward",
+                field: "contact_end".into(),
                 reason: format!(
-                    "must be a finite number >= 0 and below the terminal reward {}, got {}",
-                    self.terminal, self.contact_end
+                    "must stay below the terminal reward ({terminal}) so the goal nodes stay \
+                     apart, got {contact_end}"
                 ),
             });
         }
         Ok(())
     }
 }
+
+/// The largest reward a sample may carry.
+pub const MAX_REWARD: f64 = 1e6;
+/// The most taps a teacher demonstrates.
+pub const MAX_TAPS: usize = 20;
+/// The longest segment of a demonstration, s.
+pub const MAX_SEGMENT_S: f64 = 60.0;
+/// The largest `episodes.min_gap`, in control periods (over half an hour at 50 Hz).
+pub const MAX_MIN_GAP: usize = 100_000;
 
 /// How the teacher moves. Times are nominal seconds; each is stretched or shrunk by up to
 /// `timing_jitter` (uniformly) in every demonstration.
@@ -176,7 +179,7 @@ pub struct TapDemonstration {
 /// A demonstration whose recording did not show what the script asked for.
 fn refused(what: String) -> SimError {
     SimError::InvalidParameter {
-        name: "tapping demonstration",
+        field: "demonstration".into(),
         reason: what,
     }
 }
@@ -195,46 +198,45 @@ impl TapTeacher {
         ]
     }
 
-    /// Checks every parameter; [`TapTeacher::demonstrate`] does so too.
+    /// Checks every parameter; [`TapTeacher::demonstrate`] does so too. Errors name the
+    /// field (`taps`, `episodes.min_gap`, `rewards.terminal`).
     pub fn validate(&self) -> Result<(), SimError> {
-        let bad =
-            |name: &'static str, reason: String| Err(SimError::InvalidParameter { name, reason });
-        if self.taps == 0 {
-            return bad("taps", "a demonstration needs at least one tap".into());
+        range::count("taps", self.taps, 1, MAX_TAPS)?;
+        range::count("sample_every", self.sample_every, 1, 1000)?;
+        for (field, v) in [
+            ("settle", self.settle),
+            ("dwell", self.dwell),
+            ("retract", self.retract),
+            ("pause", self.pause),
+            ("hold_rest", self.hold_rest),
+        ] {
+            range::within(field, v, (0.0, MAX_SEGMENT_S), " s")?;
         }
-        if self.sample_every == 0 {
-            return bad("sample_every", "must be at least 1".into());
+        // The arm has to get onto the skin and back to rest: these two take time.
+        for (field, v) in [("approach", self.approach), ("to_rest", self.to_rest)] {
+            range::positive_within(field, v, MAX_SEGMENT_S, " s")?;
         }
-        let times = self.segment_times();
-        if times.iter().any(|t| !(t.is_finite() && *t >= 0.0))
-            || self.approach <= 0.0
-            || self.to_rest <= 0.0
-        {
-            return bad(
-                "segment times",
-                format!("must be finite and >= 0 (approach, to_rest > 0), got {times:?}"),
-            );
-        }
-        let fractions = [self.timing_jitter, self.depth_jitter];
-        if fractions.iter().any(|f| !(0.0..1.0).contains(f)) {
-            return bad(
-                "timing_jitter/depth_jitter",
-                format!("must be in [0, 1), got {fractions:?}"),
-            );
-        }
-        let noises = [
-            self.via_jitter,
-            self.angle_noise,
-            self.pressure_noise,
-            self.rest_tolerance,
-        ];
-        if noises.iter().any(|n| !(n.is_finite() && *n >= 0.0)) {
-            return bad(
-                "jitter/noise/tolerance",
-                format!("must be finite and >= 0, got {noises:?}"),
-            );
-        }
-        self.rewards.validate()
+        // Jitters are fractions of a nominal value, which they must not cancel.
+        range::within("timing_jitter", self.timing_jitter, (0.0, 0.99), "")?;
+        range::within("depth_jitter", self.depth_jitter, (0.0, 0.99), "")?;
+        range::within("via_jitter", self.via_jitter, (0.0, 0.5), " rad")?;
+        range::within("angle_noise", self.angle_noise, (0.0, 0.5), " rad")?;
+        range::within("pressure_noise", self.pressure_noise, (0.0, 100.0), " N")?;
+        range::within("rest_tolerance", self.rest_tolerance, (0.0, 3.2), " rad")?;
+        range::within(
+            "episodes.threshold",
+            self.episodes.threshold,
+            (0.0, 1000.0),
+            " N",
+        )?;
+        range::count("episodes.min_gap", self.episodes.min_gap, 0, MAX_MIN_GAP)?;
+        self.rewards.validate().map_err(|e| match e {
+            SimError::InvalidParameter { field, reason } => SimError::InvalidParameter {
+                field: format!("rewards.{field}"),
+                reason,
+            },
+            other => other,
+        })
     }
 
     /// Records and verifies one demonstration, its variability drawn from `seed`.

@@ -345,7 +345,7 @@ impl SalamanderWorld {
                 format!("its eyes have {have} rays: read 1 (the axis) or {have}")
             };
             return Err(SimError::InvalidParameter {
-                name: "eye_rays",
+                field: "eye_rays".into(),
                 reason: format!("{}: {choice}, not {rays}", self.source.display()),
             });
         }
@@ -366,7 +366,7 @@ impl SalamanderWorld {
     pub fn with_eye_window(mut self, steps: usize) -> Result<Self, SimError> {
         if !(1..=MAX_EYE_WINDOW).contains(&steps) {
             return Err(SimError::InvalidParameter {
-                name: "eye_window",
+                field: "eye_window".into(),
                 reason: format!(
                     "control steps to average each eye over: 1 to {MAX_EYE_WINDOW}, not {steps}"
                 ),
@@ -616,7 +616,7 @@ impl SalamanderTrial<'_> {
         if !self.world.fits(x, y, yaw, PLACE_CLEARANCE) {
             let [(x0, x1), (y0, y1)] = self.world.ids.pool;
             return Err(SimError::InvalidParameter {
-                name: "salamander placement",
+                field: "placement".into(),
                 reason: format!(
                     "a straight body with its head at ({x}, {y}) facing {yaw} rad is not \
                      {PLACE_CLEARANCE} m inside the pool x [{x0}, {x1}], y [{y0}, {y1}]"

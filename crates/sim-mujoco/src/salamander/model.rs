@@ -81,12 +81,13 @@ pub const STEPS_PER_PERIOD: usize = 40;
 pub const CPG_FREQUENCY: f64 = 1.4;
 /// Default control period, s: 1 / (1.4 Hz * 40) = 17.86 ms, so one period of Webots's 1.4 Hz
 /// CPG is exactly the paper's 40 steps and every 40-step chunk is a whole period (Webots's
-/// own 32 ms gives 22.3 steps; see docs/worlds.md for why the step, not the frequency, moved).
+/// own 32 ms gives 22.3 steps; see docs/salamander-world.md for why the step, not the
+/// frequency, moved).
 pub const CONTROL_PERIOD: f64 = 1.0 / (CPG_FREQUENCY * STEPS_PER_PERIOD as f64);
 /// Physics steps per default control period: 8.93 ms with the RK4 integrator, which keeps
 /// the converged swim (straight speed within 0.7 %, path within 0.4 % of RK4 at a quarter of
 /// the step) at a third of the cost of implicitfast at 4.46 ms (`examples/physics_study.rs`,
-/// docs/worlds.md).
+/// docs/salamander-world.md, "Integrator and timestep").
 pub const DEFAULT_SUBSTEPS: usize = 2;
 /// The integrator the aquarium is simulated with (see [`DEFAULT_SUBSTEPS`]).
 pub const INTEGRATOR: &str = "RK4";
@@ -220,7 +221,12 @@ pub(crate) fn substeps(period: f64, dt: f64) -> Option<usize> {
 
 impl SalamanderParams {
     fn check(&self) -> Result<(), SimError> {
-        let bad = |name, reason: String| Err(SimError::InvalidParameter { name, reason });
+        let bad = |name: &str, reason: String| {
+            Err(SimError::InvalidParameter {
+                field: name.to_owned(),
+                reason,
+            })
+        };
         for (name, v, lo, hi) in [
             ("pool_x", self.pool_x, 2.0, 200.0),
             ("pool_y", self.pool_y, 2.0, 200.0),
@@ -247,8 +253,8 @@ impl SalamanderParams {
         // The whole 0.82 m body must start inside the walls.
         let margin = 0.9;
         for (name, v, size) in [
-            ("start x", self.start[0], self.pool_x),
-            ("start y", self.start[1], self.pool_y),
+            ("start.0", self.start[0], self.pool_x),
+            ("start.1", self.start[1], self.pool_y),
         ] {
             if !(v.is_finite() && v.abs() <= size / 2.0 - margin) {
                 return bad(

@@ -124,7 +124,12 @@ const UPPER_ARM_LENGTH: f64 = 0.105;
 
 impl TappingParams {
     fn check(&self) -> Result<(), SimError> {
-        let bad = |name, reason: String| Err(SimError::InvalidParameter { name, reason });
+        let bad = |name: &str, reason: String| {
+            Err(SimError::InvalidParameter {
+                field: name.to_owned(),
+                reason,
+            })
+        };
         if !(4..=40).contains(&self.taxel_rings) {
             return bad(
                 "taxel_rings",

@@ -2,7 +2,7 @@
 //! wall contacts and the body's oscillation, and how HSOME's swim compares with the CPG's
 //! from the same start. The signal measures are pure functions of the recorded signals.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::plan::SwimCriteria;
 use super::trace::SwimRow;
@@ -32,27 +32,35 @@ const REACTION_LIMIT_S: f64 = 5.0;
 const CLEAR_BEFORE_S: f64 = 1.0;
 
 /// The measures of one swim.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SwimMeasures {
     /// Fraction of the pool's cells the head visited.
+    #[serde(deserialize_with = "crate::report::stored::nan_if_null")]
     pub coverage: f64,
     /// Mean speed over 1-s windows, m/s.
+    #[serde(deserialize_with = "crate::report::stored::nan_if_null")]
     pub speed: f64,
     /// Longest stretch spent within the stuck radius, s.
+    #[serde(deserialize_with = "crate::report::stored::nan_if_null")]
     pub longest_stuck: f64,
     /// Separate episodes of touching a wall.
     pub wall_contacts: usize,
     /// Control periods spent touching a wall.
     pub periods_touching_wall: usize,
     /// Standard deviation of the tail joint after the start-up, rad: the oscillation.
+    #[serde(deserialize_with = "crate::report::stored::nan_if_null")]
     pub tail_oscillation: f64,
     /// Wall-contact episodes per minute of swimming.
+    #[serde(deserialize_with = "crate::report::stored::nan_if_null")]
     pub contacts_per_minute: f64,
     /// Share of the control periods spent touching a wall.
+    #[serde(deserialize_with = "crate::report::stored::nan_if_null")]
     pub share_touching: f64,
     /// Share of the control periods with the head within [`NEAR_WALL_M`] of a wall.
+    #[serde(deserialize_with = "crate::report::stored::nan_if_null")]
     pub share_near_wall: f64,
     /// The head's smallest distance to a wall, m.
+    #[serde(deserialize_with = "crate::report::stored::nan_if_null")]
     pub min_clearance: f64,
     /// Mean speed over the 1-s windows that stay at least 1 m from every wall, m/s
     /// (`None` when no window does).
@@ -71,8 +79,10 @@ pub struct SwimMeasures {
     pub reaction_delay: Option<f64>,
     /// Per joint (action order): the dominant oscillation frequency after the start-up, Hz,
     /// from the spectrum of the measured angle.
+    #[serde(deserialize_with = "crate::report::stored::nans_if_null")]
     pub joint_frequency: Vec<f64>,
     /// Per joint: the amplitude of that frequency's component, rad.
+    #[serde(deserialize_with = "crate::report::stored::nans_if_null")]
     pub joint_amplitude: Vec<f64>,
     /// HSOME's periods re-primed early by the input (`[reproduction] reprime_threshold`);
     /// `None` for a controller without decisions.
@@ -80,7 +90,7 @@ pub struct SwimMeasures {
 }
 
 /// One trial: HSOME and the CPG from the same start.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SwimTrialResult {
     pub trial: usize,
     pub start: [f64; 3],
@@ -90,7 +100,9 @@ pub struct SwimTrialResult {
     pub blind_clear: SwimMeasures,
     /// A blind controller that replays the chunks in a seeded random order.
     pub blind_random: SwimMeasures,
+    #[serde(deserialize_with = "crate::report::stored::nan_if_null")]
     pub coverage_ratio: f64,
+    #[serde(deserialize_with = "crate::report::stored::nan_if_null")]
     pub speed_ratio: f64,
     pub success: bool,
 }

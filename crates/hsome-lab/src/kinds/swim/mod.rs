@@ -8,6 +8,7 @@ mod metrics;
 mod plan;
 mod report;
 mod runner;
+mod summary;
 mod trace;
 #[cfg(feature = "video")]
 mod video;
@@ -32,6 +33,7 @@ impl Experiment for Swim {
     const NAME: &'static str = "swim";
     type Part = plan::SwimPlan;
     type World = SalamanderWorld;
+    type Summary = summary::SwimSummary;
     type Run = runner::SwimRun;
 
     fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Self::Part>> {
@@ -76,7 +78,7 @@ impl Experiment for Swim {
         plan: &Plan<Self::Part>,
         world: &SalamanderWorld,
         folder: &Path,
-        summary: &serde_json::Value,
+        summary: &summary::SwimSummary,
         trial: usize,
         options: &crate::video::VideoOptions,
         out: &Path,

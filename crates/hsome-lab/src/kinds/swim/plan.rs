@@ -9,6 +9,7 @@ use hsome_core::{HistoricalMatch, RecallConfig, ReprimeEntry};
 use serde::{Deserialize, Serialize};
 use sim_mujoco::SimError;
 use sim_mujoco::demonstrator::SwimTeacher;
+use sim_mujoco::demonstrator::swimming::MAX_SWIM_S;
 use sim_mujoco::salamander::{EYE_RAYS, EyeSummary, MAX_EYE_WINDOW, Observation, SalamanderWorld};
 
 /// What a swim trial must achieve relative to the CPG baseline from the same start.
@@ -143,9 +144,6 @@ struct ReproductionFile {
 /// How far from every wall a random start's straight body lies at least, m.
 pub const RANDOM_START_CLEARANCE: f64 = 0.5;
 
-/// Longest swim, demonstrated or reproduced, s.
-const MAX_SWIM_S: f64 = 3600.0;
-
 /// Checks every key of a swim file and builds its plan.
 pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<SwimPlan>> {
     let f: SwimFile = file.deserialize()?;
@@ -176,9 +174,6 @@ pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
                 "needs at least one start [x, y, yaw] (or reproduction.random_starts > 0)",
             )
             .into());
-    }
-    if let Some(t) = r.reprime_threshold {
-        check.positive_within("reproduction.reprime_threshold", t, 1e6, "")?;
     }
     if r.reprime_entry.is_some() && r.reprime_threshold.is_none() {
         return Err(file
@@ -240,15 +235,7 @@ pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
         "trials (starts and random starts)",
     )?;
     let t = &f.demonstrator;
-    check.count("demonstrator.chunk", t.chunk, 1, 10_000)?;
-    check.count("demonstrator.count", t.count, 1, 1000)?;
-    check.count("demonstrator.swims", t.swims, 1, 100)?;
-    if let Some(max) = t.max_swims {
-        check.count("demonstrator.max_swims", max, t.swims, 100)?;
-    }
-    check.count("demonstrator.phase_offset", t.phase_offset, 0, t.chunk - 1)?;
-    check.count("demonstrator.warmup_periods", t.warmup_periods, 0, 1000)?;
-    check.positive_within("demonstrator.duration", t.duration, MAX_SWIM_S, " s")?;
+    check.sim("demonstrator", t.validate())?;
     // Endogenous rhythm (paper III-F): every chunk-long period is primed anew by the input.
     let recall = RecallConfig {
         period: Some(t.chunk),
@@ -258,6 +245,7 @@ pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
         clamp_observation: r.clamp_observation,
         ..RecallConfig::new(weights)
     };
+    check.core("reproduction", recall.check())?;
     let experiment = SwimPlan {
         teacher: t.clone(),
         recall,
@@ -294,20 +282,17 @@ pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
 pub(crate) fn check_world(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Result<Cost> {
     let cost = cost::check(plan, super::cost::estimate(plan, world)?)?;
     if let Err(e) = plan.experiment.teacher.check(world) {
-        let key = match &e {
-            SimError::InvalidParameter { name, .. } => match *name {
-                "swim chunk" => "demonstrator.chunk",
-                "swim duration" => "demonstrator.duration",
-                "swim phase_offset" => "demonstrator.phase_offset",
-                "swim teacher" => "demonstrator",
-                "swim typical" => "demonstrator.typical",
-                "swim clear_grid" => "demonstrator.clear_grid",
-                // The CPG is fixed; what it disagrees with is the model's control period.
-                _ => "world.model",
-            },
-            _ => "world.model",
+        let (key, message) = match e {
+            // The CPG is fixed; what it disagrees with is the model's control period.
+            SimError::InvalidParameter { field, reason } if field.starts_with("cpg.") => {
+                ("world.model".to_owned(), format!("{field}: {reason}"))
+            }
+            SimError::InvalidParameter { field, reason } => {
+                (format!("demonstrator.{field}"), reason)
+            }
+            other => ("world.model".to_owned(), other.to_string()),
         };
-        return Err(plan.key_error(key, e.to_string()));
+        return Err(plan.key_error(&key, message));
     }
     let mut trial = world.trial()?;
     for (i, &[x, y, yaw]) in plan.experiment.starts.iter().enumerate() {

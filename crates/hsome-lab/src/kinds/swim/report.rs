@@ -5,45 +5,21 @@
 use crate::trace;
 use anyhow::{Context, Result};
 use hsome_core::readable;
-use serde::Serialize;
 use sim_mujoco::Channel;
 use sim_mujoco::salamander::{ACTION_CHANNELS, OBSERVATION, ROOT_JOINTS};
 use std::fmt::Write as _;
 
-use super::metrics::{Area, SwimTrialResult};
-use super::plan::{SwimCriteria, SwimPlan};
+use super::metrics::Area;
+use super::plan::SwimPlan;
 use super::runner::SwimRun;
+use super::summary::SwimSummary;
 use super::trace::SwimRow;
-use crate::kind::Experiment;
-use crate::plan::{Plan, ScaledFrom, Weights};
+use crate::plan::{Plan, ScaledFrom};
 use crate::plots::{Figure, Line, Panel, colour, start_and_end};
 use crate::report::stored::{self, Table};
 use crate::report::{Drawn, Written, save_report_figures, write_inputs, write_som};
 use crate::run_folder::RunFolder;
-use hsome_core::HistoricalMatch;
 use std::path::Path;
-
-#[derive(Debug, Serialize)]
-struct Summary<'a> {
-    scenario: &'a str,
-    experiment: &'static str,
-    seed: u64,
-    trials: usize,
-    weights: Weights,
-    historical_match: HistoricalMatch,
-    duration: f64,
-    criteria: &'a SwimCriteria,
-    success: usize,
-    criteria_met: bool,
-    /// Initial observation of each selected chunk, sorted.
-    chunk_observations: Vec<f64>,
-    /// The bottom node each chunk's first sample wins, in the same order. Chunks that share
-    /// a start node are one choice when a period begins: the input cannot pick between them.
-    chunk_start_nodes: Vec<usize>,
-    /// The pool floor, `[[x0, x1], [y0, y1]]`, m: where coverage is measured.
-    pool: [[f64; 2]; 2],
-    per_trial: &'a [SwimTrialResult],
-}
 
 pub fn write(
     folder: &RunFolder,
@@ -76,29 +52,18 @@ pub fn write(
             )?;
         }
     }
-    let success = run.results.iter().filter(|r| r.success).count();
-    let criteria_met = success >= s.criteria.min_success;
-    let summary = Summary {
-        scenario: &plan.name,
-        experiment: <super::Swim as Experiment>::NAME,
-        seed: plan.seed,
-        trials: run.results.len(),
-        weights: s.recall.weights.into(),
-        historical_match: s.recall.historical_match,
-        duration: s.duration,
-        criteria: &s.criteria,
-        success,
-        criteria_met,
-        chunk_observations: run
-            .recording
+    let summary = SwimSummary::of(
+        plan,
+        &run.results,
+        run.recording
             .chunks
             .iter()
             .map(|c| c.initial_observation)
             .collect(),
-        chunk_start_nodes: chunk_start_nodes(run)?,
-        pool: run.pool.map(|(lo, hi)| [lo, hi]),
-        per_trial: &run.results,
-    };
+        chunk_start_nodes(run)?,
+        run.pool.map(|(lo, hi)| [lo, hi]),
+    );
+    let criteria_met = summary.criteria_met;
     folder.write(
         "summary.json",
         serde_json::to_string_pretty(&summary)? + "\n",
@@ -202,7 +167,7 @@ fn write_trace(
 }
 
 /// Wall avoidance, per trial and controller: whether the skill was learned.
-fn avoidance_table(s: &Summary<'_>) -> String {
+fn avoidance_table(s: &SwimSummary) -> String {
     let mut t = String::from(
         "## Wall avoidance\n\nPer trial and controller: wall-contact episodes per minute, the \
          share of time touching a wall and within 0.3 m of one, the head's smallest clearance, \
@@ -216,7 +181,7 @@ fn avoidance_table(s: &Summary<'_>) -> String {
          |---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let opt = |v: Option<f64>, p: usize| v.map_or("—".to_owned(), |v| format!("{v:.p$}"));
-    for r in s.per_trial {
+    for r in &s.per_trial {
         for (name, m) in [
             ("HSOME", &r.hsome),
             ("CPG", &r.baseline),
@@ -246,13 +211,13 @@ fn avoidance_table(s: &Summary<'_>) -> String {
     t
 }
 
-fn table(s: &Summary<'_>, scaled: Option<&ScaledFrom>) -> String {
+fn table(s: &SwimSummary, scaled: Option<&ScaledFrom>) -> String {
     let mut t = String::new();
     let _ = writeln!(
         t,
         "| trial | coverage HSOME / CPG | speed HSOME / CPG (m/s) | longest stuck HSOME / CPG (s) | wall contacts HSOME / CPG | success |\n|---|---|---|---|---|---|"
     );
-    for r in s.per_trial {
+    for r in &s.per_trial {
         let _ = writeln!(
             t,
             "| {} | {:.3} / {:.3} ({:.2}×) | {:.3} / {:.3} ({:.2}×) | {:.1} / {:.1} | {} / {} | {} |",
@@ -278,7 +243,7 @@ fn table(s: &Summary<'_>, scaled: Option<&ScaledFrom>) -> String {
          *longest stuck*: the longest stretch the head stayed within the stuck radius (`criteria.stuck_radius`); *wall contacts*: episodes of \
          touching a wall; *success*: the criteria below were met."
     );
-    let c = s.criteria;
+    let c = &s.criteria;
     let contacts = c.contact_ratio.map_or(String::new(), |r| {
         format!(", wall contacts per minute at most {r}× the better blind baseline's")
     });
@@ -350,7 +315,7 @@ fn start_nodes_sentence(nodes: &[usize]) -> String {
     out
 }
 
-fn report(plan: &Plan<SwimPlan>, s: &Summary<'_>, table: &str, sections: &[&str]) -> String {
+fn report(plan: &Plan<SwimPlan>, s: &SwimSummary, table: &str, sections: &[&str]) -> String {
     let mut r = String::new();
     let _ = writeln!(r, "# {}\n\n{}\n", plan.name, plan.description);
     let w = s.weights;
@@ -404,20 +369,12 @@ impl Swim {
 
 /// A swim run's figures, from the folder's `summary.json` and `traces/trial-NN-*.csv`.
 pub(crate) fn figures(folder: &Path) -> Result<Vec<Drawn>> {
-    let summary = stored::json(folder, "summary.json")?;
-    let trials = stored::array(&summary, "per_trial", "summary.json")?.len();
-    let pool = &summary["pool"];
-    let bound = |axis: usize, end: usize| {
-        pool[axis][end].as_f64().with_context(|| {
-            format!(
-                "{}: `pool` is not [[x0, x1], [y0, y1]]",
-                folder.join("summary.json").display()
-            )
-        })
-    };
+    let summary: SwimSummary = stored::summary(folder)?;
+    let trials = summary.per_trial.len();
+    let [x, y] = summary.pool;
     let area = Area {
-        x: (bound(0, 0)?, bound(0, 1)?),
-        y: (bound(1, 0)?, bound(1, 1)?),
+        x: (x[0], x[1]),
+        y: (y[0], y[1]),
     };
     let swims: Vec<Vec<Swim>> = (0..trials)
         .map(|i| {

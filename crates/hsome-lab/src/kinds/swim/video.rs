@@ -2,9 +2,10 @@
 //! seen from straight above by a camera that follows its head, with the head's path drawn
 //! and the eyes' rangefinder rays visible, played faster than real time.
 
-use super::metrics::{Area, measure};
+use super::metrics::{Area, SwimMeasures, measure};
 use super::plan::SwimPlan;
 use super::runner::{cpg_swim_watched, hsome_swim_watched, starts};
+use super::summary::SwimSummary;
 use super::trace::SwimRow;
 use crate::plan::Plan;
 use crate::video::overlay::{pane_captions, path};
@@ -40,7 +41,7 @@ pub(crate) fn simulate(
     plan: &Plan<SwimPlan>,
     world: &SalamanderWorld,
     folder: &Path,
-    summary: &serde_json::Value,
+    summary: &SwimSummary,
     trial: usize,
 ) -> Result<[Swimmer; 2]> {
     let path = folder.join("hierarchy.json");
@@ -48,26 +49,24 @@ pub(crate) fn simulate(
         Hierarchy::load(&path).with_context(|| format!("reading {}", path.display()))?;
     let (swimmers, again) = simulate_with(plan, world, &hierarchy, trial)?;
     let measured = summary
-        .get("per_trial")
-        .and_then(|p| p.get(trial))
+        .per_trial
+        .get(trial)
         .with_context(|| format!("summary.json has no per_trial entry {trial}"))?;
-    for (swimmer, (key, again)) in swimmers.iter().zip(again) {
-        let before = measured.get(key).cloned().unwrap_or_default();
-        check_same(
-            &format!("trial {trial} ({})", swimmer.title),
-            &before,
-            &again,
-        )?;
+    let [hsome, baseline] = &again;
+    for (swimmer, (before, again)) in swimmers
+        .iter()
+        .zip([(&measured.hsome, hsome), (&measured.baseline, baseline)])
+    {
+        check_same(&format!("trial {trial} ({})", swimmer.title), before, again)?;
     }
     Ok(swimmers)
 }
 
-/// Each swim's measures as `summary.json` holds them, under its key there.
-pub(crate) type Measures = [(&'static str, serde_json::Value); 2];
+/// The measures of HSOME's swim and of the CPG baseline's.
+pub(crate) type Measures = [SwimMeasures; 2];
 
 /// Simulates both swims of trial `trial` (HSOME with `hierarchy`, and the CPG baseline) as
-/// the runner does, recording every state; returns them with their measures as
-/// `summary.json` would hold them (keyed `hsome` and `baseline`).
+/// the runner does, recording every state; returns them with their measures.
 pub(crate) fn simulate_with(
     plan: &Plan<SwimPlan>,
     world: &SalamanderWorld,
@@ -95,17 +94,15 @@ pub(crate) fn simulate_with(
     let area = Area { x, y };
     let mut out = Vec::new();
     let mut measures = Vec::new();
-    for (title, key, swim, states) in [
-        ("HSOME", "hsome", hsome, hsome_states),
-        ("CPG baseline", "baseline", cpg, cpg_states),
+    for (title, swim, states) in [
+        ("HSOME", hsome, hsome_states),
+        ("CPG baseline", cpg, cpg_states),
     ] {
         let m = measure(&swim.rows, area, &s.criteria, dt);
-        let again: serde_json::Value = serde_json::from_str(&serde_json::to_string(&m)?)?;
-        let get = |k: &str| again.get(k).and_then(serde_json::Value::as_f64);
         let summary = format!(
             "coverage {:.0} %, wall contacts {}",
-            100.0 * get("coverage").unwrap_or(0.0),
-            get("wall_contacts").unwrap_or(0.0)
+            100.0 * m.coverage,
+            m.wall_contacts
         );
         out.push(Swimmer {
             title,
@@ -113,7 +110,7 @@ pub(crate) fn simulate_with(
             rows: swim.rows,
             summary,
         });
-        measures.push((key, again));
+        measures.push(m);
     }
     let two = || anyhow::anyhow!("two swims were expected");
     let swimmers: [Swimmer; 2] = out.try_into().map_err(|_| two())?;
@@ -126,7 +123,7 @@ pub(crate) fn render(
     plan: &Plan<SwimPlan>,
     world: &SalamanderWorld,
     folder: &Path,
-    summary: &serde_json::Value,
+    summary: &SwimSummary,
     trial: usize,
     options: &VideoOptions,
     out: &Path,

@@ -4,7 +4,7 @@
 //! which the demonstrator uses too.)
 
 use hsome_core::Hierarchy;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use sim_mujoco::closed_loop::LoopOutcome;
 use sim_mujoco::demonstrator::TapDemonstration;
 use std::ops::Range;
@@ -13,7 +13,7 @@ use super::plan::TappingPlan;
 use super::trace::TraceRow;
 
 /// How a trial ended, in the paper's terms (V-A2).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, PartialOrd, Ord)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, PartialOrd, Ord)]
 #[serde(rename_all = "snake_case")]
 pub enum Outcome {
     DoubleTap,
@@ -53,7 +53,7 @@ impl Outcome {
 }
 
 /// The measured result of one trial.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrialResult {
     pub trial: usize,
     pub taps: usize,
@@ -61,6 +61,7 @@ pub struct TrialResult {
     /// All joints ended within the goal tolerance of the demonstration's rest pose.
     pub reached_goal: bool,
     /// Largest joint distance to the rest pose at the end, rad.
+    #[serde(deserialize_with = "crate::report::stored::nan_if_null")]
     pub rest_error: f64,
     /// Time from the start until the arm came within tolerance of rest for good, s.
     pub time_to_goal: Option<f64>,
@@ -71,13 +72,16 @@ pub struct TrialResult {
     pub decisions: usize,
     /// Mean joint distance (rad) between the reproduction and its demonstration, both
     /// resampled to the same number of points.
+    #[serde(deserialize_with = "crate::report::stored::nan_if_null")]
     pub distance_to_demonstration: f64,
     /// Time the producer's arm spent touching anything but the skin (the receiver's torso,
     /// head or other arm, the floor), s. The demonstrations never do.
+    #[serde(deserialize_with = "crate::report::stored::nan_if_null")]
     pub stray_contact_time: f64,
     /// Fraction of decisions whose winner encodes a step of the demonstration within
     /// [`LOCKSTEP_TOLERANCE`] of the decision's own number: 1 for a reproduction that keeps
     /// pace with its demonstration, less for one that jumps (a single tap must).
+    #[serde(deserialize_with = "crate::report::stored::nan_if_null")]
     pub lockstep: f64,
     /// Where each skin contact of the trial's demonstration begins, in its samples (the
     /// hierarchy's steps): their offsets modulo D, D², ... decide which of the two taps'

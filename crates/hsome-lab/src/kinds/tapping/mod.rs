@@ -9,6 +9,7 @@ pub(crate) mod metrics;
 pub(crate) mod plan;
 mod report;
 pub(crate) mod runner;
+mod summary;
 mod trace;
 #[cfg(feature = "video")]
 mod video;
@@ -42,6 +43,7 @@ impl Experiment for Tapping {
     const NAME: &'static str = "tapping";
     type Part = plan::TappingPlan;
     type World = TappingWorld;
+    type Summary = summary::TappingSummary;
     type Run = runner::TappingRun;
 
     fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Self::Part>> {
@@ -87,7 +89,7 @@ impl Experiment for Tapping {
         plan: &Plan<Self::Part>,
         world: &TappingWorld,
         folder: &Path,
-        summary: &serde_json::Value,
+        summary: &summary::TappingSummary,
         trial: usize,
         options: &crate::video::VideoOptions,
         out: &Path,

@@ -8,6 +8,7 @@ use anyhow::Result;
 use hsome_core::{HistoricalMatch, RecallConfig, RewardScope};
 use serde::{Deserialize, Serialize};
 use sim_mujoco::closed_loop::Push;
+use sim_mujoco::demonstrator::tapping::{MAX_SEGMENT_S, MAX_TAPS};
 use sim_mujoco::demonstrator::{TapRewards, TapTeacher};
 use sim_mujoco::tapping::TappingWorld;
 
@@ -144,29 +145,13 @@ fn default_settle() -> f64 {
 /// Most trials of a run.
 const MAX_TRIALS: usize = 10_000;
 /// Most decisions of one reproduction (about 3.3 h of simulated time at 8.3 Hz).
-const MAX_DECISIONS: usize = 100_000;
-/// Most taps a teacher demonstrates or a criterion counts.
-const MAX_TAPS: usize = 20;
-/// Longest segment of a demonstration or settle after the goal, s.
-const MAX_SEGMENT_S: f64 = 60.0;
+pub(crate) const MAX_DECISIONS: usize = 100_000;
 
 /// Checks every key of a tapping file and builds its plan.
 pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<TappingPlan>> {
     let f: TappingFile = file.deserialize()?;
     let check = Checks { file: &file };
-    let terminal = check.positive_within("reward.terminal", f.reward.terminal, 1e6, "")?;
-    let contact_end = check.non_negative("reward.contact_end", f.reward.contact_end)?;
-    if contact_end >= terminal {
-        return Err(file
-            .key_error(
-                "reward.contact_end",
-                format!(
-                    "must stay below reward.terminal ({terminal}) so the goal nodes stay apart, \
-                     got {contact_end}"
-                ),
-            )
-            .into());
-    }
+    check.sim("reward", f.reward.validate())?;
     let mut teacher = f.demonstrator.clone();
     teacher.rewards = f.reward;
     let trials = check.count("trials", f.trials, 1, MAX_TRIALS)?;
@@ -177,86 +162,9 @@ pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Tapp
         1,
         MAX_DECISIONS,
     )?;
-    let d = &f.demonstrator;
-    check.count("demonstrator.taps", d.taps, 1, MAX_TAPS)?;
-    check.count("demonstrator.sample_every", d.sample_every, 1, 1000)?;
-    for (key, v) in [
-        ("demonstrator.settle", d.settle),
-        ("demonstrator.dwell", d.dwell),
-        ("demonstrator.retract", d.retract),
-        ("demonstrator.pause", d.pause),
-        ("demonstrator.hold_rest", d.hold_rest),
-    ] {
-        check.within(key, v, (0.0, MAX_SEGMENT_S), " s")?;
-    }
-    // The arm has to get onto the skin and back to rest: these two take time.
-    for (key, v) in [
-        ("demonstrator.approach", d.approach),
-        ("demonstrator.to_rest", d.to_rest),
-    ] {
-        check.positive_within(key, v, MAX_SEGMENT_S, " s")?;
-    }
-    check.within(
-        "demonstrator.timing_jitter",
-        d.timing_jitter,
-        (0.0, 0.99),
-        "",
-    )?;
-    check.within("demonstrator.depth_jitter", d.depth_jitter, (0.0, 0.99), "")?;
-    check.within("demonstrator.via_jitter", d.via_jitter, (0.0, 0.5), " rad")?;
-    check.within(
-        "demonstrator.angle_noise",
-        d.angle_noise,
-        (0.0, 0.5),
-        " rad",
-    )?;
-    check.within(
-        "demonstrator.pressure_noise",
-        d.pressure_noise,
-        (0.0, 100.0),
-        " N",
-    )?;
-    check.within(
-        "demonstrator.rest_tolerance",
-        d.rest_tolerance,
-        (0.0, 3.2),
-        " rad",
-    )?;
-    check.within(
-        "demonstrator.episodes.threshold",
-        d.episodes.threshold,
-        (0.0, 1000.0),
-        " N",
-    )?;
-    check.count(
-        "demonstrator.episodes.min_gap",
-        d.episodes.min_gap,
-        0,
-        MAX_DECISIONS,
-    )?;
-    // The per-key checks above cover the teacher's own rules; should these ever grow
-    // apart, the error still names the key where the teacher names one.
-    teacher.validate().map_err(|e| {
-        let key = match &e {
-            sim_mujoco::SimError::InvalidParameter { name, .. }
-                if name.chars().all(|c| c.is_ascii_lowercase() || c == '_') =>
-            {
-                format!("demonstrator.{name}")
-            }
-            _ => "demonstrator".to_owned(),
-        };
-        file.key_error(&key, e.to_string())
-    })?;
+    check.sim("demonstrator", teacher.validate())?;
 
     let weights = check.weights(r.weights)?;
-    if !(0.0..=1.0).contains(&r.recovery) {
-        return Err(file
-            .key_error(
-                "reproduction.recovery",
-                format!("must be in [0, 1], got {}", r.recovery),
-            )
-            .into());
-    }
     let reproduction = TapReproduction {
         max_decisions,
         settle: check.within("reproduction.settle", r.settle, (0.0, MAX_SEGMENT_S), " s")?,
@@ -310,9 +218,9 @@ pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Tapp
                 .into());
         }
     }
-    let radius = check.non_negative("reproduction.connection_radius", r.connection_radius)?;
+    let radius = r.connection_radius;
     let reward = match r.reward {
-        Reward::Global if radius > 0.0 => {
+        Reward::Global if radius != 0.0 => {
             return Err(file
                 .key_error(
                     "reproduction.connection_radius",
@@ -330,6 +238,7 @@ pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Tapp
         reward,
         ..RecallConfig::new(weights)
     };
+    check.core("reproduction", recall.check())?;
     let experiment = TappingPlan {
         trials,
         training: f.training,

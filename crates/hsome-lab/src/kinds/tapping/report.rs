@@ -5,60 +5,22 @@
 use crate::trace;
 use anyhow::{Context, Result};
 use hsome_core::readable;
-use serde::Serialize;
 use sim_mujoco::tapping::{ACTION_CHANNELS, OBSERVATION};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use super::Tapping;
-use super::metrics::{Outcome, TrialResult};
-use super::plan::{Reward, TappingCriteria, TappingPlan, Training};
+use super::metrics::Outcome;
+use super::plan::{TappingPlan, Training};
 use super::runner::TappingRun;
+use super::summary::TappingSummary;
 use super::trace::TraceRow;
-use crate::kind::Experiment;
-use crate::plan::{Plan, ScaledFrom, Weights};
+use crate::plan::{Plan, ScaledFrom};
 use crate::plots::{Figure, Line, Panel, colour, quantile, start_and_end};
 use crate::report::stored::{self, Table};
 use crate::report::{Drawn, Written, save_report_figures, write_csv, write_inputs, write_som};
 use crate::run_folder::RunFolder;
-use hsome_core::{HistoricalMatch, RewardScope};
-use sim_mujoco::demonstrator::{TapDemonstration, TapRewards};
+use sim_mujoco::demonstrator::TapDemonstration;
 use std::path::Path;
-
-#[derive(Debug, Serialize)]
-struct Summary<'a> {
-    scenario: &'a str,
-    experiment: &'static str,
-    seed: u64,
-    trials: usize,
-    training: Training,
-    weights: Weights,
-    historical_match: HistoricalMatch,
-    reward: Reward,
-    connection_radius: f64,
-    /// The rewards the demonstrations' samples carried (`[reward]`).
-    demonstration_rewards: TapRewards,
-    criteria: &'a TappingCriteria,
-    /// Trials that met the criteria.
-    success: usize,
-    criteria_met: bool,
-    tap_counts: Vec<usize>,
-    outcomes: BTreeMap<&'static str, usize>,
-    /// Trials by the number of taps they made (`"0"`, `"1"`, ... up to the most any trial
-    /// or the criteria name), and `"diverged"`: in tap order, whatever the scenario asks for.
-    outcomes_by_taps: ByTaps,
-    /// Trials that tapped once and reached the rest pose, however long they took: the
-    /// paper's count of single taps (V-A2), beside the criteria's stricter one.
-    single_taps_reaching_rest: usize,
-    /// Trials whose hierarchy's transitions offer a way past the demonstration's last tap
-    /// (`graph_skips_a_tap`): where a reward-driven single tap can happen at all.
-    graphs_skipping_a_tap: usize,
-    /// Over the trials that reached the goal.
-    mean_time_to_goal: Option<f64>,
-    mean_demonstration_time_to_goal: Option<f64>,
-    mean_distance_to_demonstration: Option<f64>,
-    per_trial: &'a [TrialResult],
-}
 
 /// Writes the run folder's contents; returns the outcome table and whether the criteria
 /// were met.
@@ -109,51 +71,8 @@ pub fn write(
         )?;
     }
 
-    let results = &run.results;
-    let success = results.iter().filter(|r| r.success).count();
-    let criteria_met = success >= s.criteria.min_success;
-    let mut outcomes: BTreeMap<&'static str, usize> =
-        Outcome::ALL.iter().map(|o| (o.name(), 0)).collect();
-    for r in results {
-        *outcomes.entry(r.outcome.name()).or_default() += 1;
-    }
-    let outcomes_by_taps = ByTaps::count(results, s.criteria.taps);
-    let reached: Vec<&TrialResult> = results.iter().filter(|r| r.reached_goal).collect();
-    let summary = Summary {
-        scenario: &plan.name,
-        experiment: Tapping::NAME,
-        seed: plan.seed,
-        trials: s.trials,
-        training: s.training,
-        weights: s.recall.weights.into(),
-        historical_match: s.recall.historical_match,
-        reward: match s.recall.reward {
-            RewardScope::Global => Reward::Global,
-            RewardScope::Successors { .. } => Reward::Successors,
-        },
-        demonstration_rewards: s.teacher.rewards,
-        connection_radius: match s.recall.reward {
-            RewardScope::Global => 0.0,
-            RewardScope::Successors { radius } => radius,
-        },
-        criteria: &s.criteria,
-        success,
-        criteria_met,
-        tap_counts: results.iter().map(|r| r.taps).collect(),
-        outcomes,
-        outcomes_by_taps,
-        single_taps_reaching_rest: results
-            .iter()
-            .filter(|r| r.taps == 1 && r.reached_goal)
-            .count(),
-        graphs_skipping_a_tap: results.iter().filter(|r| r.graph_skips_a_tap).count(),
-        mean_time_to_goal: mean(reached.iter().filter_map(|r| r.time_to_goal)),
-        mean_demonstration_time_to_goal: mean(
-            reached.iter().filter_map(|r| r.demonstration_time_to_goal),
-        ),
-        mean_distance_to_demonstration: mean(results.iter().map(|r| r.distance_to_demonstration)),
-        per_trial: results,
-    };
+    let summary = TappingSummary::of(plan, &run.results);
+    let criteria_met = summary.criteria_met;
     folder.write(
         "summary.json",
         serde_json::to_string_pretty(&summary)? + "\n",
@@ -178,57 +97,9 @@ pub fn write(
     })
 }
 
-/// Trials counted by tap number, then the diverged ones; serialised as one JSON object
-/// whose keys keep that order.
-#[derive(Debug, Clone, PartialEq, Eq)]
-struct ByTaps {
-    /// `by_taps[n]`: trials that ended without diverging after `n` taps.
-    by_taps: Vec<usize>,
-    diverged: usize,
-}
-
-impl ByTaps {
-    /// Every tap number from 0 to the most any trial made or `criteria_taps` has a row.
-    fn count(results: &[TrialResult], criteria_taps: usize) -> Self {
-        let most = results
-            .iter()
-            .map(|r| r.taps)
-            .fold(criteria_taps, usize::max);
-        let mut counts = Self {
-            by_taps: vec![0; most + 1],
-            diverged: 0,
-        };
-        for r in results {
-            if r.outcome == Outcome::Diverged {
-                counts.diverged += 1;
-            } else {
-                counts.by_taps[r.taps] += 1;
-            }
-        }
-        counts
-    }
-}
-
-impl Serialize for ByTaps {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeMap as _;
-        let mut map = serializer.serialize_map(Some(self.by_taps.len() + 1))?;
-        for (taps, n) in self.by_taps.iter().enumerate() {
-            map.serialize_entry(&taps.to_string(), n)?;
-        }
-        map.serialize_entry("diverged", &self.diverged)?;
-        map.end()
-    }
-}
-
 /// `1 trial`, `2 trials`.
 fn n_trials(n: usize) -> String {
     format!("{n} {}", if n == 1 { "trial" } else { "trials" })
-}
-
-fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
-    let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
-    (n > 0).then(|| sum / n as f64)
 }
 
 /// A demonstration's full recording, one row per control period: what the teacher's
@@ -324,7 +195,7 @@ fn write_trace(
     Ok(())
 }
 
-fn outcome_table(s: &Summary<'_>, scaled: Option<&ScaledFrom>) -> String {
+fn outcome_table(s: &TappingSummary, scaled: Option<&ScaledFrom>) -> String {
     let mut t = String::new();
     let _ = writeln!(t, "| taps | class | trials |\n|---|---|---|");
     let by = &s.outcomes_by_taps;
@@ -375,7 +246,7 @@ fn outcome_table(s: &Summary<'_>, scaled: Option<&ScaledFrom>) -> String {
     t
 }
 
-fn report(plan: &Plan<TappingPlan>, s: &Summary<'_>, table: &str, sections: &[&str]) -> String {
+fn report(plan: &Plan<TappingPlan>, s: &TappingSummary, table: &str, sections: &[&str]) -> String {
     let mut r = String::new();
     let _ = writeln!(r, "# {}\n\n{}\n", plan.name, plan.description);
     let w = s.weights;
@@ -397,7 +268,7 @@ fn report(plan: &Plan<TappingPlan>, s: &Summary<'_>, table: &str, sections: &[&s
         r,
         "## Trials\n\n| trial | taps | outcome | rest error (rad) | time to rest (s) | demo (s) | touching other than skin (s) | in step | success |\n|---|---|---|---|---|---|---|---|---|"
     );
-    for t in s.per_trial {
+    for t in &s.per_trial {
         let time = |v: Option<f64>| v.map_or("—".to_owned(), |v| format!("{v:.2}"));
         let _ = writeln!(
             r,
@@ -433,16 +304,17 @@ fn report(plan: &Plan<TappingPlan>, s: &Summary<'_>, table: &str, sections: &[&s
 /// A tapping run's figures, from the folder's `summary.json`, `traces/trial-NN.csv` and
 /// `demonstrations/trial-NN.csv`.
 pub(crate) fn figures(folder: &Path) -> Result<Vec<Drawn>> {
-    let summary = stored::json(folder, "summary.json")?;
-    let trials: Vec<Trial> = stored::array(&summary, "per_trial", "summary.json")?
+    let summary: TappingSummary = stored::summary(folder)?;
+    let trials: Vec<Trial> = summary
+        .per_trial
         .iter()
         .enumerate()
         .map(|(i, t)| {
             let name = format!("trial-{i:02}.csv");
             Ok(Trial {
                 index: i,
-                taps: stored::number(t, "taps", "summary.json")? as usize,
-                diverged: t["outcome"] == "diverged",
+                taps: t.taps,
+                diverged: t.outcome == Outcome::Diverged,
                 trace: Series::read(&folder.join("traces").join(&name))?,
                 demo: Series::read(&folder.join("demonstrations").join(&name))?,
             })

@@ -3,7 +3,9 @@
 //! met the receiver's skin, with the contact forces drawn and a caption of time, taps and
 //! outcome.
 
+use super::metrics::TrialResult;
 use super::plan::{TappingPlan, Training};
+use super::summary::TappingSummary;
 use super::trace::TraceRow;
 use crate::plan::Plan;
 use crate::runner::seeds::{Stream, derive};
@@ -61,14 +63,14 @@ pub(crate) fn simulate(
     plan: &Plan<TappingPlan>,
     world: &TappingWorld,
     folder: &Path,
-    summary: &serde_json::Value,
+    summary: &TappingSummary,
     trial: usize,
 ) -> Result<Footage> {
     let hierarchy = hierarchy(plan, folder, trial)?;
     let (footage, again) = simulate_with(plan, world, &hierarchy, trial)?;
     let measured = summary
-        .get("per_trial")
-        .and_then(|p| p.get(trial))
+        .per_trial
+        .get(trial)
         .with_context(|| format!("summary.json has no per_trial entry {trial}"))?;
     check_same(&format!("trial {trial}"), measured, &again)?;
     Ok(footage)
@@ -81,14 +83,13 @@ pub(crate) fn simulate_with(
     world: &TappingWorld,
     hierarchy: &Hierarchy,
     trial: usize,
-) -> Result<(Footage, serde_json::Value)> {
+) -> Result<(Footage, TrialResult)> {
     let t = &plan.experiment;
     let demo: TapDemonstration = t
         .teacher
         .demonstrate(world, derive(plan.seed, Stream::Demonstration, trial))
         .with_context(|| format!("trial {trial}: the demonstration"))?;
     let r = super::runner::reproduce_trial(plan, world, hierarchy, t.recall, &demo, trial)?;
-    let again: serde_json::Value = serde_json::from_str(&serde_json::to_string(&r.result)?)?;
 
     let d = &demo.recording;
     let demo_taps = demo.contacts.iter().map(|c| d[c.start].time).collect();
@@ -135,7 +136,7 @@ pub(crate) fn simulate_with(
         contact,
         trace: r.trace,
     };
-    Ok((footage, again))
+    Ok((footage, r.result))
 }
 
 /// The camera of a tapping video.
@@ -153,7 +154,7 @@ pub(crate) fn render(
     plan: &Plan<TappingPlan>,
     world: &TappingWorld,
     folder: &Path,
-    summary: &serde_json::Value,
+    summary: &TappingSummary,
     trial: usize,
     options: &VideoOptions,
     out: &Path,

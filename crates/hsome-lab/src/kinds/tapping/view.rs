@@ -29,7 +29,7 @@ pub(crate) fn view(
     displayed()?;
     let footage = match run {
         Some(folder) => {
-            let summary = crate::video::summary(folder)?;
+            let summary = crate::report::stored::summary(folder)?;
             video::simulate(plan, world, folder, &summary, trial)?
         }
         None => {
