@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::plan::SwimCriteria;
+use super::task::{self, Judged};
 use super::trace::SwimRow;
 use sim_mujoco::salamander::CPG_FREQUENCY;
 
@@ -283,18 +284,8 @@ pub(crate) fn compare(
     [hsome, baseline, blind_clear, blind_random]: [SwimMeasures; 4],
     criteria: &SwimCriteria,
 ) -> SwimTrialResult {
-    let coverage_ratio = hsome.coverage / baseline.coverage.max(1e-12);
-    let speed_ratio = hsome.speed / baseline.speed.max(1e-12);
-    let blind = blind_clear
-        .contacts_per_minute
-        .min(blind_random.contacts_per_minute);
-    let avoids = criteria
-        .contact_ratio
-        .is_none_or(|r| hsome.contacts_per_minute <= r * blind);
-    let success = coverage_ratio >= criteria.coverage_ratio
-        && speed_ratio >= criteria.speed_ratio
-        && hsome.longest_stuck <= criteria.max_stuck
-        && avoids;
+    let judged = Judged::of(&hsome, &baseline, [&blind_clear, &blind_random]);
+    let success = task::success(criteria, &hsome, judged);
     SwimTrialResult {
         trial,
         start,
@@ -302,8 +293,8 @@ pub(crate) fn compare(
         baseline,
         blind_clear,
         blind_random,
-        coverage_ratio,
-        speed_ratio,
+        coverage_ratio: judged.coverage_ratio,
+        speed_ratio: judged.speed_ratio,
         success,
     }
 }

@@ -1,7 +1,8 @@
 //! The salamander's swim (paper IV-B, V-B): the CPG with wall-avoidance feedback swims long
 //! demonstrations, one-period chunks of them are kept, one hierarchy is trained on them, and
-//! HSOME swims endogenously from each start beside the CPG and two blind replays. What counts
-//! as a success is `metrics.rs`'s `compare`, with the scenario's `[criteria]` (`plan.rs`).
+//! HSOME swims endogenously from each start beside the CPG and two blind replays. `task.rs`
+//! names the task: what the salamander observes, what the demonstrations reward, when a swim
+//! ends and what counts as a success.
 
 mod cost;
 mod metrics;
@@ -9,6 +10,7 @@ mod plan;
 mod report;
 mod runner;
 mod summary;
+mod task;
 mod trace;
 #[cfg(feature = "video")]
 mod video;

@@ -47,7 +47,7 @@ pub fn write(
                 folder,
                 &name,
                 (i, controller),
-                s.observation.channels(),
+                super::task::observation(s),
                 rows,
             )?;
         }

@@ -14,6 +14,7 @@ use sim_mujoco::salamander::{ACTION_CHANNELS, SalamanderTrial, SalamanderWorld};
 
 use super::metrics::{Area, SwimTrialResult, compare, measure};
 use super::plan::{RANDOM_START_CLEARANCE, SwimPlan};
+use super::task;
 use super::trace::{Decision, SwimRow};
 use crate::plan::Plan;
 use crate::runner::progress::Progress;
@@ -175,7 +176,7 @@ pub fn run(
     let (recording, training, hierarchy) = teach(plan, world, &mut timing, progress)?;
 
     let control_period = world.control_period();
-    let steps = (s.duration / control_period).round() as usize;
+    let steps = task::steps(s, control_period);
     let starts = &starts(plan, world)?;
     let jobs: Vec<(usize, Swimmer)> = (0..starts.len())
         .flat_map(|i| Swimmer::ALL.map(|who| (i, who)))

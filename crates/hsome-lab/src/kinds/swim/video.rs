@@ -79,7 +79,7 @@ pub(crate) fn simulate_with(
         .get(trial)
         .with_context(|| format!("the scenario has no start {trial}"))?;
     let dt = world.control_period();
-    let steps = (s.duration / dt).round() as usize;
+    let steps = super::task::steps(s, dt);
     let mut hsome_states = Vec::with_capacity(steps + 1);
     let hsome = hsome_swim_watched(world, hierarchy, s.recall, start, steps, &mut |t| {
         hsome_states.push(State::of(t.data()));

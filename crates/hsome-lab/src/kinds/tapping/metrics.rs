@@ -10,6 +10,7 @@ use sim_mujoco::demonstrator::TapDemonstration;
 use std::ops::Range;
 
 use super::plan::TappingPlan;
+use super::task::{self, Achieved};
 use super::trace::TraceRow;
 
 /// How a trial ended, in the paper's terms (V-A2).
@@ -137,9 +138,16 @@ pub(crate) fn measure(
     } else {
         Outcome::of(taps)
     };
-    let sooner = !plan.criteria.sooner_than_demonstration
-        || matches!((time_to_goal, demonstration_time_to_goal), (Some(a), Some(b)) if a < b);
-    let success = error.is_none() && taps == plan.criteria.taps && reached_goal && sooner;
+    let success = task::success(
+        &plan.criteria,
+        Achieved {
+            completed: error.is_none(),
+            taps,
+            reached_goal,
+            time_to_goal,
+            demonstration_time_to_goal,
+        },
+    );
     let repro: Vec<[f64; 5]> = rows.iter().map(|r| r.joints).collect();
     let shown: Vec<[f64; 5]> = demo.recording.iter().map(|r| r.joints).collect();
     TrialResult {

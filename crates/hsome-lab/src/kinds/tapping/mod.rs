@@ -1,8 +1,8 @@
 //! The tactile-gesture experiments (paper IV-A, V-A: the double tap, the push, the single
 //! tap): per trial, one scripted kinesthetic demonstration, one hierarchy trained on it and
 //! one HSOME reproduction, measured by the taps the receiver's skin felt and the pose the
-//! producer's arm ended in. What counts as a success is `metrics.rs`'s `measure`, with the
-//! scenario's `[criteria]` (`plan.rs`).
+//! producer's arm ended in. `task.rs` names the task: what the producer observes, what the
+//! demonstrations reward, when a reproduction ends and what counts as a success.
 
 pub(crate) mod cost;
 pub(crate) mod metrics;
@@ -10,6 +10,7 @@ pub(crate) mod plan;
 mod report;
 pub(crate) mod runner;
 mod summary;
+mod task;
 mod trace;
 #[cfg(feature = "video")]
 mod video;

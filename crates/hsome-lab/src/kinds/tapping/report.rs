@@ -2,10 +2,11 @@
 //! demonstrations, the trained hierarchies, one trace per trial, `summary.json` (results
 //! only, deterministic), `timing.json`, `report.md` and the figures.
 
+use super::task::OBSERVATION;
 use crate::trace;
 use anyhow::{Context, Result};
 use hsome_core::readable;
-use sim_mujoco::tapping::{ACTION_CHANNELS, OBSERVATION};
+use sim_mujoco::tapping::ACTION_CHANNELS;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 

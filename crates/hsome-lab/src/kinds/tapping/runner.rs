@@ -2,16 +2,17 @@
 //! scripted teacher and one HSOME reproduction from close to its initial pose, measured by
 //! the taps the skin felt and the pose the arm ended in.
 
+use super::task::{self, OBSERVATION};
 use anyhow::{Context, Result};
 use hsome_core::{Hierarchy, Recall, RecallConfig, StepView, TrainingSet};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use sim_mujoco::World;
-use sim_mujoco::closed_loop::{LoopObserver, LoopOutcome, LoopPlan, reproduce};
+use sim_mujoco::closed_loop::{LoopObserver, LoopOutcome, reproduce};
 use sim_mujoco::demonstrator::TapDemonstration;
 use sim_mujoco::noise::{Noisy, SensorNoise};
-use sim_mujoco::tapping::{ACTION_CHANNELS, OBSERVATION, TappingPose, TappingTrial, TappingWorld};
+use sim_mujoco::tapping::{ACTION_CHANNELS, TappingPose, TappingTrial, TappingWorld};
 
 use super::metrics::{TrialResult, measure};
 use super::plan::{TappingPlan, Training};
@@ -90,7 +91,7 @@ pub fn teach(
                 .enumerate()
                 .map(|(h, members)| {
                     let set = training_set(
-                        &OBSERVATION,
+                        OBSERVATION,
                         &ACTION_CHANNELS,
                         members
                             .iter()
@@ -173,7 +174,7 @@ pub fn run(
         results.push(r.result);
     }
     let training = training_set(
-        &OBSERVATION,
+        OBSERVATION,
         &ACTION_CHANNELS,
         demonstrations
             .iter()
@@ -228,13 +229,7 @@ pub(crate) fn reproduce_trial(
     let mut noisy = Noisy::new(arm, noise, derive(plan.seed, Stream::SensorNoise, trial))?;
     let mut recall = Recall::new(hierarchy, recall)?;
     let dt = noisy.control_period();
-    let loop_plan = LoopPlan {
-        decisions: r.max_decisions,
-        hold: t.teacher.sample_every,
-        pushes: r.push.clone(),
-        goal: Some(t.teacher.rewards.terminal),
-        settle: (r.settle / dt).round() as usize,
-    };
+    let loop_plan = task::episode(t, dt);
     let mut log = TraceLog::default();
     let outcome = reproduce(&mut noisy, &mut recall, &loop_plan, &mut log);
     let (outcome, error) = match outcome {

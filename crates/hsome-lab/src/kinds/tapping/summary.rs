@@ -72,7 +72,7 @@ impl TappingSummary {
                 RewardScope::Global => Reward::Global,
                 RewardScope::Successors { .. } => Reward::Successors,
             },
-            demonstration_rewards: s.teacher.rewards,
+            demonstration_rewards: super::task::rewards(s),
             connection_radius: match s.recall.reward {
                 RewardScope::Global => 0.0,
                 RewardScope::Successors { radius } => radius,
