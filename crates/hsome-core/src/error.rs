@@ -119,12 +119,3 @@ pub fn readable(v: f64) -> String {
         format!("{v}")
     }
 }
-
-impl From<crate::range::OutOfRange> for HsomeError {
-    fn from(e: crate::range::OutOfRange) -> HsomeError {
-        HsomeError::Config {
-            field: e.field,
-            message: e.message,
-        }
-    }
-}

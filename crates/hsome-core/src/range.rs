@@ -3,7 +3,7 @@
 //! exhausts the machine. The crates that build a value from a user's file check it here, and
 //! a file's reader adds where the field sits (`demonstrator.` + `taps`).
 
-use crate::error::readable;
+use crate::error::{HsomeError, readable};
 
 /// A value outside its range: the field's path in the checked value, and what was expected.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -30,6 +30,15 @@ impl OutOfRange {
         OutOfRange {
             field: format!("{prefix}.{}", self.field),
             message: self.message,
+        }
+    }
+}
+
+impl From<OutOfRange> for HsomeError {
+    fn from(e: OutOfRange) -> HsomeError {
+        HsomeError::Config {
+            field: e.field,
+            message: e.message,
         }
     }
 }

@@ -333,7 +333,7 @@ fn prepare(options: &TuneOptions) -> Result<Prepared> {
     let (world, _) = runner::load(&plans[0])?;
     let costs = plans
         .iter()
-        .map(|p| tapping::plan::check_world(p, &world))
+        .map(|p| <tapping::Tapping as crate::kind::Experiment>::check(p, &world))
         .collect::<Result<Vec<_>>>()?;
     Ok((path, plans, world, costs))
 }

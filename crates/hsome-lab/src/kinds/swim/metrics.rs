@@ -5,7 +5,6 @@
 use serde::{Deserialize, Serialize};
 
 use super::plan::SwimCriteria;
-use super::task::{self, Judged};
 use super::trace::SwimRow;
 use sim_mujoco::salamander::CPG_FREQUENCY;
 
@@ -275,28 +274,6 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
     } else {
         v[m]
     })
-}
-
-/// One trial: HSOME's swim judged against the CPG's from the same start.
-pub(crate) fn compare(
-    trial: usize,
-    start: [f64; 3],
-    [hsome, baseline, blind_clear, blind_random]: [SwimMeasures; 4],
-    criteria: &SwimCriteria,
-) -> SwimTrialResult {
-    let judged = Judged::of(&hsome, &baseline, [&blind_clear, &blind_random]);
-    let success = task::success(criteria, &hsome, judged);
-    SwimTrialResult {
-        trial,
-        start,
-        hsome,
-        baseline,
-        blind_clear,
-        blind_random,
-        coverage_ratio: judged.coverage_ratio,
-        speed_ratio: judged.speed_ratio,
-        success,
-    }
 }
 
 /// An axis-aligned rectangle of the pool floor, in metres.

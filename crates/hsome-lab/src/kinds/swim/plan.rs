@@ -1,6 +1,5 @@
 //! The swimming scenario: its file's keys and the plan they make.
 
-use crate::plan::cost::{self, Cost};
 use crate::plan::{
     Checks, Common, ConfigFile, Override, Plan, ReportFile, Videos, Weights, assemble,
 };
@@ -277,10 +276,8 @@ pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
 
 /// The checks that need the world, made once it is loaded and before anything is swum: the
 /// teacher's chunk against the CPG's period at the world's control period, and every start
-/// inside the pool by the world's own placement rule. Returns the run's cost
-/// estimate.
-pub(crate) fn check_world(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Result<Cost> {
-    let cost = cost::check(plan, super::cost::estimate(plan, world)?)?;
+/// inside the pool by the world's own placement rule.
+pub(crate) fn check_world(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Result<()> {
     if let Err(e) = plan.experiment.teacher.check(world) {
         let (key, message) = match e {
             // The CPG is fixed; what it disagrees with is the model's control period.
@@ -300,5 +297,5 @@ pub(crate) fn check_world(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Res
             return Err(plan.key_error("reproduction.starts", format!("start {i}: {e}")));
         }
     }
-    Ok(cost)
+    Ok(())
 }

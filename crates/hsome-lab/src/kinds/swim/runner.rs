@@ -12,7 +12,7 @@ use sim_mujoco::cpg::{Cpg, spine_offset};
 use sim_mujoco::demonstrator::SwimRecording;
 use sim_mujoco::salamander::{ACTION_CHANNELS, SalamanderTrial, SalamanderWorld};
 
-use super::metrics::{Area, SwimTrialResult, compare, measure};
+use super::metrics::{Area, SwimTrialResult, measure};
 use super::plan::{RANDOM_START_CLEARANCE, SwimPlan};
 use super::task;
 use super::trace::{Decision, SwimRow};
@@ -251,7 +251,7 @@ pub fn run(
                 m(&blind_clear[i]),
                 m(&blind_random[i]),
             ];
-            compare(i, starts[i], measured, &s.criteria)
+            task::judge(i, starts[i], measured, &s.criteria)
         })
         .collect();
     Ok(SwimRun {

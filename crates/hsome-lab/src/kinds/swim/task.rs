@@ -9,7 +9,7 @@
 
 use sim_mujoco::Channel;
 
-use super::metrics::SwimMeasures;
+use super::metrics::{SwimMeasures, SwimTrialResult};
 use super::plan::{SwimCriteria, SwimPlan};
 
 /// What the salamander observes each control step (`[world] observation`): the paper's
@@ -25,43 +25,39 @@ pub(crate) fn steps(plan: &SwimPlan, control_period: f64) -> usize {
     (plan.duration / control_period).round() as usize
 }
 
-/// HSOME's swim beside the CPG's from the same start, and the better of the two blind
-/// replays' wall contacts per minute.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Judged {
-    pub coverage_ratio: f64,
-    pub speed_ratio: f64,
-    pub blind_contacts_per_minute: f64,
-}
-
-impl Judged {
-    /// HSOME's `hsome` against the CPG's `baseline` and the blind replays' `blind`.
-    pub(crate) fn of(
-        hsome: &SwimMeasures,
-        baseline: &SwimMeasures,
-        blind: [&SwimMeasures; 2],
-    ) -> Self {
-        Judged {
-            coverage_ratio: hsome.coverage / baseline.coverage.max(1e-12),
-            speed_ratio: hsome.speed / baseline.speed.max(1e-12),
-            blind_contacts_per_minute: blind[0]
-                .contacts_per_minute
-                .min(blind[1].contacts_per_minute),
-        }
-    }
-}
-
-/// Whether a trial succeeded: HSOME covered at least `criteria.coverage_ratio` of the
+/// One trial judged: HSOME's swim against the CPG's from the same start, and against the
+/// blind replays. It succeeds when HSOME covered at least `criteria.coverage_ratio` of the
 /// pool's cells the CPG covered and swam at least `criteria.speed_ratio` of its speed, was
 /// never stuck longer than `criteria.max_stuck`, and (with `criteria.contact_ratio`) touched
 /// the walls at most that share as often as the better blind replay. The run meets its
 /// criteria when at least `criteria.min_success` trials do.
-pub(crate) fn success(criteria: &SwimCriteria, hsome: &SwimMeasures, j: Judged) -> bool {
+pub(crate) fn judge(
+    trial: usize,
+    start: [f64; 3],
+    [hsome, baseline, blind_clear, blind_random]: [SwimMeasures; 4],
+    criteria: &SwimCriteria,
+) -> SwimTrialResult {
+    let coverage_ratio = hsome.coverage / baseline.coverage.max(1e-12);
+    let speed_ratio = hsome.speed / baseline.speed.max(1e-12);
+    let blind = blind_clear
+        .contacts_per_minute
+        .min(blind_random.contacts_per_minute);
     let avoids = criteria
         .contact_ratio
-        .is_none_or(|r| hsome.contacts_per_minute <= r * j.blind_contacts_per_minute);
-    j.coverage_ratio >= criteria.coverage_ratio
-        && j.speed_ratio >= criteria.speed_ratio
+        .is_none_or(|r| hsome.contacts_per_minute <= r * blind);
+    let success = coverage_ratio >= criteria.coverage_ratio
+        && speed_ratio >= criteria.speed_ratio
         && hsome.longest_stuck <= criteria.max_stuck
-        && avoids
+        && avoids;
+    SwimTrialResult {
+        trial,
+        start,
+        hsome,
+        baseline,
+        blind_clear,
+        blind_random,
+        coverage_ratio,
+        speed_ratio,
+        success,
+    }
 }

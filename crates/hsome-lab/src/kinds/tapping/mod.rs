@@ -56,7 +56,10 @@ impl Experiment for Tapping {
     }
 
     fn check(plan: &Plan<Self::Part>, world: &TappingWorld) -> Result<Cost> {
-        plan::check_world(plan, world)
+        // The cost first: a run too large for the machine is refused before anything else.
+        let cost = crate::plan::cost::check(plan, cost::estimate(plan, world)?)?;
+        plan::check_world(plan, world)?;
+        Ok(cost)
     }
 
     fn run(

@@ -1,6 +1,5 @@
 //! The tapping scenario: its file's keys and the plan they make.
 
-use crate::plan::cost::{self, Cost};
 use crate::plan::{
     Checks, Common, ConfigFile, Override, Plan, ReportFile, Videos, Weights, WorldFile, assemble,
 };
@@ -265,10 +264,8 @@ pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Tapp
 }
 
 /// The checks that need the world, made once it is loaded and before anything runs: every
-/// push names a body of the model (else it would fail each trial as if the arm diverged). Returns the run's cost
-/// estimate.
-pub(crate) fn check_world(plan: &Plan<TappingPlan>, world: &TappingWorld) -> Result<Cost> {
-    let cost = cost::check(plan, super::cost::estimate(plan, world)?)?;
+/// push names a body of the model (else it would fail each trial as if the arm diverged).
+pub(crate) fn check_world(plan: &Plan<TappingPlan>, world: &TappingWorld) -> Result<()> {
     for (i, p) in plan.experiment.reproduction.push.iter().enumerate() {
         if let Err(e) = world.check_body(&p.body) {
             return Err(plan.key_error(
@@ -277,5 +274,5 @@ pub(crate) fn check_world(plan: &Plan<TappingPlan>, world: &TappingWorld) -> Res
             ));
         }
     }
-    Ok(cost)
+    Ok(())
 }
