@@ -46,7 +46,7 @@ fn hsome_swims_the_pool_like_the_cpg_and_a_single_layer_cannot_oscillate() {
     // The figures redraw from the folder's files alone (`hsome plot`), byte for byte; the
     // one bottom map is diagnosed against the ten chunks.
     let redraw = tempfile::tempdir().unwrap();
-    let files = hsome_lab::replay::plot(&single.folder, Some(redraw.path())).unwrap();
+    let files = hsome_lab::replay::plot(&single.folder, Some(redraw.path()), false).unwrap();
     for stem in ["paths", "joints", "clearance", "som"] {
         let name = format!("{stem}.svg");
         assert!(files.iter().any(|f| f.ends_with(&name)), "{files:?}");

@@ -18,6 +18,9 @@ use crate::report::stored;
 /// If either folder lacks a readable `summary.json`, `scenario.toml` or `hierarchy.toml`, or
 /// the two ran different experiments.
 pub fn compare(a: &Path, b: &Path) -> Result<String> {
+    for folder in [a, b] {
+        crate::run_folder::check_finished(folder)?;
+    }
     let (sa, sb) = (kinds::summary(a)?, kinds::summary(b)?);
     if sa.experiment() != sb.experiment() {
         bail!(
@@ -269,7 +272,7 @@ mod tests {
     fn a_folder_without_a_summary_is_named() {
         let dir = tempfile::tempdir().unwrap();
         let err = format!("{:#}", compare(dir.path(), dir.path()).unwrap_err());
-        assert!(err.contains("summary.json: cannot read"), "{err}");
+        assert!(err.contains("not a run folder"), "{err}");
     }
 
     #[test]

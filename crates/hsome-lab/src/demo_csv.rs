@@ -13,8 +13,7 @@ const ACT: &str = "act.";
 
 /// Writes a training set to one CSV file; demonstration `i` gets `demo = i`.
 pub fn write(path: &Path, set: &TrainingSet) -> Result<()> {
-    let mut out =
-        csv::Writer::from_path(path).with_context(|| format!("creating {}", path.display()))?;
+    let mut out = csv::Writer::from_writer(Vec::new());
     let mut header = vec!["demo".to_owned(), "step".to_owned()];
     header.extend(set.observation_names().iter().map(|n| format!("{OBS}{n}")));
     header.extend(set.action_names().iter().map(|n| format!("{ACT}{n}")));
@@ -30,9 +29,11 @@ pub fn write(path: &Path, set: &TrainingSet) -> Result<()> {
                 .with_context(|| format!("writing {}", path.display()))?;
         }
     }
-    out.flush()
+    let bytes = out
+        .into_inner()
+        .map_err(|e| e.into_error())
         .with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
+    crate::output::write_atomically(path, &bytes)
 }
 
 /// Reads a CSV file, or every `*.csv` file of a folder (in name order), as one training set.

@@ -76,7 +76,7 @@ pub fn run(options: &RunOptions) -> Result<Finished> {
 /// Appends the videos `[report] videos` asks for to `report.md` (a section saying why there
 /// are none where they cannot be made; nothing else of the run depends on them).
 fn add_videos(folder: &RunFolder, plan: &dyn Scenario) -> Result<()> {
-    let section = videos_section(plan, &folder.path(""));
+    let section = videos_section(plan, &folder.path(""))?;
     if section.is_empty() {
         return Ok(());
     }
@@ -90,28 +90,26 @@ fn add_videos(folder: &RunFolder, plan: &dyn Scenario) -> Result<()> {
 }
 
 #[cfg(not(feature = "video"))]
-fn videos_section(plan: &dyn Scenario, _: &Path) -> String {
-    match plan.videos() {
+fn videos_section(plan: &dyn Scenario, _: &Path) -> Result<String> {
+    Ok(match plan.videos() {
         plan::Videos::None => String::new(),
         _ => {
             "## Videos\n\nNo video: this hsome was built without its `video` feature.\n".to_owned()
         }
-    }
+    })
 }
 
 /// The `report.md` section of the videos `plan`'s `[report] videos` asks for, rendered into
-/// `<folder>/videos/` (the run just written there); empty for none. Where rendering is not
-/// available, the section says why, the same paragraph goes to the standard error, and
-/// nothing else changes.
+/// `<folder>/videos/` (the run just written there); empty for none. Where this machine
+/// cannot render (no OpenGL context), the section says why, the same paragraph goes to the
+/// standard error, and the run is complete without videos; any other failure (a file that
+/// cannot be written, a trial that does not simulate again as measured) is the run's error.
 #[cfg(feature = "video")]
-fn videos_section(plan: &dyn Scenario, folder: &Path) -> String {
-    use crate::video::{REPORT_FPS, VideoOptions, no_video};
-    let count = match kinds::summary(folder) {
-        Ok(s) => s.trials(),
-        Err(e) => return no_video(&e),
-    };
+fn videos_section(plan: &dyn Scenario, folder: &Path) -> Result<String> {
+    use crate::video::{REPORT_FPS, VideoOptions, cannot_render, no_video};
+    let count = kinds::summary(folder)?.trials();
     let trials: Vec<usize> = match plan.videos() {
-        plan::Videos::None => return String::new(),
+        plan::Videos::None => return Ok(String::new()),
         plan::Videos::First => (0..count.min(1)).collect(),
         plan::Videos::All => (0..count).collect(),
     };
@@ -125,7 +123,8 @@ fn videos_section(plan: &dyn Scenario, folder: &Path) -> String {
         .and_then(|()| plan.render(folder, &trials, &options, &out));
     let rendered = match rendered {
         Ok(r) => r,
-        Err(e) => return no_video(&e),
+        Err(e) if cannot_render(&e) => return Ok(no_video(&e)),
+        Err(e) => return Err(e.context("making the videos `[report] videos` asks for")),
     };
     let panes = plan.panes();
     let mut md = format!(
@@ -148,7 +147,7 @@ fn videos_section(plan: &dyn Scenario, folder: &Path) -> String {
             took = r.seconds,
         ));
     }
-    md
+    Ok(md)
 }
 
 fn write_provenance(folder: &RunFolder, threads: usize) -> Result<()> {
@@ -170,6 +169,7 @@ pub struct Rerun {
 /// Runs a finished run folder's own `scenario.toml` again, into `options.out` (or a new
 /// timestamped folder), and compares the two `summary.json`.
 pub fn rerun(folder: &Path, options: &RunOptions) -> Result<Rerun> {
+    crate::run_folder::check_finished(folder)?;
     let scenario = folder.join("scenario.toml");
     let summary = folder.join("summary.json");
     for (file, what) in [(&scenario, "its scenario"), (&summary, "its summary")] {

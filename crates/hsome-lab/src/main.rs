@@ -75,6 +75,9 @@ enum Command {
         /// Where to write the figures (default: the run folder itself).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Write into another run's folder, replacing its figures.
+        #[arg(long)]
+        force: bool,
     },
     /// Two run folders side by side: which inputs differ, their outcomes and measures.
     Compare {
@@ -405,8 +408,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
             println!("replayed {steps} steps; wrote {}", out.display());
             Ok(())
         }
-        Command::Plot { folder, out } => {
-            for file in replay::plot(&folder, out.as_deref())? {
+        Command::Plot { folder, out, force } => {
+            for file in replay::plot(&folder, out.as_deref(), force)? {
                 println!("wrote {}", file.display());
             }
             Ok(())

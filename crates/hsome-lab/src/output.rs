@@ -107,7 +107,7 @@ pub(crate) fn check_output_file(
 }
 
 /// Two names of one file (hard links), by device and inode.
-fn same_file(a: &Path, b: &Path) -> bool {
+pub(crate) fn same_file(a: &Path, b: &Path) -> bool {
     use std::os::unix::fs::MetadataExt;
     match (fs::metadata(a), fs::metadata(b)) {
         (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
@@ -120,40 +120,96 @@ pub(crate) fn write_atomically(path: &Path, contents: &[u8]) -> Result<()> {
     write_atomically_with(path, |w| w.write_all(contents))
 }
 
-/// Writes what `fill` writes to `path` whole or not at all: into a temporary file in the
-/// same folder (so the rename cannot cross file systems), synced, then renamed over `path`.
-/// On any error the temporary file is removed and `path` is as it was; the error names
-/// `path`.
+/// Writes what `fill` writes to `path` whole or not at all (see [`Staged`]). On any error
+/// `path` is as it was; the error names `path`.
 pub(crate) fn write_atomically_with(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<()> {
-    let name = path
-        .file_name()
-        .with_context(|| format!("{}: not a file name", path.display()))?;
-    let mut temp_name = std::ffi::OsString::from(".");
-    temp_name.push(name);
-    temp_name.push(format!(".{}.tmp", std::process::id()));
-    let temp = path.with_file_name(temp_name);
-    let written = (|| {
-        let file = fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&temp)?;
-        let mut out = std::io::BufWriter::new(file);
-        fill(&mut out)?;
-        let file = out
-            .into_inner()
-            .map_err(std::io::IntoInnerError::into_error)?;
-        // A full disk may only show when the data reaches it.
-        file.sync_all()?;
-        fs::rename(&temp, path)
-    })();
-    if let Err(err) = written {
-        let _ = fs::remove_file(&temp);
-        return Err(err).with_context(|| format!("writing {}", path.display()));
+    let mut staged = Staged::create(path)?;
+    let mut out = std::io::BufWriter::new(&mut staged);
+    fill(&mut out)
+        .and_then(|()| out.flush())
+        .with_context(|| format!("writing {}", path.display()))?;
+    drop(out);
+    staged.commit().map(|_| ())
+}
+
+/// An output file written under a temporary name in its folder (so the rename cannot cross
+/// file systems), synced and renamed over its name by [`Staged::commit`]. Until then the
+/// name holds what it held, or nothing: a full disk, an error or a kill never leaves a
+/// partial file under it. The rename replaces a symbolic link at the name and never writes
+/// through it, so no file outside the output's folder changes. Dropped uncommitted, the
+/// temporary file is removed.
+pub(crate) struct Staged {
+    file: tempfile::NamedTempFile,
+    path: PathBuf,
+}
+
+impl Staged {
+    /// Starts writing `path`.
+    pub(crate) fn create(path: &Path) -> Result<Staged> {
+        let name = path
+            .file_name()
+            .with_context(|| format!("{}: not a file name", path.display()))?;
+        let folder = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let mut prefix = std::ffi::OsString::from(".");
+        prefix.push(name);
+        prefix.push(".");
+        // The extension last too: an encoder that writes to a path picks its format by it.
+        let mut suffix = std::ffi::OsString::from(".tmp");
+        if let Some(ext) = path.extension() {
+            suffix.push(".");
+            suffix.push(ext);
+        }
+        let file = tempfile::Builder::new()
+            .prefix(&prefix)
+            .suffix(&suffix)
+            .tempfile_in(folder)
+            .with_context(|| format!("creating {}", path.display()))?;
+        Ok(Staged {
+            file,
+            path: path.to_owned(),
+        })
     }
-    Ok(())
+
+    /// Where it is being written, for a library that writes only to a path of its own
+    /// choosing (the PNG encoder): write there, then [`Staged::commit`].
+    pub(crate) fn temporary_path(&self) -> &Path {
+        self.file.path()
+    }
+
+    /// Syncs the file and renames it over its name; returns its size in bytes.
+    pub(crate) fn commit(self) -> Result<u64> {
+        let what = || format!("writing {}", self.path.display());
+        // A full disk may only show when the data reaches it.
+        self.file.as_file().sync_all().with_context(what)?;
+        let bytes = self.file.as_file().metadata().with_context(what)?.len();
+        self.file
+            .persist(&self.path)
+            .map_err(|e| e.error)
+            .with_context(what)?;
+        Ok(bytes)
+    }
+}
+
+impl Write for Staged {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.file.write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
+}
+
+impl std::io::Seek for Staged {
+    fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.file.seek(pos)
+    }
 }
 
 #[cfg(test)]
@@ -180,6 +236,31 @@ mod tests {
         write_atomically(&path, b"new").unwrap();
         assert_eq!(fs::read_to_string(&path).unwrap(), "new");
         assert_eq!(fs::read_dir(tmp.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn a_link_at_the_name_is_replaced_not_written_through() {
+        let tmp = tempfile::tempdir().unwrap();
+        let outside = tmp.path().join("outside.svg");
+        fs::write(&outside, "precious").unwrap();
+        let folder = tmp.path().join("run");
+        fs::create_dir(&folder).unwrap();
+        let link = folder.join("figure.svg");
+        std::os::unix::fs::symlink(&outside, &link).unwrap();
+        write_atomically(&link, b"drawn").unwrap();
+        assert_eq!(fs::read_to_string(&outside).unwrap(), "precious");
+        assert!(!fs::symlink_metadata(&link).unwrap().is_symlink());
+        assert_eq!(fs::read_to_string(&link).unwrap(), "drawn");
+    }
+
+    #[test]
+    fn an_uncommitted_file_leaves_nothing() {
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("video.mp4");
+        let mut staged = Staged::create(&path).unwrap();
+        staged.write_all(b"half a video").unwrap();
+        drop(staged);
+        assert_eq!(fs::read_dir(tmp.path()).unwrap().count(), 0);
     }
 
     #[test]

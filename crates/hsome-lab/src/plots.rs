@@ -223,15 +223,26 @@ impl Figure {
             top,
             legend: &legend,
         };
-        self.draw(SVGBackend::new(&svg, size).into_drawing_area(), &layout, 1)
-            .with_context(|| format!("drawing {}", svg.display()))?;
+        // Each file is drawn under a temporary name and renamed into place (`output::Staged`):
+        // a failure leaves the figure that was there, and a link at its name is replaced.
+        let mut text = String::new();
+        self.draw(
+            SVGBackend::with_string(&mut text, size).into_drawing_area(),
+            &layout,
+            1,
+        )
+        .with_context(|| format!("drawing {}", svg.display()))?;
+        crate::output::write_atomically(&svg, text.as_bytes())?;
+        let staged = crate::output::Staged::create(&png)?;
         let s = PNG_SCALE;
         self.draw(
-            BitMapBackend::new(&png, (size.0 * s, size.1 * s)).into_drawing_area(),
+            BitMapBackend::new(staged.temporary_path(), (size.0 * s, size.1 * s))
+                .into_drawing_area(),
             &layout,
             s,
         )
         .with_context(|| format!("drawing {}", png.display()))?;
+        staged.commit()?;
         Ok([svg, png])
     }
 

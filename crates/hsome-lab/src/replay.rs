@@ -7,18 +7,26 @@ use anyhow::{Result, bail};
 use std::path::{Path, PathBuf};
 
 /// `hsome plot`: redraws the run folder `folder`'s figures from its files into `out`
-/// (default: the folder itself); returns the figures' files.
+/// (default: the folder itself; another run's folder only with `force`); returns the
+/// figures' files.
 ///
 /// # Errors
 /// If `folder` is not a run folder, or a file the figures need is missing or malformed.
-pub fn plot(folder: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>> {
-    if !folder.join("summary.json").is_file() {
+pub fn plot(folder: &Path, out: Option<&Path>, force: bool) -> Result<Vec<PathBuf>> {
+    crate::run_folder::check_finished(folder)?;
+    let out = out.unwrap_or(folder);
+    // Another run's figures would be replaced by this one's, under names that say nothing
+    // of where they came from.
+    let another_run = out.join("summary.json").is_file()
+        && !crate::output::same_file(&out.join("summary.json"), &folder.join("summary.json"));
+    if another_run && !force {
         bail!(
-            "{}: not a run folder (expected the summary.json that `hsome experiment` writes)",
+            "--out {}: another run's folder; its figures would be replaced by those of {} \
+             (give --force to do so, or an --out of its own)",
+            out.display(),
             folder.display()
         );
     }
-    let out = out.unwrap_or(folder);
     Ok(report::save_report_figures(folder, out, kinds::figures(folder)?)?.1)
 }
 
@@ -26,6 +34,7 @@ pub fn plot(folder: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>> {
 /// copies of the hierarchy configuration and the model.
 #[cfg(any(feature = "video", feature = "viewer"))]
 fn run_plan(folder: &Path) -> Result<Box<dyn crate::kind::Scenario>> {
+    crate::run_folder::check_finished(folder)?;
     let scenario = folder.join("scenario.toml");
     if !scenario.is_file() {
         bail!(

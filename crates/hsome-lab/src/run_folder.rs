@@ -140,7 +140,7 @@ impl RunFolder {
         if let Some(parent) = path.parent() {
             fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
         }
-        fs::write(&path, contents).with_context(|| format!("writing {}", path.display()))?;
+        output::write_atomically(&path, contents.as_ref())?;
         Ok(path)
     }
 
@@ -192,6 +192,40 @@ impl RunFolder {
                 .map(|e| format!("{e:#}"));
         (self.staging, note)
     }
+}
+
+/// Checks that `folder` is a finished run folder, as the commands that read one back need
+/// (`plot`, `compare`, `rerun`, `video`, `view`): a folder holding `summary.json`, and not
+/// the `.partial` folder a failed or interrupted run left (which may hold a `summary.json`
+/// without the rest, and its `error.txt`).
+pub(crate) fn check_finished(folder: &Path) -> Result<()> {
+    let meta = fs::metadata(folder)
+        .with_context(|| format!("{}: cannot read (is this a run folder?)", folder.display()))?;
+    if !meta.is_dir() {
+        bail!("{}: not a folder (expected a run folder)", folder.display());
+    }
+    let partial = folder
+        .file_name()
+        .is_some_and(|n| n.to_string_lossy().ends_with(PARTIAL_SUFFIX));
+    if partial || folder.join("error.txt").exists() {
+        bail!(
+            "{}: the folder of a run that did not finish (it failed or was interrupted{}); \
+             only a finished run folder is read back: run the scenario again",
+            folder.display(),
+            if folder.join("error.txt").is_file() {
+                "; its error.txt says why"
+            } else {
+                ""
+            }
+        );
+    }
+    if !folder.join("summary.json").is_file() {
+        bail!(
+            "{}: not a run folder (expected the summary.json that `hsome experiment` writes)",
+            folder.display()
+        );
+    }
+    Ok(())
 }
 
 /// Whether another run has the folder `path` (absolute).

@@ -247,3 +247,90 @@ fn sweeps_tunes_and_their_merges_claim_their_folders_the_same_way() {
         "kept\n"
     );
 }
+
+/// Copies the files at the top of `from` into a new folder `to`.
+fn copy_files(from: &Path, to: &Path) {
+    std::fs::create_dir(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        if entry.file_type().unwrap().is_file() {
+            std::fs::copy(entry.path(), to.join(entry.file_name())).unwrap();
+        }
+    }
+}
+
+#[test]
+fn a_run_folder_read_back_is_finished_its_links_are_replaced_and_another_runs_is_kept() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("run");
+    let made = double_tap(&run).output().unwrap();
+    assert!(made.status.success(), "{}", stderr(&made));
+    let run_arg = run.to_str().unwrap();
+
+    // A folder a killed run left, with a summary.json but not the rest, is refused by
+    // every command that reads a run back.
+    let partial = tmp.path().join("killed.partial");
+    copy_files(&run, &partial);
+    let partial_arg = partial.to_str().unwrap();
+    for args in [
+        vec!["compare", run_arg, partial_arg],
+        vec!["rerun", partial_arg],
+        vec!["plot", partial_arg],
+    ] {
+        let out = hsome(&args).output().unwrap();
+        assert!(!out.status.success(), "{args:?} accepted a .partial folder");
+        let message = stderr(&out);
+        assert!(message.contains("did not finish"), "{args:?}: {message}");
+        assert!(!message.contains("panicked"), "{message}");
+    }
+
+    // A figure that is a link to a file outside the folder: redrawing replaces the link,
+    // and the file it pointed to is untouched.
+    let outside = tmp.path().join("precious.svg");
+    std::fs::write(&outside, "not a figure of this run").unwrap();
+    let figure = run.join("profiles.svg");
+    std::fs::remove_file(&figure).unwrap();
+    std::os::unix::fs::symlink(&outside, &figure).unwrap();
+    let plotted = hsome(&["plot", run_arg]).output().unwrap();
+    assert!(plotted.status.success(), "{}", stderr(&plotted));
+    assert_eq!(
+        std::fs::read_to_string(&outside).unwrap(),
+        "not a figure of this run"
+    );
+    assert!(!std::fs::symlink_metadata(&figure).unwrap().is_symlink());
+    assert!(std::fs::read_to_string(&figure).unwrap().contains("<svg"));
+    let names: Vec<String> = std::fs::read_dir(&run)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.contains(".tmp")), "{names:?}");
+
+    // Another run's folder as --out: refused, its figures kept, unless --force.
+    let other = tmp.path().join("other");
+    copy_files(&run, &other);
+    std::fs::write(other.join("summary.json"), "{}\n").unwrap();
+    std::fs::write(other.join("profiles.svg"), "the other run's figure").unwrap();
+    let other_arg = other.to_str().unwrap();
+    let refused = hsome(&["plot", run_arg, "--out", other_arg])
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    assert!(
+        stderr(&refused).contains("another run's folder"),
+        "{}",
+        stderr(&refused)
+    );
+    assert_eq!(
+        std::fs::read_to_string(other.join("profiles.svg")).unwrap(),
+        "the other run's figure"
+    );
+    let forced = hsome(&["plot", run_arg, "--out", other_arg, "--force"])
+        .output()
+        .unwrap();
+    assert!(forced.status.success(), "{}", stderr(&forced));
+    assert!(
+        std::fs::read_to_string(other.join("profiles.svg"))
+            .unwrap()
+            .contains("<svg")
+    );
+}

@@ -84,6 +84,14 @@ pub enum SimError {
         /// What the renderer reported.
         message: String,
     },
+    /// No offscreen OpenGL context could be made, so nothing can be rendered on this
+    /// machine (no EGL, no GPU driver): unlike [`SimError::Render`], not a failure of one
+    /// frame or file.
+    #[error("no offscreen OpenGL context: {message}")]
+    NoRenderer {
+        /// What the context's creation reported.
+        message: String,
+    },
     /// The interactive viewer (feature `viewer`) could not open or draw: no display, no
     /// OpenGL.
     #[error("{message}")]

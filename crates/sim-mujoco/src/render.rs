@@ -123,8 +123,8 @@ impl Renderer {
             .width(width)
             .height(height)
             .build(&look)
-            .map_err(|e| SimError::Render {
-                message: format!("no offscreen OpenGL context ({e}; {e:?})"),
+            .map_err(|e| SimError::NoRenderer {
+                message: format!("{e}; {e:?}"),
             })?;
         if decorations.contacts {
             let flags = &mut renderer.opts_mut().flags;

@@ -105,16 +105,14 @@ pub(crate) fn write_csv(
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    let mut out =
-        csv::Writer::from_path(path).with_context(|| format!("creating {}", path.display()))?;
-    out.write_record(header)
-        .with_context(|| format!("writing {}", path.display()))?;
-    for row in rows {
-        out.write_record(&row)
-            .with_context(|| format!("writing {}", path.display()))?;
-    }
-    out.flush()
-        .with_context(|| format!("writing {}", path.display()))
+    crate::output::write_atomically_with(path, |w| {
+        let mut out = csv::Writer::from_writer(w);
+        out.write_record(header)?;
+        for row in rows {
+            out.write_record(&row)?;
+        }
+        out.flush()
+    })
 }
 
 #[derive(Debug, Serialize)]

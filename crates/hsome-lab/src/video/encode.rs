@@ -7,9 +7,9 @@
 //! cameras of these videos stand still or follow smoothly, so most of a frame repeats the
 //! one before and the file stays small.
 
+use crate::output::Staged;
 use anyhow::{Context, Result, bail};
 use std::collections::HashMap;
-use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
@@ -44,12 +44,12 @@ pub struct VideoWriter {
     fps: u32,
     frames: usize,
     gif_every: usize,
-    gif: gif::Encoder<BufWriter<File>>,
+    gif: gif::Encoder<BufWriter<Staged>>,
     palette: Option<Palette>,
     previous: Vec<u8>,
     h264: openh264::encoder::Encoder,
     yuv: openh264::formats::YUVBuffer,
-    mp4: mp4::Mp4Writer<BufWriter<File>>,
+    mp4: mp4::Mp4Writer<BufWriter<Staged>>,
     track: bool,
     sps_pps: Option<(Vec<u8>, Vec<u8>)>,
     gif_path: PathBuf,
@@ -77,11 +77,9 @@ impl VideoWriter {
         }
         let gif_path = stem.with_extension("gif");
         let mp4_path = stem.with_extension("mp4");
-        let create = |p: &Path| {
-            File::create(p)
-                .map(BufWriter::new)
-                .with_context(|| format!("creating {}", p.display()))
-        };
+        // Both files are written under temporary names and renamed into place by `finish`:
+        // a kill, a full disk or an error leaves the videos that were there.
+        let create = |p: &Path| Staged::create(p).map(BufWriter::new);
         let mut gif = gif::Encoder::new(
             create(&gif_path)?,
             u16::try_from(width)?,
@@ -293,20 +291,23 @@ impl VideoWriter {
         self.mp4
             .write_end()
             .with_context(|| format!("writing {}", self.mp4_path.display()))?;
-        use std::io::Write as _;
-        self.mp4
+        let mp4 = self
+            .mp4
             .into_writer()
-            .flush()
+            .into_inner()
+            .map_err(std::io::IntoInnerError::into_error)
             .with_context(|| format!("writing {}", self.mp4_path.display()))?;
-        self.gif
+        let gif = self
+            .gif
             .into_inner()
             .with_context(|| format!("writing {}", self.gif_path.display()))?
-            .flush()
+            .into_inner()
+            .map_err(std::io::IntoInnerError::into_error)
             .with_context(|| format!("writing {}", self.gif_path.display()))?;
-        let size = |p: &Path| std::fs::metadata(p).map(|m| m.len()).unwrap_or(0);
+        let (mp4_bytes, gif_bytes) = (mp4.commit()?, gif.commit()?);
         Ok(Encoded {
-            gif_bytes: size(&self.gif_path),
-            mp4_bytes: size(&self.mp4_path),
+            gif_bytes,
+            mp4_bytes,
             gif: self.gif_path,
             mp4: self.mp4_path,
             frames: self.frames,
@@ -453,7 +454,7 @@ mod tests {
         assert!(red(&frames[0], 5, 15) && !red(&frames[0], 53, 15));
         assert!(red(&frames[n - 1], 53, 15));
         // The GIF: one frame per video frame at 10 frames/s, 2.5 s in all.
-        let mut decoder = gif::DecodeOptions::new().read_info(File::open(&done.gif)?)?;
+        let mut decoder = gif::DecodeOptions::new().read_info(std::fs::File::open(&done.gif)?)?;
         let (mut count, mut centiseconds) = (0, 0u32);
         while let Some(f) = decoder.read_next_frame()? {
             count += 1;

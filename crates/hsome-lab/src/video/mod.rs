@@ -159,6 +159,18 @@ pub(crate) fn timed(
 pub const REPORT_FPS: u32 = 15;
 
 /// The section, and the paragraph on the standard error, of a run without its video.
+/// Whether `err` says this machine cannot render at all (no offscreen OpenGL context), as
+/// opposed to a failure of one video.
+pub(crate) fn cannot_render(err: &anyhow::Error) -> bool {
+    err.chain().any(|cause| {
+        matches!(
+            cause.downcast_ref::<sim_mujoco::SimError>(),
+            Some(sim_mujoco::SimError::NoRenderer { .. })
+        )
+    })
+}
+
+/// The `report.md` section, and the message, of a run this machine cannot render.
 pub(crate) fn no_video(err: &anyhow::Error) -> String {
     let why = crate::error_text(err);
     eprintln!(
@@ -192,6 +204,23 @@ pub(crate) fn blit(frame: &mut [u8], fw: usize, pane: &[u8], pw: usize, x0: usiz
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn only_a_machine_without_opengl_makes_a_run_without_videos() {
+        use sim_mujoco::SimError;
+        let none = anyhow::Error::new(SimError::NoRenderer {
+            message: "EGL_NOT_INITIALIZED".into(),
+        })
+        .context("trial 0");
+        assert!(cannot_render(&none));
+        let full = anyhow::Error::new(SimError::Render {
+            message: "videos/trial-00.png: No space left on device".into(),
+        })
+        .context("trial 0");
+        assert!(!cannot_render(&full));
+        let io = anyhow::Error::new(std::io::Error::from(std::io::ErrorKind::StorageFull));
+        assert!(!cannot_render(&io));
+    }
 
     #[test]
     fn sizes_and_rates_are_checked() {

@@ -139,8 +139,7 @@ fn write_trace(
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    let mut out =
-        csv::Writer::from_path(&path).with_context(|| format!("creating {}", path.display()))?;
+    let mut out = csv::Writer::from_writer(Vec::new());
     let mut header = vec!["trial".to_owned(), "time".to_owned(), "decision".to_owned()];
     header.extend(OBSERVATION.iter().map(|c| format!("obs.{}", c.name)));
     header.extend(ACTION_CHANNELS.iter().map(|c| format!("cmd.{c}")));
@@ -191,9 +190,11 @@ fn write_trace(
         out.write_record(&row)
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    out.flush()
+    let bytes = out
+        .into_inner()
+        .map_err(|e| e.into_error())
         .with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
+    crate::output::write_atomically(&path, &bytes)
 }
 
 fn outcome_table(s: &TappingSummary, scaled: Option<&ScaledFrom>) -> String {
