@@ -73,7 +73,7 @@ const LAB_LAYERS: &[&[&str]] = &[
         "provenance",
         "shard",
     ],
-    &["output"],
+    &["output", "input"],
     &["lib"],
 ];
 

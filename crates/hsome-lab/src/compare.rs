@@ -162,8 +162,7 @@ fn short(v: f64) -> String {
 /// Every key of a TOML file, dotted (`reproduction.weights.lambda`), with its value as TOML
 /// writes it.
 fn toml_keys(path: &Path) -> Result<BTreeMap<String, String>> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("{}: cannot read (is this a run folder?)", path.display()))?;
+    let text = crate::input::read_text(path, "a run's inputs", crate::input::MAX_TEXT_BYTES)?;
     let table: toml::Table = text
         .parse()
         .with_context(|| format!("{}: not valid TOML", path.display()))?;

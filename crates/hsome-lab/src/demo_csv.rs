@@ -3,6 +3,7 @@
 //! `act.` prefixes define the channels; values are written in Rust's shortest round-trip
 //! form, so a saved and reloaded set is bit-identical.
 
+use crate::input;
 use anyhow::{Context, Result, bail};
 use hsome_core::readable;
 use hsome_core::{Demonstration, Sample, TrainingSet};
@@ -222,6 +223,7 @@ fn reader_builder() -> csv::ReaderBuilder {
 }
 
 fn open(path: &Path) -> Result<csv::Reader<std::fs::File>> {
+    input::check_file(path, "a CSV file", input::MAX_DATA_BYTES)?;
     reader_builder()
         .from_path(path)
         .with_context(|| format!("cannot read {}", path.display()))
@@ -229,9 +231,7 @@ fn open(path: &Path) -> Result<csv::Reader<std::fs::File>> {
 
 fn csv_files(path: &Path) -> Result<Vec<PathBuf>> {
     if !path.is_dir() {
-        if !path.is_file() {
-            bail!("{}: no such file or folder", path.display());
-        }
+        input::check_file(path, "the demonstrations", input::MAX_DATA_BYTES)?;
         return Ok(vec![path.to_path_buf()]);
     }
     let mut files: Vec<PathBuf> = std::fs::read_dir(path)
@@ -240,6 +240,9 @@ fn csv_files(path: &Path) -> Result<Vec<PathBuf>> {
         .filter(|p| p.extension().is_some_and(|e| e == "csv"))
         .collect();
     files.sort();
+    for file in &files {
+        input::check_file(file, "a demonstrations file", input::MAX_DATA_BYTES)?;
+    }
     if files.is_empty() {
         bail!("{}: the folder holds no .csv file", path.display());
     }

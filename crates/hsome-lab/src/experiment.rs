@@ -182,8 +182,7 @@ pub fn rerun(folder: &Path, options: &RunOptions) -> Result<Rerun> {
             );
         }
     }
-    let original = std::fs::read_to_string(&summary)
-        .with_context(|| format!("reading {}", summary.display()))?;
+    let original = crate::input::read_text(&summary, "its summary", crate::input::MAX_TEXT_BYTES)?;
     let finished = run(&RunOptions {
         scenario: scenario.display().to_string(),
         ..options.clone()

@@ -8,6 +8,7 @@ pub mod demo_csv;
 pub mod experiment;
 #[cfg(test)]
 mod fuzz;
+pub(crate) mod input;
 pub(crate) mod kind;
 pub(crate) mod kinds;
 pub(crate) mod output;

@@ -76,8 +76,7 @@ pub fn recall(
         out,
         &[("--model", model), ("--observations", observations)],
     )?;
-    let json = std::fs::read_to_string(model)
-        .with_context(|| format!("--model {}: cannot read it", model.display()))?;
+    let json = crate::input::read_text(model, "--model", crate::input::MAX_DATA_BYTES)?;
     let hierarchy =
         Hierarchy::from_json_str(&json).with_context(|| format!("--model {}", model.display()))?;
     let rows = demo_csv::read_observations(observations, hierarchy.observation_names())

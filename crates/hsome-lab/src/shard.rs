@@ -78,7 +78,7 @@ pub(crate) fn read_shards<T: serde::de::DeserializeOwned>(
         .iter()
         .map(|dir| {
             let file = dir.join("shard.json");
-            let text = std::fs::read_to_string(&file).with_context(|| {
+            let text = crate::input::read_text(&file, "a shard's record", crate::input::MAX_TEXT_BYTES).with_context(|| {
                 format!(
                     "{}: not a {what} shard folder (no shard.json; run `hsome {what} ... --shard K/N`)",
                     dir.display()

@@ -206,8 +206,11 @@ pub fn run(options: &SweepOptions) -> Result<Swept> {
             let record = ShardRecord {
                 shard,
                 points: plan.iter().cloned().zip(names.iter().cloned()).collect(),
-                scenario: std::fs::read_to_string(&path)
-                    .with_context(|| format!("reading {}", path.display()))?,
+                scenario: crate::input::read_text(
+                    &path,
+                    "the scenario",
+                    crate::input::MAX_TEXT_BYTES,
+                )?,
                 overrides: options.overrides.iter().map(|o| o.raw.clone()).collect(),
             };
             folder.write("shard.json", serde_json::to_string_pretty(&record)? + "\n")?;

@@ -256,8 +256,7 @@ pub fn merge(
     let refinements =
         most_points(options.rounds, options.keep).saturating_sub(grid(FIRST_STEP).len());
     check_cost(&options, &plans, &costs, refinements, true)?;
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let text = crate::input::read_text(&path, "the scenario", crate::input::MAX_TEXT_BYTES)?;
     if text != first.scenario_text {
         bail!(
             "{} has changed since the shards ran; merge with the scenario they ran",
@@ -419,8 +418,7 @@ fn search_shard(
     let record = TuneShard {
         shard,
         scenario: options.scenario.clone(),
-        scenario_text: std::fs::read_to_string(path)
-            .with_context(|| format!("reading {}", path.display()))?,
+        scenario_text: crate::input::read_text(path, "the scenario", crate::input::MAX_TEXT_BYTES)?,
         seeds: options.seeds.clone(),
         judge_seeds: options.judge_seeds.clone(),
         rounds: options.rounds,

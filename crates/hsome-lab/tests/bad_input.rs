@@ -438,7 +438,7 @@ fn every_bad_input_in_the_catalogue_is_refused_at_once_naming_where_it_is() {
             &format!("world.model={}", folder_model.display()),
             "world.model",
         )
-        .naming("a folder, not an MJCF file"),
+        .naming("the model is a folder, not a regular file"),
         // A physics step of 0 never ended a control period.
         with_set(
             &tapping,
@@ -838,4 +838,99 @@ fn an_oversized_map_or_training_is_refused_naming_its_key() {
         let err = experiment_fails(tmp.path(), &s, &[]);
         assert!(err.contains(key), "{edits:?}: {err}");
     }
+}
+
+/// Runs hsome, which must fail within a minute (a read that blocks is the failure this
+/// guards against), and returns its stderr, asserting a clean failure.
+fn fails_within_a_minute(args: &[&str]) -> String {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hsome"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if started.elapsed() > std::time::Duration::from_secs(60) {
+            child.kill().unwrap();
+            panic!("hsome {args:?} did not finish within a minute");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!out.status.success(), "hsome {args:?} succeeded");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    stderr
+}
+
+#[test]
+fn an_input_that_is_not_a_regular_file_is_named_for_what_it_is_and_never_opened() {
+    let tmp = tempfile::tempdir().unwrap();
+    let fifo = tmp.path().join("pipe.xml");
+    let made = Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(made.success(), "mkfifo is part of coreutils");
+    let a = tmp.path().join("loop-a.xml");
+    let b = tmp.path().join("loop-b.xml");
+    std::os::unix::fs::symlink(&b, &a).unwrap();
+    std::os::unix::fs::symlink(&a, &b).unwrap();
+    let s = scenario_with(tmp.path(), |t| t);
+    let out = tmp.path().join("run");
+    for (model, expected) in [
+        (fifo.as_path(), "a named pipe (FIFO)"),
+        (a.as_path(), "a symbolic link that leads back to itself"),
+        (Path::new("/dev/null"), "a character device"),
+    ] {
+        let set = format!("world.model={}", model.display());
+        let err = fails_within_a_minute(&[
+            "experiment",
+            "--scenario",
+            s.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--set",
+            &set,
+        ]);
+        assert!(err.contains(expected), "{model:?}: {err}");
+        assert!(err.contains("world.model"), "{err}");
+        assert!(!out.exists() && !tmp.path().join("run.partial").exists());
+    }
+    // The demonstrations, a scenario and a hierarchy configuration.
+    let demos_fifo = tmp.path().join("demos.csv");
+    assert!(
+        Command::new("mkfifo")
+            .arg(&demos_fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let model_out = tmp.path().join("model.json");
+    for (demos, expected) in [
+        (demos_fifo.as_path(), "a named pipe (FIFO)"),
+        (Path::new("/dev/null"), "a character device"),
+        (a.as_path(), "leads back to itself"),
+    ] {
+        let err = fails_within_a_minute(&[
+            "train",
+            "--config",
+            repo("configs/abstract.toml").to_str().unwrap(),
+            "--demos",
+            demos.to_str().unwrap(),
+            "--out",
+            model_out.to_str().unwrap(),
+        ]);
+        assert!(err.contains(expected), "{demos:?}: {err}");
+    }
+    let err = fails_within_a_minute(&[
+        "train",
+        "--config",
+        fifo.to_str().unwrap(),
+        "--demos",
+        repo("configs/abstract.toml").to_str().unwrap(),
+        "--out",
+        model_out.to_str().unwrap(),
+    ]);
+    assert!(err.contains("a named pipe (FIFO)"), "{err}");
+    assert!(!model_out.exists());
 }

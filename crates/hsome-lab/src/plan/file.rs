@@ -117,12 +117,13 @@ impl ConfigFile {
     /// Reads and parses `path`, then applies the overrides. Syntax errors carry the line
     /// and column of the file.
     pub fn read(path: &Path, overrides: &[Override]) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|err| ConfigError {
-            file: path.to_path_buf(),
-            origin: Origin::Whole,
-            key: None,
-            message: format!("cannot read the file: {err}"),
-        })?;
+        let text = crate::input::read_text(path, "the file", crate::input::MAX_TEXT_BYTES)
+            .map_err(|err| ConfigError {
+                file: path.to_path_buf(),
+                origin: Origin::Whole,
+                key: None,
+                message: err.message,
+            })?;
         Self::from_text(path, &text, overrides)
     }
 

@@ -15,6 +15,7 @@ pub(crate) struct Table {
 
 impl Table {
     pub(crate) fn read(path: &Path) -> Result<Table> {
+        crate::input::check_file(path, "a run folder's table", crate::input::MAX_DATA_BYTES)?;
         let mut reader = csv::Reader::from_path(path)
             .with_context(|| format!("{}: cannot read", path.display()))?;
         let header = reader
@@ -66,16 +67,14 @@ impl Table {
 /// The parsed JSON file `name` of `folder`.
 pub(crate) fn json(folder: &Path, name: &str) -> Result<Value> {
     let path = folder.join(name);
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("{}: cannot read (is this a run folder?)", path.display()))?;
+    let text = crate::input::read_text(&path, "a run folder's file", crate::input::MAX_TEXT_BYTES)?;
     serde_json::from_str(&text).with_context(|| format!("{}: not valid JSON", path.display()))
 }
 
 /// The run folder's `summary.json`, read as its kind's type `T`.
 pub(crate) fn summary<T: serde::de::DeserializeOwned>(folder: &Path) -> Result<T> {
     let path = folder.join("summary.json");
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("{}: cannot read (is this a run folder?)", path.display()))?;
+    let text = crate::input::read_text(&path, "a run's summary", crate::input::MAX_TEXT_BYTES)?;
     serde_json::from_str(&text).with_context(|| {
         format!(
             "{}: not the summary an `hsome experiment` run writes",
@@ -127,6 +126,9 @@ mod tests {
         let err = format!("{:#}", t.column("hm").unwrap_err());
         assert!(err.contains("no column `hm`"), "{err}");
         let err = format!("{:#}", json(dir.path(), "summary.json").unwrap_err());
-        assert!(err.contains("summary.json: cannot read"), "{err}");
+        assert!(
+            err.contains("summary.json: a run folder's file: no such file"),
+            "{err}"
+        );
     }
 }

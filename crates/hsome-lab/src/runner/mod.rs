@@ -19,6 +19,9 @@ pub(crate) fn load_world<E, W>(
     load: impl Fn(&Path) -> Result<W, SimError>,
 ) -> Result<(W, f64)> {
     let started = Instant::now();
+    // MuJoCo's loader would wait for ever on a named pipe.
+    crate::input::check_file(&plan.model, "the model", crate::input::MAX_DATA_BYTES)
+        .map_err(|e| plan.key_error("world.model", format!("{e:#}")))?;
     let world = load(&plan.model).map_err(|e| plan.key_error("world.model", e.to_string()))?;
     Ok((world, started.elapsed().as_secs_f64()))
 }

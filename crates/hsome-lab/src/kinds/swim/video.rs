@@ -45,6 +45,7 @@ pub(crate) fn simulate(
     trial: usize,
 ) -> Result<[Swimmer; 2]> {
     let path = folder.join("hierarchy.json");
+    crate::input::check_file(&path, "a saved hierarchy", crate::input::MAX_DATA_BYTES)?;
     let hierarchy =
         Hierarchy::load(&path).with_context(|| format!("reading {}", path.display()))?;
     let (swimmers, again) = simulate_with(plan, world, &hierarchy, trial)?;

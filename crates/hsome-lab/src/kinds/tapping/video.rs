@@ -54,6 +54,7 @@ fn hierarchy(plan: &Plan<TappingPlan>, folder: &Path, trial: usize) -> Result<Hi
         Training::PerTrial => folder.join(format!("hierarchies/trial-{trial:02}.json")),
         Training::Pooled => folder.join("hierarchy.json"),
     };
+    crate::input::check_file(&path, "a saved hierarchy", crate::input::MAX_DATA_BYTES)?;
     Hierarchy::load(&path).with_context(|| format!("reading {}", path.display()))
 }
 
