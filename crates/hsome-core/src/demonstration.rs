@@ -183,13 +183,15 @@ impl TrainingSet {
 }
 
 pub(crate) fn check_names(kind: &str, names: &[String]) -> Result<(), HsomeError> {
+    // A set, not a scan of the names before: linear in the channels, however many a file has.
+    let mut seen = std::collections::HashSet::with_capacity(names.len());
     for (i, name) in names.iter().enumerate() {
         if name.trim().is_empty() {
             return Err(HsomeError::TrainingSet(format!(
                 "{kind} channel {i} has an empty name"
             )));
         }
-        if names[..i].contains(name) {
+        if !seen.insert(name.as_str()) {
             return Err(HsomeError::TrainingSet(format!(
                 "{kind} channel name `{name}` is used twice"
             )));

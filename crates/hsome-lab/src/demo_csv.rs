@@ -7,6 +7,7 @@ use crate::input;
 use anyhow::{Context, Result, bail};
 use hsome_core::readable;
 use hsome_core::{Demonstration, Sample, TrainingSet};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 const OBS: &str = "obs.";
@@ -82,20 +83,22 @@ pub fn read_observations(path: &Path, names: &[String]) -> Result<Vec<Observatio
         .headers()
         .with_context(|| format!("{}: reading the header", path.display()))?
         .clone();
+    // Each column looked up once by name: linear in the header, however wide.
+    let mut by_name: HashMap<&str, usize> = HashMap::with_capacity(header.len());
+    for (i, h) in header.iter().enumerate() {
+        by_name.entry(h.trim()).or_insert(i);
+    }
     let columns: Vec<usize> = names
         .iter()
         .map(|n| {
             let want = format!("{OBS}{n}");
-            header
-                .iter()
-                .position(|h| h.trim() == want)
-                .with_context(|| {
-                    format!(
-                        "{}: missing column `{want}` (the model observes {})",
-                        path.display(),
-                        list(names)
-                    )
-                })
+            by_name.get(want.as_str()).copied().with_context(|| {
+                format!(
+                    "{}: missing column `{want}` (the model observes {})",
+                    path.display(),
+                    list(names)
+                )
+            })
         })
         .collect::<Result<_>>()?;
     let demo = header.iter().position(|h| h.trim() == "demo");
@@ -166,6 +169,8 @@ fn read_table<R: std::io::Read>(path: &Path, mut reader: csv::Reader<R>) -> Resu
     }
 
     let mut demos: Vec<(String, Demonstration)> = Vec::new();
+    // Where each demonstration's id sits in `demos`: a row finds its own in constant time.
+    let mut index_of: HashMap<String, usize> = HashMap::new();
     for record in reader.records() {
         let record = record.with_context(|| format!("{}: malformed CSV", path.display()))?;
         let line = line_of(&record);
@@ -191,13 +196,10 @@ fn read_table<R: std::io::Read>(path: &Path, mut reader: csv::Reader<R>) -> Resu
             action: values(&act)?,
             reward: number(path, line, "reward", field(reward_col))?,
         };
-        let index = match demos.iter().position(|(d, _)| *d == id) {
-            Some(i) => i,
-            None => {
-                demos.push((id.clone(), Demonstration::default()));
-                demos.len() - 1
-            }
-        };
+        let index = *index_of.entry(id.clone()).or_insert_with(|| {
+            demos.push((id.clone(), Demonstration::default()));
+            demos.len() - 1
+        });
         let demo = &mut demos[index].1;
         if step != demo.len() {
             bail!(
@@ -261,14 +263,42 @@ fn number(path: &Path, line: u64, column: &str, text: &str) -> Result<f64> {
             "{}: line {line}: column `{column}`: {v:e} is beyond the ±{MAX_MAGNITUDE:e} a value may have",
             path.display()
         ),
-        Ok(v) => bail!(
-            "{}: line {line}: column `{column}`: {v} is not a finite number",
-            path.display()
+        Ok(_) if is_written_non_finite(text) => bail!(
+            "{}: line {line}: column `{column}`: {} is not a finite number",
+            path.display(),
+            text.trim()
+        ),
+        // Digits enough to overflow parse as infinity: say what the file holds.
+        Ok(_) => bail!(
+            "{}: line {line}: column `{column}`: `{}` is beyond the ±{MAX_MAGNITUDE:e} a value \
+             may have",
+            path.display(),
+            shown(text)
         ),
         Err(_) => bail!(
-            "{}: line {line}: column `{column}`: `{text}` is not a number",
-            path.display()
+            "{}: line {line}: column `{column}`: `{}` is not a number",
+            path.display(),
+            shown(text)
         ),
+    }
+}
+
+/// Whether `text` spells a NaN or an infinity, rather than overflowing digits.
+fn is_written_non_finite(text: &str) -> bool {
+    let t = text
+        .trim()
+        .trim_start_matches(['+', '-'])
+        .to_ascii_lowercase();
+    matches!(t.as_str(), "nan" | "inf" | "infinity")
+}
+
+/// A cell as an error shows it: whole when short, else its start and its length.
+fn shown(text: &str) -> String {
+    const SHOWN: usize = 24;
+    let text = text.trim();
+    match text.char_indices().nth(SHOWN) {
+        Some((cut, _)) => format!("{}... ({} characters)", &text[..cut], text.chars().count()),
+        None => text.to_owned(),
     }
 }
 
@@ -346,6 +376,47 @@ mod tests {
             err.contains("bad.csv: line 3: column `obs.x`: NaN is not a finite number"),
             "{err}"
         );
+    }
+
+    #[test]
+    fn digits_that_overflow_are_shown_as_the_file_holds_them() {
+        let huge = "9".repeat(400);
+        let err = error_of(&format!("demo,step,obs.x,act.dx,reward\n0,0,{huge},1,0\n"));
+        assert!(
+            err.contains("`999999999999999999999999... (400 characters)` is beyond"),
+            "{err}"
+        );
+        assert!(!err.contains("inf"), "{err}");
+    }
+
+    #[test]
+    fn a_table_of_many_columns_and_demonstrations_reads_in_linear_time() {
+        // 200,000 channels, and 100,000 one-sample demonstrations: comparing each name (or
+        // id) with all before it would take minutes here.
+        let width = 200_000;
+        let mut text = String::from("demo,step,reward,act.a");
+        for i in 0..width {
+            text.push_str(&format!(",obs.c{i}"));
+        }
+        text.push('\n');
+        for row in 0..3 {
+            text.push_str(&format!("{row},0,1,0"));
+            text.push_str(&",0.5".repeat(width));
+            text.push('\n');
+        }
+        let set = parse(Path::new("wide.csv"), &text).unwrap();
+        assert_eq!(set.observation_names().len(), width);
+        assert_eq!(set.demonstrations().len(), 3);
+        let demos = 100_000;
+        let mut long = String::from("demo,step,obs.x,act.a,reward\n");
+        for d in 0..demos {
+            long.push_str(&format!("{d},0,1,0,1\n"));
+        }
+        let set = parse(Path::new("long.csv"), &long).unwrap();
+        assert_eq!(set.demonstrations().len(), demos);
+        let dup = "demo,step,reward,act.a,obs.x,obs.y,obs.x\n0,0,1,0,1,1,1\n";
+        let err = format!("{:#}", parse(Path::new("dup.csv"), dup).unwrap_err());
+        assert!(err.contains("`x` is used twice"), "{err}");
     }
 
     #[test]
