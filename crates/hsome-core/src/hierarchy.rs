@@ -227,6 +227,14 @@ impl Hierarchy {
                 "scaling offsets must be finite and scales finite and > 0".into(),
             ));
         }
+        for (what, values) in [("offset", &s.offset), ("scale", &s.scale)] {
+            if let Some((k, v)) = beyond(values) {
+                return Err(bad(format!(
+                    "scaling {what} {k} is {v:e}, beyond the ±{MAX_MAGNITUDE:e} training can \
+                     produce"
+                )));
+            }
+        }
         let shape = stored.bottom_shape;
         if shape
             != (LayerShape {
@@ -253,6 +261,16 @@ impl Hierarchy {
                 i / dim
             )));
         }
+        // Squared distances to such a weight would overflow into infinity, and every match
+        // of the recall into NaN.
+        if let Some((i, v)) = beyond(&stored.bottom_weights) {
+            return Err(bad(format!(
+                "bottom node {} weight {} is {v:e}, beyond the ±{MAX_MAGNITUDE:e} training can \
+                 produce (its squared distances would overflow)",
+                i / dim,
+                i % dim
+            )));
+        }
         if stored.bottom_rewards.len() != n0 {
             return Err(bad(format!(
                 "bottom layer has {} rewards for {n0} nodes",
@@ -261,6 +279,12 @@ impl Hierarchy {
         }
         if stored.bottom_rewards.iter().any(|v| !v.is_finite()) {
             return Err(bad("bottom rewards must be finite".into()));
+        }
+        if let Some((i, v)) = beyond(&stored.bottom_rewards) {
+            return Err(bad(format!(
+                "bottom node {i}'s reward is {v:e}, beyond the ±{MAX_MAGNITUDE:e} training can \
+                 produce"
+            )));
         }
         let height = stored.levels.len() + 1;
         if stored.levels.is_empty() {
@@ -624,4 +648,18 @@ fn successors(n0: usize, levels: &[SequenceLevel]) -> Vec<Vec<u32>> {
         s.dedup();
     }
     next
+}
+/// Largest magnitude a stored number may have. Training keeps weights within the scaled
+/// data (about 0 to 1, times a channel weight of at most 10^6) and scales within the data's
+/// ranges (demonstrations are refused beyond ±10^12); a larger number in a file is
+/// corruption or forgery, whose squared distances would overflow.
+pub const MAX_MAGNITUDE: f64 = 1e15;
+
+/// The first value beyond [`MAX_MAGNITUDE`], with its index.
+fn beyond(values: &[f64]) -> Option<(usize, f64)> {
+    values
+        .iter()
+        .copied()
+        .enumerate()
+        .find(|(_, v)| v.abs() > MAX_MAGNITUDE)
 }

@@ -618,6 +618,21 @@ impl<'h> Recall<'h> {
                 ),
             });
         }
+        // Its squared distances would overflow, and every match would be NaN.
+        if let Some(k) = observation
+            .iter()
+            .position(|v| v.abs() > crate::hierarchy::MAX_MAGNITUDE)
+        {
+            return Err(HsomeError::Observation {
+                step: self.step,
+                message: format!(
+                    "`{}` is {:e}, beyond the ±{:e} an observation may have",
+                    h.observation_names()[k],
+                    observation[k],
+                    crate::hierarchy::MAX_MAGNITUDE
+                ),
+            });
+        }
         let scaling = &h.stored.scaling;
         let clamp = self.cfg.clamp_observation;
         for (k, (s, &o)) in self.scaled_obs.iter_mut().zip(observation).enumerate() {

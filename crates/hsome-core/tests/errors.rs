@@ -192,6 +192,9 @@ fn bad_observations_during_recall_are_errors() {
         recall.step(&[]),
         Err(HsomeError::Observation { step: 1, .. })
     ));
+    // Finite, but its squared distance would overflow and every match be NaN.
+    let err = recall.step(&[1e300]).unwrap_err();
+    assert!(err.to_string().contains("1e300"), "{err}");
 }
 
 #[test]

@@ -176,6 +176,21 @@ fn inconsistent_content_is_rejected_with_a_reason() {
             "scale",
         ),
         (
+            "a finite bottom weight whose square overflows",
+            Box::new(|v| v["bottom"]["weights"][2][1] = json!(1e300)),
+            "bottom node 2 weight 1 is 1e300",
+        ),
+        (
+            "an absurd scale",
+            Box::new(|v| v["scaling"]["scale"][0] = json!(1e200)),
+            "scaling scale 0 is 1e200",
+        ),
+        (
+            "an absurd reward",
+            Box::new(|v| v["bottom"]["rewards"][1] = json!(-1e250)),
+            "bottom node 1's reward",
+        ),
+        (
             "stm capacity out of range",
             Box::new(|v| v["config"]["stm_capacity"] = json!(17)),
             "stm_capacity",
