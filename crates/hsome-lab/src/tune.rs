@@ -470,6 +470,10 @@ fn search(
     folder: &RunFolder,
     mut evaluated: Vec<Evaluation>,
 ) -> Result<(String, [f64; 3])> {
+    // What the end writes, checked before hours of search: the tuned scenario must load (its
+    // weights are the only thing the search changes).
+    tuned_scenario(path, options, plans, weights_of(grid(FIRST_STEP)[0]))
+        .context("checking the tuned scenario the search will write")?;
     let started = Instant::now();
     let taught = teach_all(plans, world)?;
     let teach_seconds = started.elapsed().as_secs_f64();
@@ -511,16 +515,15 @@ fn search(
         .context("no point was evaluated")?
         .clone();
 
+    // The results first: a failure while judging keeps them, the figure and the report.
     write_csv(folder, options, &evaluated)?;
     let weights = weights_of(best.point);
     let tuned_text = tuned_scenario(path, options, plans, weights)?;
     let tuned_path = folder.write("tuned.toml", &tuned_text)?;
-    let judged = judge(options, &tuned_path, folder)?;
     let figures = save_figures(
         folder,
         vec![("simplex".to_owned(), simplex_figure(&evaluated, &best))],
     )?;
-    let table = summary_table(options, &evaluated, &best, &judged, plans);
     let timing = format!(
         "## Timing\n\nTeaching (demonstrations and training) took {teach_seconds:.1} s for {} seeds, \
          once; the {} points' reproductions took {search_seconds:.1} s. Teaching anew for every \
@@ -529,13 +532,20 @@ fn search(
         evaluated.len(),
         teach_seconds * (evaluated.len().saturating_sub(1)) as f64
     );
-    folder.write(
-        "report.md",
-        format!(
-            "# Weight tune: {}\n\n{}\n{timing}\n{figures}",
-            plans[0].name, table
-        ),
-    )?;
+    let write_report = |judged: &[Judged]| -> Result<String> {
+        let table = summary_table(options, &evaluated, &best, judged, plans);
+        folder.write(
+            "report.md",
+            format!(
+                "# Weight tune: {}\n\n{}\n{timing}\n{figures}",
+                plans[0].name, table
+            ),
+        )?;
+        Ok(table)
+    };
+    write_report(&[])?;
+    let judged = judge(options, &tuned_path, folder)?;
+    let table = write_report(&judged)?;
     Ok((table, weights))
 }
 
@@ -646,7 +656,14 @@ fn tuned_scenario(
         format!("reproduction.weights.phi={:?}", weights[2]),
         format!("hierarchy={}", absolute(&plan.hierarchy_path)?),
         format!("world.model={}", absolute(&plan.model)?),
-    ] {
+    ]
+    .into_iter()
+    // The criterion as chosen by: with fewer trials than the scenario was written for it
+    // was scaled, and the file's own trial count would no longer scale it.
+    .chain(
+        plan.scaled_from
+            .map(|s| format!("criteria.min_success={}", s.scaled)),
+    ) {
         overrides.push(Override::parse(&text).map_err(anyhow::Error::msg)?);
     }
     let loaded = kinds::load(path, &overrides)?;
@@ -686,7 +703,8 @@ struct Judged {
 }
 
 fn judge(options: &TuneOptions, tuned: &Path, folder: &RunFolder) -> Result<Vec<Judged>> {
-    options
+    let bar = options.progress.bar("judge", options.judge_seeds.len());
+    let judged = options
         .judge_seeds
         .iter()
         .map(|&seed| {
@@ -705,6 +723,7 @@ fn judge(options: &TuneOptions, tuned: &Path, folder: &RunFolder) -> Result<Vec<
             let finished = experiment::run(&run).with_context(|| format!("judging seed {seed}"))?;
             let summary =
                 kinds::summary(&finished.folder).context("reading a judged run's summary.json")?;
+            bar.inc(1);
             Ok(Judged {
                 seed,
                 success: summary.success(),
@@ -712,7 +731,9 @@ fn judge(options: &TuneOptions, tuned: &Path, folder: &RunFolder) -> Result<Vec<
                 outcomes: summary.outcomes().into_iter().collect(),
             })
         })
-        .collect()
+        .collect();
+    bar.finish_and_clear();
+    judged
 }
 
 /// The nearest evaluated point (per-weight distance) whose worst seed falls more than one

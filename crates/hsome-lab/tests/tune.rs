@@ -29,7 +29,9 @@ fn json(path: &Path) -> serde_json::Value {
 fn a_tune_chooses_the_best_worst_seed_and_its_scenario_runs_as_it_is() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("tune");
-    let small = ["--set", "trials=2", "--set", "criteria.min_success=1"];
+    // Fewer trials than the scenario was written for: its success criterion (16 of 20) is
+    // scaled to 2 of 2 for choosing, and tuned.toml must say so to load at the end.
+    let small = ["--set", "trials=2"];
     let mut args = vec![
         "tune",
         "single-tap",
@@ -72,6 +74,7 @@ fn a_tune_chooses_the_best_worst_seed_and_its_scenario_runs_as_it_is() {
     let tuned = out.join("tuned.toml");
     let text = std::fs::read_to_string(&tuned).unwrap();
     assert!(text.starts_with("# Tuned by `hsome tune"), "{text}");
+    assert!(text.contains("min_success = 2"), "{text}");
     let run = tmp.path().join("rerun");
     let o = hsome(&[
         "experiment",
@@ -82,6 +85,7 @@ fn a_tune_chooses_the_best_worst_seed_and_its_scenario_runs_as_it_is() {
         "--out",
         run.to_str().unwrap(),
         "--quiet",
+        "--no-criteria-exit",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let summary = json(&run.join("summary.json"));
