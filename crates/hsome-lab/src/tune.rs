@@ -263,6 +263,12 @@ pub fn merge(
             path.display()
         );
     }
+    for (dir, r) in shards.iter().zip(&records) {
+        for e in &r.evaluations {
+            check_evaluation(e, &plans[..options.seeds.len()])
+                .with_context(|| format!("{}: shard.json", dir.display()))?;
+        }
+    }
     // The first grid, in the order one process evaluates it.
     let mut evaluated: Vec<Evaluation> = records
         .iter()
@@ -283,6 +289,64 @@ pub fn merge(
         best,
         table,
     })
+}
+
+/// Checks a shard's evaluation against what a search can have measured on `plans` (the
+/// choosing seeds'): a point of the first grid, one result per seed, each of the plan's
+/// trials counted once among the outcome classes, and no more successes than trials that
+/// made the taps the criteria ask for.
+fn check_evaluation(e: &Evaluation, plans: &[Plan<TappingPlan>]) -> Result<()> {
+    let [l, p, f] = weights_of(e.point);
+    let at = format!("the evaluation at λ {l}, ψ {p}, φ {f}");
+    if e.round != 0 || !grid(FIRST_STEP).contains(&e.point) {
+        bail!("{at} (round {}) is not a point of the first grid", e.round);
+    }
+    if e.per_seed.len() != plans.len() {
+        bail!(
+            "{at} has {} results, for {} choosing seeds",
+            e.per_seed.len(),
+            plans.len()
+        );
+    }
+    for (plan, s) in plans.iter().zip(&e.per_seed) {
+        let seed = plan.seed;
+        let trials = plan.experiment.trials;
+        if s.trials != trials {
+            bail!(
+                "{at}: seed {seed} ran {} trials, not the plan's {trials}",
+                s.trials
+            );
+        }
+        let names: Vec<&str> = Outcome::ALL.iter().map(|o| o.name()).collect();
+        if let Some(k) = s.outcomes.keys().find(|k| !names.contains(&k.as_str())) {
+            bail!("{at}: seed {seed}: `{k}` is not an outcome class (expected {names:?})");
+        }
+        let counted: usize = names
+            .iter()
+            .map(|n| s.outcomes.get(*n).copied().unwrap_or(0))
+            .try_fold(0usize, usize::checked_add)
+            .unwrap_or(usize::MAX);
+        if names.iter().any(|n| !s.outcomes.contains_key(*n)) || counted != trials {
+            bail!(
+                "{at}: seed {seed}: its outcome classes count {counted} trials of {trials} \
+                 (every class once, the trials once)"
+            );
+        }
+        let tapped = s
+            .outcomes
+            .get(Outcome::of(plan.experiment.criteria.taps).name())
+            .copied()
+            .unwrap_or(0);
+        if s.success > tapped {
+            bail!(
+                "{at}: seed {seed} claims {} successes, but only {tapped} of its {trials} \
+                 trials made the {} taps a success needs",
+                s.success,
+                plan.experiment.criteria.taps
+            );
+        }
+    }
+    Ok(())
 }
 
 /// A tune's scenario, its plans (the choosing seeds', then the judging seeds'), their world

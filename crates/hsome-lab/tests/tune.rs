@@ -226,4 +226,44 @@ fn tune_shards_merge_into_what_one_process_writes() {
     let o = hsome(&["tune", "merge", &one, "--out", &dir("again")]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("missing"), "{err}");
+
+    // A forged or corrupt shard: its evaluations are checked against their own counts.
+    let record = Path::new(&two).join("shard.json");
+    let original: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
+    type Forge = fn(&mut serde_json::Value);
+    let forgeries: [(Forge, &str); 3] = [
+        (
+            |v| v["evaluations"][0]["per_seed"][0]["success"] = 5.into(),
+            "claims 5 successes",
+        ),
+        (
+            |v| v["evaluations"][0]["per_seed"][0]["trials"] = 4.into(),
+            "ran 4 trials",
+        ),
+        (
+            |v| {
+                v["evaluations"][0]["per_seed"][0]["outcomes"]
+                    .as_object_mut()
+                    .unwrap()
+                    .remove("other");
+            },
+            "outcome classes count",
+        ),
+    ];
+    for (k, (forge, expected)) in forgeries.iter().enumerate() {
+        let mut forged = original.clone();
+        forge(&mut forged);
+        std::fs::write(&record, forged.to_string()).unwrap();
+        let out = dir(&format!("forged-{k}"));
+        let o = hsome(&["tune", "merge", &one, &two, "--out", &out, "--quiet"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "a forged shard was merged");
+        assert!(
+            err.contains(expected) && err.contains("shard.json"),
+            "{err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(!Path::new(&out).exists());
+    }
 }

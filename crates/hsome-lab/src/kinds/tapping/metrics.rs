@@ -43,7 +43,8 @@ impl Outcome {
         }
     }
 
-    fn of(taps: usize) -> Outcome {
+    /// The class of a trial that made `taps` skin contacts and did not diverge.
+    pub(crate) fn of(taps: usize) -> Outcome {
         match taps {
             0 => Outcome::NoContact,
             1 => Outcome::SingleTap,
