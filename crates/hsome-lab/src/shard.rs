@@ -57,7 +57,21 @@ impl Shard {
         let index = id.checked_sub(min).with_context(|| {
             format!("SLURM_ARRAY_TASK_ID {id} is below SLURM_ARRAY_TASK_MIN {min}")
         })?;
-        Shard::parse(&format!("{}/{count}", index + 1)).map(Some)
+        // Named by the variables the user set, not by a `--shard` they never typed.
+        let within = |n: usize| (1..=Shard::MAX).contains(&n);
+        if !within(count) || index >= count {
+            bail!(
+                "SLURM_ARRAY_TASK_ID={id}, SLURM_ARRAY_TASK_MIN={min} and \
+                 SLURM_ARRAY_TASK_COUNT={count} make task {} of {count}: a job array of 1 to \
+                 {} tasks whose ids run from SLURM_ARRAY_TASK_MIN up by one is expected",
+                index.saturating_add(1),
+                Shard::MAX
+            );
+        }
+        Ok(Some(Shard {
+            index: index + 1,
+            count,
+        }))
     }
 
     /// Whether the `k`-th item (counted from 0) is this shard's.
@@ -153,5 +167,20 @@ mod tests {
             ("SLURM_ARRAY_TASK_COUNT", "4"),
         ];
         assert!(Shard::from_slurm(env(&broken)).is_err());
+        // Beyond the array: named by the variables set, never as a `--shard` not typed.
+        let beyond = [
+            ("SLURM_ARRAY_TASK_ID", "5"),
+            ("SLURM_ARRAY_TASK_COUNT", "2"),
+        ];
+        let err = Shard::from_slurm(env(&beyond)).unwrap_err().to_string();
+        assert!(err.contains("SLURM_ARRAY_TASK_ID=5"), "{err}");
+        assert!(!err.contains("--shard"), "{err}");
+        let max = u64::MAX.to_string();
+        let huge = [
+            ("SLURM_ARRAY_TASK_ID", max.as_str()),
+            ("SLURM_ARRAY_TASK_COUNT", "2"),
+        ];
+        let err = Shard::from_slurm(env(&huge)).unwrap_err().to_string();
+        assert!(err.contains(&max), "{err}");
     }
 }
