@@ -335,6 +335,16 @@ impl HierarchyConfig {
     pub fn resolve_height(&self, longest: usize) -> Result<usize, HsomeError> {
         let d = self.stm_capacity;
         let fits = |h: usize| span(d, h - 1) >= longest as u128;
+        // With D = 1 no height is enough: say so whether or not a height is set.
+        if d == 1 && longest > 1 {
+            return Err(HsomeError::config(
+                "stm_capacity",
+                format!(
+                    "with D = 1 a hierarchy of any height encodes only 1 step, but the \
+                     longest demonstration has {longest}; raise stm_capacity"
+                ),
+            ));
+        }
         match self.height {
             Some(h) => {
                 if !fits(h) {
@@ -351,15 +361,6 @@ impl HierarchyConfig {
                 Ok(h)
             }
             None => {
-                if d == 1 && longest > 1 {
-                    return Err(HsomeError::config(
-                        "stm_capacity",
-                        format!(
-                            "with D = 1 a hierarchy of any height encodes only 1 step, but the \
-                             longest demonstration has {longest}"
-                        ),
-                    ));
-                }
                 let mut h = 2;
                 while !fits(h) {
                     h += 1;

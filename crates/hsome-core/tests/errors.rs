@@ -138,6 +138,18 @@ fn demonstration_too_long_for_an_explicit_height() {
     c.layers.truncate(3);
     let err = Hierarchy::train(&c, &set(vec![demo(0, &actions_through(&obs))])).unwrap_err();
     assert!(err.to_string().contains("at most 8 steps"), "{err}");
+    // With D = 1 no height helps: the advice names the STM's capacity, height set or not.
+    for height in [Some(4), None] {
+        let mut c = config(1, 4);
+        c.height = height;
+        c.layers.truncate(3);
+        let err = Hierarchy::train(&c, &set(vec![demo(0, &actions_through(&obs))])).unwrap_err();
+        assert!(
+            matches!(err, HsomeError::Config { ref field, .. } if field == "stm_capacity"),
+            "{height:?}: {err}"
+        );
+        assert!(!err.to_string().contains("raise the height"), "{err}");
+    }
 }
 
 #[test]
