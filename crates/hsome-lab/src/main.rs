@@ -188,6 +188,10 @@ struct RunArgs {
     /// Override any scenario key, e.g. --set demonstrator.taps=3 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Remove a key the scenario (or, as hierarchy.KEY, its hierarchy configuration) sets,
+    /// so its default applies, e.g. --unset hierarchy.height (repeatable; after the sets).
+    #[arg(long = "unset", value_name = "KEY")]
+    unset: Vec<String>,
     /// No progress bars.
     #[arg(long)]
     quiet: bool,
@@ -199,7 +203,9 @@ impl RunArgs {
         self.set
             .iter()
             .chain(extra)
-            .map(|s| Override::parse(s).map_err(anyhow::Error::msg))
+            .map(|s| Override::parse(s))
+            .chain(self.unset.iter().map(|k| Override::unset(k)))
+            .map(|o| o.map_err(anyhow::Error::msg))
             .collect()
     }
 }

@@ -934,3 +934,25 @@ fn an_input_that_is_not_a_regular_file_is_named_for_what_it_is_and_never_opened(
     assert!(err.contains("a named pipe (FIFO)"), "{err}");
     assert!(!model_out.exists());
 }
+
+#[test]
+fn a_sweep_point_whose_hierarchy_cannot_encode_the_demonstrations_is_refused_before_any_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("sweep");
+    // configs/tapping.toml's height 5 with D = 3 encodes 81 steps; every double tap has more.
+    let err = fails(&[
+        "sweep",
+        repo("scenarios/double-tap.toml").to_str().unwrap(),
+        "--grid",
+        "hierarchy.stm_capacity=4,3",
+        "--seeds",
+        "7",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(err.contains("hierarchy.stm_capacity=3"), "{err}");
+    assert!(err.contains("tapping.toml: key `height`"), "{err}");
+    assert!(err.contains("at most 81 steps"), "{err}");
+    assert!(!out.exists() && !tmp.path().join("sweep.partial").exists());
+}

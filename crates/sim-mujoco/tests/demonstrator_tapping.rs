@@ -68,6 +68,23 @@ fn demonstrations_vary_with_the_seed_and_repeat_with_it() {
     let c = teacher.demonstrate(&world, 2).unwrap();
     assert_eq!(a.demonstration, b.demonstration);
     assert_ne!(a.demonstration, c.demonstration);
+    // No demonstration is shorter than the bound a scenario is checked by before any run;
+    // without the jitter, the bound is the length itself.
+    let shortest = teacher.shortest_samples(world.control_period());
+    for seed in 0..8 {
+        let n = teacher
+            .demonstrate(&world, seed)
+            .unwrap()
+            .demonstration
+            .len();
+        assert!(n >= shortest, "seed {seed}: {n} samples, below {shortest}");
+    }
+    let steady = TapTeacher {
+        timing_jitter: 0.0,
+        ..TapTeacher::default()
+    };
+    let n = steady.demonstrate(&world, 0).unwrap().demonstration.len();
+    assert_eq!(n, steady.shortest_samples(world.control_period()));
 }
 
 #[test]

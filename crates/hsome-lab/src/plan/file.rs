@@ -14,23 +14,29 @@ mod locate;
 pub struct Override {
     pub path: Vec<String>,
     pub raw: String,
-    value: Value,
+    /// The value set; `None` removes the key (`--unset`), so its default applies.
+    value: Option<Value>,
 }
+
+/// How an override that removes a key is written (`--unset KEY`), in messages and records.
+const UNSET: &str = "--unset ";
 
 impl Override {
     /// Parses `key.path=value`. The value is read as TOML (`3`, `0.5`, `true`, `[1, 2]`,
-    /// `"text"`); anything that is not valid TOML is taken as a plain string.
+    /// `"text"`); anything that is not valid TOML is taken as a plain string. `--unset
+    /// key.path` removes the key instead.
     pub fn parse(text: &str) -> Result<Self, String> {
+        if let Some(key) = text.strip_prefix(UNSET) {
+            return Ok(Self {
+                path: key_path(key, text)?,
+                raw: text.to_owned(),
+                value: None,
+            });
+        }
         let (key, value) = text
             .split_once('=')
             .ok_or_else(|| format!("--set {text}: expected key.path=value"))?;
-        let path: Vec<String> = key.trim().split('.').map(|s| s.trim().to_owned()).collect();
-        if path.iter().any(String::is_empty) {
-            return Err(format!(
-                "--set {text}: `{}` is not a key path like a.b.c",
-                key.trim()
-            ));
-        }
+        let path = key_path(key, &format!("--set {text}"))?;
         let value = value.trim();
         let value = value
             .parse::<Value>()
@@ -38,8 +44,13 @@ impl Override {
         Ok(Self {
             path,
             raw: text.to_owned(),
-            value,
+            value: Some(value),
         })
+    }
+
+    /// Removes `key` (`--unset KEY`): its default applies, as if the file never set it.
+    pub fn unset(key: &str) -> Result<Self, String> {
+        Self::parse(&format!("{UNSET}{}", key.trim()))
     }
 
     pub fn key(&self) -> String {
@@ -87,6 +98,7 @@ impl fmt::Display for ConfigError {
         write!(f, "{}", self.file.display())?;
         match &self.origin {
             Origin::File { line, column } => write!(f, ":{line}:{column}")?,
+            Origin::Override(raw) if raw.starts_with(UNSET) => write!(f, " (in {raw})")?,
             Origin::Override(raw) => write!(f, " (in --set {raw})")?,
             Origin::Whole => {}
         }
@@ -139,7 +151,11 @@ impl ConfigFile {
         })?;
         let mut doc = written.clone().into_mut();
         for o in overrides {
-            set(doc.as_table_mut(), &o.path, o.value.clone()).map_err(|message| ConfigError {
+            let done = match &o.value {
+                Some(value) => set(doc.as_table_mut(), &o.path, value.clone()),
+                None => unset(doc.as_table_mut(), &o.path),
+            };
+            done.map_err(|message| ConfigError {
                 file: path.to_path_buf(),
                 origin: Origin::Override(o.raw.clone()),
                 key: Some(o.key()),
@@ -309,6 +325,40 @@ fn set(table: &mut Table, path: &[String], value: Value) -> Result<(), String> {
             here.insert(last, Item::Value(value));
             Ok(())
         }
+    }
+}
+
+/// The key path of `key` (`a.b.c`); `shown` is how errors quote what was typed.
+fn key_path(key: &str, shown: &str) -> Result<Vec<String>, String> {
+    let path: Vec<String> = key.trim().split('.').map(|s| s.trim().to_owned()).collect();
+    if path.iter().any(String::is_empty) {
+        return Err(format!(
+            "{shown}: `{}` is not a key path like a.b.c",
+            key.trim()
+        ));
+    }
+    Ok(path)
+}
+
+/// Removes the key at `path`; one the file does not set is an error (a typo would
+/// otherwise change nothing, silently).
+fn unset(table: &mut Table, path: &[String]) -> Result<(), String> {
+    let Some((last, parents)) = path.split_last() else {
+        return Err("empty key".to_owned());
+    };
+    let mut here: &mut dyn toml_edit::TableLike = table;
+    for key in parents {
+        here = here
+            .get_mut(key)
+            .and_then(Item::as_table_like_mut)
+            .ok_or_else(|| format!("the file sets no `{}`: nothing to unset", path.join(".")))?;
+    }
+    match here.remove(last) {
+        Some(_) => Ok(()),
+        None => Err(format!(
+            "the file sets no `{}`: nothing to unset",
+            path.join(".")
+        )),
     }
 }
 
@@ -568,6 +618,25 @@ mod tests {
             err.to_string(),
             "s.toml:5:8: key `demonstrator.taps`: must be at least 1"
         );
+    }
+
+    #[test]
+    fn unset_removes_a_key_so_its_default_applies_and_names_one_not_set() {
+        let sets = [Override::unset("demonstrator.taps").unwrap()];
+        let file = ConfigFile::from_text(Path::new("s.toml"), TEXT, &sets).unwrap();
+        assert!(!file.text.contains("taps = 2"), "{}", file.text);
+        assert!(file.text.contains("seed = 7"), "{}", file.text);
+        for missing in ["demonstrator.dwell", "nothing.here"] {
+            let sets = [Override::unset(missing).unwrap()];
+            let err = ConfigFile::from_text(Path::new("s.toml"), TEXT, &sets).unwrap_err();
+            let text = err.to_string();
+            assert!(text.contains("nothing to unset"), "{text}");
+            assert!(text.contains(&format!("(in --unset {missing})")), "{text}");
+        }
+        // As a shard's record keeps it: the text parses back to the same override.
+        let again = Override::parse(&sets[0].raw).unwrap();
+        assert_eq!(again.key(), "demonstrator.taps");
+        assert!(Override::unset("a..b").is_err());
     }
 
     #[test]

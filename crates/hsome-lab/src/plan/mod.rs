@@ -98,6 +98,23 @@ impl<E> Plan<E> {
         Ok(ConfigFile::from_text(&self.file.path, &self.resolved, &overrides)?.text)
     }
 
+    /// Checks, before anything is recorded, that the hierarchy can encode demonstrations of
+    /// `samples` samples, the fewest the scenario's teacher can record: a height too low for
+    /// them (or D = 1) fails every trial's training, and a sweep's point after hours.
+    pub(crate) fn check_encodes(&self, samples: usize) -> Result<()> {
+        self.hierarchy
+            .resolve_height(samples)
+            .map(|_| ())
+            .map_err(|e| match e {
+                HsomeError::Config { field, message } => anyhow::anyhow!(
+                    "{}: key `{field}`: {message} (every demonstration of this scenario has at \
+                     least {samples} samples)",
+                    self.hierarchy_path.display()
+                ),
+                other => other.into(),
+            })
+    }
+
     /// An error about `key` of the scenario, located like every load-time error: for the
     /// checks that need the loaded world (a push's body, a swim start inside the pool).
     pub(crate) fn key_error(&self, key: &str, message: impl Into<String>) -> anyhow::Error {

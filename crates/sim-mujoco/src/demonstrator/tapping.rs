@@ -239,6 +239,24 @@ impl TapTeacher {
         })
     }
 
+    /// The fewest samples a demonstration can have at `control_period` seconds a control
+    /// period: every segment shortened by the whole timing jitter. What a hierarchy must
+    /// encode at least, known before anything is simulated.
+    pub fn shortest_samples(&self, control_period: f64) -> usize {
+        let [settle, approach, dwell, retract, pause, to_rest, hold_rest] = self.segment_times();
+        let taps = self.taps as f64;
+        let nominal = settle
+            + taps * (approach + dwell + retract)
+            + (taps - 1.0).max(0.0) * pause
+            + to_rest
+            + hold_rest;
+        let duration = nominal * (1.0 - self.timing_jitter);
+        // As `demonstrate` records: periods 0 to ceil(duration / dt), every
+        // `sample_every`-th kept.
+        let periods = (duration / control_period).ceil().max(0.0) as usize + 1;
+        periods.div_ceil(self.sample_every.max(1))
+    }
+
     /// Records and verifies one demonstration, its variability drawn from `seed`.
     pub fn demonstrate(
         &self,

@@ -278,6 +278,8 @@ pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
 /// teacher's chunk against the CPG's period at the world's control period, and every start
 /// inside the pool by the world's own placement rule.
 pub(crate) fn check_world(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Result<()> {
+    // Every demonstration is one chunk.
+    plan.check_encodes(plan.experiment.teacher.chunk)?;
     if let Err(e) = plan.experiment.teacher.check(world) {
         let (key, message) = match e {
             // The CPG is fixed; what it disagrees with is the model's control period.

@@ -264,8 +264,14 @@ pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Tapp
 }
 
 /// The checks that need the world, made once it is loaded and before anything runs: every
-/// push names a body of the model (else it would fail each trial as if the arm diverged).
+/// push names a body of the model (else it would fail each trial as if the arm diverged),
+/// and the hierarchy encodes the shortest demonstration the teacher can record.
 pub(crate) fn check_world(plan: &Plan<TappingPlan>, world: &TappingWorld) -> Result<()> {
+    plan.check_encodes(
+        plan.experiment
+            .teacher
+            .shortest_samples(world.control_period()),
+    )?;
     for (i, p) in plan.experiment.reproduction.push.iter().enumerate() {
         if let Err(e) = world.check_body(&p.body) {
             return Err(plan.key_error(
