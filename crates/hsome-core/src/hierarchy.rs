@@ -470,6 +470,17 @@ impl Hierarchy {
         &self.stored.action_names
     }
 
+    /// The range observation channel `k` covered in the demonstrations, `(lowest,
+    /// highest)`; `(v, v + 1)` for a channel they held at `v` (its scale is then 1). A
+    /// reading far outside it is one the hierarchy never saw (see `clamp_observation`).
+    ///
+    /// # Panics
+    /// If `k >= self.observation_dim()`.
+    pub fn observation_range(&self, k: usize) -> (f64, f64) {
+        let s = &self.stored.scaling;
+        (s.offset[k], s.offset[k] + s.scale[k])
+    }
+
     /// Number of observation dimensions.
     pub fn observation_dim(&self) -> usize {
         self.obs_dim

@@ -410,8 +410,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 historical_match,
                 ..hsome_core::RecallConfig::new(weights)
             };
-            let steps = own_data::recall(&model, &observations, config, &out)?;
-            println!("replayed {steps} steps; wrote {}", out.display());
+            let recalled = own_data::recall(&model, &observations, config, &out)?;
+            for warning in &recalled.warnings {
+                eprintln!("hsome: warning: {warning}");
+            }
+            println!("replayed {} steps; wrote {}", recalled.steps, out.display());
             Ok(())
         }
         Command::Plot { folder, out, force } => {

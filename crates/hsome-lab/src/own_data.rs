@@ -63,6 +63,17 @@ pub fn parse_weights(text: &str) -> Result<SelectionWeights> {
     SelectionWeights::new(lambda, psi, phi).with_context(|| format!("--weights {text}"))
 }
 
+/// What `hsome recall` did: the steps replayed, and a warning per observation channel that
+/// left the range the demonstrations covered.
+#[derive(Debug)]
+pub struct Recalled {
+    pub steps: usize,
+    pub warnings: Vec<String>,
+}
+
+/// How far beyond its demonstrated range, in ranges, a reading is worth a warning.
+const FAR_OUTSIDE: f64 = 0.5;
+
 /// `hsome recall`: one reproduction step per observation row; writes the chosen node, the
 /// command, and the four selection terms of the winner.
 pub fn recall(
@@ -70,7 +81,7 @@ pub fn recall(
     observations: &Path,
     config: RecallConfig,
     out: &Path,
-) -> Result<usize> {
+) -> Result<Recalled> {
     let file = output::check_output_file(
         "--out",
         out,
@@ -81,6 +92,7 @@ pub fn recall(
         Hierarchy::from_json_str(&json).with_context(|| format!("--model {}", model.display()))?;
     let rows = demo_csv::read_observations(observations, hierarchy.observation_names())
         .with_context(|| format!("the observations for {}", model.display()))?;
+    let warnings = outside_the_demonstrations(&hierarchy, &rows);
     let mut recall = Recall::new(&hierarchy, config)?;
     let mut table = csv::Writer::from_writer(Vec::new());
     let episodes = rows.iter().any(|r| r.episode.is_some());
@@ -123,5 +135,43 @@ pub fn recall(
     let bytes = table.into_inner().context("assembling the replay table")?;
     create_parent(&file)?;
     output::write_atomically(&file, &bytes)?;
-    Ok(rows.len())
+    Ok(Recalled {
+        steps: rows.len(),
+        warnings,
+    })
+}
+
+/// A sentence per observation channel whose readings lie more than [`FAR_OUTSIDE`] of its
+/// demonstrated range outside it: the hierarchy was never shown such an input, and its
+/// choice there says little.
+fn outside_the_demonstrations(
+    hierarchy: &Hierarchy,
+    rows: &[demo_csv::ObservationRow],
+) -> Vec<String> {
+    let names = hierarchy.observation_names();
+    (0..names.len())
+        .filter_map(|k| {
+            let (lo, hi) = hierarchy.observation_range(k);
+            let span = hi - lo;
+            let beyond = |v: f64| ((lo - v).max(v - hi) / span).max(0.0);
+            let far: Vec<(usize, f64)> = rows
+                .iter()
+                .enumerate()
+                .map(|(i, r)| (i, beyond(r.values[k])))
+                .filter(|(_, b)| *b > FAR_OUTSIDE)
+                .collect();
+            let (row, most) = far.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1))?;
+            Some(format!(
+                "observation `{}`: {} of {} rows lie more than {FAR_OUTSIDE} of its demonstrated \
+                 range [{}, {}] outside it (farthest: row {}, {} ranges beyond)",
+                names[k],
+                far.len(),
+                rows.len(),
+                readable(lo),
+                readable(hi),
+                row + 1,
+                readable(most)
+            ))
+        })
+        .collect()
 }

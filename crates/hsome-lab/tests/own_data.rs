@@ -183,3 +183,41 @@ fn a_bad_configuration_names_file_line_and_key() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("bad.toml:1:16: key `stm_capacity`"), "{err}");
 }
+
+#[test]
+fn observations_far_outside_the_demonstrated_range_are_warned_of_by_channel() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (_, model) = trained(tmp.path());
+    let recall = |rows: &str| {
+        let obs = tmp.path().join("obs.csv");
+        std::fs::write(&obs, format!("obs.x\n{rows}")).unwrap();
+        hsome(&[
+            "recall",
+            "--model",
+            model.to_str().unwrap(),
+            "--observations",
+            obs.to_str().unwrap(),
+            "--weights",
+            "0.1,0.9,0",
+            "--out",
+            tmp.path().join("r.csv").to_str().unwrap(),
+        ])
+    };
+    // The chain's x covered [0, 2]: 2.5 is within half a range of it, 9 and -3 are not.
+    let inside = recall("0\n2.5\n1\n");
+    assert!(inside.status.success());
+    assert!(
+        !String::from_utf8_lossy(&inside.stderr).contains("warning"),
+        "{}",
+        String::from_utf8_lossy(&inside.stderr)
+    );
+    let outside = recall("0\n9\n-3\n1\n");
+    assert!(outside.status.success(), "a warning, not an error");
+    let err = String::from_utf8_lossy(&outside.stderr);
+    assert!(
+        err.contains("warning: observation `x`: 2 of 4 rows")
+            && err.contains("[0, 2]")
+            && err.contains("row 2, 3.5 ranges beyond"),
+        "{err}"
+    );
+}
