@@ -141,6 +141,13 @@ impl Bar {
             Shown::Bar(bar) => bar.inc_length(n),
             Shown::Lines(lines) => {
                 lines.len.fetch_add(n, Ordering::Relaxed);
+                // A phase that grows (a tune's refinement after its first grid) has not
+                // ended: its lines go on.
+                if n > 0
+                    && let Ok(mut printed) = lines.printed.lock()
+                {
+                    printed.end = false;
+                }
             }
         }
     }
@@ -160,5 +167,29 @@ impl Bar {
             Shown::Bar(bar) => bar.finish_and_clear(),
             _ => self.finish(),
         }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    fn ended(bar: &Bar) -> bool {
+        match &bar.shown {
+            Shown::Lines(lines) => lines.printed.lock().unwrap().end,
+            _ => unreachable!("a bar of lines"),
+        }
+    }
+
+    #[test]
+    fn a_phase_that_grows_after_its_end_goes_on_printing() {
+        let bar = Progress { mode: Mode::Lines }.bar("tune", 2);
+        bar.inc(2);
+        assert!(ended(&bar), "its end was printed");
+        bar.inc_length(3);
+        assert!(!ended(&bar), "refinement added steps: the phase goes on");
+        bar.inc(3);
+        assert!(ended(&bar), "and its new end is printed");
     }
 }
