@@ -238,13 +238,41 @@ impl Hierarchy {
         })
     }
 
-    /// Writes [`Hierarchy::to_json_string`] to `path`.
+    /// Writes [`Hierarchy::to_json_string`] to `path`, whole or not at all: into a
+    /// temporary file beside it, synced, then renamed over it, so an error or a kill leaves
+    /// the file that was there (and a symbolic link at `path` is replaced, not written
+    /// through).
     pub fn save(&self, path: impl AsRef<Path>) -> Result<(), HsomeError> {
+        use std::io::Write as _;
         let path = path.as_ref();
-        std::fs::write(path, self.to_json_string()).map_err(|source| HsomeError::Io {
+        let io = |source| HsomeError::Io {
             path: path.to_path_buf(),
             source,
-        })
+        };
+        let name = path.file_name().ok_or_else(|| {
+            io(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "not a file name",
+            ))
+        })?;
+        let mut temp_name = std::ffi::OsString::from(".");
+        temp_name.push(name);
+        temp_name.push(format!(".{}.tmp", std::process::id()));
+        let temp = path.with_file_name(temp_name);
+        let written = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&temp)
+            .and_then(|mut file| {
+                file.write_all(self.to_json_string().as_bytes())?;
+                file.sync_all()
+            })
+            .and_then(|()| std::fs::rename(&temp, path));
+        if let Err(e) = written {
+            let _ = std::fs::remove_file(&temp);
+            return Err(io(e));
+        }
+        Ok(())
     }
 
     /// Reads and validates a hierarchy written by [`Hierarchy::save`].

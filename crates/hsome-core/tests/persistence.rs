@@ -63,6 +63,20 @@ fn save_then_load_reproduces_identically() {
     assert_eq!(loaded.observation_names(), h.observation_names());
     assert_eq!(loaded.occupied(), h.occupied());
     assert_eq!(loaded.occupied_counts(), h.occupied_counts());
+    // Saved again over a link: the link is replaced, the file it pointed to kept, and no
+    // temporary file is left.
+    let outside = dir.path().join("outside.json");
+    std::fs::write(&outside, "kept").unwrap();
+    let link = dir.path().join("link.json");
+    std::os::unix::fs::symlink(&outside, &link).unwrap();
+    h.save(&link).unwrap();
+    assert_eq!(std::fs::read_to_string(&outside).unwrap(), "kept");
+    assert!(Hierarchy::load(&link).is_ok());
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
 }
 
 #[test]
