@@ -271,7 +271,7 @@ mod tests {
     fn a_folder_without_a_summary_is_named() {
         let dir = tempfile::tempdir().unwrap();
         let err = format!("{:#}", compare(dir.path(), dir.path()).unwrap_err());
-        assert!(err.contains("not a run folder"), "{err}");
+        assert!(err.contains("not a finished run folder"), "{err}");
     }
 
     #[test]

@@ -221,7 +221,8 @@ pub(crate) fn check_finished(folder: &Path) -> Result<()> {
     }
     if !folder.join("summary.json").is_file() {
         bail!(
-            "{}: not a run folder (expected the summary.json that `hsome experiment` writes)",
+            "{}: not a finished run folder (expected the scenario.toml and summary.json that \
+             `hsome experiment` writes)",
             folder.display()
         );
     }

@@ -145,7 +145,7 @@ fn plot_redraws_a_runs_figures_and_compare_shows_what_differs() {
     let err = hsome(&["plot", tmp.path().to_str().unwrap()]);
     assert!(!err.status.success());
     assert!(
-        String::from_utf8_lossy(&err.stderr).contains("not a run folder"),
+        String::from_utf8_lossy(&err.stderr).contains("not a finished run folder"),
         "{}",
         String::from_utf8_lossy(&err.stderr)
     );
