@@ -15,27 +15,23 @@ const ACT: &str = "act.";
 
 /// Writes a training set to one CSV file; demonstration `i` gets `demo = i`.
 pub fn write(path: &Path, set: &TrainingSet) -> Result<()> {
-    let mut out = csv::Writer::from_writer(Vec::new());
     let mut header = vec!["demo".to_owned(), "step".to_owned()];
     header.extend(set.observation_names().iter().map(|n| format!("{OBS}{n}")));
     header.extend(set.action_names().iter().map(|n| format!("{ACT}{n}")));
     header.push("reward".to_owned());
-    out.write_record(&header)
-        .with_context(|| format!("writing {}", path.display()))?;
-    for (d, demo) in set.demonstrations().iter().enumerate() {
-        for (t, s) in demo.samples.iter().enumerate() {
-            let mut row = vec![d.to_string(), t.to_string()];
-            row.extend(s.observation.iter().chain(&s.action).copied().map(readable));
-            row.push(readable(s.reward));
-            out.write_record(&row)
-                .with_context(|| format!("writing {}", path.display()))?;
-        }
-    }
-    let bytes = out
-        .into_inner()
-        .map_err(|e| e.into_error())
-        .with_context(|| format!("writing {}", path.display()))?;
-    crate::output::write_atomically(path, &bytes)
+    let rows = set
+        .demonstrations()
+        .iter()
+        .enumerate()
+        .flat_map(|(d, demo)| {
+            demo.samples.iter().enumerate().map(move |(t, s)| {
+                let mut row = vec![d.to_string(), t.to_string()];
+                row.extend(s.observation.iter().chain(&s.action).copied().map(readable));
+                row.push(readable(s.reward));
+                row
+            })
+        });
+    crate::output::write_csv(path, &header, rows)
 }
 
 /// Reads a CSV file, or every `*.csv` file of a folder (in name order), as one training set.

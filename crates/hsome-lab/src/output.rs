@@ -135,6 +135,22 @@ pub(crate) fn write_atomically_with(
     staged.commit().map(|_| ())
 }
 
+/// Writes a CSV file of `header` and `rows` whole or not at all.
+pub(crate) fn write_csv(
+    path: &Path,
+    header: &[String],
+    rows: impl Iterator<Item = Vec<String>>,
+) -> Result<()> {
+    write_atomically_with(path, |w| {
+        let mut out = csv::Writer::from_writer(w);
+        out.write_record(header)?;
+        for row in rows {
+            out.write_record(&row)?;
+        }
+        out.flush()
+    })
+}
+
 /// An output file written under a temporary name in its folder (so the rename cannot cross
 /// file systems), synced and renamed over its name by [`Staged::commit`]. Until then the
 /// name holds what it held, or nothing: a full disk, an error or a kill never leaves a

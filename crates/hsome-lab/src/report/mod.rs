@@ -105,14 +105,7 @@ pub(crate) fn write_csv(
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    crate::output::write_atomically_with(path, |w| {
-        let mut out = csv::Writer::from_writer(w);
-        out.write_record(header)?;
-        for row in rows {
-            out.write_record(&row)?;
-        }
-        out.flush()
-    })
+    crate::output::write_csv(path, header, rows)
 }
 
 #[derive(Debug, Serialize)]

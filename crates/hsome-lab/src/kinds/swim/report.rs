@@ -101,7 +101,6 @@ fn write_trace(
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    let mut out = csv::Writer::from_writer(Vec::new());
     let mut header = vec![
         "trial".to_owned(),
         "controller".to_owned(),
@@ -126,9 +125,7 @@ fn write_trace(
         ]
         .map(String::from),
     );
-    out.write_record(&header)
-        .with_context(|| format!("writing {}", path.display()))?;
-    for r in rows {
+    let rows = rows.iter().map(|r| {
         let mut row = vec![
             trial.to_string(),
             controller.to_owned(),
@@ -157,14 +154,9 @@ fn write_trace(
             ]),
             None => row.extend(std::iter::repeat_n(String::new(), 6)),
         }
-        out.write_record(&row)
-            .with_context(|| format!("writing {}", path.display()))?;
-    }
-    let bytes = out
-        .into_inner()
-        .map_err(|e| e.into_error())
-        .with_context(|| format!("writing {}", path.display()))?;
-    crate::output::write_atomically(&path, &bytes)
+        row
+    });
+    crate::output::write_csv(&path, &header, rows)
 }
 
 /// Wall avoidance, per trial and controller: whether the skill was learned.

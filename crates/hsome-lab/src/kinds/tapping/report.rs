@@ -139,7 +139,6 @@ fn write_trace(
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    let mut out = csv::Writer::from_writer(Vec::new());
     let mut header = vec!["trial".to_owned(), "time".to_owned(), "decision".to_owned()];
     header.extend(OBSERVATION.iter().map(|c| format!("obs.{}", c.name)));
     header.extend(ACTION_CHANNELS.iter().map(|c| format!("cmd.{c}")));
@@ -163,9 +162,7 @@ fn write_trace(
         .map(String::from),
     );
     header.extend((0..height).map(|l| format!("winner.{l}")));
-    out.write_record(&header)
-        .with_context(|| format!("writing {}", path.display()))?;
-    for r in rows {
+    let rows = rows.iter().map(|r| {
         let mut row = vec![
             trial.to_string(),
             trace::time_text(r.time),
@@ -187,14 +184,9 @@ fn write_trace(
         }));
         row.extend([r.im, r.hm, r.dr, r.ap, r.hm_runner_up].map(readable));
         row.extend(r.level_winners.iter().map(i64::to_string));
-        out.write_record(&row)
-            .with_context(|| format!("writing {}", path.display()))?;
-    }
-    let bytes = out
-        .into_inner()
-        .map_err(|e| e.into_error())
-        .with_context(|| format!("writing {}", path.display()))?;
-    crate::output::write_atomically(&path, &bytes)
+        row
+    });
+    crate::output::write_csv(&path, &header, rows)
 }
 
 fn outcome_table(s: &TappingSummary, scaled: Option<&ScaledFrom>) -> String {
