@@ -1,7 +1,9 @@
 //! `cargo xtask`: sets MuJoCo up on a fresh machine, then drives the `hsome` binary and the
 //! test suite with the library on the link and load paths. Links no MuJoCo itself.
 
+mod lasa;
 mod mujoco;
+mod wheel;
 
 use anyhow::{Context, Result, bail};
 use std::ffi::OsString;
@@ -12,7 +14,8 @@ const USAGE: &str = "\
 usage: cargo xtask <command> [args...]
 
 commands:
-  setup                 fetch and check MuJoCo 3.17.0 (once; later runs download nothing)
+  setup                 fetch and check MuJoCo 3.17.0 and the LASA handwriting dataset
+                        (once; later runs download nothing)
   test                  setup, then cargo fmt --check, clippy -D warnings, the libraries'
                         docs without a broken link, and every test
   fuzz [--cases N]      setup, then the file readers' fuzz properties with N cases each
@@ -38,6 +41,10 @@ fn main() -> ExitCode {
     let result = match command.as_ref().and_then(|c| c.to_str()) {
         Some("setup") => setup().map(|m| {
             println!("MuJoCo {} at {}", mujoco::VERSION, m.lib_dir.display());
+            if let Ok(root) = workspace_root() {
+                let data = lasa::data_dir(&root);
+                println!("LASA handwriting dataset at {}", data.display());
+            }
             ExitCode::SUCCESS
         }),
         Some("test") => test(&rest),
@@ -78,8 +85,11 @@ fn workspace_root() -> Result<PathBuf> {
     Ok(root.to_path_buf())
 }
 
+/// MuJoCo and the LASA handwriting dataset, each fetched once.
 fn setup() -> Result<mujoco::Mujoco> {
-    mujoco::ensure(&workspace_root()?)
+    let root = workspace_root()?;
+    lasa::ensure(&root)?;
+    mujoco::ensure(&root)
 }
 
 /// `cargo` with MuJoCo on the link path (for mujoco-rs's build script) and the load path

@@ -1,12 +1,10 @@
 //! MuJoCo 3.17.0 on a fresh machine: found in the user's environment or fetched once from
 //! the `mujoco` wheel on the Python package registry, checked, and unpacked under `target/`.
 
-use anyhow::{Context, Result, anyhow, bail};
-use sha2::{Digest, Sha256};
+use crate::wheel::{self, Wheel, sha256_hex};
+use anyhow::{Context, Result, bail};
 use std::fs;
-use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 pub const VERSION: &str = "3.17.0";
 /// The variable mujoco-rs reads to link MuJoCo dynamically.
@@ -106,6 +104,16 @@ fn cached_library_ok(lib_dir: &Path) -> bool {
         && fs::read(&lib).is_ok_and(|bytes| sha256_hex(&bytes) == LIBRARY_SHA256)
 }
 
+const WHEEL: Wheel = Wheel {
+    what: "MuJoCo 3.17.0",
+    requirement: "mujoco==3.17.0",
+    file: WHEEL_FILE,
+    sha256: WHEEL_SHA256,
+    tags: Some([WHEEL_PLATFORM, WHEEL_PYTHON, WHEEL_ABI]),
+    advice: "Alternatively install MuJoCo 3.17.0 yourself and set MUJOCO_DYNAMIC_LINK_DIR to \
+             its `lib` folder.",
+};
+
 fn install(workspace: &Path, root: &Path) -> Result<()> {
     if std::env::consts::OS != "linux" || std::env::consts::ARCH != "x86_64" {
         bail!(
@@ -115,132 +123,18 @@ fn install(workspace: &Path, root: &Path) -> Result<()> {
             std::env::consts::OS
         );
     }
-    let wheel_dir = workspace.join("target").join("mujoco").join("wheel");
-    let wheel = wheel_dir.join(WHEEL_FILE);
-    let have_wheel = fs::read(&wheel).is_ok_and(|bytes| sha256_hex(&bytes) == WHEEL_SHA256);
-    if !have_wheel {
-        download_wheel(&wheel_dir)?;
-    }
-    let bytes = fs::read(&wheel).with_context(|| format!("reading {}", wheel.display()))?;
-    let digest = sha256_hex(&bytes);
-    if digest != WHEEL_SHA256 {
-        // Remove it so the next run downloads afresh instead of failing forever.
-        let _ = fs::remove_file(&wheel);
-        bail!(
-            "the downloaded {WHEEL_FILE} has sha256 {digest}, expected {WHEEL_SHA256}; \
-             it was removed. Run the command again, or set {LINK_DIR_VAR} to your own MuJoCo \
-             {VERSION}."
-        );
-    }
-    unpack(&bytes, root)
-}
-
-fn download_wheel(dir: &Path) -> Result<()> {
-    fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    eprintln!("xtask: fetching MuJoCo {VERSION} (the `mujoco` wheel) with pip, once");
-    let output = Command::new("python3")
-        .args([
-            "-m",
-            "pip",
-            "download",
-            "--no-deps",
-            "--only-binary",
-            ":all:",
-        ])
-        .args([
-            "--platform",
-            WHEEL_PLATFORM,
-            "--python-version",
-            WHEEL_PYTHON,
-        ])
-        .args([
-            "--implementation",
-            "cp",
-            "--abi",
-            WHEEL_ABI,
-            "--quiet",
-            "--dest",
-        ])
-        .arg(dir)
-        .arg(format!("mujoco=={VERSION}"))
-        .output();
-    let advice = format!(
-        "cargo xtask fetches MuJoCo {VERSION} from the Python package registry with \
-         `python3 -m pip download`; it needs python3 with pip (Debian: apt-get install \
-         python3-pip) and access to the registry. Alternatively install MuJoCo {VERSION} \
-         yourself and set {LINK_DIR_VAR} to its `lib` folder."
-    );
-    match output {
-        Err(err) => bail!("could not run python3 ({err}). {advice}"),
-        Ok(out) if !out.status.success() => {
-            let stderr = String::from_utf8_lossy(&out.stderr);
-            let last = stderr
-                .lines()
-                .rev()
-                .find(|l| !l.trim().is_empty())
-                .unwrap_or("");
-            bail!(
-                "pip could not download mujoco=={VERSION}: {}. {advice}",
-                last.trim()
-            )
+    let wheel = WHEEL.fetch(&workspace.join("target").join("mujoco").join("wheel"))?;
+    // The library, its plugins and headers; the link the build script looks for.
+    wheel::unpack(&wheel, root, destination, |staging| {
+        let lib = staging.join("lib");
+        let so =
+            fs::read(lib.join(LIBRARY_FILE)).context("the wheel holds no libmujoco.so.3.17.0")?;
+        if sha256_hex(&so) != LIBRARY_SHA256 {
+            bail!("{LIBRARY_FILE} in the wheel does not have the pinned sha256");
         }
-        Ok(_) if !dir.join(WHEEL_FILE).is_file() => {
-            bail!(
-                "pip finished but {WHEEL_FILE} is not in {}. {advice}",
-                dir.display()
-            )
-        }
-        Ok(_) => Ok(()),
-    }
-}
-
-/// Unpacks the library, its plugins and headers into a temporary folder, then renames it
-/// into place, so an interrupted unpack never looks like a finished one.
-fn unpack(wheel: &[u8], root: &Path) -> Result<()> {
-    let parent = root
-        .parent()
-        .ok_or_else(|| anyhow!("{} has no parent", root.display()))?;
-    fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
-    let staging = parent.join(format!(".{VERSION}.partial"));
-    if staging.exists() {
-        fs::remove_dir_all(&staging).with_context(|| format!("removing {}", staging.display()))?;
-    }
-    let mut archive =
-        zip::ZipArchive::new(std::io::Cursor::new(wheel)).context("opening the wheel")?;
-    for index in 0..archive.len() {
-        let mut entry = archive.by_index(index).context("reading the wheel")?;
-        let Some(name) = entry.enclosed_name() else {
-            continue;
-        };
-        let Some(target) = destination(&name) else {
-            continue;
-        };
-        if entry.is_dir() {
-            continue;
-        }
-        let target = staging.join(target);
-        if let Some(dir) = target.parent() {
-            fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        }
-        let mut bytes = Vec::with_capacity(usize::try_from(entry.size()).unwrap_or(0));
-        entry
-            .read_to_end(&mut bytes)
-            .with_context(|| format!("unpacking {}", name.display()))?;
-        fs::File::create(&target)
-            .and_then(|mut f| f.write_all(&bytes))
-            .with_context(|| format!("writing {}", target.display()))?;
-    }
-    let lib = staging.join("lib");
-    let so = fs::read(lib.join(LIBRARY_FILE)).context("the wheel holds no libmujoco.so.3.17.0")?;
-    if sha256_hex(&so) != LIBRARY_SHA256 {
-        bail!("{LIBRARY_FILE} in the wheel does not have the pinned sha256");
-    }
-    std::os::unix::fs::symlink(LIBRARY_FILE, lib.join("libmujoco.so"))
-        .context("linking libmujoco.so")?;
-    if root.exists() {
-        fs::remove_dir_all(root).with_context(|| format!("removing {}", root.display()))?;
-    }
-    fs::rename(&staging, root).with_context(|| format!("moving MuJoCo into {}", root.display()))?;
+        std::os::unix::fs::symlink(LIBRARY_FILE, lib.join("libmujoco.so"))
+            .context("linking libmujoco.so")
+    })?;
     eprintln!("xtask: MuJoCo {VERSION} is in {}", root.display());
     Ok(())
 }
@@ -258,11 +152,4 @@ fn destination(name: &Path) -> Option<PathBuf> {
         return Some(rest.to_path_buf());
     }
     None
-}
-
-fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
 }
