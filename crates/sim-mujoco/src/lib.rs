@@ -1,5 +1,6 @@
 //! MuJoCo worlds that drive HSOME: the NAO-like tapping pair and the salamander aquarium
-//! (paper Section IV), their sensors, and the salamander's CPG.
+//! (paper Section IV), their sensors, and the salamander's CPG; and the planar point on which
+//! the LASA handwriting benchmark is reproduced.
 //!
 //! Each world splits like MuJoCo itself: a `*World` holds the read-only `MjModel` and the
 //! resolved names, shared by reference across trials; a `*Trial` holds one `MjData` and is
@@ -15,6 +16,7 @@ mod mjcf;
 mod names;
 pub mod noise;
 mod physics;
+pub mod planar;
 #[cfg(feature = "render")]
 pub mod render;
 mod world;
@@ -26,7 +28,7 @@ pub mod tapping;
 pub mod view;
 
 pub use error::SimError;
-pub use physics::{load_mjcf, load_mjcf_str};
+pub use physics::{load_mjcf, load_mjcf_str, load_mjcf_with_timestep};
 pub use world::{Channel, ChannelKind, World, channel_names};
 
 use std::path::PathBuf;

@@ -39,7 +39,10 @@ impl NoiseModel {
                     ChannelKind::Angle => noise.angle,
                     ChannelKind::Pressure => noise.pressure,
                     ChannelKind::Range => noise.range,
-                    ChannelKind::Flag => return Ok(None),
+                    // The planar point's state is exact: the LASA data carry their own noise.
+                    ChannelKind::Flag | ChannelKind::Position | ChannelKind::Velocity => {
+                        return Ok(None);
+                    }
                 };
                 let bad = |why: String| SimError::InvalidParameter {
                     field: "sensor noise".into(),

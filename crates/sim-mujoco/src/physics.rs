@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use mujoco_rs::prelude::{MjData, MjModel, MjtWarning};
+use mujoco_rs::prelude::{MjData, MjModel, MjSpec, MjtWarning};
 
 use crate::error::SimError;
 
@@ -27,6 +27,22 @@ pub fn load_mjcf(path: &Path) -> Result<MjModel, SimError> {
         Ok(_) => {}
     }
     let model = MjModel::from_xml(path).map_err(|e| load_error(e.to_string()))?;
+    check_timestep(&model).map_err(load_error)?;
+    Ok(model)
+}
+
+/// Loads an MJCF file as [`load_mjcf`] does, with its physics step replaced by `timestep`
+/// s (a world whose step is its data's sampling period, not the file's).
+pub fn load_mjcf_with_timestep(path: &Path, timestep: f64) -> Result<MjModel, SimError> {
+    let load_error = |message: String| SimError::Load {
+        path: path.to_owned(),
+        message,
+    };
+    // The file's own checks and messages first (a folder, a NUL, a malformed file).
+    load_mjcf(path)?;
+    let mut spec = MjSpec::from_xml(path).map_err(|e| load_error(e.to_string()))?;
+    spec.option_mut().timestep = timestep;
+    let model = spec.compile().map_err(|e| load_error(e.to_string()))?;
     check_timestep(&model).map_err(load_error)?;
     Ok(model)
 }

@@ -1,4 +1,4 @@
-//! The interface a closed loop drives, shared by both worlds.
+//! The interface a closed loop drives, shared by every world.
 
 use crate::error::SimError;
 
@@ -13,6 +13,10 @@ pub enum ChannelKind {
     Range,
     /// An exact on/off state, 0 or 1 (the salamander's swimming mode); never noisy.
     Flag,
+    /// A coordinate in the plane, in the model's length unit (the LASA point's position).
+    Position,
+    /// A velocity in the plane, length units per second (the LASA point's).
+    Velocity,
 }
 
 /// One channel of a world's observation: the name a hierarchy knows it by, and its kind.
