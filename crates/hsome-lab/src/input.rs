@@ -74,6 +74,17 @@ pub(crate) fn read_text(path: &Path, what: &str, max: u64) -> Result<String> {
     }
 }
 
+/// The bytes of the regular file `path`, of at most `max` bytes.
+pub(crate) fn read_bytes(path: &Path, what: &str, max: u64) -> Result<Vec<u8>> {
+    check_file(path, what, max)?;
+    let mut bytes = Vec::new();
+    match fs::File::open(path).and_then(|f| f.take(max + 1).read_to_end(&mut bytes)) {
+        Ok(n) if n as u64 > max => bail!(path, "{what} is more than the {max} bytes it may have"),
+        Ok(_) => Ok(bytes),
+        Err(e) => bail!(path, "cannot read {what}: {e}"),
+    }
+}
+
 fn metadata(path: &Path, what: &str) -> Result<fs::Metadata> {
     fs::metadata(path).or_else(|e| {
         // ELOOP: following the links never reaches a file.

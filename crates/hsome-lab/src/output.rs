@@ -181,9 +181,13 @@ impl Staged {
             suffix.push(".");
             suffix.push(ext);
         }
+        // A temporary file is private (0600); an output is as readable as any file the user
+        // creates (0666 less the umask), so that a shared run folder stays readable.
+        use std::os::unix::fs::PermissionsExt as _;
         let file = tempfile::Builder::new()
             .prefix(&prefix)
             .suffix(&suffix)
+            .permissions(fs::Permissions::from_mode(0o666))
             .tempfile_in(folder)
             .with_context(|| format!("creating {}", path.display()))?;
         Ok(Staged {
@@ -267,6 +271,18 @@ mod tests {
         assert_eq!(fs::read_to_string(&outside).unwrap(), "precious");
         assert!(!fs::symlink_metadata(&link).unwrap().is_symlink());
         assert_eq!(fs::read_to_string(&link).unwrap(), "drawn");
+    }
+
+    #[test]
+    fn an_output_is_as_readable_as_a_file_the_user_creates() {
+        use std::os::unix::fs::PermissionsExt as _;
+        let tmp = tempfile::tempdir().unwrap();
+        let plain = tmp.path().join("plain.txt");
+        fs::write(&plain, "x").unwrap();
+        let staged = tmp.path().join("summary.json");
+        write_atomically(&staged, b"{}").unwrap();
+        let mode = |p: &Path| fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode(&staged), mode(&plain));
     }
 
     #[test]

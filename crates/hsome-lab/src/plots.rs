@@ -136,6 +136,9 @@ pub struct Panel {
     /// At most this many tick labels on the x and y axes (e.g. one per lattice node);
     /// `None` lets the axes choose.
     pub ticks: Option<(usize, usize)>,
+    /// Names for the x axis's whole-number ticks (a category axis: 0 is the first name);
+    /// empty for numbers.
+    pub x_names: Vec<String>,
 }
 
 /// Panels on a grid, `columns` wide, each `panel_size` pixels (in the SVG).
@@ -506,7 +509,16 @@ impl Panel {
             .y_desc(&self.y_label)
             .label_style((FONT, 12 * s).into_font())
             .axis_desc_style((FONT, 13 * s).into_font())
-            .x_label_formatter(&|v| number(*v))
+            .x_label_formatter(&|v| {
+                if self.x_names.is_empty() {
+                    return number(*v);
+                }
+                let whole = v.round();
+                match self.x_names.get(whole as usize) {
+                    Some(name) if (v - whole).abs() < 1e-6 && whole >= 0.0 => name.clone(),
+                    _ => String::new(),
+                }
+            })
             .y_label_formatter(&|v| number(*v))
             .bold_line_style(BLACK.mix(0.08).stroke_width(s))
             .light_line_style(WHITE.mix(0.0))

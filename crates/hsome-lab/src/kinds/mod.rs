@@ -2,6 +2,7 @@
 //! [`KINDS`]. A new kind is a folder here with an `impl Experiment`, and one line in each
 //! of the two lists below.
 
+pub(crate) mod lasa;
 pub(crate) mod swim;
 pub(crate) mod tapping;
 
@@ -11,7 +12,7 @@ use anyhow::Result;
 use std::path::Path;
 
 /// Every experiment kind, by the name its scenarios give.
-pub(crate) static KINDS: &[&dyn Kind] = &[&tapping::Tapping, &swim::Swim];
+pub(crate) static KINDS: &[&dyn Kind] = &[&tapping::Tapping, &swim::Swim, &lasa::Lasa];
 
 /// The kind named `name`.
 pub(crate) fn find(name: &str) -> Option<&'static dyn Kind> {
@@ -114,10 +115,12 @@ mod tests {
     fn a_misplaced_key_is_named_on_its_side() {
         let tapping = error("double-tap.toml", "zzz=1");
         let swim = error("swim.toml", "zzz=1");
+        let lasa = error("lasa.toml", "zzz=1");
         let hierarchy = error("double-tap.toml", "hierarchy.zzz=1");
         // The lists above are the files' own.
         let mut scenario = expected(&tapping);
         scenario.extend(expected(&swim));
+        scenario.extend(expected(&lasa));
         scenario.sort();
         scenario.dedup();
         let mut ours = SCENARIO_KEYS.map(String::from).to_vec();
@@ -125,7 +128,7 @@ mod tests {
         assert_eq!(scenario, ours);
         assert_eq!(expected(&hierarchy), HIERARCHY_KEYS.map(String::from));
         // A typo gets no hint.
-        for e in [&tapping, &swim, &hierarchy] {
+        for e in [&tapping, &swim, &lasa, &hierarchy] {
             assert!(!e.contains("is a key of"), "{e}");
         }
         let e = error("double-tap.toml", "bottom.rows=8");

@@ -80,13 +80,26 @@ impl<E> Plan<E> {
     /// and model: the resolved text, with its `name`, its success criterion as run, and
     /// `hierarchy` and `world.model` naming those copies (paths relative to the folder), so
     /// the folder runs again as it is.
-    pub(crate) fn self_contained(&self, hierarchy: &str, model: &str) -> Result<String> {
+    ///
+    /// `paths` (`(key, path)`) are the kind's own keys that name files outside the folder,
+    /// written as the absolute paths they resolved to, so that the folder's scenario finds
+    /// them from wherever it is.
+    pub(crate) fn self_contained(
+        &self,
+        hierarchy: &str,
+        model: &str,
+        paths: &[(&str, &Path)],
+    ) -> Result<String> {
         let quoted = |s: &str| toml_edit::Value::from(s).to_string();
         let mut sets = vec![
             format!("name={}", quoted(&self.name)),
             format!("{HIERARCHY_KEY}={}", quoted(hierarchy)),
             format!("world.model={}", quoted(model)),
         ];
+        for (key, path) in paths {
+            let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+            sets.push(format!("{key}={}", quoted(&absolute.to_string_lossy())));
+        }
         // The criterion as run, which the folder's own trial count no longer scales.
         if let Some(scaled) = self.scaled_from {
             sets.push(format!("criteria.min_success={}", scaled.scaled));
@@ -240,10 +253,9 @@ impl ScenarioFile {
     }
 }
 
-/// The top-level keys of the tapping and swim scenario files, and of a hierarchy
-/// configuration (`a_misplaced_key_is_named_on_its_side` keeps them in step with the files'
-/// own lists).
-pub(crate) const SCENARIO_KEYS: [&str; 14] = [
+/// The top-level keys of every kind's scenario files, and of a hierarchy configuration
+/// (`a_misplaced_key_is_named_on_its_side` keeps them in step with the files' own lists).
+pub(crate) const SCENARIO_KEYS: [&str; 19] = [
     "experiment",
     "name",
     "description",
@@ -258,6 +270,11 @@ pub(crate) const SCENARIO_KEYS: [&str; 14] = [
     "reproduction",
     "criteria",
     "report",
+    "shapes",
+    "multi_models",
+    "choosing",
+    "data",
+    "peers",
 ];
 pub(crate) const HIERARCHY_KEYS: [&str; 5] =
     ["stm_capacity", "height", "bottom", "layers", "discount"];
@@ -357,7 +374,11 @@ fn check_name<'a>(file: &ConfigFile, name: &'a str) -> Result<&'a str, ConfigErr
 /// Resolves a path that key `key` of a scenario names: beside the scenario file, or, when
 /// nothing is there, beside the project's own scenarios, so that a copy of one of them
 /// runs from any folder.
-fn resolve_path(file: &ConfigFile, key: &str, written: &str) -> Result<PathBuf, ConfigError> {
+pub(crate) fn resolve_path(
+    file: &ConfigFile,
+    key: &str,
+    written: &str,
+) -> Result<PathBuf, ConfigError> {
     let beside = relative_to(&file.path, written);
     if beside.exists() || Path::new(written).is_absolute() {
         return Ok(beside);

@@ -27,9 +27,21 @@ pub(crate) fn write_inputs<E>(
     plan: &Plan<E>,
     demonstrations: &TrainingSet,
 ) -> Result<()> {
+    write_scenario(folder, plan, &[])?;
+    demo_csv::write(&folder.path("demonstrations.csv"), demonstrations)
+}
+
+/// The scenario, the hierarchy configuration and the model as run (see [`write_inputs`]);
+/// `paths` are the kind's own keys that name files outside the folder, written as absolute
+/// paths.
+pub(crate) fn write_scenario<E>(
+    folder: &RunFolder,
+    plan: &Plan<E>,
+    paths: &[(&str, &Path)],
+) -> Result<()> {
     folder.write(
         "scenario.toml",
-        plan.self_contained(HIERARCHY_FILE, MODEL_FILE)?,
+        plan.self_contained(HIERARCHY_FILE, MODEL_FILE, paths)?,
     )?;
     let hierarchy =
         toml::to_string_pretty(&plan.hierarchy).context("writing the hierarchy configuration")?;
@@ -37,7 +49,7 @@ pub(crate) fn write_inputs<E>(
     let model = folder.path(MODEL_FILE);
     std::fs::copy(&plan.model, &model)
         .with_context(|| format!("copying {} to {}", plan.model.display(), model.display()))?;
-    demo_csv::write(&folder.path("demonstrations.csv"), demonstrations)
+    Ok(())
 }
 
 /// A figure, the stem of its files, and its caption in `report.md`.

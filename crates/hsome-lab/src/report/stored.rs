@@ -1,7 +1,7 @@
 //! A run folder's files read back: the figures and `hsome compare` draw on what the folder
 //! stores, never on a run's memory, so a folder redraws the same figures later.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -35,15 +35,25 @@ impl Table {
         })
     }
 
-    /// Column `name` as numbers; an empty cell is NaN (a value the trace did not have).
-    pub(crate) fn column(&self, name: &str) -> Result<Vec<f64>> {
-        let Some(k) = self.header.iter().position(|h| h == name) else {
-            bail!(
+    /// Column `name` as text.
+    pub(crate) fn text_column(&self, name: &str) -> Result<Vec<&str>> {
+        let k = self.index(name)?;
+        Ok(self.rows.iter().map(|r| r.get(k).unwrap_or("")).collect())
+    }
+
+    fn index(&self, name: &str) -> Result<usize> {
+        self.header.iter().position(|h| h == name).with_context(|| {
+            format!(
                 "{}: no column `{name}` (expected a run folder's file as docs/formats.md \
                  describes it)",
                 self.path.display()
-            );
-        };
+            )
+        })
+    }
+
+    /// Column `name` as numbers; an empty cell is NaN (a value the trace did not have).
+    pub(crate) fn column(&self, name: &str) -> Result<Vec<f64>> {
+        let k = self.index(name)?;
         self.rows
             .iter()
             .enumerate()

@@ -13,6 +13,8 @@ pub enum Stream {
     BlindOrder = 5,
     /// A swim's random start placement.
     SwimStart = 6,
+    /// The direction a LASA fold's start is moved in.
+    LasaStart = 7,
 }
 
 /// SplitMix64 of the seed, stream and index: well-mixed, so neighbouring indices give
