@@ -6,6 +6,7 @@
 mod cost;
 pub(crate) mod data;
 mod metrics;
+mod peers;
 mod plan;
 mod report;
 mod runner;

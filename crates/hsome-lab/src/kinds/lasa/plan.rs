@@ -50,8 +50,12 @@ pub struct LasaPlan {
     pub start_offset: f64,
     /// The Python that runs the peers, if any.
     pub python: Option<PathBuf>,
+    /// The peers' script, if not the project's own.
+    pub script: Option<PathBuf>,
     /// The peers it runs.
     pub peers: Vec<String>,
+    /// Their settings.
+    pub peer_settings: PeerSettings,
     pub criteria: LasaCriteria,
 }
 
@@ -80,7 +84,7 @@ struct LasaFile {
     data: DataFile,
     world: LasaWorldFile,
     reproduction: ReproductionFile,
-    #[serde(default)]
+    #[serde(default = "no_peers")]
     peers: PeersFile,
     criteria: LasaCriteria,
     #[serde(default)]
@@ -112,13 +116,52 @@ struct ReproductionFile {
     start_offset: f64,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct PeersFile {
     #[serde(default)]
     python: Option<String>,
     #[serde(default)]
+    script: Option<String>,
+    #[serde(default)]
     methods: Option<Vec<String>>,
+    #[serde(default = "default_weights")]
+    dmp_weights: usize,
+    #[serde(default = "default_weights")]
+    promp_weights: usize,
+    #[serde(default = "default_components")]
+    gmr_components: usize,
+}
+
+/// The peers' settings (`[peers]`), chosen on the choosing shapes as HSOME's were.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PeerSettings {
+    /// Basis functions per dimension of the DMP's forcing term.
+    pub dmp_weights: usize,
+    /// Basis functions per dimension of the ProMP.
+    pub promp_weights: usize,
+    /// Gaussians of the GMR's mixture.
+    pub gmr_components: usize,
+}
+
+fn no_peers() -> PeersFile {
+    PeersFile {
+        python: None,
+        script: None,
+        methods: None,
+        dmp_weights: default_weights(),
+        promp_weights: default_weights(),
+        gmr_components: default_components(),
+    }
+}
+
+/// The libraries' own defaults.
+fn default_weights() -> usize {
+    10
+}
+
+fn default_components() -> usize {
+    8
 }
 
 /// Most samples between two decisions.
@@ -199,6 +242,18 @@ pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Lasa
         Some(p) => Some(resolve_path(&file, "peers.python", p)?),
         None => None,
     };
+    let script = match &f.peers.script {
+        Some(p) => Some(resolve_path(&file, "peers.script", p)?),
+        None => None,
+    };
+    let settings = PeerSettings {
+        dmp_weights: f.peers.dmp_weights,
+        promp_weights: f.peers.promp_weights,
+        gmr_components: f.peers.gmr_components,
+    };
+    check.count("peers.dmp_weights", settings.dmp_weights, 1, 1000)?;
+    check.count("peers.promp_weights", settings.promp_weights, 1, 1000)?;
+    check.count("peers.gmr_components", settings.gmr_components, 1, 100)?;
     let peers = f
         .peers
         .methods
@@ -224,7 +279,9 @@ pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Lasa
         recall,
         start_offset: r.start_offset,
         python,
+        script,
         peers,
+        peer_settings: settings,
         criteria: LasaCriteria {
             min_success,
             ..f.criteria.clone()

@@ -111,6 +111,11 @@ pub(crate) fn write(
 
 /// The dataset's demonstrations of the run's shapes, as read.
 fn write_data(folder: &RunFolder, shapes: &[super::data::Shape]) -> Result<()> {
+    data_csv(&folder.path("data.csv"), shapes)
+}
+
+/// `shapes` as a CSV file: shape, demo, sample, time, x, y.
+pub(crate) fn data_csv(path: &Path, shapes: &[super::data::Shape]) -> Result<()> {
     let header = ["shape", "demo", "sample", "time", "x", "y"].map(String::from);
     let rows = shapes.iter().flat_map(|shape| {
         shape.demos.iter().enumerate().flat_map(move |(k, d)| {
@@ -126,7 +131,7 @@ fn write_data(folder: &RunFolder, shapes: &[super::data::Shape]) -> Result<()> {
             })
         })
     });
-    write_csv(&folder.path("data.csv"), &header, rows)
+    write_csv(path, &header, rows)
 }
 
 fn write_trajectories(folder: &RunFolder, run: &LasaRun) -> Result<()> {

@@ -117,6 +117,10 @@ pub(crate) fn run(
                 })
                 .collect::<Result<Vec<_>>>()
         })?;
+    let mut folds = folds;
+    if let Some(python) = &plan.experiment.python {
+        super::peers::run(plan, python, &world.shapes, &mut folds, progress)?;
+    }
     for fold in &folds {
         if let Some(h) = fold.methods.iter().find(|m| m.method == "hsome") {
             timing.train += h.fit_s;

@@ -15,15 +15,16 @@ use sim_mujoco::planar::PlanarWorld;
 use sim_mujoco::render::{Aim, Camera, Decorations, Renderer, Replay, State};
 use std::path::Path;
 
-const CAPTION: f64 = 0.12;
+/// The caption band's share of the frame's height: three lines.
+const CAPTION: f64 = 0.15;
 
 /// One method's reproduction of a fold, as states of the planar model.
 pub(crate) struct Shown {
     pub title: String,
     pub states: Vec<State>,
     pub path: Vec<[f64; 2]>,
-    /// Its outcome, in words.
-    pub verdict: String,
+    /// Its outcome, in words: two lines.
+    pub verdict: [String; 2],
 }
 
 /// Everything a fold's video or viewer shows.
@@ -110,12 +111,14 @@ pub(crate) fn simulate(
     let other_scores =
         super::metrics::score(&other_path, &held_out.positions, task::GOAL, tolerance)?;
     let verdict = |s: &super::metrics::Scores| {
-        format!(
-            "DTW {:.0}, goal error {:.2}: {}",
-            s.dtw,
-            s.goal_error,
-            if s.reached { "reached" } else { "not reached" }
-        )
+        [
+            format!("DTW {:.0}, SEA {:.0}", s.dtw, s.sea),
+            format!(
+                "{:.2} from the goal: {}",
+                s.goal_error,
+                if s.reached { "reached" } else { "not reached" }
+            ),
+        ]
     };
     let shown = [
         Shown {
@@ -188,9 +191,18 @@ pub(crate) fn render(
             hi[a] = hi[a].max(p[a]);
         }
     }
-    let centre = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.0];
-    let side = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1.0) * 1.25;
-    let distance = 0.5 * side / (0.5 * fovy.to_radians()).tan();
+    let band = ((f64::from(h) * CAPTION) as u32).max(20);
+    // Everything in view below the caption band, with a margin: the distance at which the
+    // taller of the box's height and its width (over the pane's aspect) fills the picture.
+    let below = f64::from(h - band);
+    let margin = 1.15;
+    let half_height = 0.5 * margin * (hi[1] - lo[1]).max(1.0) * f64::from(h) / below;
+    let half_width = 0.5 * margin * (hi[0] - lo[0]).max(1.0) * f64::from(h) / f64::from(pw);
+    let tan = (0.5 * fovy.to_radians()).tan();
+    let distance = half_height.max(half_width) / tan;
+    // The caption covers the top: shift the view up so the box sits in what is left.
+    let shift = f64::from(band) / f64::from(h) * distance * tan;
+    let centre = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]) + shift, 0.0];
     let camera = Camera {
         aim: Aim::Point(centre),
         distance,
@@ -206,8 +218,7 @@ pub(crate) fn render(
     let frames = ((end * f64::from(options.fps)).round() as usize).max(1) + options.fps as usize;
     let mut video = encode::VideoWriter::create(&stem(out, index), w, h, options.fps)?;
     let mut frame = vec![0u8; (w * h * 3) as usize];
-    let band = ((f64::from(h) * CAPTION) as u32).max(20);
-    let font = f64::from(band) / 2.8;
+    let font = f64::from(band) / 3.8;
     let project = |points: &[[f64; 2]]| -> Vec<(f64, f64)> {
         points
             .iter()
@@ -246,16 +257,21 @@ pub(crate) fn render(
                 [213, 94, 0],
             );
             let done = i + 1 >= shown.states.len();
+            let [first, second] = if done {
+                shown.verdict.clone()
+            } else {
+                [
+                    "reproducing from the".to_owned(),
+                    "held-out start".to_owned(),
+                ]
+            };
             lines.push([
                 format!(
-                    "{}: {} fold {}   t = {time:4.2} s",
+                    "{}: {} fold {}, {time:4.2} s",
                     shown.title, fold.shape, fold.fold
                 ),
-                if done {
-                    shown.verdict.clone()
-                } else {
-                    "reproducing from the held-out start".into()
-                },
+                first,
+                second,
             ]);
         }
         pane_captions(&mut frame, (w, h), band, pw, font, &lines)?;

@@ -59,7 +59,7 @@ pub(crate) fn view(
             times: s.states.iter().map(|x| x.time).collect(),
             poses: s.states,
             rows,
-            verdict: s.verdict,
+            verdict: s.verdict.join("; "),
         }
     });
     let mut viewer = Viewer::open(planar.model(), &title, framing, options.shadows)?;
