@@ -76,3 +76,26 @@ pub fn run(name: &str, sets: &[&str], threads: usize) -> Run {
         table: finished.table,
     }
 }
+
+/// Runs `scenarios/<name>.toml` with `--set` overrides, expecting it to fail; returns the
+/// error as `hsome` prints it.
+pub fn run_error(name: &str, sets: &[&str]) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let options = RunOptions {
+        scenario: scenario(name),
+        overrides: sets
+            .iter()
+            .copied()
+            .chain(["report.videos=\"none\""])
+            .map(|s| Override::parse(s).unwrap())
+            .collect(),
+        out: Some(dir.path().join("run")),
+        runs: dir.path().to_path_buf(),
+        threads: Some(1),
+        progress: Progress::hidden(),
+    };
+    match experiment::run(&options) {
+        Ok(_) => panic!("{name} {sets:?} ran"),
+        Err(e) => format!("{e:#}"),
+    }
+}

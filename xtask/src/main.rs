@@ -30,6 +30,11 @@ commands:
                         MiniSom 2.3.6's `train_random` on the same work, N rounds in turn
                         (default 3; medians and ratios); installs MiniSom with pip into a
                         virtual environment under target/peers/ once
+  bench-peers lasa [args...]
+                        the LASA handwriting benchmark with its peers: installs
+                        movement-primitives 0.9.1 (DMP, ProMP), gmr 2.0.3 and numpy under
+                        target/peers/ once, then runs `hsome experiment lasa [args...]`
+                        with them on every fold
 
 MuJoCo: set MUJOCO_DYNAMIC_LINK_DIR to the `lib` folder of your own MuJoCo 3.17.0 to use it
 instead of the copy that setup fetches into target/mujoco/.";
@@ -280,6 +285,9 @@ const MINISOM: &str = "minisom==2.3.6";
 /// `cargo xtask bench-peers`: hsome's SOM training (f64, f32) and MiniSom's on the same work,
 /// in turn, `--rounds` times; prints the medians and the ratios.
 fn bench_peers(args: &[OsString]) -> Result<ExitCode> {
+    if args.first().is_some_and(|a| a == "lasa") {
+        return bench_peers_lasa(&args[1..]);
+    }
     let mut rounds: usize = 3;
     let mut args = args.iter().map(|a| a.to_string_lossy());
     while let Some(arg) = args.next() {
@@ -297,7 +305,7 @@ fn bench_peers(args: &[OsString]) -> Result<ExitCode> {
     }
     let root = workspace_root()?;
     let mujoco = setup()?;
-    let python = peer_python(&root)?;
+    let python = minisom_python(&root)?;
     eprintln!("xtask: building hsome (release)");
     let mut build = cargo(&mujoco, &root);
     build.args([
@@ -368,32 +376,74 @@ fn bench_peers(args: &[OsString]) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The virtual environment's python with MiniSom installed (created once under target/peers/).
-fn peer_python(root: &Path) -> Result<PathBuf> {
-    let venv = root.join("target/peers/venv");
+/// The LASA benchmark's peers, pinned: the versions its report was measured with.
+const LASA_PEERS: [&str; 5] = [
+    "movement-primitives==0.9.1",
+    "pytransform3d==3.18.0",
+    "gmr==2.0.3",
+    "numpy==2.4.6",
+    "scipy==1.17.1",
+];
+
+/// `cargo xtask bench-peers lasa [ARGS...]`: installs the LASA peers under target/peers/
+/// once, then runs `hsome experiment lasa ARGS...` with them (a DMP, a ProMP and GMR on every
+/// fold beside HSOME).
+fn bench_peers_lasa(args: &[OsString]) -> Result<ExitCode> {
+    let root = workspace_root()?;
+    let python = peer_python(&root, "lasa-venv", &LASA_PEERS)?;
+    let mut all = vec![
+        OsString::from("experiment"),
+        OsString::from("lasa"),
+        OsString::from("--set"),
+    ];
+    let quoted = toml_string(&python.to_string_lossy());
+    all.push(OsString::from(format!("peers.python={quoted}")));
+    all.extend(args.iter().cloned());
+    hsome(&all)
+}
+
+/// `text` as a TOML string.
+fn toml_string(text: &str) -> String {
+    let escaped = text.replace('\\', "\\\\").replace('"', "\\\"");
+    format!("\"{escaped}\"")
+}
+
+/// A virtual environment's python with MiniSom installed (created once under target/peers/).
+fn minisom_python(root: &Path) -> Result<PathBuf> {
+    peer_python(root, "venv", &[MINISOM, "numpy"])
+}
+
+/// The python of the virtual environment `target/peers/<name>` with `packages` installed,
+/// created once (and again when the pinned packages change).
+fn peer_python(root: &Path, name: &str, packages: &[&str]) -> Result<PathBuf> {
+    let venv = root.join("target/peers").join(name);
     let python = venv.join("bin/python");
-    let ready = venv.join(".minisom-2.3.6");
-    if ready.exists() {
+    let ready = venv.join(".installed");
+    let wanted = packages.join("\n");
+    if std::fs::read_to_string(&ready).is_ok_and(|had| had == wanted) {
         return Ok(python);
     }
     eprintln!(
-        "xtask: installing {MINISOM} and numpy into {}",
+        "xtask: installing {} into {}",
+        packages.join(", "),
         venv.display()
     );
-    let mut make = Command::new("python3");
-    make.arg("-m").arg("venv").arg(&venv);
-    if !run(make, "python3 -m venv")?.success() {
-        bail!(
-            "python3 -m venv {} failed (is python3 with venv installed?)",
-            venv.display()
-        );
+    if !python.exists() {
+        let mut make = Command::new("python3");
+        make.arg("-m").arg("venv").arg(&venv);
+        if !run(make, "python3 -m venv")?.success() {
+            bail!(
+                "python3 -m venv {} failed (is python3 with venv installed?)",
+                venv.display()
+            );
+        }
     }
     let mut pip = Command::new(&python);
-    pip.args(["-m", "pip", "install", "--quiet", MINISOM, "numpy"]);
+    pip.args(["-m", "pip", "install", "--quiet"]).args(packages);
     if !run(pip, "pip install")?.success() {
-        bail!("pip could not install {MINISOM} and numpy");
+        bail!("pip could not install {}", packages.join(", "));
     }
-    std::fs::write(&ready, MINISOM).with_context(|| format!("writing {}", ready.display()))?;
+    std::fs::write(&ready, wanted).with_context(|| format!("writing {}", ready.display()))?;
     Ok(python)
 }
 

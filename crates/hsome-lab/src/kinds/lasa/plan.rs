@@ -235,9 +235,20 @@ pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Lasa
         ..RecallConfig::new(weights)
     };
     check.core("reproduction", recall.check())?;
-    let data = resolve_path(&file, "data.folder", &f.data.folder).map_err(|e| {
-        anyhow::anyhow!("{e} (`cargo xtask setup` fetches the LASA handwriting dataset)")
-    })?;
+    let fetch = "`cargo xtask setup` fetches the LASA handwriting dataset";
+    let data = resolve_path(&file, "data.folder", &f.data.folder)
+        .map_err(|e| anyhow::anyhow!("{e} ({fetch})"))?;
+    if !data.is_dir() {
+        return Err(file
+            .key_error(
+                "data.folder",
+                format!(
+                    "{} is not a folder of the dataset's MAT files ({fetch})",
+                    data.display()
+                ),
+            )
+            .into());
+    }
     let python = match &f.peers.python {
         Some(p) => Some(resolve_path(&file, "peers.python", p)?),
         None => None,
@@ -349,4 +360,65 @@ pub(crate) fn check_world(plan: &Plan<LasaPlan>, world: &super::runner::LasaWorl
         ));
     }
     Ok(())
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use crate::plan::{Override, project_scenarios};
+
+    fn error(sets: &[&str]) -> String {
+        let overrides: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+        let path = project_scenarios().join("lasa.toml");
+        format!("{:#}", crate::kinds::load(&path, &overrides).err().unwrap())
+    }
+
+    #[test]
+    fn bad_keys_are_named_with_what_was_expected() {
+        let e = error(&["shapes=[\"Angle\", \"Circle\"]"]);
+        assert!(
+            e.contains("`Circle` is not a LASA shape") && e.contains("Sshape"),
+            "{e}"
+        );
+        let e = error(&["shapes=[\"Angle\", \"Angle\"]"]);
+        assert!(e.contains("`Angle` is named twice"), "{e}");
+        let e = error(&["reproduction.decide_every=0"]);
+        assert!(e.contains("reproduction.decide_every"), "{e}");
+        let e = error(&["reproduction.decide_every=1e9"]);
+        assert!(e.contains("reproduction.decide_every"), "{e}");
+        let e = error(&["criteria.goal_tolerance=1e9"]);
+        assert!(e.contains("criteria.goal_tolerance"), "{e}");
+        let e = error(&["reproduction.start_offset=-1"]);
+        assert!(e.contains("reproduction.start_offset"), "{e}");
+        let e = error(&["peers.methods=[\"dmp\", \"lstm\"]"]);
+        assert!(e.contains("`lstm` is not a peer"), "{e}");
+        let e = error(&["peers.gmr_components=100000"]);
+        assert!(e.contains("peers.gmr_components"), "{e}");
+        let e = error(&["data.folder=\"/nowhere/DataSet\""]);
+        assert!(e.contains("cargo xtask setup"), "{e}");
+        let e = error(&["criteria.min_success=183"]);
+        assert!(
+            e.contains("183 successes cannot happen in 182 folds"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_run_of_fewer_shapes_scales_its_floor_and_judges_on_what_is_left() {
+        let overrides = [
+            Override::parse("shapes=[\"Angle\", \"Sine\"]").unwrap(),
+            Override::parse("criteria.min_success=130").unwrap(),
+        ];
+        let path = project_scenarios().join("lasa.toml");
+        // An explicit floor is not scaled, and cannot exceed the folds.
+        let e = format!("{:#}", crate::kinds::load(&path, &overrides).err().unwrap());
+        assert!(e.contains("130 successes cannot happen in 14 folds"), "{e}");
+        let scenario = crate::kinds::load(&path, &overrides[..1]).unwrap();
+        let plan = scenario
+            .as_any()
+            .downcast_ref::<crate::kind::Planned<super::super::Lasa>>()
+            .unwrap();
+        assert_eq!(plan.0.experiment.shapes, ["Angle", "Sine"]);
+        assert_eq!(plan.0.experiment.choosing, ["Angle"]);
+    }
 }

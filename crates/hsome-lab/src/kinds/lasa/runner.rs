@@ -186,7 +186,8 @@ fn run_fold(plan: &Plan<LasaPlan>, world: &LasaWorld, shape: &Shape, k: usize) -
     })
 }
 
-/// HSOME's hierarchy for fold `k` of `shape`.
+/// HSOME's hierarchy for fold `k` of `shape` (the videos and the viewer teach it again).
+#[cfg(feature = "video")]
 pub(crate) fn train(plan: &Plan<LasaPlan>, shape: &Shape, k: usize) -> Result<Hierarchy> {
     Ok(train_on(plan, shape, k)?.0)
 }
