@@ -190,3 +190,24 @@ fn which_python() -> String {
         .unwrap();
     String::from_utf8(out.stdout).unwrap().trim().to_owned()
 }
+
+#[test]
+fn without_the_historical_match_hsome_loses_the_shapes_timing() {
+    let dtw = |r: &Run| r.summary["methods"]["hsome"]["dtw"].as_f64().unwrap();
+    let with = run("lasa", &[SHAPES], 2);
+    let input_only = run(
+        "lasa",
+        &[
+            SHAPES,
+            "reproduction.weights={ lambda = 1.0, psi = 0.0, phi = 0.0 }",
+        ],
+        2,
+    );
+    // Measured: 1797 with the scenario's weights, 3252 on the input match alone.
+    assert!(
+        dtw(&input_only) > 1.4 * dtw(&with),
+        "{} vs {}",
+        dtw(&input_only),
+        dtw(&with)
+    );
+}

@@ -234,13 +234,13 @@ fn write_timing(
     #[derive(Serialize)]
     struct File<'a> {
         threads: usize,
-        seconds: &'a crate::runner::timing::Timing,
+        seconds: super::runner::Seconds,
         /// Mean per fold, by method.
         methods: &'a BTreeMap<String, Times>,
     }
     let file = File {
         threads,
-        seconds: &run.timing,
+        seconds: run.seconds,
         methods: times,
     };
     folder.write("timing.json", serde_json::to_string_pretty(&file)? + "\n")?;
@@ -248,10 +248,12 @@ fn write_timing(
 }
 
 fn timing_markdown(times: &BTreeMap<String, Times>, run: &LasaRun, threads: usize) -> String {
+    let t = run.seconds;
     let mut md = format!(
-        "## Timing\n\nload {:.2} s, folds {:.2} s on {threads} threads. Mean wall time per \
-         fold (each fold on one thread):\n\n| method | fit (ms) | reproduce (ms) |\n|---|---:|---:|\n",
-        run.timing.load, run.timing.reproduce
+        "## Timing\n\nload {:.2} s; HSOME and the mean on every fold {:.2} s on {threads} \
+         threads; the peers {:.2} s. Mean wall time per fold (each fold on one thread):\n\n\
+         | method | fit (ms) | reproduce (ms) |\n|---|---:|---:|\n",
+        t.load, t.folds, t.peers
     );
     for name in ordered(times.keys()) {
         let t = times[name];

@@ -57,7 +57,18 @@ pub(crate) struct LasaRun {
     /// The dataset's shapes as read.
     pub shapes: Vec<Shape>,
     pub folds: Vec<Fold>,
-    pub timing: Timing,
+    pub seconds: Seconds,
+}
+
+/// Wall time of the run's phases, s.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub(crate) struct Seconds {
+    /// Reading the dataset and loading the model.
+    pub load: f64,
+    /// HSOME and the mean on every fold, side by side.
+    pub folds: f64,
+    /// The peers' script, start to end.
+    pub peers: f64,
 }
 
 /// Reads the plan's shapes and checks that the model loads; returns the seconds it took.
@@ -99,13 +110,9 @@ pub(crate) fn run(
     load_seconds: f64,
     progress: &Progress,
 ) -> Result<LasaRun> {
-    let mut timing = Timing {
-        load: load_seconds,
-        ..Timing::default()
-    };
+    let mut timing = Timing::default();
     let jobs = folds(world);
-    let started = Instant::now();
-    let folds: Vec<Fold> =
+    let mut folds: Vec<Fold> =
         timing.phase(Phase::Reproduce, progress, ("folds", jobs.len()), |bar| {
             jobs.par_iter()
                 .map(|&(i, k)| {
@@ -117,22 +124,18 @@ pub(crate) fn run(
                 })
                 .collect::<Result<Vec<_>>>()
         })?;
-    let mut folds = folds;
+    let peers = Instant::now();
     if let Some(python) = &plan.experiment.python {
         super::peers::run(plan, python, &world.shapes, &mut folds, progress)?;
     }
-    for fold in &folds {
-        if let Some(h) = fold.methods.iter().find(|m| m.method == "hsome") {
-            timing.train += h.fit_s;
-            timing.hsome_decisions += h.reproduce_s;
-            timing.decisions += h.path.len().div_ceil(plan.experiment.decide_every);
-        }
-    }
-    timing.reproduce = started.elapsed().as_secs_f64();
     Ok(LasaRun {
         shapes: world.shapes.clone(),
         folds,
-        timing,
+        seconds: Seconds {
+            load: load_seconds,
+            folds: timing.reproduce,
+            peers: peers.elapsed().as_secs_f64(),
+        },
     })
 }
 
