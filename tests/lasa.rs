@@ -47,6 +47,8 @@ fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
 fn hsome_follows_each_held_out_shape_from_its_start_towards_the_goal() {
     let r = run("lasa", &[SHAPES], 2);
     assert_eq!(r.count("trials"), 14);
+    // The scenario's floor, scaled to 14 folds: 2 reach the goal (measured: 2).
+    assert_eq!(r.summary["criteria_met"], true, "{}", r.table);
     let methods = &r.summary["methods"];
     assert_eq!(methods["hsome"]["folds"], 14);
     assert_eq!(methods["hsome"]["judging"]["folds"], 14);

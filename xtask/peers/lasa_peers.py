@@ -24,7 +24,9 @@ The methods, after their libraries' own examples:
 """
 import csv
 import json
+import os
 import sys
+import threading
 import time
 from collections import defaultdict
 
@@ -122,9 +124,23 @@ def gmr(train, fold, settings):
 METHODS = {"dmp": dmp, "promp": promp, "gmr": gmr}
 
 
+def exit_with_parent():
+    """Ends this script within a second of the hsome that started it (killed, it cannot
+    stop its child itself)."""
+    parent = os.getppid()
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(1.0)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
 def main():
     if len(sys.argv) != 3:
         sys.exit("usage: lasa_peers.py REQUEST.json OUT_FOLDER")
+    exit_with_parent()
     request_path, out = sys.argv[1], sys.argv[2]
     with open(request_path) as f:
         request = json.load(f)
