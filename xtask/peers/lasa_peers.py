@@ -4,7 +4,7 @@
     python lasa_peers.py REQUEST.json OUT_FOLDER
 
 REQUEST.json (written by hsome) names the demonstrations (`data`: a CSV of shape, demo, sample,
-time, x, y), the folds (shape, held-out demonstration, its start, goal, sampling period and
+time, x, y), how many folds to run side by side (`workers`: hsome's threads), the folds (shape, held-out demonstration, its start, goal, sampling period and
 number of samples), the methods and their settings. For every fold each method trains on the
 shape's other demonstrations and reproduces the held-out one's duration from its start, at its
 samples. This script writes trajectories only (OUT_FOLDER/trajectories.csv: method, shape,
@@ -22,18 +22,24 @@ The methods, after their libraries' own examples:
   velocity regressed on the position (GMR) drives the point from the held-out start, integrated
   at the held-out sampling period (the state-based use of GMR on this dataset).
 """
-import csv
-import json
 import os
-import sys
-import threading
-import time
-from collections import defaultdict
 
-import numpy as np
-from gmr import GMM
-from movement_primitives.dmp import DMP
-from movement_primitives.promp import ProMP
+# One BLAS thread per process: the folds run side by side, one process a core.
+for _variable in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_variable, "1")
+
+import csv  # noqa: E402
+import json  # noqa: E402
+import sys  # noqa: E402
+import threading  # noqa: E402
+import time  # noqa: E402
+from collections import defaultdict  # noqa: E402
+from concurrent.futures import ProcessPoolExecutor  # noqa: E402
+
+import numpy as np  # noqa: E402
+from gmr import GMM  # noqa: E402
+from movement_primitives.dmp import DMP  # noqa: E402
+from movement_primitives.promp import ProMP  # noqa: E402
 
 
 def read_demos(path):
@@ -137,6 +143,29 @@ def exit_with_parent():
     threading.Thread(target=watch, daemon=True).start()
 
 
+_DEMOS = None
+_REQUEST = None
+
+
+def _start_worker(demos, request):
+    global _DEMOS, _REQUEST
+    _DEMOS, _REQUEST = demos, request
+    exit_with_parent()
+
+
+def run_fold(fold):
+    """Every method on one fold: (rows of trajectories.csv, rows of timing.csv)."""
+    shape = _DEMOS[fold["shape"]]
+    train = [shape[k] for k in sorted(shape) if k != fold["fold"]]
+    paths, times = [], []
+    for method in _REQUEST["methods"]:
+        path, fit, reproduce = METHODS[method](train, fold, _REQUEST["settings"][method])
+        for i, (x, y) in enumerate(path):
+            paths.append([method, fold["shape"], fold["fold"], i, repr(float(x)), repr(float(y))])
+        times.append([method, fold["shape"], fold["fold"], fit, reproduce])
+    return paths, times
+
+
 def main():
     if len(sys.argv) != 3:
         sys.exit("usage: lasa_peers.py REQUEST.json OUT_FOLDER")
@@ -145,22 +174,19 @@ def main():
     with open(request_path) as f:
         request = json.load(f)
     demos = read_demos(request["data"])
+    workers = max(1, int(request.get("workers") or os.cpu_count() or 1))
     with open(f"{out}/trajectories.csv", "w", newline="") as paths, \
-            open(f"{out}/timing.csv", "w", newline="") as timing:
+            open(f"{out}/timing.csv", "w", newline="") as timing, \
+            ProcessPoolExecutor(max_workers=workers, initializer=_start_worker,
+                                initargs=(demos, request)) as pool:
         paths_csv = csv.writer(paths)
         timing_csv = csv.writer(timing)
         paths_csv.writerow(["method", "shape", "fold", "sample", "x", "y"])
         timing_csv.writerow(["method", "shape", "fold", "fit_s", "reproduce_s"])
-        for fold in request["folds"]:
-            shape = demos[fold["shape"]]
-            train = [shape[k] for k in sorted(shape) if k != fold["fold"]]
-            for method in request["methods"]:
-                settings = request["settings"][method]
-                path, fit, reproduce = METHODS[method](train, fold, settings)
-                for i, (x, y) in enumerate(path):
-                    paths_csv.writerow([method, fold["shape"], fold["fold"], i, repr(float(x)),
-                                        repr(float(y))])
-                timing_csv.writerow([method, fold["shape"], fold["fold"], fit, reproduce])
+        # In the request's order, whatever the workers: the files are the same every run.
+        for fold, (rows, times) in zip(request["folds"], pool.map(run_fold, request["folds"])):
+            paths_csv.writerows(rows)
+            timing_csv.writerows(times)
             print(f"{fold['shape']} fold {fold['fold']}", flush=True)
 
 

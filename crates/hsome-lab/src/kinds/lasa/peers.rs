@@ -32,6 +32,8 @@ pub(crate) fn default_script() -> PathBuf {
 #[derive(Serialize)]
 struct Request<'a> {
     data: PathBuf,
+    /// Folds the script runs side by side: the run's threads.
+    workers: usize,
     methods: &'a [String],
     settings: Settings,
     folds: Vec<FoldRequest<'a>>,
@@ -106,6 +108,7 @@ pub(crate) fn run(
     } = s.peer_settings;
     let request = Request {
         data,
+        workers: rayon::current_num_threads(),
         methods: &s.peers,
         settings: Settings {
             dmp: Weights {
