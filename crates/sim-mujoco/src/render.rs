@@ -267,15 +267,67 @@ impl FrameWriter {
     }
 }
 
-/// Writes an RGB image as PNG.
+/// Writes an RGB image as PNG, whole or not at all: encoded under a temporary name beside
+/// `path`, synced, then renamed over it (which replaces a symbolic link there instead of
+/// writing through it).
 pub fn write_png(path: &Path, rgb: &[u8], width: u32, height: u32) -> Result<(), SimError> {
     let fail = |e: &dyn std::fmt::Display| SimError::Render {
         message: format!("{}: {e}", path.display()),
     };
-    let file = std::fs::File::create(path).map_err(|e| fail(&e))?;
-    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), width, height);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    let mut writer = encoder.write_header().map_err(|e| fail(&e))?;
-    writer.write_image_data(rgb).map_err(|e| fail(&e))
+    let name = path
+        .file_name()
+        .ok_or_else(|| fail(&"not a file name"))?
+        .to_string_lossy();
+    let temporary = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    let mut encoded = Vec::new();
+    {
+        let mut encoder = png::Encoder::new(&mut encoded, width, height);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        let mut writer = encoder.write_header().map_err(|e| fail(&e))?;
+        writer.write_image_data(rgb).map_err(|e| fail(&e))?;
+        writer.finish().map_err(|e| fail(&e))?;
+    }
+    let written = (|| -> Result<(), SimError> {
+        use std::io::Write as _;
+        let mut file = std::fs::File::create(&temporary).map_err(|e| fail(&e))?;
+        file.write_all(&encoded).map_err(|e| fail(&e))?;
+        file.sync_all().map_err(|e| fail(&e))?;
+        std::fs::rename(&temporary, path).map_err(|e| fail(&e))
+    })();
+    if written.is_err() {
+        let _ = std::fs::remove_file(&temporary);
+    }
+    written
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_png_replaces_a_link_at_its_name_and_leaves_no_temporary() {
+        let dir = std::env::temp_dir().join(format!("sim-mujoco-png-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let outside = dir.join("outside.png");
+        std::fs::write(&outside, b"precious").unwrap();
+        let link = dir.join("frame.png");
+        let _ = std::fs::remove_file(&link);
+        std::os::unix::fs::symlink(&outside, &link).unwrap();
+        write_png(&link, &[255u8; 2 * 2 * 3], 2, 2).unwrap();
+        assert_eq!(std::fs::read(&outside).unwrap(), b"precious");
+        assert!(!std::fs::symlink_metadata(&link).unwrap().is_symlink());
+        assert!(std::fs::read(&link).unwrap().starts_with(b"\x89PNG"));
+        // Too few pixels for the size: an error, and nothing left behind.
+        let bad = dir.join("bad.png");
+        assert!(write_png(&bad, &[0u8; 3], 2, 2).is_err());
+        assert!(!bad.exists());
+        let names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
