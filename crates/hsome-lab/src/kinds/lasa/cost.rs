@@ -3,7 +3,7 @@
 use anyhow::Result;
 
 use super::plan::LasaPlan;
-use super::runner::{LasaWorld, folds};
+use super::world::{LasaWorld, folds};
 use crate::plan::Plan;
 use crate::plan::cost::{Cost, Maps};
 

@@ -152,6 +152,26 @@ fn parse(bytes: &[u8], (dt_lo, dt_hi): (f64, f64)) -> Result<Vec<Recorded>> {
         .collect()
 }
 
+/// `shapes` as a CSV file: shape, demo, sample, time, x, y.
+pub(crate) fn write_csv(path: &Path, shapes: &[Shape]) -> Result<()> {
+    let header = ["shape", "demo", "sample", "time", "x", "y"].map(String::from);
+    let rows = shapes.iter().flat_map(|shape| {
+        shape.demos.iter().enumerate().flat_map(move |(k, d)| {
+            d.positions.iter().enumerate().map(move |(t, p)| {
+                vec![
+                    shape.name.clone(),
+                    k.to_string(),
+                    t.to_string(),
+                    format!("{}", t as f64 * d.dt),
+                    p[0].to_string(),
+                    p[1].to_string(),
+                ]
+            })
+        })
+    });
+    crate::report::write_csv(path, &header, rows)
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {

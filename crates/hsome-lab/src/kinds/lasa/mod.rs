@@ -16,6 +16,7 @@ mod task;
 mod video;
 #[cfg(feature = "viewer")]
 mod view;
+mod world;
 
 use crate::kind::Experiment;
 use crate::plan::cost::Cost;
@@ -33,7 +34,7 @@ pub(crate) struct Lasa;
 impl Experiment for Lasa {
     const NAME: &'static str = "lasa";
     type Part = plan::LasaPlan;
-    type World = runner::LasaWorld;
+    type World = world::LasaWorld;
     type Summary = summary::LasaSummary;
     type Run = runner::LasaRun;
 
@@ -42,12 +43,12 @@ impl Experiment for Lasa {
     }
 
     fn load(plan: &Plan<Self::Part>) -> Result<(Self::World, f64)> {
-        runner::load(plan)
+        world::load(plan)
     }
 
     fn check(plan: &Plan<Self::Part>, world: &Self::World) -> Result<Cost> {
         let cost = crate::plan::cost::check(plan, cost::estimate(plan, world)?)?;
-        plan::check_world(plan, world)?;
+        world::check(plan, world)?;
         Ok(cost)
     }
 
@@ -57,7 +58,13 @@ impl Experiment for Lasa {
         load_seconds: f64,
         progress: &Progress,
     ) -> Result<Self::Run> {
-        runner::run(plan, world, load_seconds, progress)
+        let mut run = runner::run(plan, world, load_seconds, progress)?;
+        if let Some(python) = &plan.experiment.python {
+            let started = std::time::Instant::now();
+            peers::run(plan, python, &world.shapes, &mut run.folds, progress)?;
+            run.seconds.peers = started.elapsed().as_secs_f64();
+        }
+        Ok(run)
     }
 
     fn write(

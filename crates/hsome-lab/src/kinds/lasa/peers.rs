@@ -79,7 +79,7 @@ pub(crate) fn run(
     let s = &plan.experiment;
     let exchange = tempfile::tempdir().context("creating a folder for the peers' files")?;
     let data = exchange.path().join("data.csv");
-    super::report::data_csv(&data, shapes)?;
+    super::data::write_csv(&data, shapes)?;
     let by_name: HashMap<&str, &Shape> = shapes.iter().map(|x| (x.name.as_str(), x)).collect();
     let held_out = |f: &Fold| -> Result<&super::data::Recorded> {
         by_name

@@ -337,31 +337,6 @@ fn check_shapes(file: &ConfigFile, key: &str, names: &[String]) -> Result<()> {
     Ok(())
 }
 
-/// The checks that need the dataset: every fold's hierarchy can encode its training
-/// demonstrations, and the floor is within the folds there are.
-pub(crate) fn check_world(plan: &Plan<LasaPlan>, world: &super::runner::LasaWorld) -> Result<()> {
-    let e = &plan.experiment;
-    let shortest = world
-        .shapes
-        .iter()
-        .flat_map(|s| &s.demos)
-        .map(|d| super::task::kept(d.positions.len(), e.decide_every).len())
-        .min()
-        .unwrap_or(1);
-    plan.check_encodes(shortest)?;
-    let folds = super::runner::folds(world).len();
-    if e.criteria.min_success > folds {
-        return Err(plan.key_error(
-            "criteria.min_success",
-            format!(
-                "{} folds cannot reach the goal in {folds} folds",
-                e.criteria.min_success
-            ),
-        ));
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {

@@ -111,27 +111,7 @@ pub(crate) fn write(
 
 /// The dataset's demonstrations of the run's shapes, as read.
 fn write_data(folder: &RunFolder, shapes: &[super::data::Shape]) -> Result<()> {
-    data_csv(&folder.path("data.csv"), shapes)
-}
-
-/// `shapes` as a CSV file: shape, demo, sample, time, x, y.
-pub(crate) fn data_csv(path: &Path, shapes: &[super::data::Shape]) -> Result<()> {
-    let header = ["shape", "demo", "sample", "time", "x", "y"].map(String::from);
-    let rows = shapes.iter().flat_map(|shape| {
-        shape.demos.iter().enumerate().flat_map(move |(k, d)| {
-            d.positions.iter().enumerate().map(move |(t, p)| {
-                vec![
-                    shape.name.clone(),
-                    k.to_string(),
-                    t.to_string(),
-                    format!("{}", t as f64 * d.dt),
-                    p[0].to_string(),
-                    p[1].to_string(),
-                ]
-            })
-        })
-    });
-    write_csv(path, &header, rows)
+    super::data::write_csv(&folder.path("data.csv"), shapes)
 }
 
 fn write_trajectories(folder: &RunFolder, run: &LasaRun) -> Result<()> {

@@ -1,8 +1,8 @@
-//! Runs the LASA benchmark: reads the shapes, and for every fold (a shape, one held-out
+//! Runs HSOME and the mean on the LASA benchmark: for every fold (a shape, one held-out
 //! demonstration) teaches HSOME the other demonstrations and reproduces the held-out one in
-//! the planar world from its start, beside the plain mean of the training demonstrations;
-//! then, if the scenario names a Python, the peers on the same folds (`peers.rs`). Every
-//! reproduction is scored by `metrics.rs`.
+//! the planar world from its start, beside the plain mean of the training demonstrations.
+//! The peers run after, on the same folds (`peers.rs`). Every reproduction is scored by
+//! `metrics.rs`.
 
 use anyhow::{Context, Result};
 use hsome_core::{Hierarchy, MapDiagnostics, Recall, TrainingSet};
@@ -11,23 +11,14 @@ use sim_mujoco::World;
 use sim_mujoco::planar::{ACTION_CHANNELS, PlanarTrial, PlanarWorld};
 use std::time::Instant;
 
-use super::data::{self, Recorded, Shape};
+use super::data::{Recorded, Shape};
 use super::metrics::{Scores, score};
 use super::plan::LasaPlan;
 use super::task;
+use super::world::{LasaWorld, folds, training};
 use crate::plan::Plan;
 use crate::runner::progress::Progress;
 use crate::runner::timing::{Phase, Timing};
-
-/// The physics steps a world may take, s (MuJoCo's own limits for the loader).
-const DT_RANGE: (f64, f64) = (1e-5, 0.1);
-
-/// The loaded world: the dataset's shapes the plan names, and the model's file, loaded
-/// once per fold at that fold's sampling period.
-pub(crate) struct LasaWorld {
-    pub shapes: Vec<Shape>,
-    pub model: std::path::PathBuf,
-}
 
 /// One method's reproduction of one fold.
 #[derive(Debug, Clone)]
@@ -71,38 +62,6 @@ pub(crate) struct Seconds {
     pub peers: f64,
 }
 
-/// Reads the plan's shapes and checks that the model loads; returns the seconds it took.
-pub(crate) fn load(plan: &Plan<LasaPlan>) -> Result<(LasaWorld, f64)> {
-    let started = Instant::now();
-    let s = &plan.experiment;
-    let shapes = s
-        .shapes
-        .iter()
-        .map(|name| data::read_shape(&s.data, name, DT_RANGE))
-        .collect::<Result<Vec<_>>>()
-        .map_err(|e| plan.key_error("data.folder", format!("{e:#}")))?;
-    let dt = shapes
-        .first()
-        .and_then(|shape| shape.demos.first())
-        .map_or(0.001, |d| d.dt);
-    crate::runner::load_world(plan, |path| PlanarWorld::load(path, dt, s.observation))?;
-    let world = LasaWorld {
-        shapes,
-        model: plan.model.clone(),
-    };
-    Ok((world, started.elapsed().as_secs_f64()))
-}
-
-/// Every (shape, held-out demonstration), in order.
-pub(crate) fn folds(world: &LasaWorld) -> Vec<(usize, usize)> {
-    world
-        .shapes
-        .iter()
-        .enumerate()
-        .flat_map(|(i, shape)| (0..shape.demos.len()).map(move |k| (i, k)))
-        .collect()
-}
-
 /// Teaches, reproduces and scores every fold.
 pub(crate) fn run(
     plan: &Plan<LasaPlan>,
@@ -112,7 +71,7 @@ pub(crate) fn run(
 ) -> Result<LasaRun> {
     let mut timing = Timing::default();
     let jobs = folds(world);
-    let mut folds: Vec<Fold> =
+    let folds: Vec<Fold> =
         timing.phase(Phase::Reproduce, progress, ("folds", jobs.len()), |bar| {
             jobs.par_iter()
                 .map(|&(i, k)| {
@@ -124,30 +83,15 @@ pub(crate) fn run(
                 })
                 .collect::<Result<Vec<_>>>()
         })?;
-    let peers = Instant::now();
-    if let Some(python) = &plan.experiment.python {
-        super::peers::run(plan, python, &world.shapes, &mut folds, progress)?;
-    }
     Ok(LasaRun {
         shapes: world.shapes.clone(),
         folds,
         seconds: Seconds {
             load: load_seconds,
             folds: timing.reproduce,
-            peers: peers.elapsed().as_secs_f64(),
+            peers: 0.0,
         },
     })
-}
-
-/// The training demonstrations of fold `k`: every other one.
-pub(crate) fn training(shape: &Shape, k: usize) -> Vec<&Recorded> {
-    shape
-        .demos
-        .iter()
-        .enumerate()
-        .filter(|(j, _)| *j != k)
-        .map(|(_, d)| d)
-        .collect()
 }
 
 fn run_fold(plan: &Plan<LasaPlan>, world: &LasaWorld, shape: &Shape, k: usize) -> Result<Fold> {

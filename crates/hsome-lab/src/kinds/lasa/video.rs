@@ -4,9 +4,10 @@
 //! far orange, in real time.
 
 use super::plan::LasaPlan;
-use super::runner::{self, LasaWorld};
+use super::runner;
 use super::summary::LasaSummary;
 use super::task;
+use super::world::{self, LasaWorld};
 use crate::plan::Plan;
 use crate::video::overlay::{pane_captions, path};
 use crate::video::{Encoded, VideoOptions, at, blit, check_same, encode, stem};
@@ -63,7 +64,7 @@ pub(crate) fn simulate(
     summary: Option<&LasaSummary>,
     index: usize,
 ) -> Result<FoldShown> {
-    let folds = runner::folds(world);
+    let folds = world::folds(world);
     let &(i, k) = folds
         .get(index)
         .with_context(|| format!("the scenario has {} folds, not {}", folds.len(), index + 1))?;
@@ -105,7 +106,7 @@ pub(crate) fn simulate(
         Some(Err(e)) => return Err(e),
         _ => (
             "mean".to_owned(),
-            runner::mean(&runner::training(shape, k), task::samples(held_out)),
+            runner::mean(&world::training(shape, k), task::samples(held_out)),
         ),
     };
     let other_scores =

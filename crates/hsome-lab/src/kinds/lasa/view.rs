@@ -2,8 +2,8 @@
 //! one state a sample.
 
 use super::plan::LasaPlan;
-use super::runner::{LasaWorld, folds};
 use super::video::{FoldShown, simulate};
+use super::world::{LasaWorld, folds};
 use crate::plan::Plan;
 use crate::view::{Recording, Shown, ViewOptions, check_trial, displayed, play};
 use anyhow::Result;
