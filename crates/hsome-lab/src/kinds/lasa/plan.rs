@@ -340,12 +340,17 @@ fn check_shapes(file: &ConfigFile, key: &str, names: &[String]) -> Result<()> {
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
-    use crate::plan::{Override, project_scenarios};
+    use super::{LasaPlan, plan};
+    use crate::plan::{ConfigFile, Override, Plan, project_scenarios};
+
+    fn load(sets: &[&str]) -> anyhow::Result<Plan<LasaPlan>> {
+        let overrides: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+        let file = ConfigFile::read(&project_scenarios().join("lasa.toml"), &overrides)?;
+        plan(file, &[])
+    }
 
     fn error(sets: &[&str]) -> String {
-        let overrides: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
-        let path = project_scenarios().join("lasa.toml");
-        format!("{:#}", crate::kinds::load(&path, &overrides).err().unwrap())
+        format!("{:#}", load(sets).err().unwrap())
     }
 
     #[test]
@@ -380,20 +385,13 @@ mod tests {
 
     #[test]
     fn a_run_of_fewer_shapes_scales_its_floor_and_judges_on_what_is_left() {
-        let overrides = [
-            Override::parse("shapes=[\"Angle\", \"Sine\"]").unwrap(),
-            Override::parse("criteria.min_success=130").unwrap(),
-        ];
-        let path = project_scenarios().join("lasa.toml");
         // An explicit floor is not scaled, and cannot exceed the folds.
-        let e = format!("{:#}", crate::kinds::load(&path, &overrides).err().unwrap());
+        let e = error(&["shapes=[\"Angle\", \"Sine\"]", "criteria.min_success=130"]);
         assert!(e.contains("130 successes cannot happen in 14 folds"), "{e}");
-        let scenario = crate::kinds::load(&path, &overrides[..1]).unwrap();
-        let plan = scenario
-            .as_any()
-            .downcast_ref::<crate::kind::Planned<super::super::Lasa>>()
-            .unwrap();
-        assert_eq!(plan.0.experiment.shapes, ["Angle", "Sine"]);
-        assert_eq!(plan.0.experiment.choosing, ["Angle"]);
+        let plan = load(&["shapes=[\"Angle\", \"Sine\"]"]).unwrap();
+        assert_eq!(plan.experiment.shapes, ["Angle", "Sine"]);
+        assert_eq!(plan.experiment.choosing, ["Angle"]);
+        // The scenario's 15 of 182, scaled to 14 folds and rounded up.
+        assert_eq!(plan.experiment.criteria.min_success, 2);
     }
 }
