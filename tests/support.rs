@@ -51,20 +51,7 @@ pub fn scenario(name: &str) -> String {
 pub fn run(name: &str, sets: &[&str], threads: usize) -> Run {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
-    let options = RunOptions {
-        scenario: scenario(name),
-        // These runs are measured, not watched (the videos have tests of their own).
-        overrides: sets
-            .iter()
-            .copied()
-            .chain(["report.videos=\"none\""])
-            .map(|s| Override::parse(s).unwrap())
-            .collect(),
-        out: Some(out.clone()),
-        runs: dir.path().to_path_buf(),
-        threads: Some(threads),
-        progress: Progress::hidden(),
-    };
+    let options = options(name, sets, dir.path(), threads);
     let finished = experiment::run(&options).unwrap_or_else(|e| panic!("{name}: {e:#}"));
     eprintln!("{name} {sets:?}:\n{}", finished.table);
     let summary =
@@ -81,21 +68,26 @@ pub fn run(name: &str, sets: &[&str], threads: usize) -> Run {
 /// error as `hsome` prints it.
 pub fn run_error(name: &str, sets: &[&str]) -> String {
     let dir = tempfile::tempdir().unwrap();
-    let options = RunOptions {
+    match experiment::run(&options(name, sets, dir.path(), 1)) {
+        Ok(_) => panic!("{name} {sets:?} ran"),
+        Err(e) => format!("{e:#}"),
+    }
+}
+
+/// The options of a run of `scenarios/<name>.toml` into `dir/run`.
+fn options(name: &str, sets: &[&str], dir: &Path, threads: usize) -> RunOptions {
+    RunOptions {
         scenario: scenario(name),
+        // These runs are measured, not watched (the videos have tests of their own).
         overrides: sets
             .iter()
             .copied()
             .chain(["report.videos=\"none\""])
             .map(|s| Override::parse(s).unwrap())
             .collect(),
-        out: Some(dir.path().join("run")),
-        runs: dir.path().to_path_buf(),
-        threads: Some(1),
+        out: Some(dir.join("run")),
+        runs: dir.to_path_buf(),
+        threads: Some(threads),
         progress: Progress::hidden(),
-    };
-    match experiment::run(&options) {
-        Ok(_) => panic!("{name} {sets:?} ran"),
-        Err(e) => format!("{e:#}"),
     }
 }

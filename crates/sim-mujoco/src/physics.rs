@@ -9,42 +9,50 @@ use crate::error::SimError;
 
 /// Loads an MJCF file from disk with MuJoCo's own parser.
 pub fn load_mjcf(path: &Path) -> Result<MjModel, SimError> {
-    let load_error = |message: String| SimError::Load {
-        path: path.to_owned(),
-        message,
-    };
-    let text = path
-        .to_str()
-        .ok_or_else(|| load_error("the path is not valid UTF-8".into()))?;
-    // mujoco-rs turns the path into a C string and panics on an interior NUL.
-    if text.contains('\0') {
-        return Err(load_error("the path contains a NUL byte".into()));
-    }
-    // MuJoCo's own words for these ("file size over 2GB", "empty file") mislead.
-    match std::fs::metadata(path) {
-        Err(_) => return Err(load_error("no such file".into())),
-        Ok(m) if m.is_dir() => return Err(load_error("this is a folder, not an MJCF file".into())),
-        Ok(_) => {}
-    }
-    let model = MjModel::from_xml(path).map_err(|e| load_error(e.to_string()))?;
-    check_timestep(&model).map_err(load_error)?;
+    check_path(path)?;
+    let model = MjModel::from_xml(path).map_err(|e| load_error(path, e.to_string()))?;
+    check_timestep(&model).map_err(|m| load_error(path, m))?;
     Ok(model)
 }
 
 /// Loads an MJCF file as [`load_mjcf`] does, with its physics step replaced by `timestep`
 /// s (a world whose step is its data's sampling period, not the file's).
 pub fn load_mjcf_with_timestep(path: &Path, timestep: f64) -> Result<MjModel, SimError> {
-    let load_error = |message: String| SimError::Load {
+    check_path(path)?;
+    let mut spec = MjSpec::from_xml(path).map_err(|e| load_error(path, e.to_string()))?;
+    spec.option_mut().timestep = timestep;
+    let model = spec
+        .compile()
+        .map_err(|e| load_error(path, e.to_string()))?;
+    check_timestep(&model).map_err(|m| load_error(path, m))?;
+    Ok(model)
+}
+
+fn load_error(path: &Path, message: String) -> SimError {
+    SimError::Load {
         path: path.to_owned(),
         message,
-    };
-    // The file's own checks and messages first (a folder, a NUL, a malformed file).
-    load_mjcf(path)?;
-    let mut spec = MjSpec::from_xml(path).map_err(|e| load_error(e.to_string()))?;
-    spec.option_mut().timestep = timestep;
-    let model = spec.compile().map_err(|e| load_error(e.to_string()))?;
-    check_timestep(&model).map_err(load_error)?;
-    Ok(model)
+    }
+}
+
+/// What MuJoCo's loader would panic on or misname, refused before it is called.
+fn check_path(path: &Path) -> Result<(), SimError> {
+    let text = path
+        .to_str()
+        .ok_or_else(|| load_error(path, "the path is not valid UTF-8".into()))?;
+    // mujoco-rs turns the path into a C string and panics on an interior NUL.
+    if text.contains('\0') {
+        return Err(load_error(path, "the path contains a NUL byte".into()));
+    }
+    // MuJoCo's own words for these ("file size over 2GB", "empty file") mislead.
+    match std::fs::metadata(path) {
+        Err(_) => Err(load_error(path, "no such file".into())),
+        Ok(m) if m.is_dir() => Err(load_error(
+            path,
+            "this is a folder, not an MJCF file".into(),
+        )),
+        Ok(_) => Ok(()),
+    }
 }
 
 /// Shortest and longest physics step a world may take, s: below, a control period takes

@@ -72,7 +72,8 @@ pub(crate) fn write(
 ) -> Result<Written> {
     let s = &plan.experiment;
     write_scenario(folder, plan, &[("data.folder", &s.data)])?;
-    write_data(folder, &run.shapes)?;
+    // The dataset's demonstrations of the run's shapes, as read.
+    super::data::write_csv(&folder.path("data.csv"), &run.shapes)?;
     write_trajectories(folder, run)?;
     write_folds(folder, plan, run)?;
     let maps: Vec<(String, hsome_core::MapDiagnostics)> = run
@@ -107,11 +108,6 @@ pub(crate) fn write(
         table,
         criteria_met: summary.criteria_met,
     })
-}
-
-/// The dataset's demonstrations of the run's shapes, as read.
-fn write_data(folder: &RunFolder, shapes: &[super::data::Shape]) -> Result<()> {
-    super::data::write_csv(&folder.path("data.csv"), shapes)
 }
 
 fn write_trajectories(folder: &RunFolder, run: &LasaRun) -> Result<()> {

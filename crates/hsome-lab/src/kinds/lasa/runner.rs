@@ -76,7 +76,7 @@ pub(crate) fn run(
             jobs.par_iter()
                 .map(|&(i, k)| {
                     let shape = &world.shapes[i];
-                    let fold = run_fold(plan, world, shape, k)
+                    let fold = run_fold(plan, shape, k)
                         .with_context(|| format!("{} fold {k}", shape.name));
                     bar.inc(1);
                     fold
@@ -94,7 +94,7 @@ pub(crate) fn run(
     })
 }
 
-fn run_fold(plan: &Plan<LasaPlan>, world: &LasaWorld, shape: &Shape, k: usize) -> Result<Fold> {
+fn run_fold(plan: &Plan<LasaPlan>, shape: &Shape, k: usize) -> Result<Fold> {
     let s = &plan.experiment;
     let held_out = &shape.demos[k];
     let start = task::start(s, plan.seed, &shape.name, k, held_out);
@@ -103,7 +103,7 @@ fn run_fold(plan: &Plan<LasaPlan>, world: &LasaWorld, shape: &Shape, k: usize) -
     let (hierarchy, taught) = train_on(plan, shape, k)?;
     let fit_s = fit.elapsed().as_secs_f64();
     let diagnostics = Some(hierarchy.bottom_diagnostics(taught.demonstrations())?);
-    let planar = PlanarWorld::load(&world.model, held_out.dt, s.observation)?;
+    let planar = PlanarWorld::load(&plan.model, held_out.dt, s.observation)?;
     let reproduce = Instant::now();
     let path = reproduce_hsome(plan, &planar, &hierarchy, start, task::samples(held_out))?;
     let reproduce_s = reproduce.elapsed().as_secs_f64();

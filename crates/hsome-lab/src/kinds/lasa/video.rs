@@ -73,7 +73,7 @@ pub(crate) fn simulate(
     let held_out = &shape.demos[k];
     let start = task::start(s, plan.seed, &shape.name, k, held_out);
     let hierarchy = runner::train(plan, shape, k)?;
-    let planar = PlanarWorld::load(&world.model, held_out.dt, s.observation)?;
+    let planar = PlanarWorld::load(&plan.model, held_out.dt, s.observation)?;
     let mut states = Vec::new();
     let hsome = runner::reproduce_hsome_watched(
         plan,

@@ -13,11 +13,10 @@ use crate::plan::Plan;
 /// The physics steps a world may take, s (MuJoCo's own limits for the loader).
 const DT_RANGE: (f64, f64) = (1e-5, 0.1);
 
-/// The loaded world: the dataset's shapes the plan names, and the model's file, loaded
-/// once per fold at that fold's sampling period.
+/// The loaded world: the dataset's shapes the plan names. The model (`plan.model`) is
+/// checked here and loaded once per fold, at that fold's sampling period.
 pub(crate) struct LasaWorld {
     pub shapes: Vec<Shape>,
-    pub model: std::path::PathBuf,
 }
 
 /// Reads the plan's shapes and checks that the model loads; returns the seconds it took.
@@ -35,10 +34,7 @@ pub(crate) fn load(plan: &Plan<LasaPlan>) -> Result<(LasaWorld, f64)> {
         .and_then(|shape| shape.demos.first())
         .map_or(0.001, |d| d.dt);
     crate::runner::load_world(plan, |path| PlanarWorld::load(path, dt, s.observation))?;
-    let world = LasaWorld {
-        shapes,
-        model: plan.model.clone(),
-    };
+    let world = LasaWorld { shapes };
     Ok((world, started.elapsed().as_secs_f64()))
 }
 
