@@ -44,6 +44,21 @@ fn the_worlds_know_no_experiment() {
 }
 
 #[test]
+fn the_python_package_sits_on_top_and_writes_no_unsafe() {
+    for member in ["crates/hsome-core", "crates/sim-mujoco", "crates/hsome-lab"] {
+        refuses(member, &["hsome-py"]);
+    }
+    // Its lints deny `unsafe` rather than forbid it, for PyO3's and self_cell's macros,
+    // which allow it inside their own expansions; the crate's own code has none.
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("../crates/hsome-py/src");
+    for entry in std::fs::read_dir(&src).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(!text.contains("unsafe"), "{} uses unsafe", path.display());
+    }
+}
+
+#[test]
 fn xtask_links_nothing_of_the_project() {
     refuses(
         "xtask",

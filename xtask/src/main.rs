@@ -3,6 +3,7 @@
 
 mod lasa;
 mod mujoco;
+mod python;
 mod wheel;
 
 use anyhow::{Context, Result, bail};
@@ -25,6 +26,13 @@ commands:
   hsome <args...>       setup, then any release `hsome` subcommand
                         (e.g. `cargo xtask hsome bench som --map 12x12`); `hsome view`
                         is built with its `viewer` feature
+  python [PYTHON]       setup, then build the `hsome` Python package (crates/hsome-py,
+                        release) and pip-install it into PYTHON's environment (default:
+                        the `python3` on PATH, e.g. your activated virtual environment)
+  bench-python [--steps N] [--rounds R]
+                        the speed of `Recall.step` and `Hierarchy.replay` from Python on
+                        the double-tap hierarchy (crates/hsome-py/bench/recall_speed.py),
+                        the package built in release mode into target/peers/py-bench
   bench-peers [--rounds N]
                         the SOM training speed of `hsome bench som` (f64 and f32) against
                         MiniSom 2.3.6's `train_random` on the same work, N rounds in turn
@@ -57,6 +65,8 @@ fn main() -> ExitCode {
         Some("experiment") => hsome(&prefixed("experiment", rest)),
         Some("hsome") => hsome(&rest),
         Some("bench-peers") => bench_peers(&rest),
+        Some("python") => install_python(&rest),
+        Some("bench-python") => bench_python(&rest),
         Some("help" | "-h" | "--help") => {
             println!("{USAGE}");
             Ok(ExitCode::SUCCESS)
@@ -204,7 +214,63 @@ fn test(extra: &[OsString]) -> Result<ExitCode> {
             return Ok(exit_code(status));
         }
     }
+    eprintln!("xtask: the Python package's tests (pytest)");
+    let python = venv_python(&root.join("target").join(python::VENV), python::PACKAGES)?;
+    python::install(&python, &root, "dev", |c| with_mujoco(&mujoco, c))?;
+    let hsome = python::hsome_binary(&root);
+    if !python::pytest(&python, &root, &hsome, |c| with_mujoco(&mujoco, c))? {
+        eprintln!("xtask: pytest failed");
+        return Ok(ExitCode::FAILURE);
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `cargo xtask python [PYTHON]`: the package, release-built, into the user's environment.
+fn install_python(args: &[OsString]) -> Result<ExitCode> {
+    let python = match args {
+        [] => PathBuf::from("python3"),
+        [one] => PathBuf::from(one),
+        _ => bail!("python: expected at most one argument, the python to install into"),
+    };
+    let root = workspace_root()?;
+    let mujoco = setup()?;
+    let mut maturin = Command::new(&python);
+    // What the build needs (pinned) and what the package needs at run time.
+    maturin.args([
+        "-m",
+        "pip",
+        "install",
+        "--quiet",
+        python::PACKAGES[0],
+        "numpy>=1.21",
+    ]);
+    if !run(maturin, "pip install")?.success() {
+        bail!(
+            "{} -m pip could not install maturin and numpy",
+            python.display()
+        );
+    }
+    python::install(&python, &root, "release", |c| with_mujoco(&mujoco, c))?;
+    println!(
+        "installed the hsome package for {}; `import hsome` (docs/python.md)",
+        python.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `cargo xtask bench-python`: the package's speed, release-built, in its own environment.
+fn bench_python(args: &[OsString]) -> Result<ExitCode> {
+    let root = workspace_root()?;
+    let mujoco = setup()?;
+    let python = peer_python(&root, "py-bench", python::PACKAGES)?;
+    python::install(&python, &root, "release", |c| with_mujoco(&mujoco, c))?;
+    let mut bench = Command::new(&python);
+    bench
+        .current_dir(&root)
+        .arg("crates/hsome-py/bench/recall_speed.py")
+        .args(args);
+    with_mujoco(&mujoco, &mut bench);
+    Ok(exit_code(run(bench, "the Python benchmark")?))
 }
 
 /// A long fuzzing campaign: the readers' properties (`crates/hsome-lab/src/fuzz.rs`) with
@@ -416,7 +482,12 @@ fn minisom_python(root: &Path) -> Result<PathBuf> {
 /// The python of the virtual environment `target/peers/<name>` with `packages` installed,
 /// created once (and again when the pinned packages change).
 fn peer_python(root: &Path, name: &str, packages: &[&str]) -> Result<PathBuf> {
-    let venv = root.join("target/peers").join(name);
+    venv_python(&root.join("target/peers").join(name), packages)
+}
+
+/// The python of the virtual environment `venv` with `packages` installed, created once
+/// (and again when the pinned packages change).
+fn venv_python(venv: &Path, packages: &[&str]) -> Result<PathBuf> {
     let python = venv.join("bin/python");
     let ready = venv.join(".installed");
     let wanted = packages.join("\n");
@@ -430,7 +501,7 @@ fn peer_python(root: &Path, name: &str, packages: &[&str]) -> Result<PathBuf> {
     );
     if !python.exists() {
         let mut make = Command::new("python3");
-        make.arg("-m").arg("venv").arg(&venv);
+        make.arg("-m").arg("venv").arg(venv);
         if !run(make, "python3 -m venv")?.success() {
             bail!(
                 "python3 -m venv {} failed (is python3 with venv installed?)",

@@ -6,7 +6,7 @@ use crate::output;
 use crate::plan::{cost, load_hierarchy_config};
 use anyhow::{Context, Result, bail};
 use hsome_core::readable;
-use hsome_core::{Hierarchy, Recall, RecallConfig, SelectionWeights};
+use hsome_core::{Hierarchy, HierarchyConfig, Recall, RecallConfig, SelectionWeights, TrainingSet};
 use std::path::Path;
 
 /// `hsome train`: demonstrations (a CSV file or a folder of them) to a saved hierarchy.
@@ -20,23 +20,58 @@ pub fn train(config_path: &Path, demos: &Path, out: &Path, force: bool) -> Resul
     )?;
     let config = load_hierarchy_config(config_path, &[])?;
     let set = demo_csv::read(demos)?;
-    let maps = cost::Maps {
-        config: &config,
-        count: 1,
-        dim: set.observation_names().len() + set.action_names().len() + 1,
+    let name = config_path.display().to_string();
+    let force = Force {
+        forced: force,
+        config: &name,
+        how: "give --force",
     };
-    if let Some(problem) = cost::training_problem(maps.work()).filter(|_| !force) {
-        bail!(
-            "{}: the bottom map {problem}; check its rows, cols and steps, or give --force for a \
-             deliberate big one",
-            config_path.display()
-        );
-    }
-    let hierarchy = Hierarchy::train(&config, &set)
+    let hierarchy = train_checked(&config, &set, force)
         .with_context(|| format!("training on {}", demos.display()))?;
     create_parent(&file)?;
     output::write_atomically(&file, hierarchy.to_json_string().as_bytes())?;
     Ok(hierarchy)
+}
+
+/// How the caller asks for a training beyond the cost check, and how it names the
+/// configuration: the refusal's words.
+#[derive(Debug, Clone, Copy)]
+pub struct Force<'a> {
+    pub forced: bool,
+    /// The configuration, as the caller gave it (a file, `the config dict`).
+    pub config: &'a str,
+    /// How to force it (`give --force`, `pass force=True`).
+    pub how: &'a str,
+}
+
+/// Trains `config` on `set`, refusing a training estimated at more than a day
+/// (`cost::MAX_TRAINING_WORK`) unless forced.
+pub fn train_checked(
+    config: &HierarchyConfig,
+    set: &TrainingSet,
+    force: Force<'_>,
+) -> Result<Hierarchy> {
+    let maps = cost::Maps {
+        config,
+        count: 1,
+        dim: set.observation_names().len() + set.action_names().len() + 1,
+    };
+    if let Some(problem) = cost::training_problem(maps.work()).filter(|_| !force.forced) {
+        bail!(
+            "{}: the bottom map {problem}; check its rows, cols and steps, or {} for a \
+             deliberate big one",
+            force.config,
+            force.how
+        );
+    }
+    Ok(Hierarchy::train(config, set)?)
+}
+
+/// Reads a hierarchy written by `hsome train` (or [`Hierarchy::save`]); `what` names the
+/// argument in errors (`--model`).
+pub fn load_model(path: &Path, what: &str) -> Result<Hierarchy> {
+    let json = crate::input::read_text(path, what, crate::input::MAX_DATA_BYTES)?;
+    Hierarchy::from_json_str(&json).with_context(|| format!("{what} {}", path.display()))
 }
 
 fn create_parent(out: &Path) -> Result<()> {
@@ -87,9 +122,7 @@ pub fn recall(
         out,
         &[("--model", model), ("--observations", observations)],
     )?;
-    let json = crate::input::read_text(model, "--model", crate::input::MAX_DATA_BYTES)?;
-    let hierarchy =
-        Hierarchy::from_json_str(&json).with_context(|| format!("--model {}", model.display()))?;
+    let hierarchy = load_model(model, "--model")?;
     let rows = demo_csv::read_observations(observations, hierarchy.observation_names())
         .with_context(|| format!("the observations for {}", model.display()))?;
     let warnings = outside_the_demonstrations(&hierarchy, &rows);

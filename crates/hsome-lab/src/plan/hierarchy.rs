@@ -10,8 +10,7 @@ pub fn load_hierarchy_config(path: &Path, overrides: &[Override]) -> Result<Hier
     checked(ConfigFile::read(path, overrides)?)
 }
 
-/// Checks a configuration's text as if read from `path`.
-#[cfg(test)]
+/// Checks a configuration's text as if read from `path` (which names it in errors).
 pub fn hierarchy_config_from_text(path: &Path, text: &str) -> Result<HierarchyConfig> {
     checked(ConfigFile::from_text(path, text, &[])?)
 }

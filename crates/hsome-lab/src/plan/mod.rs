@@ -10,9 +10,7 @@ mod hierarchy;
 pub(crate) use file::ConfigFile;
 pub use file::Override;
 use file::{ConfigError, Origin};
-#[cfg(test)]
-pub(crate) use hierarchy::hierarchy_config_from_text;
-pub(crate) use hierarchy::load_hierarchy_config;
+pub use hierarchy::{hierarchy_config_from_text, load_hierarchy_config};
 
 use anyhow::{Context, Result, bail};
 use file::relative_to;

@@ -1,0 +1,10 @@
+"""The package's own example runs as written."""
+
+import doctest
+
+import hsome
+
+
+def test_the_package_docstring_example_runs():
+    failed, tried = doctest.testmod(hsome)
+    assert tried > 0 and failed == 0
