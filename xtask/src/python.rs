@@ -5,8 +5,14 @@ use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// What the package is built and tested with, pinned.
-pub const PACKAGES: &[&str] = &["maturin==1.16.0", "numpy==2.4.6", "pytest==9.2.0"];
+/// What the package is built and tested with, pinned (Python's own `mujoco`, for the test
+/// that both share a process).
+pub const PACKAGES: &[&str] = &[
+    "maturin==1.16.0",
+    "numpy==2.4.6",
+    "pytest==9.2.0",
+    "mujoco==3.17.0",
+];
 
 /// The test suite's virtual environment, under target/.
 pub const VENV: &str = "py-venv";
