@@ -70,7 +70,7 @@ fn xtask_links_nothing_of_the_project() {
 /// what keeps each"). A module may use only modules of lower layers; `kinds/<name>` stands
 /// for each kind's folder, and no kind uses another.
 const LAB_LAYERS: &[&[&str]] = &[
-    &["tune", "compare", "bench", "own_data", "fuzz"],
+    &["tune", "compare", "bench", "own_data", "fuzz", "env"],
     &["sweep"],
     &["experiment", "replay"],
     &["kinds"],

@@ -5,6 +5,7 @@
 pub mod bench;
 pub mod compare;
 pub mod demo_csv;
+pub mod env;
 pub mod experiment;
 #[cfg(test)]
 mod fuzz;

@@ -8,6 +8,24 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
 
+/// `{"key.path": value}` as the `--set` overrides (None: `--unset`).
+pub fn overrides_of(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<Override>> {
+    let mut sets = Vec::new();
+    for (key, value) in overrides.into_iter().flat_map(|d| d.iter()) {
+        let key: String = key
+            .extract()
+            .map_err(|_| argument("overrides", "every key must be a str"))?;
+        let parsed = if value.is_none() {
+            Override::unset(&key)
+        } else {
+            let value = to_toml(&value, &format!("overrides[{key:?}]"))?;
+            Override::parse(&format!("{key}={value}"))
+        };
+        sets.push(parsed.map_err(|e| argument("overrides", e))?);
+    }
+    Ok(sets)
+}
+
 /// Runs a scenario (a name from `scenarios/`, such as "double-tap", or the path of a
 /// scenario TOML file) and writes its run folder, as `hsome experiment` does. `overrides`
 /// maps scenario keys to values (`{"trials": 5, "hierarchy.bottom.rows": 16}`; None removes
@@ -28,19 +46,7 @@ pub fn run_experiment<'py>(
     threads: Option<usize>,
     progress: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let mut sets = Vec::new();
-    for (key, value) in overrides.into_iter().flat_map(|d| d.iter()) {
-        let key: String = key
-            .extract()
-            .map_err(|_| argument("overrides", "every key must be a str"))?;
-        let parsed = if value.is_none() {
-            Override::unset(&key)
-        } else {
-            let value = to_toml(&value, &format!("overrides[{key:?}]"))?;
-            Override::parse(&format!("{key}={value}"))
-        };
-        sets.push(parsed.map_err(|e| argument("overrides", e))?);
-    }
+    let mut sets = overrides_of(overrides)?;
     if let Some(n) = trials {
         sets.push(Override::parse(&format!("trials={n}")).map_err(|e| argument("trials", e))?);
     }

@@ -4,6 +4,7 @@
 
 mod arrays;
 mod demonstration;
+mod envs;
 mod errors;
 mod experiment;
 mod hierarchy;
@@ -18,6 +19,7 @@ fn _hsome(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<hierarchy::PyHierarchy>()?;
     m.add_class::<recall::PyRecall>()?;
     m.add_class::<recall::PyStep>()?;
+    m.add_class::<envs::PyTapEnv>()?;
     m.add_function(wrap_pyfunction!(demonstration::read_demonstrations, m)?)?;
     m.add_function(wrap_pyfunction!(demonstration::write_demonstrations, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::run_experiment, m)?)?;

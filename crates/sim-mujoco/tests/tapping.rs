@@ -317,3 +317,24 @@ fn the_model_opens_in_the_start_pose_with_the_arm_touching_nothing() {
     d.forward();
     assert_eq!(d.contact().len(), 0, "contacts at qpos0");
 }
+
+#[test]
+fn joint_ranges_hold_every_pose_and_clamp_commands() {
+    let ranges = world().joint_ranges();
+    for [low, high] in ranges {
+        assert!(low < high, "{low} {high}");
+    }
+    for pose in TappingPose::ALL {
+        for (q, [low, high]) in pose.joints().iter().zip(ranges) {
+            assert!(
+                (low..=high).contains(q),
+                "{}: {q} outside [{low}, {high}]",
+                pose.name()
+            );
+        }
+    }
+    // A command beyond the ranges is held at their edge.
+    let mut t = world().trial(TappingPose::Start);
+    t.command(&[10.0; 5]).unwrap();
+    assert_eq!(t.target(), ranges.map(|r| r[1]));
+}

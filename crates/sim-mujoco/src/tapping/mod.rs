@@ -189,6 +189,12 @@ impl TappingWorld {
         &self.model
     }
 
+    /// Each arm joint's range `[low, high]`, rad, in [`ACTION_CHANNELS`] order: where a
+    /// command is clamped to.
+    pub fn joint_ranges(&self) -> [[f64; 2]; 5] {
+        std::array::from_fn(|k| self.ids.joints[k].range)
+    }
+
     /// Where the model came from.
     pub fn source(&self) -> &Path {
         &self.source

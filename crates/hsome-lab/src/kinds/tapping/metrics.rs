@@ -222,7 +222,7 @@ fn lockstep(rows: &[TraceRow], steps: &[Vec<usize>]) -> f64 {
 }
 
 /// Largest absolute joint difference, rad.
-fn joint_distance(a: &[f64; 5], b: &[f64; 5]) -> f64 {
+pub(crate) fn joint_distance(a: &[f64; 5], b: &[f64; 5]) -> f64 {
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).abs())

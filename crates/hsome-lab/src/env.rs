@@ -1,0 +1,85 @@
+//! A scenario's world and task as the parts of a reinforcement-learning environment: what
+//! the Python package's Gymnasium environments (`hsome.envs`) are built from, so another
+//! learner meets the same robot, sensors and success rule as HSOME's reproductions.
+//!
+//! The double tap: an episode starts the producer's arm at the scenario's start pose (with
+//! its `reproduction.start_jitter`), an action is the five joint targets held for one
+//! decision (`demonstrator.sample_every` control periods, the rate HSOME decides at), an
+//! observation is what HSOME observes (with the scenario's sensor noise). The episode ends
+//! (`terminated`) when the arm has made a skin contact and is back within
+//! `criteria.goal_tolerance` of the rest pose, or when it has made more taps than
+//! `criteria.taps`; the reward is 1 on the step that ends it with exactly `criteria.taps`
+//! taps, 0 otherwise, as a reproduction's success is counted (`kinds/tapping/task.rs`; the
+//! single tap's "sooner than its demonstration" is left out, an environment has no
+//! demonstration). It is truncated after `reproduction.max_decisions` decisions.
+
+use crate::kinds::{self, tapping};
+use crate::plan::{self, Override};
+use anyhow::{Result, bail};
+use sim_mujoco::contact::EpisodeRule;
+use sim_mujoco::noise::SensorNoise;
+use sim_mujoco::tapping::{TappingPose, TappingWorld};
+
+/// Everything a double-tap environment needs, from a checked tapping scenario.
+#[derive(Debug)]
+pub struct TapEnvSpec {
+    pub world: TappingWorld,
+    /// Control periods an action is held for.
+    pub hold: usize,
+    /// Decisions before the episode is truncated.
+    pub max_decisions: usize,
+    pub noise: SensorNoise,
+    /// How skin contacts are counted (the teacher's rule).
+    pub rule: EpisodeRule,
+    /// Taps a successful episode makes.
+    pub taps: usize,
+    /// How close (rad, every joint) to rest the arm must end.
+    pub goal_tolerance: f64,
+    pub start: [f64; 5],
+    /// Uniform jitter of the start pose, rad per joint.
+    pub start_jitter: f64,
+    pub rest: [f64; 5],
+    /// The scenario's seed (the episodes' when `reset` is given none).
+    pub seed: u64,
+}
+
+impl TapEnvSpec {
+    /// Whether `joints` are within the goal tolerance of the rest pose.
+    pub fn at_rest(&self, joints: &[f64; 5]) -> bool {
+        tapping::metrics::joint_distance(joints, &self.rest) <= self.goal_tolerance
+    }
+}
+
+/// The double-tap environment's parts from a tapping scenario (a name from `scenarios/` or
+/// a path) with `overrides`; errors name the file, line and key, as `hsome experiment`'s.
+pub fn tapping(scenario: &str, overrides: &[Override]) -> Result<TapEnvSpec> {
+    let path = plan::locate(scenario)?;
+    let loaded = kinds::load(&path, overrides)?;
+    let Some(plan) = tapping::plan_of(&*loaded) else {
+        bail!(
+            "{}: a {} scenario; the tapping environment needs a tapping scenario",
+            path.display(),
+            loaded.kind()
+        );
+    };
+    let (world, _) = crate::runner::load_world(plan, TappingWorld::load)?;
+    let t = &plan.experiment;
+    let r = &t.reproduction;
+    Ok(TapEnvSpec {
+        world,
+        hold: t.teacher.sample_every,
+        max_decisions: r.max_decisions,
+        noise: SensorNoise {
+            angle: r.angle_noise,
+            pressure: r.pressure_noise,
+            range: 0.0,
+        },
+        rule: t.teacher.episodes,
+        taps: t.criteria.taps,
+        goal_tolerance: t.criteria.goal_tolerance,
+        start: TappingPose::Start.joints(),
+        start_jitter: r.start_jitter,
+        rest: TappingPose::Rest.joints(),
+        seed: plan.seed,
+    })
+}
