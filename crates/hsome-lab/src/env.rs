@@ -12,12 +12,25 @@
 //! taps, 0 otherwise, as a reproduction's success is counted (`kinds/tapping/task.rs`; the
 //! single tap's "sooner than its demonstration" is left out, an environment has no
 //! demonstration). It is truncated after `reproduction.max_decisions` decisions.
+//!
+//! The swim: an episode starts the salamander at a random placement in the pool (as the
+//! scenario's `random_starts` are drawn), an action is the ten joint targets held for one
+//! control period (HSOME decides every period in the swim), an observation is what HSOME
+//! observes (`[world] observation`, the eyes as `[world]` sets them). The reward of a step is
+//! the pool's cells (`criteria.cell` m squares) the head enters for the first time, less 1
+//! when a wall contact begins: over an episode, the cells covered less the wall contacts,
+//! the two things a swim is judged by (`kinds/swim/task.rs` judges them against the CPG,
+//! which an environment has not). It is truncated after `reproduction.duration` seconds and
+//! never terminated.
 
-use crate::kinds::{self, tapping};
+use crate::kinds::swim::metrics::Area;
+use crate::kinds::{self, swim, tapping};
 use crate::plan::{self, Override};
 use anyhow::{Result, bail};
+use rand_chacha::ChaCha8Rng;
 use sim_mujoco::contact::EpisodeRule;
 use sim_mujoco::noise::SensorNoise;
+use sim_mujoco::salamander::SalamanderWorld;
 use sim_mujoco::tapping::{TappingPose, TappingWorld};
 
 /// Everything a double-tap environment needs, from a checked tapping scenario.
@@ -80,6 +93,61 @@ pub fn tapping(scenario: &str, overrides: &[Override]) -> Result<TapEnvSpec> {
         start: TappingPose::Start.joints(),
         start_jitter: r.start_jitter,
         rest: TappingPose::Rest.joints(),
+        seed: plan.seed,
+    })
+}
+
+/// Everything a swim environment needs, from a checked swim scenario.
+#[derive(Debug)]
+pub struct SwimEnvSpec {
+    pub world: SalamanderWorld,
+    /// Control periods before the episode is truncated.
+    pub steps: usize,
+    /// The pool's floor, m, and the side of its coverage cells.
+    pub area: Area,
+    pub cell: f64,
+    /// The scenario's seed (the episodes' when `reset` is given none).
+    pub seed: u64,
+}
+
+impl SwimEnvSpec {
+    /// The pool's coverage cells.
+    pub fn cells(&self) -> usize {
+        let (nx, ny) = self.area.cells(self.cell);
+        nx * ny
+    }
+
+    /// The coverage cell the head at `p` is in, if it is in the pool.
+    pub fn cell_of(&self, p: [f64; 2]) -> Option<usize> {
+        self.area.cell_index(p, self.cell)
+    }
+
+    /// A random start `[x, y, yaw]`, as the scenario's random starts are drawn.
+    pub fn random_start(&self, rng: &mut ChaCha8Rng) -> Option<[f64; 3]> {
+        swim::runner::random_start(&self.world, rng)
+    }
+}
+
+/// The swim environment's parts from a swim scenario (a name from `scenarios/` or a path)
+/// with `overrides`; errors name the file, line and key, as `hsome experiment`'s.
+pub fn swim(scenario: &str, overrides: &[Override]) -> Result<SwimEnvSpec> {
+    let path = plan::locate(scenario)?;
+    let loaded = kinds::load(&path, overrides)?;
+    let Some(plan) = swim::plan_of(&*loaded) else {
+        bail!(
+            "{}: a {} scenario; the swim environment needs a swim scenario",
+            path.display(),
+            loaded.kind()
+        );
+    };
+    let (world, _) = swim::runner::load(plan)?;
+    let [x, y] = world.pool();
+    let s = &plan.experiment;
+    Ok(SwimEnvSpec {
+        steps: swim::task::steps(s, world.control_period()),
+        world,
+        area: Area { x, y },
+        cell: s.criteria.cell,
         seed: plan.seed,
     })
 }

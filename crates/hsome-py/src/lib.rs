@@ -20,6 +20,8 @@ fn _hsome(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<recall::PyRecall>()?;
     m.add_class::<recall::PyStep>()?;
     m.add_class::<envs::PyTapEnv>()?;
+    m.add_class::<envs::PySwimEnv>()?;
+    m.add_class::<envs::PyCpg>()?;
     m.add_function(wrap_pyfunction!(demonstration::read_demonstrations, m)?)?;
     m.add_function(wrap_pyfunction!(demonstration::write_demonstrations, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::run_experiment, m)?)?;

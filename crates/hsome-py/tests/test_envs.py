@@ -110,3 +110,62 @@ def test_a_frame_shows_the_robots():
 def test_not_a_tapping_scenario_is_refused():
     with pytest.raises(ValueError, match="tapping environment needs a tapping scenario"):
         hsome.envs.DoubleTap(scenario="swim")
+
+
+SHORT = {"reproduction.duration": 10.0}
+
+
+def test_gymnasium_checks_the_swim():
+    env = gym.make("hsome/Swim-v0", overrides=SHORT, render_mode="rgb_array")
+    check_env(env.unwrapped)
+    obs, info = env.reset(seed=3)
+    assert env.observation_space.contains(obs)
+    assert info["action_names"][:2] == ["spine_1", "spine_2"] and len(info["action_names"]) == 10
+
+
+def test_a_swim_is_reproducible_and_ends_at_its_duration():
+    def episode(seed):
+        env = hsome.envs.Swim(overrides=SHORT)
+        obs, _ = env.reset(seed=seed)
+        cpg = hsome.envs.Cpg()
+        heads, total = [], 0.0
+        for steps in range(1, env.core.max_steps + 1):
+            obs, reward, terminated, truncated, info = env.step(cpg.step())
+            heads.append(info["head"])
+            total += reward
+            assert not terminated
+            if truncated:
+                break
+        assert steps == env.core.max_steps == round(10.0 / env.core.step_seconds)
+        return np.array(heads), total, info
+
+    a, total, info = episode(4)
+    b, _, _ = episode(4)
+    c, _, _ = episode(5)
+    assert np.array_equal(a, b) and not np.array_equal(a, c)
+    # The return is the cells covered less the wall contacts.
+    cells = round(info["coverage"] * hsome.envs.Swim(overrides=SHORT).core.cells)
+    assert total <= cells
+
+
+def test_the_cpg_swims_where_holding_still_does_not():
+    # The reward is earned by swimming: the CPG's travelling wave covers cells, a body held
+    # straight drifts in place.
+    def coverage(policy):
+        env = hsome.envs.Swim(overrides=SHORT)
+        env.reset(seed=1)
+        for _ in range(env.core.max_steps):
+            _, _, _, truncated, info = env.step(policy())
+            if truncated:
+                return info["coverage"]
+
+    cpg = hsome.envs.Cpg()
+    held = cpg.step() * 0.0
+    assert coverage(cpg.step) > 3 * coverage(lambda: held)
+
+
+def test_a_swim_frame_shows_the_pool():
+    env = hsome.envs.Swim(overrides=SHORT, render_mode="rgb_array", width=160, height=120)
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (120, 160, 3) and frame.std() > 10

@@ -292,9 +292,20 @@ impl Area {
             .min(self.y.1 - p[1])
     }
 
-    fn cells(&self, cell: f64) -> (usize, usize) {
+    /// The `cell`-sized squares the area is cut into, along x and along y.
+    pub fn cells(&self, cell: f64) -> (usize, usize) {
         let n = |(lo, hi): (f64, f64)| (((hi - lo) / cell).ceil().max(1.0)) as usize;
         (n(self.x), n(self.y))
+    }
+
+    /// The index (row-major, x fastest) of the `cell`-sized square holding `p`, if `p` lies
+    /// in the area.
+    pub fn cell_index(&self, p: [f64; 2], cell: f64) -> Option<usize> {
+        let (nx, ny) = self.cells(cell);
+        let inside = (self.x.0..=self.x.1).contains(&p[0]) && (self.y.0..=self.y.1).contains(&p[1]);
+        let index =
+            |v: f64, lo: f64, n: usize| (((v - lo) / cell).floor().max(0.0) as usize).min(n - 1);
+        inside.then(|| index(p[1], self.y.0, ny) * nx + index(p[0], self.x.0, nx))
     }
 }
 
@@ -302,13 +313,8 @@ impl Area {
 pub fn coverage(path: &[[f64; 2]], area: Area, cell: f64) -> f64 {
     let (nx, ny) = area.cells(cell);
     let mut visited = vec![false; nx * ny];
-    let index =
-        |v: f64, lo: f64, n: usize| (((v - lo) / cell).floor().max(0.0) as usize).min(n - 1);
-    for p in path {
-        let inside = (area.x.0..=area.x.1).contains(&p[0]) && (area.y.0..=area.y.1).contains(&p[1]);
-        if inside {
-            visited[index(p[1], area.y.0, ny) * nx + index(p[0], area.x.0, nx)] = true;
-        }
+    for i in path.iter().filter_map(|p| area.cell_index(*p, cell)) {
+        visited[i] = true;
     }
     visited.iter().filter(|&&v| v).count() as f64 / visited.len() as f64
 }

@@ -5,19 +5,19 @@
 //! ends and what counts as a success.
 
 mod cost;
-mod metrics;
-mod plan;
+pub(crate) mod metrics;
+pub(crate) mod plan;
 mod report;
-mod runner;
+pub(crate) mod runner;
 mod summary;
-mod task;
+pub(crate) mod task;
 mod trace;
 #[cfg(feature = "video")]
 mod video;
 #[cfg(feature = "viewer")]
 mod view;
 
-use crate::kind::Experiment;
+use crate::kind::{Experiment, Planned, Scenario};
 use crate::plan::cost::Cost;
 use crate::plan::{ConfigFile, Override, Plan};
 use crate::report::{Drawn, Written};
@@ -26,6 +26,14 @@ use crate::runner::progress::Progress;
 use anyhow::Result;
 use sim_mujoco::salamander::SalamanderWorld;
 use std::path::Path;
+
+/// The swim plan of `scenario`, if it is a swim scenario: for the swim environment.
+pub(crate) fn plan_of(scenario: &dyn Scenario) -> Option<&Plan<plan::SwimPlan>> {
+    scenario
+        .as_any()
+        .downcast_ref::<Planned<Swim>>()
+        .map(|p| &p.0)
+}
 
 /// The swimming experiment kind (`experiment = "swim"`).
 #[derive(Debug)]

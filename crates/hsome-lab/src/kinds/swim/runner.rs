@@ -97,33 +97,42 @@ pub fn load(plan: &Plan<SwimPlan>) -> Result<(SalamanderWorld, f64)> {
 /// uniformly over the pool and every heading, until the straight body lies at least
 /// [`RANDOM_START_CLEARANCE`] m from every wall.
 pub fn starts(plan: &Plan<SwimPlan>, world: &SalamanderWorld) -> Result<Vec<[f64; 3]>> {
-    const ATTEMPTS: usize = 10_000;
     let s = &plan.experiment;
     let [(x0, x1), (y0, y1)] = world.pool();
     let mut out = s.starts.clone();
     for k in 0..s.random_starts {
         let mut rng = ChaCha8Rng::seed_from_u64(derive(plan.seed, Stream::SwimStart, k));
-        let start = (0..ATTEMPTS)
-            .map(|_| {
-                [
-                    rng.random_range(x0..x1),
-                    rng.random_range(y0..y1),
-                    rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
-                ]
-            })
-            .find(|&[x, y, yaw]| world.fits(x, y, yaw, RANDOM_START_CLEARANCE))
-            .ok_or_else(|| {
-                plan.key_error(
-                    "reproduction.random_starts",
-                    format!(
-                        "no placement {RANDOM_START_CLEARANCE} m from the walls of the pool \
-                         x [{x0}, {x1}], y [{y0}, {y1}] in {ATTEMPTS} draws"
-                    ),
-                )
-            })?;
+        let start = random_start(world, &mut rng).ok_or_else(|| {
+            plan.key_error(
+                "reproduction.random_starts",
+                format!(
+                    "no placement {RANDOM_START_CLEARANCE} m from the walls of the pool \
+                     x [{x0}, {x1}], y [{y0}, {y1}] in {START_ATTEMPTS} draws"
+                ),
+            )
+        })?;
         out.push(start);
     }
     Ok(out)
+}
+
+/// Draws of a random start before one is given up.
+const START_ATTEMPTS: usize = 10_000;
+
+/// A start drawn from `rng` uniformly over the pool and every heading, until the straight
+/// body lies at least [`RANDOM_START_CLEARANCE`] m from every wall (`None` after
+/// [`START_ATTEMPTS`] draws).
+pub(crate) fn random_start(world: &SalamanderWorld, rng: &mut ChaCha8Rng) -> Option<[f64; 3]> {
+    let [(x0, x1), (y0, y1)] = world.pool();
+    (0..START_ATTEMPTS)
+        .map(|_| {
+            [
+                rng.random_range(x0..x1),
+                rng.random_range(y0..y1),
+                rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+            ]
+        })
+        .find(|&[x, y, yaw]| world.fits(x, y, yaw, RANDOM_START_CLEARANCE))
 }
 
 /// Records the plan's swimming demonstration and trains its one hierarchy on the chunks,
