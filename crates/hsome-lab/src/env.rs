@@ -23,15 +23,32 @@
 //! which an environment has not). It is truncated after `reproduction.duration` seconds and
 //! never terminated.
 
+use crate::kind::Scenario;
 use crate::kinds::swim::metrics::Area;
 use crate::kinds::{self, swim, tapping};
 use crate::plan::{self, Override};
-use anyhow::{Result, bail};
+use anyhow::{Result, anyhow};
 use rand_chacha::ChaCha8Rng;
 use sim_mujoco::contact::EpisodeRule;
 use sim_mujoco::noise::SensorNoise;
 use sim_mujoco::salamander::SalamanderWorld;
 use sim_mujoco::tapping::{TappingPose, TappingWorld};
+use std::path::PathBuf;
+
+/// A scenario found and checked, with its path.
+fn load(scenario: &str, overrides: &[Override]) -> Result<(PathBuf, Box<dyn Scenario>)> {
+    let path = plan::locate(scenario)?;
+    let loaded = kinds::load(&path, overrides)?;
+    Ok((path, loaded))
+}
+
+fn wrong_kind((path, loaded): &(PathBuf, Box<dyn Scenario>), wanted: &str) -> anyhow::Error {
+    anyhow!(
+        "{}: a {} scenario; the {wanted} environment needs a {wanted} scenario",
+        path.display(),
+        loaded.kind()
+    )
+}
 
 /// Everything a double-tap environment needs, from a checked tapping scenario.
 #[derive(Debug)]
@@ -66,15 +83,8 @@ impl TapEnvSpec {
 /// The double-tap environment's parts from a tapping scenario (a name from `scenarios/` or
 /// a path) with `overrides`; errors name the file, line and key, as `hsome experiment`'s.
 pub fn tapping(scenario: &str, overrides: &[Override]) -> Result<TapEnvSpec> {
-    let path = plan::locate(scenario)?;
-    let loaded = kinds::load(&path, overrides)?;
-    let Some(plan) = tapping::plan_of(&*loaded) else {
-        bail!(
-            "{}: a {} scenario; the tapping environment needs a tapping scenario",
-            path.display(),
-            loaded.kind()
-        );
-    };
+    let loaded = load(scenario, overrides)?;
+    let plan = tapping::plan_of(&*loaded.1).ok_or_else(|| wrong_kind(&loaded, "tapping"))?;
     let (world, _) = crate::runner::load_world(plan, TappingWorld::load)?;
     let t = &plan.experiment;
     let r = &t.reproduction;
@@ -131,15 +141,8 @@ impl SwimEnvSpec {
 /// The swim environment's parts from a swim scenario (a name from `scenarios/` or a path)
 /// with `overrides`; errors name the file, line and key, as `hsome experiment`'s.
 pub fn swim(scenario: &str, overrides: &[Override]) -> Result<SwimEnvSpec> {
-    let path = plan::locate(scenario)?;
-    let loaded = kinds::load(&path, overrides)?;
-    let Some(plan) = swim::plan_of(&*loaded) else {
-        bail!(
-            "{}: a {} scenario; the swim environment needs a swim scenario",
-            path.display(),
-            loaded.kind()
-        );
-    };
+    let loaded = load(scenario, overrides)?;
+    let plan = swim::plan_of(&*loaded.1).ok_or_else(|| wrong_kind(&loaded, "swim"))?;
     let (world, _) = swim::runner::load(plan)?;
     let [x, y] = world.pool();
     let s = &plan.experiment;

@@ -50,6 +50,29 @@ fn sim(err: sim_mujoco::SimError) -> PyErr {
     PyRuntimeError::new_err(err.to_string())
 }
 
+const NOT_BEGUN: &str = "nothing to render: call reset() first";
+
+/// A step after the episode's end, or before its start.
+fn ended() -> PyErr {
+    PyRuntimeError::new_err("the episode has ended (or not begun): call reset() first")
+}
+
+fn owned(names: &[&str]) -> Vec<String> {
+    names.iter().map(|&n| n.to_owned()).collect()
+}
+
+/// A renderer's RGB bytes as a (height, width, 3) array.
+fn frame(
+    py: Python<'_>,
+    width: u32,
+    height: u32,
+    rgb: Vec<u8>,
+) -> PyResult<Bound<'_, PyArray3<u8>>> {
+    let frame = Array3::from_shape_vec((height as usize, width as usize, 3), rgb)
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    Ok(frame.into_pyarray(py))
+}
+
 /// The double tap as an environment: `reset`, `step`, `render`; `hsome.envs.DoubleTap`
 /// wraps it in Gymnasium's API.
 #[pyclass(module = "hsome", name = "TapEnvCore", unsendable)]
@@ -136,11 +159,9 @@ impl PyTapEnv {
         action: &Bound<'py, PyAny>,
     ) -> PyResult<Transition<'py>> {
         let Some(episode) = self.episode.as_mut().filter(|_| !self.done) else {
-            return Err(PyRuntimeError::new_err(
-                "the episode has ended (or not begun): call reset() first",
-            ));
+            return Err(ended());
         };
-        let names: Vec<String> = ACTION_CHANNELS.iter().map(|&n| n.to_owned()).collect();
+        let names = owned(&ACTION_CHANNELS);
         let spec = &self.spec;
         let skin = &mut self.skin;
         let (obs, joints, time) = with_vector(action, "action", &names, |target| {
@@ -183,9 +204,7 @@ impl PyTapEnv {
         elevation: f64,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
         let Some(episode) = self.episode.as_ref() else {
-            return Err(PyRuntimeError::new_err(
-                "nothing to render: call reset() first",
-            ));
+            return Err(PyRuntimeError::new_err(NOT_BEGUN));
         };
         let camera = |contact| Camera {
             aim: Aim::Point(contact),
@@ -214,9 +233,7 @@ impl PyTapEnv {
         let rgb = episode
             .with_dependent(|_, t| renderer.render(t.inner().data()).map(<[u8]>::to_vec))
             .map_err(sim)?;
-        let frame = Array3::from_shape_vec((height as usize, width as usize, 3), rgb)
-            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-        Ok(frame.into_pyarray(py))
+        frame(py, width, height, rgb)
     }
 
     #[getter]
@@ -382,11 +399,9 @@ impl PySwimEnv {
         action: &Bound<'py, PyAny>,
     ) -> PyResult<Transition<'py>> {
         let Some(episode) = self.episode.as_mut().filter(|_| !self.done) else {
-            return Err(PyRuntimeError::new_err(
-                "the episode has ended (or not begun): call reset() first",
-            ));
+            return Err(ended());
         };
-        let names: Vec<String> = SWIM_ACTIONS.iter().map(|&n| n.to_owned()).collect();
+        let names = owned(&SWIM_ACTIONS);
         let (obs, head, touching, time) = with_vector(action, "action", &names, |target| {
             episode.with_dependent_mut(|_, t| {
                 t.command(target).map_err(|e| argument("action", e))?;
@@ -420,9 +435,7 @@ impl PySwimEnv {
         height: u32,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
         let Some(episode) = self.episode.as_ref() else {
-            return Err(PyRuntimeError::new_err(
-                "nothing to render: call reset() first",
-            ));
+            return Err(PyRuntimeError::new_err(NOT_BEGUN));
         };
         let renderer = match &mut self.renderer {
             Some(r) if r.size() == (width, height) => r,
@@ -449,9 +462,7 @@ impl PySwimEnv {
         let rgb = episode
             .with_dependent(|_, t| renderer.render(t.data()).map(<[u8]>::to_vec))
             .map_err(sim)?;
-        let frame = Array3::from_shape_vec((height as usize, width as usize, 3), rgb)
-            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-        Ok(frame.into_pyarray(py))
+        frame(py, width, height, rgb)
     }
 
     #[getter]

@@ -2,7 +2,7 @@
 
 use crate::demonstration::{PyDemonstration, training_set};
 use crate::errors::{argument, core, existing, lab};
-use crate::recall::{Options, PyRecall, replay};
+use crate::recall::{PyRecall, recall_config, replay};
 use crate::toml_value::to_table;
 use hsome_core::{Hierarchy, HierarchyConfig};
 use hsome_lab::own_data::{Force, load_model, train_checked};
@@ -124,7 +124,7 @@ impl PyHierarchy {
         weights: (f64, f64, f64),
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyRecall> {
-        let config = Options::parse(weights, options)?;
+        let config = recall_config(weights, options)?;
         PyRecall::new(Arc::clone(&self.inner), config)
     }
 
@@ -139,7 +139,7 @@ impl PyHierarchy {
         weights: (f64, f64, f64),
         options: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let config = Options::parse(weights, options)?;
+        let config = recall_config(weights, options)?;
         replay(py, &self.inner, obs, config)
     }
 

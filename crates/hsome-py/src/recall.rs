@@ -22,75 +22,72 @@ self_cell::self_cell!(
     impl {Debug}
 );
 
-/// The keywords of `Hierarchy.recall` and `Hierarchy.replay` as a recall's settings.
-pub struct Options;
-
 const KEYWORDS: &str = "recovery, period, reprime_threshold, reprime_entry, historical_match, \
                         reward, connection_radius, clamp_observation";
 
-impl Options {
-    pub fn parse(
-        weights: (f64, f64, f64),
-        options: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<RecallConfig> {
-        let (lambda, psi, phi) = weights;
-        let weights = SelectionWeights::new(lambda, psi, phi)
-            .map_err(|e| argument("weights", e.to_string()))?;
-        let mut config = RecallConfig::new(weights);
-        let mut reward = "global".to_owned();
-        let mut radius = 0.0;
-        for (key, value) in options.into_iter().flat_map(|d| d.iter()) {
-            let key: String = key.extract()?;
-            let bad = |e: PyErr| argument(&key, e.value(value.py()).to_string());
-            match key.as_str() {
-                "recovery" => config.recovery = value.extract().map_err(bad)?,
-                "period" => config.period = value.extract().map_err(bad)?,
-                "reprime_threshold" => config.reprime_threshold = value.extract().map_err(bad)?,
-                "clamp_observation" => config.clamp_observation = value.extract().map_err(bad)?,
-                "connection_radius" => radius = value.extract().map_err(bad)?,
-                "reward" => reward = value.extract().map_err(bad)?,
-                "historical_match" => {
-                    let name: String = value.extract().map_err(bad)?;
-                    config.historical_match = name
-                        .parse::<HistoricalMatch>()
-                        .map_err(|e| argument(&key, e))?;
-                }
-                "reprime_entry" => {
-                    let name: String = value.extract().map_err(bad)?;
-                    config.reprime_entry = ReprimeEntry::ALL
-                        .into_iter()
-                        .find(|e| e.name() == name)
-                        .ok_or_else(|| {
-                            argument(&key, format!("`{name}`: expected `start` or `phase`"))
-                        })?;
-                }
-                other => {
-                    return Err(argument(
-                        other,
-                        format!("not an option of a recall; the options are {KEYWORDS}"),
-                    ));
-                }
+/// The weights and keywords of `Hierarchy.recall` and `Hierarchy.replay` as a recall's
+/// settings, checked.
+pub fn recall_config(
+    weights: (f64, f64, f64),
+    options: Option<&Bound<'_, PyDict>>,
+) -> PyResult<RecallConfig> {
+    let (lambda, psi, phi) = weights;
+    let weights =
+        SelectionWeights::new(lambda, psi, phi).map_err(|e| argument("weights", e.to_string()))?;
+    let mut config = RecallConfig::new(weights);
+    let mut reward = "global".to_owned();
+    let mut radius = 0.0;
+    for (key, value) in options.into_iter().flat_map(|d| d.iter()) {
+        let key: String = key.extract()?;
+        let bad = |e: PyErr| argument(&key, e.value(value.py()).to_string());
+        match key.as_str() {
+            "recovery" => config.recovery = value.extract().map_err(bad)?,
+            "period" => config.period = value.extract().map_err(bad)?,
+            "reprime_threshold" => config.reprime_threshold = value.extract().map_err(bad)?,
+            "clamp_observation" => config.clamp_observation = value.extract().map_err(bad)?,
+            "connection_radius" => radius = value.extract().map_err(bad)?,
+            "reward" => reward = value.extract().map_err(bad)?,
+            "historical_match" => {
+                let name: String = value.extract().map_err(bad)?;
+                config.historical_match = name
+                    .parse::<HistoricalMatch>()
+                    .map_err(|e| argument(&key, e))?;
             }
-        }
-        config.reward = match reward.as_str() {
-            "global" if radius != 0.0 => {
-                return Err(argument(
-                    "connection_radius",
-                    "counts only with reward=\"successors\"",
-                ));
+            "reprime_entry" => {
+                let name: String = value.extract().map_err(bad)?;
+                config.reprime_entry = ReprimeEntry::ALL
+                    .into_iter()
+                    .find(|e| e.name() == name)
+                    .ok_or_else(|| {
+                        argument(&key, format!("`{name}`: expected `start` or `phase`"))
+                    })?;
             }
-            "global" => RewardScope::Global,
-            "successors" => RewardScope::Successors { radius },
             other => {
                 return Err(argument(
-                    "reward",
-                    format!("`{other}`: expected `global` or `successors`"),
+                    other,
+                    format!("not an option of a recall; the options are {KEYWORDS}"),
                 ));
             }
-        };
-        config.check().map_err(core)?;
-        Ok(config)
+        }
     }
+    config.reward = match reward.as_str() {
+        "global" if radius != 0.0 => {
+            return Err(argument(
+                "connection_radius",
+                "counts only with reward=\"successors\"",
+            ));
+        }
+        "global" => RewardScope::Global,
+        "successors" => RewardScope::Successors { radius },
+        other => {
+            return Err(argument(
+                "reward",
+                format!("`{other}`: expected `global` or `successors`"),
+            ));
+        }
+    };
+    config.check().map_err(core)?;
+    Ok(config)
 }
 
 /// One reproduction over a hierarchy: `step(obs)` gives the command of the node that wins
