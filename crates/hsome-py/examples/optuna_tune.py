@@ -33,7 +33,7 @@ def weights(trial):
     return {"lambda": lam, "psi": psi, "phi": max(0.0, 1.0 - lam - psi)}
 
 
-def objective(scenario, seeds):
+def objective(scenario, seeds, threads):
     def score(trial):
         w = weights(trial)
         successes = []
@@ -44,6 +44,7 @@ def objective(scenario, seeds):
                     {"reproduction.weights": w, "report.videos": "none"},
                     seed=seed,
                     out=Path(tmp) / f"seed-{seed}",
+                    threads=threads,
                 )
                 successes.append(summary["success"])
         trial.set_user_attr("weights", w)
@@ -62,6 +63,10 @@ def main():
     parser.add_argument("--seeds", default="7,11,99")
     parser.add_argument("--trials", type=int, default=30, help="trials this worker runs")
     parser.add_argument("--sampler-seed", type=int, default=None)
+    parser.add_argument("--threads", type=int, default=1, help="threads of each run")
+    parser.add_argument(
+        "--target", type=int, default=None, help="stop once a trial's worst seed reaches this"
+    )
     args = parser.parse_args()
     seeds = [int(s) for s in args.seeds.split(",")]
     args.storage.parent.mkdir(parents=True, exist_ok=True)
@@ -73,11 +78,22 @@ def main():
         load_if_exists=True,
         sampler=optuna.samplers.TPESampler(seed=args.sampler_seed),
     )
-    study.optimize(objective(args.scenario, seeds), n_trials=args.trials)
+    def reached(study, trial):
+        if args.target is not None and min(trial.user_attrs.get("successes", [-1])) >= args.target:
+            study.stop()
+
+    study.optimize(objective(args.scenario, seeds, args.threads), n_trials=args.trials, callbacks=[reached])
     best = study.best_trial
+    worst = min(best.user_attrs["successes"])
+    first = min(
+        t.number
+        for t in study.trials
+        if t.value is not None and min(t.user_attrs["successes"]) == worst
+    )
     print(
         f"best of {len(study.trials)} trials: weights {best.user_attrs['weights']}, "
-        f"successes per seed {best.user_attrs['successes']}"
+        f"successes per seed {best.user_attrs['successes']}; its worst seed's {worst} first "
+        f"reached by trial {first} ({first + 1} begun by then)"
     )
 
 
