@@ -63,6 +63,9 @@ def main():
     parser.add_argument("--seeds", default="7,11,99")
     parser.add_argument("--trials", type=int, default=30, help="trials this worker runs")
     parser.add_argument("--sampler-seed", type=int, default=None)
+    parser.add_argument(
+        "--sampler", choices=["tpe", "cmaes"], default="tpe", help="cmaes needs the cmaes package"
+    )
     parser.add_argument("--threads", type=int, default=1, help="threads of each run")
     parser.add_argument(
         "--target", type=int, default=None, help="stop once a trial's worst seed reaches this"
@@ -76,7 +79,11 @@ def main():
         storage=storage,
         direction="maximize",
         load_if_exists=True,
-        sampler=optuna.samplers.TPESampler(seed=args.sampler_seed),
+        sampler=(
+            optuna.samplers.CmaEsSampler(seed=args.sampler_seed)
+            if args.sampler == "cmaes"
+            else optuna.samplers.TPESampler(seed=args.sampler_seed)
+        ),
     )
     def reached(study, trial):
         if args.target is not None and min(trial.user_attrs.get("successes", [-1])) >= args.target:
