@@ -73,10 +73,31 @@ pub struct TapEnvSpec {
     pub seed: u64,
 }
 
+/// Where a double-tap episode stands after a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TapOutcome {
+    /// Skin contacts so far.
+    pub taps: usize,
+    /// Every joint within the goal tolerance of the rest pose.
+    pub at_rest: bool,
+    pub terminated: bool,
+    pub reward: f64,
+}
+
 impl TapEnvSpec {
-    /// Whether `joints` are within the goal tolerance of the rest pose.
-    pub fn at_rest(&self, joints: &[f64; 5]) -> bool {
-        tapping::metrics::joint_distance(joints, &self.rest) <= self.goal_tolerance
+    /// The episode's state from the skin's noise-free reading at every control period so
+    /// far and the arm's joints now: the module's rule, in one place.
+    pub fn outcome(&self, skin: &[f64], joints: &[f64; 5]) -> TapOutcome {
+        let taps = self.rule.episodes(skin).len();
+        let touching = skin.last().is_some_and(|&f| f > self.rule.threshold);
+        let at_rest = tapping::metrics::joint_distance(joints, &self.rest) <= self.goal_tolerance;
+        let terminated = (taps >= 1 && !touching && at_rest) || taps > self.taps;
+        TapOutcome {
+            taps,
+            at_rest,
+            terminated,
+            reward: f64::from(u8::from(terminated && taps == self.taps)),
+        }
     }
 }
 
@@ -92,11 +113,7 @@ pub fn tapping(scenario: &str, overrides: &[Override]) -> Result<TapEnvSpec> {
         world,
         hold: t.teacher.sample_every,
         max_decisions: r.max_decisions,
-        noise: SensorNoise {
-            angle: r.angle_noise,
-            pressure: r.pressure_noise,
-            range: 0.0,
-        },
+        noise: r.sensor_noise(),
         rule: t.teacher.episodes,
         taps: t.criteria.taps,
         goal_tolerance: t.criteria.goal_tolerance,

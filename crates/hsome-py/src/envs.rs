@@ -4,7 +4,7 @@
 
 use crate::arrays::{to_array, with_vector};
 use crate::errors::{argument, lab};
-use hsome_lab::env::{SwimEnvSpec, TapEnvSpec, swim, tapping};
+use hsome_lab::env::{SwimEnvSpec, TapEnvSpec, TapOutcome, swim, tapping};
 use numpy::ndarray::Array3;
 use numpy::{IntoPyArray, PyArray1, PyArray3};
 use pyo3::exceptions::PyRuntimeError;
@@ -175,11 +175,12 @@ impl PyTapEnv {
             })
         })?;
         self.decisions += 1;
-        let taps = spec.rule.episodes(skin).len();
-        let touching = skin.last().is_some_and(|&f| f > spec.rule.threshold);
-        let at_rest = spec.at_rest(&joints);
-        let terminated = (taps >= 1 && !touching && at_rest) || taps > spec.taps;
-        let reward = f64::from(u8::from(terminated && taps == spec.taps));
+        let TapOutcome {
+            taps,
+            at_rest,
+            terminated,
+            reward,
+        } = spec.outcome(skin, &joints);
         let truncated = !terminated && self.decisions >= spec.max_decisions;
         self.done = terminated || truncated;
         let info = PyDict::new(py);

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use sim_mujoco::closed_loop::Push;
 use sim_mujoco::demonstrator::tapping::{MAX_SEGMENT_S, MAX_TAPS};
 use sim_mujoco::demonstrator::{TapRewards, TapTeacher};
+use sim_mujoco::noise::SensorNoise;
 use sim_mujoco::tapping::TappingWorld;
 
 /// How hierarchies are trained for the trials of a tapping scenario.
@@ -82,6 +83,18 @@ pub struct TapReproduction {
     pub pressure_noise: f64,
     /// Pushes on the producer's arm.
     pub push: Vec<Push>,
+}
+
+impl TapReproduction {
+    /// The sensor noise a reproduction observes through (the eyes' range noise does not
+    /// apply: the tapping pair has none).
+    pub fn sensor_noise(&self) -> SensorNoise {
+        SensorNoise {
+            angle: self.angle_noise,
+            pressure: self.pressure_noise,
+            range: 0.0,
+        }
+    }
 }
 
 /// The file's keys (docs/scenarios.md, "Tapping").

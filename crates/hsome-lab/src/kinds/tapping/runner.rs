@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use sim_mujoco::World;
 use sim_mujoco::closed_loop::{LoopObserver, LoopOutcome, reproduce};
 use sim_mujoco::demonstrator::TapDemonstration;
-use sim_mujoco::noise::{Noisy, SensorNoise};
+use sim_mujoco::noise::Noisy;
 use sim_mujoco::tapping::{ACTION_CHANNELS, TappingPose, TappingTrial, TappingWorld};
 
 use super::metrics::{TrialResult, measure};
@@ -221,12 +221,11 @@ pub(crate) fn reproduce_trial(
         .collect();
     let mut arm = world.trial(TappingPose::Start);
     arm.set_joints(&start)?;
-    let noise = SensorNoise {
-        angle: r.angle_noise,
-        pressure: r.pressure_noise,
-        range: 0.0,
-    };
-    let mut noisy = Noisy::new(arm, noise, derive(plan.seed, Stream::SensorNoise, trial))?;
+    let mut noisy = Noisy::new(
+        arm,
+        r.sensor_noise(),
+        derive(plan.seed, Stream::SensorNoise, trial),
+    )?;
     let mut recall = Recall::new(hierarchy, recall)?;
     let dt = noisy.control_period();
     let loop_plan = task::episode(t, dt);
