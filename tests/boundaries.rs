@@ -87,6 +87,7 @@ const LAB_LAYERS: &[&[&str]] = &[
         "demo_csv",
         "provenance",
         "shard",
+        "stats",
     ],
     &["output", "input"],
     &["lib"],

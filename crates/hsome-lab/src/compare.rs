@@ -11,6 +11,7 @@ use std::path::Path;
 use crate::kind::Tally;
 use crate::kinds;
 use crate::report::stored;
+use crate::stats::{self, Share};
 
 /// The comparison of run folders `a` and `b`, as Markdown tables.
 ///
@@ -65,24 +66,25 @@ pub fn compare(a: &Path, b: &Path) -> Result<String> {
         }
     }
     let _ = writeln!(out, "\n## Outcomes\n");
-    let _ = writeln!(out, "| | a | b | b − a |\n|---|---|---|---|");
-    let mut rows = vec![
-        (
-            "trials".to_owned(),
-            Value::from(sa.trials()),
-            Value::from(sb.trials()),
-        ),
-        (
-            "success".to_owned(),
-            Value::from(sa.success()),
-            Value::from(sb.success()),
-        ),
-        (
-            "criteria_met".to_owned(),
-            Value::from(sa.criteria_met()),
-            Value::from(sb.criteria_met()),
-        ),
-    ];
+    let _ = writeln!(out, "| | a | b | b − a | p |\n|---|---|---|---|---|");
+    let (na, nb) = (sa.trials(), sb.trials());
+    let _ = writeln!(
+        out,
+        "| trials | {na} | {nb} | {} | |",
+        short(nb as f64 - na as f64)
+    );
+    let _ = writeln!(
+        out,
+        "| criteria_met | {} | {} | {} | |",
+        sa.criteria_met(),
+        sb.criteria_met(),
+        if sa.criteria_met() == sb.criteria_met() {
+            "same"
+        } else {
+            "differs"
+        }
+    );
+    let mut counts = vec![("success".to_owned(), sa.success(), sb.success())];
     // Each side's counts, in their kind's order; one missing on a side counts 0 there.
     let (ta, tb) = (sa.tallies(), sb.tallies());
     let mut tallies: Vec<(usize, &str)> = ta
@@ -94,23 +96,29 @@ pub fn compare(a: &Path, b: &Path) -> Result<String> {
     tallies.dedup();
     for (_, label) in tallies {
         let get = |side: &[Tally]| {
-            Value::from(
-                side.iter()
-                    .find(|t| t.label == label)
-                    .map_or(0, |t| t.count),
-            )
+            side.iter()
+                .find(|t| t.label == label)
+                .map_or(0, |t| t.count)
         };
-        rows.push((label.to_owned(), get(&ta), get(&tb)));
+        counts.push((label.to_owned(), get(&ta), get(&tb)));
     }
-    for (name, va, vb) in rows {
+    for (name, ka, kb) in counts {
+        let (a, b) = (Share::new(ka.min(na), na), Share::new(kb.min(nb), nb));
+        let p = stats::fisher(a, b).map_or("—".to_owned(), stats::p_value);
         let _ = writeln!(
             out,
-            "| {name} | {} | {} | {} |",
-            text(&va),
-            text(&vb),
-            diff(&va, &vb)
+            "| {name} | {ka} ({}) | {kb} ({}) | {} | {p} |",
+            a.interval(),
+            b.interval(),
+            short(kb as f64 - ka as f64)
         );
     }
+    let _ = writeln!(
+        out,
+        "\nEach count is of trials, with Wilson's 95 % interval of its share; *p*: Fisher's exact \
+         test (two-sided) that a and b share one rate, so a small p says the difference is \
+         unlikely to be the seeds' luck alone."
+    );
     let _ = writeln!(
         out,
         "\n## Measures\n\nNumbers of summary.json (per-trial ones as the mean over trials, \
@@ -129,22 +137,6 @@ pub fn compare(a: &Path, b: &Path) -> Result<String> {
         let _ = writeln!(out, "| {key} | {} | {} | {d} |", show(va), show(vb));
     }
     Ok(out)
-}
-
-fn text(v: &Value) -> String {
-    match v {
-        Value::Null => "—".to_owned(),
-        Value::String(s) => s.clone(),
-        other => other.to_string(),
-    }
-}
-
-fn diff(a: &Value, b: &Value) -> String {
-    match (a.as_f64(), b.as_f64()) {
-        (Some(x), Some(y)) => short(y - x),
-        _ if a == b => "same".to_owned(),
-        _ => "differs".to_owned(),
-    }
 }
 
 /// A number in at most 4 significant decimals, without trailing zeros.

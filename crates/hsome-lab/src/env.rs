@@ -155,6 +155,64 @@ impl SwimEnvSpec {
     }
 }
 
+/// Where a swim episode stands: the cells entered and whether the body touches a wall.
+#[derive(Debug, Clone)]
+pub struct SwimScore {
+    visited: Vec<bool>,
+    touching: bool,
+}
+
+/// What one swim step earned.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SwimStep {
+    /// The head entered a cell for the first time this episode.
+    pub entered: bool,
+    /// A wall contact began.
+    pub contact: bool,
+    /// `entered` less `contact`.
+    pub reward: f64,
+    /// The share of the pool's cells entered so far.
+    pub coverage: f64,
+}
+
+impl SwimScore {
+    /// An episode's score at its start, the head at `head` and `touching` a wall or not
+    /// (the start's own cell is entered, and earns nothing).
+    pub fn new(spec: &SwimEnvSpec, head: [f64; 2], touching: bool) -> Self {
+        let mut score = SwimScore {
+            visited: vec![false; spec.cells()],
+            touching,
+        };
+        score.enter(spec, head);
+        score
+    }
+
+    fn enter(&mut self, spec: &SwimEnvSpec, head: [f64; 2]) -> bool {
+        match spec.cell_of(head) {
+            Some(i) if !self.visited[i] => {
+                self.visited[i] = true;
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// The step to the head at `head`, `touching` a wall or not: the module's reward rule,
+    /// in one place.
+    pub fn step(&mut self, spec: &SwimEnvSpec, head: [f64; 2], touching: bool) -> SwimStep {
+        let entered = self.enter(spec, head);
+        let contact = touching && !self.touching;
+        self.touching = touching;
+        let covered = self.visited.iter().filter(|&&v| v).count();
+        SwimStep {
+            entered,
+            contact,
+            reward: f64::from(u8::from(entered)) - f64::from(u8::from(contact)),
+            coverage: covered as f64 / self.visited.len() as f64,
+        }
+    }
+}
+
 /// The swim environment's parts from a swim scenario (a name from `scenarios/` or a path)
 /// with `overrides`; errors name the file, line and key, as `hsome experiment`'s.
 pub fn swim(scenario: &str, overrides: &[Override]) -> Result<SwimEnvSpec> {
@@ -170,4 +228,35 @@ pub fn swim(scenario: &str, overrides: &[Override]) -> Result<SwimEnvSpec> {
         cell: s.criteria.cell,
         seed: plan.seed,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_swim_earns_each_new_cell_once_and_loses_one_for_each_wall_contact_begun() {
+        let spec = swim("swim", &[]).expect("the project's swim scenario loads");
+        let (x0, y0) = (spec.area.x.0, spec.area.y.0);
+        let cell = |i: f64| [x0 + (i + 0.5) * spec.cell, y0 + 0.5 * spec.cell];
+        let mut score = SwimScore::new(&spec, cell(0.0), false);
+        let rewards: Vec<f64> = [
+            (cell(0.0), false), // the start's own cell: nothing
+            (cell(1.0), false), // a new cell: 1
+            (cell(1.0), true),  // a contact begins: -1
+            (cell(2.0), true),  // a new cell during the same contact: 1
+            (cell(0.0), false), // back to a cell seen: nothing
+            (cell(0.0), true),  // a second contact: -1
+        ]
+        .into_iter()
+        .map(|(head, touching)| score.step(&spec, head, touching).reward)
+        .collect();
+        assert_eq!(rewards, [0.0, 1.0, -1.0, 1.0, 0.0, -1.0]);
+        let last = score.step(&spec, [x0 - 1.0, y0], false);
+        assert_eq!(last.coverage, 3.0 / spec.cells() as f64);
+        assert!(
+            !last.entered && !last.contact,
+            "outside the pool nothing is entered"
+        );
+    }
 }

@@ -22,6 +22,7 @@ pub(crate) mod report;
 pub(crate) mod run_folder;
 pub(crate) mod runner;
 pub mod shard;
+pub(crate) mod stats;
 pub mod sweep;
 pub(crate) mod trace;
 pub mod tune;

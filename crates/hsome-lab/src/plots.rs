@@ -50,6 +50,15 @@ pub struct Line {
     pub color: usize,
     pub dashed: bool,
     pub band: Vec<[f64; 3]>,
+    /// Stroke width in the SVG's pixels; 0 is the default, 2. A wide grey line under a
+    /// thin coloured one shows both where they coincide.
+    pub width: u32,
+}
+
+impl Line {
+    fn stroke(&self) -> u32 {
+        if self.width == 0 { 2 } else { self.width }
+    }
 }
 
 /// A filled dot coloured by `value` on the panel's viridis scale.
@@ -111,6 +120,15 @@ pub struct Cell {
     pub value: f64,
 }
 
+/// A label placed in a panel's data coordinates.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Note {
+    pub at: [f64; 2],
+    pub text: String,
+    /// Larger and darker: an axis's name rather than a tick's value.
+    pub title: bool,
+}
+
 /// One set of axes.
 #[derive(Debug, Clone, Default)]
 pub struct Panel {
@@ -139,6 +157,10 @@ pub struct Panel {
     /// Names for the x axis's whole-number ticks (a category axis: 0 is the first name);
     /// empty for numbers.
     pub x_names: Vec<String>,
+    /// Text at data coordinates, centred there (tick labels of a chart drawn without axes).
+    pub notes: Vec<Note>,
+    /// No Cartesian axes, ticks or grid: the panel draws its own (a ternary plot).
+    pub no_axes: bool,
 }
 
 /// Panels on a grid, `columns` wide, each `panel_size` pixels (in the SVG).
@@ -158,6 +180,7 @@ enum Entry {
         color: usize,
         dashed: bool,
         band: bool,
+        width: u32,
     },
     Marker {
         label: String,
@@ -264,6 +287,7 @@ impl Figure {
                     color: l.color,
                     dashed: l.dashed,
                     band: !l.band.is_empty(),
+                    width: l.stroke(),
                 });
             }
             for m in &p.markers {
@@ -375,6 +399,7 @@ fn draw_legend_row<DB: DrawingBackend>(
                 color,
                 dashed,
                 band,
+                width,
                 ..
             } => {
                 let c = PALETTE[color % PALETTE.len()];
@@ -385,7 +410,7 @@ fn draw_legend_row<DB: DrawingBackend>(
                     ))
                     .map_err(plot_error)?;
                 }
-                let style = c.stroke_width(2 * s);
+                let style = c.stroke_width(width * s);
                 if *dashed {
                     for k in 0..3 {
                         let a = x + k * 10 * si;
@@ -505,6 +530,9 @@ impl Panel {
         if let Some((x, y)) = self.ticks {
             mesh.x_labels(x).y_labels(y);
         }
+        if self.no_axes {
+            mesh.disable_mesh().disable_axes();
+        }
         mesh.x_desc(&self.x_label)
             .y_desc(&self.y_label)
             .label_style((FONT, 12 * s).into_font())
@@ -569,7 +597,7 @@ impl Panel {
         for line in &self.lines {
             let color = PALETTE[line.color % PALETTE.len()];
             let points = line.points.iter().map(|p| (p[0], p[1]));
-            let style = color.stroke_width(2 * s);
+            let style = color.stroke_width(line.stroke() * s);
             if line.dashed {
                 chart.draw_series(DashedLineSeries::new(points, 6 * s, 4 * s, style))
             } else {
@@ -590,6 +618,24 @@ impl Panel {
                 ))
             }
             .map_err(plot_error)?;
+        }
+        for n in &self.notes {
+            let size = if n.title { 16 } else { 12 } * s;
+            let ink = BLACK.mix(if n.title { 1.0 } else { 0.7 });
+            let style =
+                TextStyle::from((FONT, size).into_font())
+                    .color(&ink)
+                    .pos(text_anchor::Pos::new(
+                        text_anchor::HPos::Center,
+                        text_anchor::VPos::Center,
+                    ));
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    n.text.clone(),
+                    (n.at[0], n.at[1]),
+                    style,
+                )))
+                .map_err(plot_error)?;
         }
         Ok(())
     }

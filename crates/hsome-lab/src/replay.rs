@@ -27,7 +27,7 @@ pub fn plot(folder: &Path, out: Option<&Path>, force: bool) -> Result<Vec<PathBu
             folder.display()
         );
     }
-    Ok(report::save_report_figures(folder, out, kinds::figures(folder)?)?.1)
+    Ok(report::save_report_figures(out, &kinds::figures(folder)?)?.1)
 }
 
 /// The plan of a run folder: its `scenario.toml` as run, which names the folder's own

@@ -10,6 +10,7 @@ use crate::plan::cost::Cost;
 use crate::plan::{self, Override};
 use crate::run_folder::RunFolder;
 use crate::shard::{Shard, check_complete, read_shards};
+use crate::stats::Share;
 
 use anyhow::{Context, Result, bail};
 use hsome_core::SelectionWeights;
@@ -518,7 +519,7 @@ fn write_results(folder: &RunFolder, grid: &[GridAxis], points: &[Point]) -> Res
     csv.write_record(&header)?;
     let keys: String = grid.iter().map(|a| format!(" {} |", a.key)).collect();
     let mut table = format!(
-        "| λ | ψ | φ |{keys} seed | success | criteria met |{}\n|---|---|---|{}---|---|---|{}\n",
+        "| λ | ψ | φ |{keys} seed | success (95 % CI) | criteria met |{}\n|---|---|---|{}---|---|---|{}\n",
         classes
             .iter()
             .map(|c| format!(" {c} |"))
@@ -554,7 +555,7 @@ fn write_results(folder: &RunFolder, grid: &[GridAxis], points: &[Point]) -> Res
         row.push(p.folder.display().to_string());
         csv.write_record(&row)?;
         table.push_str(&format!(
-            "| {} | {} | {} |{} {} | {} of {} | {} |{}\n",
+            "| {} | {} | {} |{} {} | {} of {} ({}) | {} |{}\n",
             p.weights[0],
             p.weights[1],
             p.weights[2],
@@ -565,6 +566,7 @@ fn write_results(folder: &RunFolder, grid: &[GridAxis], points: &[Point]) -> Res
             p.seed,
             p.success,
             p.trials,
+            Share::new(p.success.min(p.trials), p.trials).interval(),
             if p.criteria_met { "yes" } else { "no" },
             class_counts
                 .iter()
@@ -602,7 +604,7 @@ fn per_setting(grid: &[GridAxis], points: &[Point]) -> String {
     }
     let keys: String = grid.iter().map(|a| format!(" {} |", a.key)).collect();
     let mut out = format!(
-        "\nOver the seeds:\n\n| λ | ψ | φ |{keys} success | fewest | most |\n|---|---|---|{}---|---|---|\n",
+        "\nOver the seeds:\n\n| λ | ψ | φ |{keys} success (95 % CI) | fewest | most |\n|---|---|---|{}---|---|---|\n",
         "---|".repeat(grid.len())
     );
     for ((w, values), g) in &groups {
@@ -612,10 +614,17 @@ fn per_setting(grid: &[GridAxis], points: &[Point]) -> String {
         let most = g.iter().map(|p| p.success).max().unwrap_or(0);
         let values: String = values.iter().map(|(_, v)| format!(" {v} |")).collect();
         out.push_str(&format!(
-            "| {} | {} | {} |{values} {success} of {trials} | {fewest} | {most} |\n",
-            w[0], w[1], w[2]
+            "| {} | {} | {} |{values} {success} of {trials} ({}) | {fewest} | {most} |\n",
+            w[0],
+            w[1],
+            w[2],
+            Share::new(success.min(trials), trials).interval()
         ));
     }
+    out.push_str(
+        "\nThe interval is Wilson's, of the share over all the setting's trials: settings whose \
+         intervals overlap are not told apart by these seeds.\n",
+    );
     out
 }
 

@@ -16,11 +16,12 @@ use crate::kinds::tapping::runner::{self, Taught};
 use crate::kinds::{self, tapping};
 use crate::plan::cost::Cost;
 use crate::plan::{self, Override, Plan};
-use crate::plots::{Dot, Figure, Line, Panel};
+use crate::plots::{Dot, Figure, Line, Marker, Note, Panel, Shape, colour};
 use crate::report::save_figures;
 use crate::run_folder::RunFolder;
 use crate::runner::timing::Timing;
 use crate::shard::{Shard, check_complete, read_shards};
+use crate::stats::Share;
 use crate::sweep::check_distinct;
 use anyhow::{Context, Result, bail};
 use hsome_core::{RecallConfig, SelectionWeights};
@@ -586,7 +587,14 @@ fn search(
     let tuned_path = folder.write("tuned.toml", &tuned_text)?;
     let figures = save_figures(
         folder,
-        vec![("simplex".to_owned(), simplex_figure(&evaluated, &best))],
+        vec![(
+            "simplex".to_owned(),
+            simplex_figure(
+                &evaluated,
+                &best,
+                plans.first().map_or(0, |p| p.experiment.criteria.taps),
+            ),
+        )],
     )?;
     let timing = format!(
         "## Timing\n\nTeaching (demonstrations and training) took {teach_seconds:.1} s for {} seeds, \
@@ -850,7 +858,7 @@ fn summary_table(
     let classes: Vec<&str> = Outcome::ALL.iter().map(|o| o.name()).collect();
     let _ = writeln!(
         t,
-        "| seed | role | success |{}\n|---|---|---|{}",
+        "| seed | role | success (95 % CI) |{}\n|---|---|---|{}",
         classes
             .iter()
             .map(|c| format!(" {c} |"))
@@ -860,10 +868,11 @@ fn summary_table(
     for (plan, s) in plans.iter().zip(&best.per_seed) {
         let _ = writeln!(
             t,
-            "| {} | chooses | {} of {} |{}",
+            "| {} | chooses | {} of {} ({}) |{}",
             plan.seed,
             s.success,
             s.trials,
+            Share::new(s.success.min(s.trials), s.trials).interval(),
             classes
                 .iter()
                 .map(|c| format!(" {} |", s.outcomes[*c]))
@@ -873,10 +882,11 @@ fn summary_table(
     for j in judged {
         let _ = writeln!(
             t,
-            "| {} | judges (never chose) | {} of {} |{}",
+            "| {} | judges (never chose) | {} of {} ({}) |{}",
             j.seed,
             j.success,
             j.trials,
+            Share::new(j.success.min(j.trials), j.trials).interval(),
             classes
                 .iter()
                 .map(|c| format!(" {} |", j.outcomes.get(*c).copied().unwrap_or(0)))
@@ -900,60 +910,148 @@ fn summary_table(
     ranked.sort_by_key(|e| std::cmp::Reverse(e.rank()));
     let _ = writeln!(
         t,
-        "\nThe ten best points:\n\n| λ | ψ | φ | worst | total | per seed |\n|---|---|---|---|---|---|"
+        "\nThe ten best points (the total's share with Wilson's 95 % interval: points whose \
+         intervals overlap are a plateau these seeds do not tell apart):\n\n\
+         | λ | ψ | φ | worst | total (95 % CI) | per seed |\n|---|---|---|---|---|---|"
     );
     for e in ranked.iter().take(10) {
         let w = weights_of(e.point);
+        let all: usize = e.per_seed.iter().map(|s| s.trials).sum();
         let _ = writeln!(
             t,
-            "| {} | {} | {} | {} | {} | {:?} |",
+            "| {} | {} | {} | {} | {} of {} ({}) | {:?} |",
             w[0],
             w[1],
             w[2],
             e.worst(),
             e.total(),
+            all,
+            Share::new(e.total().min(all), all).interval(),
             e.per_seed.iter().map(|s| s.success).collect::<Vec<_>>()
         );
     }
     t
 }
 
-/// The simplex as a triangle (λ = 1 bottom left, ψ = 1 bottom right, φ = 1 top), a dot per
-/// evaluated point coloured by its worst seed's successes, the choice circled in red.
-fn simplex_figure(evaluated: &[Evaluation], best: &Evaluation) -> Figure {
-    let h = 3f64.sqrt() / 2.0;
-    let at = |p: Grid| {
-        let [_, psi, phi] = weights_of(p);
-        [psi + phi / 2.0, phi * h]
+/// The weights the paper reproduced its experiment with: (0.1, 0.9, 0) for the double tap
+/// (Experiment A), (0.45, 0.495, 0.055) for the single tap (Experiment B).
+fn papers_weights(taps: usize) -> Option<[f64; 3]> {
+    match taps {
+        2 => Some([0.1, 0.9, 0.0]),
+        1 => Some([0.45, 0.495, 0.055]),
+        _ => None,
+    }
+}
+
+/// Where weights `[λ, ψ, φ]` lie in the ternary plot: λ = 1 bottom left, ψ = 1 bottom
+/// right, φ = 1 at the top.
+fn ternary([_, psi, phi]: [f64; 3]) -> [f64; 2] {
+    [psi + phi / 2.0, phi * 3f64.sqrt() / 2.0]
+}
+
+/// The ternary plot's frame: the triangle, a gridline every 0.1 of each weight and its
+/// value at the side it is read on (λ along the bottom, ψ along the right, φ along the
+/// left), and each weight's name beside its side.
+fn ternary_frame() -> (Vec<Line>, Vec<Note>) {
+    let grid = |points: Vec<[f64; 2]>| Line {
+        points,
+        color: colour::GREY,
+        width: 1,
+        ..Line::default()
     };
+    let mut lines = vec![Line {
+        points: [
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [1.0, 0.0, 0.0],
+        ]
+        .map(ternary)
+        .to_vec(),
+        color: colour::BLACK,
+        ..Line::default()
+    }];
+    let mut notes = Vec::new();
+    for k in 1..10 {
+        let v = f64::from(k) / 10.0;
+        let u = 1.0 - v;
+        let (lambda, psi, phi) = (
+            [[v, u, 0.0], [v, 0.0, u]].map(ternary),
+            [[0.0, v, u], [u, v, 0.0]].map(ternary),
+            [[u, 0.0, v], [0.0, u, v]].map(ternary),
+        );
+        lines.extend([
+            grid(lambda.to_vec()),
+            grid(psi.to_vec()),
+            grid(phi.to_vec()),
+        ]);
+        let text = format!("{v:.1}");
+        notes.push(Note {
+            at: [lambda[0][0] - 0.02, lambda[0][1] - 0.04],
+            text: text.clone(),
+            title: false,
+        });
+        notes.push(Note {
+            at: [psi[0][0] + 0.045, psi[0][1] + 0.02],
+            text: text.clone(),
+            title: false,
+        });
+        notes.push(Note {
+            at: [phi[0][0] - 0.045, phi[0][1] + 0.02],
+            text,
+            title: false,
+        });
+    }
+    let h = 3f64.sqrt() / 2.0;
+    for (at, text) in [
+        ([0.5, -0.12], "λ (input match), grows to the left"),
+        ([0.86, 0.5 * h + 0.09], "ψ (historical match) ↓"),
+        ([0.14, 0.5 * h + 0.09], "φ (reward) ↑"),
+    ] {
+        notes.push(Note {
+            at,
+            text: text.to_owned(),
+            title: true,
+        });
+    }
+    (lines, notes)
+}
+
+/// The selection weights' simplex as a ternary plot, a dot per evaluated point coloured by
+/// its worst seed's successes, the choice circled, the paper's weights for the experiment
+/// marked.
+fn simplex_figure(evaluated: &[Evaluation], best: &Evaluation, taps: usize) -> Figure {
+    let at = |p: Grid| ternary(weights_of(p));
     let trials = best.per_seed.first().map_or(1, |s| s.trials) as f64;
-    let b = at(best.point);
-    let ring: Vec<[f64; 2]> = (0..=24)
-        .map(|k| {
-            let a = f64::from(k) * std::f64::consts::TAU / 24.0;
-            [b[0] + 0.025 * a.cos(), b[1] + 0.025 * a.sin()]
-        })
-        .collect();
+    let (lines, notes) = ternary_frame();
+    let mut markers = vec![Marker {
+        label: "chosen".into(),
+        at: at(best.point),
+        shape: Shape::Circle,
+        color: colour::HIGHLIGHT,
+        size: 22.0,
+        hollow: true,
+    }];
+    if let Some(w) = papers_weights(taps) {
+        markers.push(Marker {
+            label: format!("the paper's weights ({}, {}, {})", w[0], w[1], w[2]),
+            at: ternary(w),
+            shape: Shape::Square,
+            color: colour::BLACK,
+            size: 16.0,
+            hollow: true,
+        });
+    }
+    let h = 3f64.sqrt() / 2.0;
     Figure {
-        title: "Worst-seed successes over the selection weights".into(),
+        title: "Worst-seed successes over the selection weights (λ + ψ + φ = 1)".into(),
         panels: vec![Panel {
-            title: "corners: λ = 1 (bottom left), ψ = 1 (bottom right), φ = 1 (top); bright = more"
+            title: "a point's weights are read along the gridlines to each side; bright = more"
                 .into(),
-            x_label: "ψ + φ/2".into(),
-            y_label: "φ·√3/2".into(),
-            lines: vec![
-                Line {
-                    points: vec![[0.0, 0.0], [1.0, 0.0], [0.5, h], [0.0, 0.0]],
-                    color: 5,
-                    ..Line::default()
-                },
-                Line {
-                    label: "chosen".into(),
-                    points: ring,
-                    color: 2,
-                    ..Line::default()
-                },
-            ],
+            lines,
+            notes,
+            no_axes: true,
+            markers,
             dots: evaluated
                 .iter()
                 .map(|e| Dot {
@@ -963,18 +1061,74 @@ fn simplex_figure(evaluated: &[Evaluation], best: &Evaluation) -> Figure {
                 .collect(),
             dot_range: (0.0, trials),
             scale_label: "the worst seed's successes".into(),
-            x_range: Some((-0.05, 1.05)),
-            y_range: Some((-0.05, h + 0.05)),
+            x_range: Some((-0.12, 1.12)),
+            y_range: Some((-0.17, h + 0.05)),
+            equal_aspect: true,
             ..Panel::default()
         }],
         columns: 1,
-        panel_size: (760, 700),
+        panel_size: (760, 720),
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_simplex_is_a_ternary_plot_with_the_choice_and_the_papers_weights_marked() {
+        let evaluation = |point: Grid, success: usize| Evaluation {
+            point,
+            round: 0,
+            per_seed: vec![SeedResult {
+                trials: 20,
+                success,
+                outcomes: BTreeMap::new(),
+            }],
+        };
+        let evaluated: Vec<Evaluation> = grid(FIRST_STEP)
+            .into_iter()
+            .map(|p| evaluation(p, (p[1] / 20) as usize))
+            .collect();
+        let best = evaluated.iter().max_by_key(|e| e.rank()).unwrap().clone();
+        let figure = simplex_figure(&evaluated, &best, 2);
+        let panel = &figure.panels[0];
+        assert!(panel.no_axes, "a ternary plot draws its own axes");
+        // The triangle, and nine gridlines of each weight each with its value.
+        assert_eq!(panel.lines.len(), 1 + 27);
+        let ticks = panel.notes.iter().filter(|n| !n.title).count();
+        assert_eq!(ticks, 27);
+        let names: Vec<&str> = panel
+            .notes
+            .iter()
+            .filter(|n| n.title)
+            .map(|n| n.text.as_str())
+            .collect();
+        assert!(
+            names[0].starts_with('λ') && names[1].starts_with('ψ') && names[2].starts_with('φ')
+        );
+        assert_eq!(panel.dots.len(), 66);
+        // The choice (ψ = 1, where this landscape is highest) and the paper's (0.1, 0.9, 0).
+        let chosen = &panel.markers[0];
+        assert_eq!(chosen.label, "chosen");
+        assert_eq!(chosen.at, ternary([0.0, 1.0, 0.0]));
+        assert!(
+            panel.markers[1]
+                .label
+                .starts_with("the paper's weights (0.1, 0.9, 0)")
+        );
+        let paper = panel.markers[1].at;
+        assert!((paper[0] - 0.9).abs() < 1e-12 && paper[1].abs() < 1e-12);
+        // No paper's point for a tap count the paper did not reproduce.
+        assert_eq!(
+            simplex_figure(&evaluated, &best, 3).panels[0].markers.len(),
+            1
+        );
+        // The corners: λ bottom left, ψ bottom right, φ on top.
+        assert_eq!(ternary([1.0, 0.0, 0.0]), [0.0, 0.0]);
+        assert_eq!(ternary([0.0, 1.0, 0.0]), [1.0, 0.0]);
+        assert_eq!(ternary([0.0, 0.0, 1.0])[0], 0.5);
+    }
 
     #[test]
     fn the_first_grid_covers_the_simplex_at_a_step_of_a_tenth() {

@@ -67,7 +67,12 @@ fn a_triple_tap_is_counted_by_tap_number_and_its_maps_are_diagnosed() {
     let report = std::fs::read_to_string(run.join("report.md")).unwrap();
     assert!(report.contains("| 3 | other |"), "{report}");
     assert!(
-        report.contains("of 2 trials met the criteria (3 taps"),
+        report.contains(" of 2 trials (95 % CI ") && report.contains(") met the criteria (3 taps"),
+        "{report}"
+    );
+    // Every class's share with its interval; 2 of 2 cannot be narrower than 34-100 %.
+    assert!(
+        report.contains("| trials (of 2) | share (95 % CI) |"),
         "{report}"
     );
     assert!(report.contains("*taps*:") && report.contains("*in step*:"));
@@ -170,6 +175,13 @@ fn plot_redraws_a_runs_figures_and_compare_shows_what_differs() {
         a.to_str().unwrap(),
     ]));
     assert!(same.contains("none: both ran the same"), "{same}");
+    // One run against itself: every count the same, and Fisher's test finds no difference.
+    let success = same.lines().find(|l| l.starts_with("| success |")).unwrap();
+    assert!(success.ends_with("| 0 | 1.00 |"), "{same}");
+    assert!(
+        success.contains(" %) | "),
+        "each count with its interval: {success}"
+    );
     assert!(!table.contains("model.xml"), "same model: {table}");
     // The model is compared too, as a whole file.
     let model = b.join("model.xml");

@@ -4,7 +4,7 @@
 
 use crate::arrays::{to_array, with_vector};
 use crate::errors::{argument, lab};
-use hsome_lab::env::{SwimEnvSpec, TapEnvSpec, TapOutcome, swim, tapping};
+use hsome_lab::env::{SwimEnvSpec, SwimScore, TapEnvSpec, TapOutcome, swim, tapping};
 use numpy::ndarray::Array3;
 use numpy::{IntoPyArray, PyArray1, PyArray3};
 use pyo3::exceptions::PyRuntimeError;
@@ -315,25 +315,10 @@ impl std::fmt::Debug for SwimEpisode {
 pub struct PySwimEnv {
     spec: Arc<SwimEnvSpec>,
     episode: Option<SwimEpisode>,
-    /// The pool's coverage cells the head has entered this episode.
-    visited: Vec<bool>,
-    touching: bool,
+    score: Option<SwimScore>,
     steps: usize,
     done: bool,
     renderer: Option<Renderer>,
-}
-
-impl PySwimEnv {
-    /// Marks the head's cell; 1 where it is entered for the first time.
-    fn visit(&mut self, head: [f64; 3]) -> f64 {
-        match self.spec.cell_of([head[0], head[1]]) {
-            Some(i) if !self.visited[i] => {
-                self.visited[i] = true;
-                1.0
-            }
-            _ => 0.0,
-        }
-    }
 }
 
 #[pymethods]
@@ -352,10 +337,9 @@ impl PySwimEnv {
             .detach(|| swim(scenario, &overrides))
             .map_err(|e| lab(&e))?;
         Ok(PySwimEnv {
-            visited: vec![false; spec.cells()],
             spec: Arc::new(spec),
             episode: None,
-            touching: false,
+            score: None,
             steps: 0,
             done: true,
             renderer: None,
@@ -383,9 +367,7 @@ impl PySwimEnv {
         .map_err(sim)?;
         let (obs, head, touching) =
             episode.with_dependent(|_, t| (t.observe(), t.head_position(), t.touching_wall()));
-        self.visited.fill(false);
-        self.visit(head);
-        self.touching = touching;
+        self.score = Some(SwimScore::new(&self.spec, [head[0], head[1]], touching));
         self.steps = 0;
         self.done = false;
         self.episode = Some(episode);
@@ -399,7 +381,10 @@ impl PySwimEnv {
         py: Python<'py>,
         action: &Bound<'py, PyAny>,
     ) -> PyResult<Transition<'py>> {
-        let Some(episode) = self.episode.as_mut().filter(|_| !self.done) else {
+        let (Some(episode), Some(score)) = (
+            self.episode.as_mut().filter(|_| !self.done),
+            self.score.as_mut(),
+        ) else {
             return Err(ended());
         };
         let names = owned(&SWIM_ACTIONS);
@@ -410,20 +395,17 @@ impl PySwimEnv {
                 Ok((t.observe(), t.head_position(), t.touching_wall(), t.time()))
             })
         })?;
-        let entered = self.visit(head);
-        let contact = touching && !self.touching;
-        self.touching = touching;
+        let step = score.step(&self.spec, [head[0], head[1]], touching);
         self.steps += 1;
         let truncated = self.steps >= self.spec.steps;
         self.done = truncated;
-        let covered = self.visited.iter().filter(|&&v| v).count();
         let info = PyDict::new(py);
-        info.set_item("coverage", covered as f64 / self.visited.len() as f64)?;
+        info.set_item("coverage", step.coverage)?;
         info.set_item("touching_wall", touching)?;
-        info.set_item("wall_contact", contact)?;
+        info.set_item("wall_contact", step.contact)?;
         info.set_item("head", head.to_vec())?;
         info.set_item("time", time)?;
-        let reward = entered - f64::from(u8::from(contact));
+        let reward = step.reward;
         Ok((to_array(py, &obs), reward, false, truncated, info))
     }
 
@@ -525,7 +507,7 @@ impl PySwimEnv {
     /// The pool's coverage cells.
     #[getter]
     fn cells(&self) -> usize {
-        self.visited.len()
+        self.spec.cells()
     }
 
     fn __repr__(&self) -> String {
@@ -534,7 +516,7 @@ impl PySwimEnv {
             SWIM_ACTIONS.len(),
             self.step_seconds(),
             self.spec.steps,
-            self.visited.len()
+            self.spec.cells()
         )
     }
 }

@@ -89,6 +89,24 @@ fn reach_presses_fingertip_and_lights_only_nearby_taxels_and_retract_releases() 
         assert!(c == 0 || c == 1 || c == cols - 1, "{lit:?}");
     }
 
+    // The taxels' positions are where they feel: the one lit most is the nearest the
+    // pressing fingertip, within a taxel's size of it.
+    let at = world().taxel_positions();
+    assert_eq!(at.len(), rings * cols);
+    let tip = t.fingertip_position();
+    let distance = |i: usize| {
+        (0..3)
+            .map(|k| (at[i][k] - tip[k]).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let nearest = (0..at.len())
+        .min_by(|&a, &b| distance(a).total_cmp(&distance(b)))
+        .unwrap();
+    let brightest = (0..p.len()).max_by(|&a, &b| p[a].total_cmp(&p[b])).unwrap();
+    assert_eq!(nearest, brightest, "taxel positions {at:?}");
+    assert!(distance(nearest) < 0.03, "{} m", distance(nearest));
+
     go(&mut t, TappingPose::Retract.joints(), 0.5, 0.2, |_| {});
     let o = t.observe();
     assert_eq!(o[5], 0.0);

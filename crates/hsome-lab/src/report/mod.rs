@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use crate::demo_csv;
 use crate::plan::Plan;
-use crate::plots::{self, Cell, Figure, Marker, Panel, Shape, colour};
+use crate::plots::{self, Cell, Figure, Line, Marker, Panel, Shape, colour};
 use crate::run_folder::RunFolder;
 
 /// The run folder's copy of the hierarchy configuration as run.
@@ -59,21 +59,11 @@ pub(crate) struct Drawn {
     pub caption: String,
 }
 
-/// Saves a run folder's figures into `out`, as SVG and PNG: `figures`, its kind's, and the
-/// bottom SOM's, all drawn from the folder's files; returns their section of `report.md` and
-/// the files. A run and `hsome plot` both save through here, so a redraw is the run's.
-pub(crate) fn save_report_figures(
-    folder: &Path,
-    out: &Path,
-    mut figures: Vec<Drawn>,
-) -> Result<(String, Vec<PathBuf>)> {
-    figures.push(som_figure(folder)?);
-    save_drawn(out, &figures)
-}
-
-/// Saves each figure as SVG and PNG in `out`; returns their section of `report.md` and the
-/// files.
-fn save_drawn(out: &Path, figures: &[Drawn]) -> Result<(String, Vec<PathBuf>)> {
+/// Saves a run folder's figures (its kind's, with the bottom SOM's, [`som_figure`], all
+/// drawn from the folder's files) into `out` as SVG and PNG; returns their section of
+/// `report.md` and the files. A run and `hsome plot` both save through here, so a redraw is
+/// the run's.
+pub(crate) fn save_report_figures(out: &Path, figures: &[Drawn]) -> Result<(String, Vec<PathBuf>)> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut md = String::from("## Figures\n\n");
     let mut files = Vec::new();
@@ -105,7 +95,7 @@ pub(crate) fn save_figures(folder: &RunFolder, figures: Vec<(String, Figure)>) -
             caption: String::new(),
         })
         .collect();
-    Ok(save_drawn(&folder.path(""), &drawn)?.0)
+    Ok(save_report_figures(&folder.path(""), &drawn)?.0)
 }
 
 /// Writes a CSV file of `header` and `rows`, creating its folder.
@@ -192,8 +182,10 @@ pub(crate) fn write_som(folder: &RunFolder, maps: &[(String, MapDiagnostics)]) -
     )
 }
 
-/// The first bottom map of `som.json`: its U-matrix, with the nodes its demonstrations use.
-fn som_figure(folder: &Path) -> Result<Drawn> {
+/// The first bottom map of `som.json`: its U-matrix, the nodes its demonstrations use (a
+/// ring each, its size the count), and, given as `(whose, nodes)`, the path of the nodes
+/// that won a reproduction's decisions across the lattice.
+pub(crate) fn som_figure(folder: &Path, winners: Option<(&str, &[usize])>) -> Result<Drawn> {
     let som = stored::json(folder, "som.json")?;
     let maps = stored::array(&som, "maps", "som.json")?;
     let Some(map) = maps.first() else {
@@ -218,26 +210,80 @@ fn som_figure(folder: &Path) -> Result<Drawn> {
     let u = values("u_matrix")?;
     let hits = values("hits")?;
     let name = map["map"].as_str().unwrap_or("map");
+    Ok(som_drawn(
+        name,
+        (rows, cols),
+        &u,
+        &hits,
+        winners,
+        [
+            stored::number(map, "quantisation_error", "som.json")?,
+            stored::number(map, "topographic_error", "som.json")?,
+        ],
+        maps.len(),
+        [
+            stored::number(&som["median"], "quantisation_error", "som.json")?,
+            stored::number(&som["median"], "topographic_error", "som.json")?,
+        ],
+    ))
+}
+
+/// The SOM figure of one map's numbers; `errors` are its quantisation and topographic
+/// errors, `medians` the same over all `maps` maps.
+#[allow(clippy::too_many_arguments)]
+fn som_drawn(
+    name: &str,
+    (rows, cols): (usize, usize),
+    u: &[f64],
+    hits: &[f64],
+    winners: Option<(&str, &[usize])>,
+    errors: [f64; 2],
+    maps: usize,
+    medians: [f64; 2],
+) -> Drawn {
     let at = |j: usize| [(j % cols) as f64, (j / cols) as f64];
     let most = hits.iter().copied().fold(1.0, f64::max);
     let size = 520.0 / rows.max(cols) as f64;
-    let mut markers = Vec::new();
-    for (j, &h) in hits.iter().enumerate().filter(|(_, h)| **h > 0.0) {
-        let diameter = 4.0 + 0.6 * size * (h / most).sqrt();
-        markers.push(Marker {
+    // Rings, not discs: the U-matrix's colour shows through them.
+    let mut markers: Vec<Marker> = hits
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| **h > 0.0)
+        .map(|(j, &h)| Marker {
+            label: format!("samples matched best (ring size grows with the count; most {most})"),
             at: at(j),
             shape: Shape::Circle,
             color: colour::WHITE,
-            size: diameter,
-            ..Marker::default()
-        });
-        markers.push(Marker {
-            label: format!("samples matched best (circle area grows with the count; most {most})"),
-            at: at(j),
-            shape: Shape::Circle,
-            color: colour::BLACK,
-            size: diameter,
+            size: 4.0 + 0.6 * size * (h / most).sqrt(),
             hollow: true,
+        })
+        .collect();
+    let mut lines = Vec::new();
+    let mut path_note = String::new();
+    if let Some((whose, nodes)) = winners.filter(|(_, n)| !n.is_empty()) {
+        let inside: Vec<usize> = nodes.iter().copied().filter(|&j| j < rows * cols).collect();
+        let mut points: Vec<[f64; 2]> = Vec::new();
+        for &j in &inside {
+            if points.last() != Some(&at(j)) {
+                points.push(at(j));
+            }
+        }
+        markers.extend(plots::start_and_end(&points).into_iter().map(|mut m| {
+            m.color = colour::HIGHLIGHT;
+            m.label = format!("{}, {whose}'s winners", m.label);
+            m
+        }));
+        path_note = format!(
+            " Line: the bottom node that won each of {whose}'s {} decisions, in order ({} \
+             moves across the lattice).",
+            inside.len(),
+            points.len().saturating_sub(1)
+        );
+        lines.push(Line {
+            label: format!("{whose}'s winners, decision by decision"),
+            points,
+            color: colour::HIGHLIGHT,
+            ..Line::default()
         });
     }
     let (lo, hi) = u
@@ -248,8 +294,7 @@ fn som_figure(folder: &Path) -> Result<Drawn> {
     let panel = Panel {
         title: format!(
             "{name}: quantisation error {:.4}, topographic error {:.3}",
-            stored::number(map, "quantisation_error", "som.json")?,
-            stored::number(map, "topographic_error", "som.json")?
+            errors[0], errors[1]
         ),
         x_label: "lattice column".into(),
         y_label: "lattice row".into(),
@@ -264,6 +309,7 @@ fn som_figure(folder: &Path) -> Result<Drawn> {
             .collect(),
         dot_range: (lo.min(hi), hi),
         scale_label: "U-matrix: mean distance to the neighbouring nodes".into(),
+        lines,
         markers,
         x_range: Some((-0.5, cols as f64 - 0.5)),
         y_range: Some((-0.5, rows as f64 - 0.5)),
@@ -271,25 +317,24 @@ fn som_figure(folder: &Path) -> Result<Drawn> {
         equal_aspect: true,
         ..Panel::default()
     };
-    Ok(Drawn {
+    Drawn {
         stem: "som".into(),
         figure: Figure {
-            title: "Bottom SOM: U-matrix and the nodes the demonstrations use".into(),
+            title: "Bottom SOM: U-matrix, the nodes the demonstrations use, a reproduction's path"
+                .into(),
             panels: vec![panel],
             columns: 1,
             panel_size: (640, 600),
         },
         caption: format!(
-            "Map {name}, the first of {} (`som.json`, `som.csv`; their medians: quantisation \
-             error {:.4}, topographic error {:.3}). Colour: each node's mean distance to its up \
-             to eight lattice neighbours in the map's scaled training space (bright = a border \
-             between clusters); circles: how many demonstration samples each node matches \
-             best.",
-            maps.len(),
-            stored::number(&som["median"], "quantisation_error", "som.json")?,
-            stored::number(&som["median"], "topographic_error", "som.json")?,
+            "Map {name}, the first of {maps} (`som.json`, `som.csv`; their medians: \
+             quantisation error {:.4}, topographic error {:.3}). Colour: each node's mean \
+             distance to its up to eight lattice neighbours in the map's scaled training space \
+             (bright = a border between clusters); rings: how many demonstration samples each \
+             node matches best.{path_note}",
+            medians[0], medians[1],
         ),
-    })
+    }
 }
 
 /// What a report writer hands back to the command that ran the experiment.
@@ -298,4 +343,68 @@ pub(crate) struct Written {
     pub table: String,
     /// Whether the scenario's `[criteria]` were met.
     pub criteria_met: bool,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_som_shows_its_colours_through_rings_and_a_trials_path_across_the_lattice() {
+        let (rows, cols) = (3, 4);
+        let u: Vec<f64> = (0..12).map(f64::from).collect();
+        let mut hits = vec![0.0; 12];
+        hits[0] = 5.0;
+        hits[5] = 1.0;
+        // A node repeated is one stay, not a move; a node beyond the map is left out.
+        let winners = [0, 0, 1, 5, 5, 11, 99];
+        let drawn = som_drawn(
+            "trial-00",
+            (rows, cols),
+            &u,
+            &hits,
+            Some(("trial 0", &winners)),
+            [0.1, 0.0],
+            1,
+            [0.1, 0.0],
+        );
+        let panel = &drawn.figure.panels[0];
+        assert_eq!(panel.cells.len(), 12);
+        let rings: Vec<&Marker> = panel
+            .markers
+            .iter()
+            .filter(|m| m.label.starts_with("samples"))
+            .collect();
+        assert_eq!(rings.len(), 2);
+        assert!(
+            rings.iter().all(|m| m.hollow),
+            "rings, not discs over the colours"
+        );
+        let path = &panel.lines[0].points;
+        assert_eq!(path, &[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [3.0, 2.0]]);
+        assert!(
+            drawn.caption.contains("6 decisions, in order (3 moves"),
+            "{}",
+            drawn.caption
+        );
+        let ends: Vec<&str> = panel
+            .markers
+            .iter()
+            .filter(|m| m.label.ends_with("winners"))
+            .map(|m| m.label.as_str())
+            .collect();
+        assert_eq!(ends, ["start, trial 0's winners", "end, trial 0's winners"]);
+        // Without a trial, the map alone.
+        let alone = som_drawn(
+            "m",
+            (rows, cols),
+            &u,
+            &hits,
+            None,
+            [0.1, 0.0],
+            1,
+            [0.1, 0.0],
+        );
+        assert!(alone.figure.panels[0].lines.is_empty());
+    }
 }

@@ -82,6 +82,8 @@ struct Ids {
     fingertip_touch: SensorSlot,
     fingertip_pos: SensorSlot,
     taxels: Vec<SensorSlot>,
+    /// The taxels' sites, in the order of `taxels`.
+    taxel_sites: Vec<usize>,
     rings: usize,
     columns: usize,
     fingertip_geom: usize,
@@ -138,10 +140,11 @@ impl TappingWorld {
             names.sensor(&taxel_name(0, 0))?;
         }
         let mut taxels = Vec::with_capacity(rings * columns);
+        let mut taxel_sites = Vec::with_capacity(rings * columns);
         for r in 0..rings {
             for c in 0..columns {
                 taxels.push(names.sensor(&taxel_name(r, c))?);
-                names.site(&taxel_name(r, c))?;
+                taxel_sites.push(names.site(&taxel_name(r, c))?);
             }
         }
         names.site(FINGERTIP_SITE)?;
@@ -158,6 +161,7 @@ impl TappingWorld {
             fingertip_touch: names.sensor(FINGERTIP_TOUCH)?,
             fingertip_pos: names.sensor(FINGERTIP_POS)?,
             taxels,
+            taxel_sites,
             rings,
             columns,
             fingertip_geom: names.geom(FINGERTIP_GEOM)?,
@@ -213,6 +217,15 @@ impl TappingWorld {
     /// Taxel grid shape: (rings along the arm, columns around it).
     pub fn taxel_grid(&self) -> (usize, usize) {
         (self.ids.rings, self.ids.columns)
+    }
+
+    /// Each taxel's centre in world coordinates, m, ring-major: where the receiver's skin
+    /// is (the receiver does not move).
+    pub fn taxel_positions(&self) -> Vec<[f64; 3]> {
+        let mut scratch = Physics::new(&self.model);
+        scratch.data.forward_kinematics();
+        let xpos = scratch.data.site_xpos();
+        self.ids.taxel_sites.iter().map(|&s| xpos[s]).collect()
     }
 
     /// Starts a trial with the arm at rest in `pose`.

@@ -16,8 +16,11 @@ use super::task;
 use crate::plan::{Plan, ScaledFrom};
 use crate::plots::{Figure, Line, Marker, Panel, Shape, colour};
 use crate::report::stored::{self, Table};
-use crate::report::{Drawn, Written, save_report_figures, write_csv, write_scenario, write_som};
+use crate::report::{
+    Drawn, Written, save_report_figures, som_figure, write_csv, write_scenario, write_som,
+};
 use crate::run_folder::RunFolder;
+use crate::stats::Share;
 
 /// Methods in the order tables and figures show them, with their names there and colours.
 const METHODS: [(&str, &str, usize); 5] = [
@@ -94,7 +97,7 @@ pub(crate) fn write(
     let times = method_times(run);
     write_timing(folder, run, &times, threads)?;
     let here = folder.path("");
-    let (figures_md, _) = save_report_figures(&here, &here, figures(&here)?)?;
+    let (figures_md, _) = save_report_figures(&here, &figures(&here)?)?;
     let table = table(&summary, plan.scaled_from.as_ref());
     let report = report(
         plan,
@@ -244,25 +247,11 @@ fn timing_markdown(times: &BTreeMap<String, Times>, run: &LasaRun, threads: usiz
     md
 }
 
-/// The 95 % Wilson score interval of `successes` in `n`.
-pub(crate) fn wilson(successes: f64, n: usize) -> (f64, f64) {
-    if n == 0 {
-        return (f64::NAN, f64::NAN);
-    }
-    let n = n as f64;
-    let z = 1.959_963_984_540_054_f64;
-    let p = successes / n;
-    let denominator = 1.0 + z * z / n;
-    let centre = (p + z * z / (2.0 * n)) / denominator;
-    let half = z / denominator * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt();
-    ((centre - half).max(0.0), (centre + half).min(1.0))
-}
-
 fn means_row(name: &str, m: &Means) -> String {
-    let reached = m.reached * m.folds as f64;
-    let (lo, hi) = wilson(reached, m.folds);
+    // `reached` is a mean of 0s and 1s over the folds: a count again once rounded.
+    let reached = Share::new((m.reached * m.folds as f64).round() as usize, m.folds);
     format!(
-        "| {} | {} | {:.2} | {:.0} | {:.0} | {:.2} | {:.0} % ({:.0}-{:.0} %) |",
+        "| {} | {} | {:.2} | {:.0} | {:.0} | {:.2} | {:.0} % ({}) |",
         label(name),
         m.folds,
         m.rmse,
@@ -270,8 +259,7 @@ fn means_row(name: &str, m: &Means) -> String {
         m.sea,
         m.goal_error,
         100.0 * m.reached,
-        100.0 * lo,
-        100.0 * hi
+        reached.interval()
     )
 }
 
@@ -306,10 +294,12 @@ fn table(s: &LasaSummary, scaled: Option<&ScaledFrom>) -> String {
     }
     let _ = writeln!(
         t,
-        "\nHSOME reached the goal (within {} units) in {} of {} folds; the floor is {}: {}.{}",
+        "\nHSOME reached the goal (within {} units) in {} of {} folds (95 % CI {}); the floor \
+         is {}: {}.{}",
         s.criteria.goal_tolerance,
         s.success,
         s.trials,
+        Share::new(s.success, s.trials).interval(),
         s.criteria.min_success,
         if s.criteria_met { "met" } else { "NOT met" },
         ScaledFrom::note(scaled)
@@ -367,6 +357,7 @@ pub(crate) fn figures(folder: &Path) -> Result<Vec<Drawn>> {
         drawn.push(sheet(&summary, &data, &reproductions, method)?);
     }
     drawn.push(spread(&summary));
+    drawn.push(som_figure(folder, None)?);
     Ok(drawn)
 }
 

@@ -17,8 +17,9 @@ use super::trace::SwimRow;
 use crate::plan::{Plan, ScaledFrom};
 use crate::plots::{Figure, Line, Panel, colour, start_and_end};
 use crate::report::stored::{self, Table};
-use crate::report::{Drawn, Written, save_report_figures, write_inputs, write_som};
+use crate::report::{Drawn, Written, save_report_figures, som_figure, write_inputs, write_som};
 use crate::run_folder::RunFolder;
+use crate::stats::Share;
 use std::path::Path;
 
 pub fn write(
@@ -71,7 +72,7 @@ pub fn write(
     let simulated = s.duration * 2.0 * run.results.len() as f64;
     run.timing.write(folder, threads, simulated)?;
     let here = folder.path("");
-    let (figures_md, _) = save_report_figures(&here, &here, figures(&here)?)?;
+    let (figures_md, _) = save_report_figures(&here, &figures(&here)?)?;
     let table = table(&summary, plan.scaled_from.as_ref());
     let timing_md = run.timing.markdown(threads);
     folder.write(
@@ -242,9 +243,10 @@ fn table(s: &SwimSummary, scaled: Option<&ScaledFrom>) -> String {
     });
     let _ = writeln!(
         t,
-        "\n{} of {} trials met the criteria (coverage >= {}× and speed >= {}× the CPG's, no stuck interval over {} s{contacts}); {} needed{}: {}.",
+        "\n{} of {} trials (95 % CI {}) met the criteria (coverage >= {}× and speed >= {}× the CPG's, no stuck interval over {} s{contacts}); {} needed{}: {}.",
         s.success,
         s.trials,
+        Share::new(s.success, s.trials).interval(),
         c.coverage_ratio,
         c.speed_ratio,
         c.max_stuck,
@@ -383,6 +385,7 @@ pub(crate) fn figures(folder: &Path) -> Result<Vec<Drawn>> {
         paths(&swims, &area),
         joints(&swims)?,
         clearance(&swims, &area),
+        som_figure(folder, None)?,
     ])
 }
 

@@ -5,6 +5,7 @@
 //! demonstrations reward, when a reproduction ends and what counts as a success.
 
 pub(crate) mod cost;
+mod figures;
 pub(crate) mod metrics;
 pub(crate) mod plan;
 mod report;
@@ -81,7 +82,7 @@ impl Experiment for Tapping {
     }
 
     fn figures(folder: &Path) -> Result<Vec<Drawn>> {
-        report::figures(folder)
+        figures::figures(folder)
     }
 
     #[cfg(feature = "video")]

@@ -7,21 +7,18 @@ use crate::trace;
 use anyhow::{Context, Result};
 use hsome_core::readable;
 use sim_mujoco::tapping::ACTION_CHANNELS;
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use super::metrics::Outcome;
+use super::figures::{figures, n_trials, taps_label};
 use super::plan::{TappingPlan, Training};
 use super::runner::TappingRun;
 use super::summary::TappingSummary;
 use super::trace::TraceRow;
 use crate::plan::{Plan, ScaledFrom};
-use crate::plots::{Figure, Line, Panel, colour, quantile, start_and_end};
-use crate::report::stored::{self, Table};
-use crate::report::{Drawn, Written, save_report_figures, write_csv, write_inputs, write_som};
+use crate::report::{Written, save_report_figures, write_csv, write_inputs, write_som};
 use crate::run_folder::RunFolder;
+use crate::stats::Share;
 use sim_mujoco::demonstrator::TapDemonstration;
-use std::path::Path;
 
 /// Writes the run folder's contents; returns the outcome table and whether the criteria
 /// were met.
@@ -85,7 +82,7 @@ pub fn write(
         .sum();
     run.timing.write(folder, threads, simulated)?;
     let here = folder.path("");
-    let (figures_md, _) = save_report_figures(&here, &here, figures(&here)?)?;
+    let (figures_md, _) = save_report_figures(&here, &figures(&here)?)?;
     let table = outcome_table(&summary, plan.scaled_from.as_ref());
     let timing_md = run.timing.markdown(threads);
     folder.write(
@@ -96,11 +93,6 @@ pub fn write(
         table,
         criteria_met,
     })
-}
-
-/// `1 trial`, `2 trials`.
-fn n_trials(n: usize) -> String {
-    format!("{n} {}", if n == 1 { "trial" } else { "trials" })
 }
 
 /// A demonstration's full recording, one row per control period: what the teacher's
@@ -191,8 +183,17 @@ fn write_trace(
 
 fn outcome_table(s: &TappingSummary, scaled: Option<&ScaledFrom>) -> String {
     let mut t = String::new();
-    let _ = writeln!(t, "| taps | class | trials |\n|---|---|---|");
+    let _ = writeln!(
+        t,
+        "| taps | class | trials (of {}) | share (95 % CI) |\n|---|---|---|---|",
+        s.trials
+    );
     let by = &s.outcomes_by_taps;
+    let share = |k: usize| {
+        let share = Share::new(k, s.trials);
+        let percent = 100.0 * k as f64 / s.trials.max(1) as f64;
+        format!("{percent:.0} % ({})", share.interval())
+    };
     for (taps, &n) in by.by_taps.iter().enumerate() {
         let class = match taps {
             0 => "no contact",
@@ -200,20 +201,27 @@ fn outcome_table(s: &TappingSummary, scaled: Option<&ScaledFrom>) -> String {
             2 => "double tap",
             _ => "other",
         };
-        let _ = writeln!(t, "| {taps} | {class} | {n} |");
+        let _ = writeln!(t, "| {taps} | {class} | {n} | {} |", share(n));
     }
-    let _ = writeln!(t, "| — | diverged | {} |", by.diverged);
+    let _ = writeln!(
+        t,
+        "| — | diverged | {} | {} |",
+        by.diverged,
+        share(by.diverged)
+    );
     let _ = writeln!(
         t,
         "\n*taps*: skin contacts the reproduction made, counted as the teacher counts its own; \
          *class*: the paper's name for that count (`outcomes` in summary.json), *diverged* \
-         for a trial the simulation stopped; *trials*: how many ended so.\n"
+         for a trial the simulation stopped; *trials*: how many ended so; *share*: their share \
+         of the trials, with Wilson's 95 % score interval.\n"
     );
     let _ = writeln!(
         t,
-        "{} of {} met the criteria ({}, rest within {} rad{}); {} needed{}: {}.",
+        "{} of {} (95 % CI {}) met the criteria ({}, rest within {} rad{}); {} needed{}: {}.",
         s.success,
         n_trials(s.trials),
+        Share::new(s.success, s.trials).interval(),
         taps_label(s.criteria.taps),
         s.criteria.goal_tolerance,
         if s.criteria.sooner_than_demonstration {
@@ -293,357 +301,4 @@ fn report(plan: &Plan<TappingPlan>, s: &TappingSummary, table: &str, sections: &
         let _ = writeln!(r, "{section}");
     }
     r
-}
-
-/// A tapping run's figures, from the folder's `summary.json`, `traces/trial-NN.csv` and
-/// `demonstrations/trial-NN.csv`.
-pub(crate) fn figures(folder: &Path) -> Result<Vec<Drawn>> {
-    let summary: TappingSummary = stored::summary(folder)?;
-    let trials: Vec<Trial> = summary
-        .per_trial
-        .iter()
-        .enumerate()
-        .map(|(i, t)| {
-            let name = format!("trial-{i:02}.csv");
-            Ok(Trial {
-                index: i,
-                taps: t.taps,
-                diverged: t.outcome == Outcome::Diverged,
-                trace: Series::read(&folder.join("traces").join(&name))?,
-                demo: Series::read(&folder.join("demonstrations").join(&name))?,
-            })
-        })
-        .collect::<Result<_>>()?;
-    let groups = by_taps(&trials);
-    Ok(vec![
-        profiles(&trials, &groups),
-        historical_match(&groups)?,
-        task_space(&trials, &groups),
-    ])
-}
-
-/// One trial as its files store it.
-struct Trial {
-    index: usize,
-    taps: usize,
-    diverged: bool,
-    trace: Series,
-    demo: Series,
-}
-
-/// The columns of a trace or demonstration recording the figures use.
-struct Series {
-    table: Table,
-    time: Vec<f64>,
-    shoulder: Vec<f64>,
-    elbow: Vec<f64>,
-    fingertip: Vec<f64>,
-    skin: Vec<f64>,
-    tip: [Vec<f64>; 3],
-}
-
-impl Series {
-    fn read(path: &Path) -> Result<Series> {
-        let table = Table::read(path)?;
-        let time = table.column("time")?;
-        let start = time.first().copied().unwrap_or(0.0);
-        Ok(Series {
-            time: time.iter().map(|t| t - start).collect(),
-            shoulder: table.column(&format!("q.{}", ACTION_CHANNELS[0]))?,
-            elbow: table.column(&format!("q.{}", ACTION_CHANNELS[3]))?,
-            fingertip: table.column("fingertip")?,
-            skin: table.column("skin")?,
-            tip: [
-                table.column("tip_x")?,
-                table.column("tip_y")?,
-                table.column("tip_z")?,
-            ],
-            table,
-        })
-    }
-
-    fn pairs(&self, values: &[f64]) -> Vec<(f64, f64)> {
-        self.time
-            .iter()
-            .copied()
-            .zip(values.iter().copied())
-            .collect()
-    }
-}
-
-/// The trials that did not diverge, grouped by tap count, fewest taps first.
-fn by_taps(trials: &[Trial]) -> Vec<(usize, Vec<&Trial>)> {
-    let mut groups: BTreeMap<usize, Vec<&Trial>> = BTreeMap::new();
-    for t in trials.iter().filter(|t| !t.diverged) {
-        groups.entry(t.taps).or_default().push(t);
-    }
-    groups.into_iter().collect()
-}
-
-/// The colour of the reproductions that tapped `taps` times, the same in every figure.
-fn tap_colour(taps: usize) -> usize {
-    match taps {
-        0 => colour::ORANGE,
-        1 => colour::HIGHLIGHT,
-        2 => colour::REPRODUCTION,
-        3 => colour::PURPLE,
-        _ => colour::SKY,
-    }
-}
-
-fn taps_label(taps: usize) -> String {
-    format!("{taps} {}", if taps == 1 { "tap" } else { "taps" })
-}
-
-/// Median and 5th-95th percentile band of several time series on a common grid, each
-/// holding its last value once it ends (the arm stays where it stopped). Percentiles of
-/// non-negative readings stay non-negative.
-fn envelope(series: &[Vec<(f64, f64)>], dt: f64) -> (Vec<[f64; 2]>, Vec<[f64; 3]>) {
-    let end = series
-        .iter()
-        .filter_map(|s| s.last().map(|p| p.0))
-        .fold(0.0, f64::max);
-    let steps = (end / dt).ceil() as usize + 1;
-    let mut median = Vec::with_capacity(steps);
-    let mut band = Vec::with_capacity(steps);
-    let mut cursors = vec![0usize; series.len()];
-    for k in 0..steps {
-        let t = k as f64 * dt;
-        let mut values: Vec<f64> = series
-            .iter()
-            .zip(cursors.iter_mut())
-            .filter(|(s, _)| !s.is_empty())
-            .map(|(s, c)| {
-                while *c + 1 < s.len() && s[*c + 1].0 <= t + 1e-9 {
-                    *c += 1;
-                }
-                s[*c].1
-            })
-            .filter(|v| v.is_finite())
-            .collect();
-        let (Some(m), Some(lo), Some(hi)) = (
-            quantile(&mut values, 0.5),
-            quantile(&mut values, 0.05),
-            quantile(&mut values, 0.95),
-        ) else {
-            continue;
-        };
-        median.push([t, m]);
-        band.push([t, lo, hi]);
-    }
-    (median, band)
-}
-
-const BAND: &str = "median, 5th–95th percentile";
-
-fn profiles(trials: &[Trial], groups: &[(usize, Vec<&Trial>)]) -> Drawn {
-    let dt = trials
-        .first()
-        .and_then(|t| t.demo.time.get(1).copied())
-        .filter(|d| *d > 0.0)
-        .unwrap_or(0.02);
-    let panel = |title: &str, y_label: &str, f: &dyn Fn(&Series) -> &Vec<f64>| {
-        let demos: Vec<Vec<(f64, f64)>> = trials.iter().map(|t| t.demo.pairs(f(&t.demo))).collect();
-        let (dm, db) = envelope(&demos, dt);
-        let mut lines = vec![Line {
-            label: format!("demonstrations ({}; {BAND})", n_trials(trials.len())),
-            points: dm,
-            band: db,
-            color: colour::DEMONSTRATION,
-            ..Line::default()
-        }];
-        for (taps, group) in groups {
-            let repro: Vec<Vec<(f64, f64)>> =
-                group.iter().map(|t| t.trace.pairs(f(&t.trace))).collect();
-            let (rm, rb) = envelope(&repro, dt);
-            lines.push(Line {
-                label: format!(
-                    "reproductions with {} ({})",
-                    taps_label(*taps),
-                    n_trials(group.len())
-                ),
-                points: rm,
-                band: rb,
-                color: tap_colour(*taps),
-                dashed: true,
-            });
-        }
-        Panel {
-            title: title.to_owned(),
-            x_label: "time (s)".into(),
-            y_label: y_label.to_owned(),
-            lines,
-            ..Panel::default()
-        }
-    };
-    Drawn {
-        stem: "profiles".into(),
-        figure: Figure {
-            title: "Joint angles and touch readings: demonstrations and reproductions by tap count"
-                .into(),
-            panels: vec![
-                panel("(a) shoulder pitch", "angle (rad)", &|s| &s.shoulder),
-                panel("(b) elbow roll", "angle (rad)", &|s| &s.elbow),
-                panel("(c) fingertip touch sensor", "force (N)", &|s| &s.fingertip),
-                panel("(d) receiver's skin, all taxels", "force (N)", &|s| &s.skin),
-            ],
-            columns: 2,
-            panel_size: (620, 340),
-        },
-        caption: format!(
-            "Lines are medians, bands the 5th to 95th percentile over trials, on a {dt:.3} s grid; \
-             a trial that ended early holds its last value. Reproductions are grouped by the \
-             taps they made (the paper's Fig. 6 shows the double taps, Fig. 8 the single taps); \
-             trials that diverged are left out. Forces are the simulated touch sensors' (N)."
-        ),
-    }
-}
-
-fn historical_match(groups: &[(usize, Vec<&Trial>)]) -> Result<Drawn> {
-    // Per decision: the winner's HM and the best HM of any other candidate (the margin by
-    // which history chose), for the first trial of each tap count; the winner's HM of the
-    // group's other trials in grey.
-    let per_decision = |t: &Trial, column: &str| -> Result<Vec<[f64; 2]>> {
-        let decisions = t.trace.table.column("decision")?;
-        let values = t.trace.table.column(column)?;
-        let mut points: Vec<[f64; 2]> = Vec::new();
-        for (d, v) in decisions.into_iter().zip(values) {
-            if points.last().is_none_or(|p| p[0] < d) {
-                points.push([d, v]);
-            }
-        }
-        Ok(points)
-    };
-    let mut panels = Vec::new();
-    for (taps, group) in groups {
-        let Some((first, rest)) = group.split_first() else {
-            continue;
-        };
-        let mut lines: Vec<Line> = rest
-            .iter()
-            .map(|t| {
-                Ok(Line {
-                    label: "winner, the group's other trials".into(),
-                    points: per_decision(t, "hm")?,
-                    color: colour::GREY,
-                    ..Line::default()
-                })
-            })
-            .collect::<Result<_>>()?;
-        lines.push(Line {
-            label: "winner, the group's first trial".into(),
-            points: per_decision(first, "hm")?,
-            color: colour::REPRODUCTION,
-            ..Line::default()
-        });
-        lines.push(Line {
-            label: "best other candidate, the group's first trial".into(),
-            points: per_decision(first, "hm_runner_up")?,
-            color: colour::HIGHLIGHT,
-            dashed: true,
-            ..Line::default()
-        });
-        panels.push(Panel {
-            title: format!(
-                "{}: trial {}{}",
-                taps_label(*taps),
-                first.index,
-                if rest.is_empty() {
-                    String::new()
-                } else {
-                    format!(" (grey: the other {})", n_trials(rest.len()))
-                }
-            ),
-            x_label: "decision".into(),
-            y_label: "historical match".into(),
-            lines,
-            y_range: Some((-0.02, 1.05)),
-            ..Panel::default()
-        });
-    }
-    Ok(Drawn {
-        stem: "historical-match".into(),
-        figure: Figure {
-            title: "Historical match of the winning node per decision, by tap count".into(),
-            panels,
-            columns: 1,
-            panel_size: (900, 300),
-        },
-        caption: "The historical match (0 to 1) of the node that won each decision, and the \
-                  highest of any other candidate: where they are close, the input match or the \
-                  reward decided (the paper's Fig. 7 shows the winner's for a double and a \
-                  single tap)."
-            .into(),
-    })
-}
-
-fn task_space(trials: &[Trial], groups: &[(usize, Vec<&Trial>)]) -> Drawn {
-    // Time-normalised mean paths: each path resampled at 300 evenly spaced fractions of its
-    // duration, then averaged point by point.
-    let mean_path = |paths: Vec<&Series>, a: usize, b: usize| -> Vec<[f64; 2]> {
-        let n = 300;
-        (0..n)
-            .map(|k| {
-                let u = k as f64 / (n - 1) as f64;
-                let at = |s: &Series, i: usize| {
-                    let len = s.tip[i].len();
-                    s.tip[i][((u * (len - 1) as f64).round() as usize).min(len - 1)]
-                };
-                let pts: Vec<&Series> = paths
-                    .iter()
-                    .copied()
-                    .filter(|s| !s.tip[0].is_empty())
-                    .collect();
-                let m =
-                    |i: usize| pts.iter().map(|s| at(s, i)).sum::<f64>() / pts.len().max(1) as f64;
-                [m(a), m(b)]
-            })
-            .collect()
-    };
-    let path_panel = |title: &str, a: usize, b: usize, axes: (&str, &str)| {
-        let mut lines = vec![Line {
-            label: "demonstrations (mean)".into(),
-            points: mean_path(trials.iter().map(|t| &t.demo).collect(), a, b),
-            color: colour::DEMONSTRATION,
-            ..Line::default()
-        }];
-        for (taps, group) in groups {
-            lines.push(Line {
-                label: format!("reproductions with {} (mean)", taps_label(*taps)),
-                points: mean_path(group.iter().map(|t| &t.trace).collect(), a, b),
-                color: tap_colour(*taps),
-                dashed: true,
-                ..Line::default()
-            });
-        }
-        let markers = lines
-            .iter()
-            .flat_map(|l| start_and_end(&l.points))
-            .collect();
-        Panel {
-            title: title.to_owned(),
-            x_label: axes.0.to_owned(),
-            y_label: axes.1.to_owned(),
-            lines,
-            markers,
-            equal_aspect: true,
-            ..Panel::default()
-        }
-    };
-    Drawn {
-        stem: "task-space".into(),
-        figure: Figure {
-            title: "Fingertip path in task space, by tap count".into(),
-            panels: vec![
-                path_panel("(a) side view", 0, 2, ("x (m)", "z (m)")),
-                path_panel("(b) top view", 0, 1, ("x (m)", "y (m)")),
-            ],
-            columns: 2,
-            panel_size: (560, 460),
-        },
-        caption: "The fingertip's mean path in world coordinates, each trial's path resampled \
-                  by the fraction of its duration (the paper's Fig. 9); equal scales on both \
-                  axes."
-            .into(),
-    }
 }
