@@ -573,13 +573,7 @@ impl Panel {
                 )))
                 .map_err(plot_error)?;
         }
-        chart
-            .draw_series(
-                self.dots
-                    .iter()
-                    .map(|d| Circle::new((d.at[0], d.at[1]), 4 * s, scale(d.value).filled())),
-            )
-            .map_err(plot_error)?;
+
         for line in &self.lines {
             let color = PALETTE[line.color % PALETTE.len()];
             if !line.band.is_empty() {
@@ -605,6 +599,14 @@ impl Panel {
             }
             .map_err(plot_error)?;
         }
+        // Dots above the lines: a chart's own gridlines (a ternary plot's) stay beneath.
+        chart
+            .draw_series(
+                self.dots
+                    .iter()
+                    .map(|d| Circle::new((d.at[0], d.at[1]), 7 * s, scale(d.value).filled())),
+            )
+            .map_err(plot_error)?;
         for m in &self.markers {
             let (points, style, filled) = symbol(m.shape, m.color, m.size, m.hollow, s);
             let at = (m.at[0], m.at[1]);

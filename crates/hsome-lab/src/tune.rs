@@ -1005,8 +1005,8 @@ fn ternary_frame() -> (Vec<Line>, Vec<Note>) {
     let h = 3f64.sqrt() / 2.0;
     for (at, text) in [
         ([0.5, -0.12], "λ (input match), grows to the left"),
-        ([0.86, 0.5 * h + 0.09], "ψ (historical match) ↓"),
-        ([0.14, 0.5 * h + 0.09], "φ (reward) ↑"),
+        ([0.9, 0.78 * h], "ψ (historical match)"),
+        ([0.1, 0.78 * h], "φ (reward)"),
     ] {
         notes.push(Note {
             at,

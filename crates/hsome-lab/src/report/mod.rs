@@ -244,18 +244,34 @@ fn som_drawn(
     let at = |j: usize| [(j % cols) as f64, (j / cols) as f64];
     let most = hits.iter().copied().fold(1.0, f64::max);
     let size = 520.0 / rows.max(cols) as f64;
-    // Rings, not discs: the U-matrix's colour shows through them.
+    // Rings, not discs: the U-matrix's colour shows through them. White inside black, so
+    // a ring shows on dark and bright cells and in the legend.
     let mut markers: Vec<Marker> = hits
         .iter()
         .enumerate()
         .filter(|(_, h)| **h > 0.0)
-        .map(|(j, &h)| Marker {
-            label: format!("samples matched best (ring size grows with the count; most {most})"),
-            at: at(j),
-            shape: Shape::Circle,
-            color: colour::WHITE,
-            size: 4.0 + 0.6 * size * (h / most).sqrt(),
-            hollow: true,
+        .flat_map(|(j, &h)| {
+            let diameter = 4.0 + 0.6 * size * (h / most).sqrt();
+            [
+                Marker {
+                    label: format!(
+                        "samples matched best (ring size grows with the count; most {most})"
+                    ),
+                    at: at(j),
+                    shape: Shape::Circle,
+                    color: colour::BLACK,
+                    size: diameter + 4.0,
+                    hollow: true,
+                },
+                Marker {
+                    at: at(j),
+                    shape: Shape::Circle,
+                    color: colour::WHITE,
+                    size: diameter,
+                    hollow: true,
+                    ..Marker::default()
+                },
+            ]
         })
         .collect();
     let mut lines = Vec::new();
