@@ -47,7 +47,15 @@ fn hsome_swims_the_pool_like_the_cpg_and_a_single_layer_cannot_oscillate() {
     // one bottom map is diagnosed against the ten chunks.
     let redraw = tempfile::tempdir().unwrap();
     let files = hsome_lab::replay::plot(&single.folder, Some(redraw.path()), false).unwrap();
-    for stem in ["paths", "joints", "clearance", "som"] {
+    for stem in [
+        "paths",
+        "controllers",
+        "joints",
+        "clearance",
+        "paths-all",
+        "clearance-all",
+        "som",
+    ] {
         let name = format!("{stem}.svg");
         assert!(files.iter().any(|f| f.ends_with(&name)), "{files:?}");
         assert!(

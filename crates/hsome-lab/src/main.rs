@@ -319,6 +319,9 @@ enum BenchCommand {
         /// Reproduction steps timed per hierarchy (10 to 100000).
         #[arg(long, default_value_t = 20_000)]
         recall_steps: usize,
+        /// Runs per point (1 to 20): the table gives the median, the figure the range.
+        #[arg(long, default_value_t = 5)]
+        repeats: usize,
         /// Also draw the figures to PLOT.svg and PLOT.png.
         #[arg(long)]
         plot: Option<PathBuf>,
@@ -458,11 +461,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Bench(BenchCommand::Scale {
             steps,
             recall_steps,
+            repeats,
             plot,
         }) => {
             let scale = bench::scale::Scale {
                 steps,
                 recall_steps,
+                repeats,
             };
             let points = scale.run()?;
             print!("{}", bench::scale::table(&points));

@@ -88,6 +88,54 @@ pub struct Marker {
     pub hollow: bool,
 }
 
+/// Below this many values a box plot also draws each value as a dot.
+pub const EACH_VALUE_BELOW: usize = 30;
+
+/// A box plot of `values` at `x` (a category axis' whole number): the box spans the middle
+/// half, a bar marks the median, the whiskers reach the 5th and 95th percentiles; below
+/// [`EACH_VALUE_BELOW`] values each is also a dot, spread a little sideways by its order
+/// so equal values stay visible. Nothing for no finite values.
+pub fn box_plot(x: f64, values: &[f64], label: &str, color: usize) -> (Vec<Line>, Vec<Marker>) {
+    let mut v: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    if v.is_empty() {
+        return (Vec::new(), Vec::new());
+    }
+    let mut q = |p: f64| quantile(&mut v, p).unwrap_or(f64::NAN);
+    let (p5, q1, median, q3, p95) = (q(0.05), q(0.25), q(0.5), q(0.75), q(0.95));
+    let (l, r) = (x - 0.3, x + 0.3);
+    let line = |points: Vec<[f64; 2]>| Line {
+        label: label.to_owned(),
+        points,
+        color,
+        ..Line::default()
+    };
+    let lines = vec![
+        line(vec![[l, q1], [r, q1], [r, q3], [l, q3], [l, q1]]),
+        line(vec![[l, median], [r, median]]),
+        line(vec![[x, q3], [x, p95]]),
+        line(vec![[x, q1], [x, p5]]),
+    ];
+    let n = values.len();
+    let dots = if n < EACH_VALUE_BELOW {
+        values
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.is_finite())
+            .map(|(i, &v)| Marker {
+                label: "each value".into(),
+                at: [x - 0.2 + 0.4 * (i as f64 + 0.5) / n as f64, v],
+                shape: Shape::Circle,
+                color: colour::BLACK,
+                size: 6.0,
+                hollow: true,
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    (lines, dots)
+}
+
 /// A path's start (a hollow circle) and end (a filled square), black; none for no points.
 pub fn start_and_end(points: &[[f64; 2]]) -> Vec<Marker> {
     let (Some(&start), Some(&end)) = (points.first(), points.last()) else {
@@ -161,6 +209,10 @@ pub struct Panel {
     pub notes: Vec<Note>,
     /// No Cartesian axes, ticks or grid: the panel draws its own (a ternary plot).
     pub no_axes: bool,
+    /// Logarithmic axes: the data are drawn at their log10, ticks labelled with the values;
+    /// points at or below 0 are left out.
+    pub log_x: bool,
+    pub log_y: bool,
 }
 
 /// Panels on a grid, `columns` wide, each `panel_size` pixels (in the SVG).
@@ -229,6 +281,26 @@ fn number(v: f64) -> String {
     let s = format!("{v:.3}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
     if s == "-0" { "0".into() } else { s.into() }
+}
+
+/// A log axis's tick, `10^v`, in two significant digits ("32", "0.0032", "1.4e6").
+fn power_of_ten(v: f64) -> String {
+    let x = 10f64.powf(v);
+    if !(1e-3..1e5).contains(&x) {
+        return format!("{x:.1e}").replace(".0e", "e");
+    }
+    let digits = (1 - x.log10().floor() as i32).max(0) as usize;
+    let rounded: f64 = format!("{x:.1e}").parse().unwrap_or(x);
+    number_with(rounded, digits)
+}
+
+fn number_with(v: f64, digits: usize) -> String {
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        s
+    }
 }
 
 impl Figure {
@@ -512,6 +584,48 @@ fn draw_shape<DB: DrawingBackend>(
 
 impl Panel {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, s: u32) -> Result<()> {
+        if self.log_x || self.log_y {
+            return self.logged().draw_scaled(area, s, (self.log_x, self.log_y));
+        }
+        self.draw_scaled(area, s, (false, false))
+    }
+
+    /// The panel with its log axes' coordinates replaced by their log10.
+    fn logged(&self) -> Panel {
+        let (lx, ly) = (self.log_x, self.log_y);
+        let log = |v: f64, on: bool| if on { v.log10() } else { v };
+        let ok = |v: f64, on: bool| !on || v > 0.0;
+        let mut p = self.clone();
+        p.log_x = false;
+        p.log_y = false;
+        for line in &mut p.lines {
+            line.points = line
+                .points
+                .iter()
+                .filter(|q| ok(q[0], lx) && ok(q[1], ly))
+                .map(|q| [log(q[0], lx), log(q[1], ly)])
+                .collect();
+            line.band = line
+                .band
+                .iter()
+                .filter(|b| ok(b[0], lx) && ok(b[1], ly) && ok(b[2], ly))
+                .map(|b| [log(b[0], lx), log(b[1], ly), log(b[2], ly)])
+                .collect();
+        }
+        for m in &mut p.markers {
+            m.at = [log(m.at[0], lx), log(m.at[1], ly)];
+        }
+        p.x_range = self.x_range.map(|(a, b)| (log(a, lx), log(b, lx)));
+        p.y_range = self.y_range.map(|(a, b)| (log(a, ly), log(b, ly)));
+        p
+    }
+
+    fn draw_scaled<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        s: u32,
+        (log_x, log_y): (bool, bool),
+    ) -> Result<()> {
         let (margin, x_area, y_area) = (10 * s, 40 * s, 62 * s);
         let area = if self.title.is_empty() {
             area.clone()
@@ -538,6 +652,9 @@ impl Panel {
             .label_style((FONT, 12 * s).into_font())
             .axis_desc_style((FONT, 13 * s).into_font())
             .x_label_formatter(&|v| {
+                if log_x {
+                    return power_of_ten(*v);
+                }
                 if self.x_names.is_empty() {
                     return number(*v);
                 }
@@ -547,7 +664,7 @@ impl Panel {
                     _ => String::new(),
                 }
             })
-            .y_label_formatter(&|v| number(*v))
+            .y_label_formatter(&|v| if log_y { power_of_ten(*v) } else { number(*v) })
             .bold_line_style(BLACK.mix(0.08).stroke_width(s))
             .light_line_style(WHITE.mix(0.0))
             .axis_style(BLACK.mix(0.6).stroke_width(s))
@@ -842,6 +959,15 @@ mod tests {
         let per_px_y = (y.1 - y.0) / f64::from(300 - 20 - 40);
         assert!((per_px_x - per_px_y).abs() < 1e-12, "{x:?} {y:?}");
         assert!(x.0 <= 0.0 && x.1 >= 2.0 && y.0 <= 0.0 && y.1 >= 0.5);
+    }
+
+    #[test]
+    fn log_ticks_read_as_two_significant_digits() {
+        assert_eq!(power_of_ten(1.5), "32");
+        assert_eq!(power_of_ten(0.0), "1");
+        assert_eq!(power_of_ten(-2.5), "0.0032");
+        assert_eq!(power_of_ten(6.158), "1.4e6");
+        assert_eq!(power_of_ten(3.0), "1000");
     }
 
     #[test]

@@ -772,6 +772,12 @@ fn every_bad_input_in_the_catalogue_is_refused_at_once_naming_where_it_is() {
             vec!["--steps 0".into()],
         ),
         (
+            ["bench", "scale", "--repeats", "1000000000"]
+                .map(String::from)
+                .to_vec(),
+            vec!["--repeats 1000000000: expected 1 to 20".into()],
+        ),
+        (
             ["bench", "som", "--map", "4096x4096"]
                 .map(String::from)
                 .to_vec(),

@@ -1,7 +1,8 @@
 //! `hsome bench scale`: how training and recall time grow with the bottom map's size, the
 //! sample dimension, the number and length of demonstrations, D and the hierarchy's height.
-//! Every point is one short run (wall time, single thread); the fits are least squares on
-//! log time against log size, so a slope of 1 means linear growth.
+//! Every point is `repeats` short runs (wall time, single thread), reported as their median
+//! and range; the fits are least squares on log median time against log size, so a slope of
+//! 1 means linear growth.
 
 use anyhow::{Result, bail};
 use hsome_core::{
@@ -34,6 +35,25 @@ pub struct Scale {
     pub steps: usize,
     /// Reproduction steps timed per hierarchy.
     pub recall_steps: usize,
+    /// Runs per point: the median is reported, the range drawn.
+    pub repeats: usize,
+}
+
+/// One measure of one point over its repeats.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timed {
+    pub median: f64,
+    pub lo: f64,
+    pub hi: f64,
+}
+
+impl Timed {
+    fn of(mut samples: Vec<f64>) -> Option<Timed> {
+        let median = crate::plots::quantile(&mut samples, 0.5)?;
+        let lo = samples.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = samples.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        Some(Timed { median, lo, hi })
+    }
 }
 
 /// One measured point of one axis.
@@ -46,16 +66,17 @@ pub struct Point {
     /// the demonstration axes, the value itself otherwise).
     pub size: f64,
     /// Microseconds per SOM training step: Gaussian (every node moves), Moore (the paper's).
-    pub gaussian_us: Option<f64>,
-    pub moore_us: Option<f64>,
+    pub gaussian_us: Option<Timed>,
+    pub moore_us: Option<Timed>,
     /// Hierarchy training, milliseconds, and one reproduction step, microseconds.
-    pub train_ms: Option<f64>,
-    pub recall_us: Option<f64>,
+    pub train_ms: Option<Timed>,
+    pub recall_us: Option<Timed>,
 }
 
 impl Scale {
     pub const STEPS: (usize, usize) = (100, 200_000);
     pub const RECALL_STEPS: (usize, usize) = (10, 100_000);
+    pub const REPEATS: (usize, usize) = (1, 20);
 
     /// Both counts in range, naming the flag otherwise.
     pub fn check(&self) -> Result<()> {
@@ -67,7 +88,22 @@ impl Scale {
             }
         };
         within("--steps", self.steps, Self::STEPS)?;
-        within("--recall-steps", self.recall_steps, Self::RECALL_STEPS)
+        within("--recall-steps", self.recall_steps, Self::RECALL_STEPS)?;
+        within("--repeats", self.repeats, Self::REPEATS)
+    }
+
+    /// `measure` run `repeats` times: the median and range of each of its two numbers.
+    fn repeated(
+        &self,
+        mut measure: impl FnMut() -> Result<(f64, f64)>,
+    ) -> Result<(Option<Timed>, Option<Timed>)> {
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for _ in 0..self.repeats {
+            let (x, y) = measure()?;
+            a.push(x);
+            b.push(y);
+        }
+        Ok((Timed::of(a), Timed::of(b)))
     }
 
     /// Every axis, in order.
@@ -75,41 +111,41 @@ impl Scale {
         self.check()?;
         let mut points = Vec::new();
         for side in MAP_SIDES {
-            let (gaussian, moore) = self.som(side, 13)?;
+            let (gaussian, moore) = self.repeated(|| self.som(side, 13))?;
             let set = training_set(1, 100);
-            let (train, recall) = self.hierarchy(&set, side, 4, None)?;
+            let (train, recall) = self.repeated(|| self.hierarchy(&set, side, 4, None))?;
             points.push(Point {
                 axis: "map nodes (dim 13)",
                 value: side * side,
                 size: (side * side * 13) as f64,
-                gaussian_us: Some(gaussian),
-                moore_us: Some(moore),
-                train_ms: Some(train),
-                recall_us: Some(recall),
+                gaussian_us: gaussian,
+                moore_us: moore,
+                train_ms: train,
+                recall_us: recall,
             });
         }
         for dim in DIMS {
-            let (gaussian, moore) = self.som(12, dim)?;
+            let (gaussian, moore) = self.repeated(|| self.som(12, dim))?;
             points.push(Point {
                 axis: "sample dimension (12x12)",
                 value: dim,
                 size: (144 * dim) as f64,
-                gaussian_us: Some(gaussian),
-                moore_us: Some(moore),
+                gaussian_us: gaussian,
+                moore_us: moore,
                 train_ms: None,
                 recall_us: None,
             });
         }
         let mut hierarchy_point = |axis, value, size, set: &TrainingSet, d, height| {
-            let (train, recall) = self.hierarchy(set, 12, d, height)?;
+            let (train, recall) = self.repeated(|| self.hierarchy(set, 12, d, height))?;
             points.push(Point {
                 axis,
                 value,
                 size,
                 gaussian_us: None,
                 moore_us: None,
-                train_ms: Some(train),
-                recall_us: Some(recall),
+                train_ms: train,
+                recall_us: recall,
             });
             anyhow::Ok(())
         };
@@ -256,7 +292,7 @@ pub fn fit(points: &[(f64, f64)]) -> Option<(f64, f64)> {
 
 /// The table `hsome bench scale` prints, then one fitted growth line per axis and measure.
 pub fn table(points: &[Point]) -> String {
-    let cell = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.3}"));
+    let cell = |v: Option<Timed>| v.map_or("-".to_string(), |v| format!("{:.3}", v.median));
     let mut out = format!(
         "{:<30} {:>7} {:>14} {:>12} {:>12} {:>12}\n",
         "axis", "value", "gaussian us/st", "moore us/st", "train ms", "recall us"
@@ -272,14 +308,15 @@ pub fn table(points: &[Point]) -> String {
             cell(p.recall_us)
         );
     }
-    out += "\nfitted growth (time ~ size^slope; size is nodes x dim, samples, or the value):\n";
+    out += "\nmedians of each point's repeats; fitted growth (time ~ size^slope; size is nodes x \
+            dim, samples, or the value):\n";
     for (axis, measure, slope) in fits(points) {
         out += &format!("  {axis:<30} {measure:<16} slope {slope:.2}\n");
     }
     out
 }
 
-type Measure = (&'static str, fn(&Point) -> Option<f64>);
+type Measure = (&'static str, fn(&Point) -> Option<Timed>);
 
 const MEASURES: [Measure; 4] = [
     ("gaussian step", |p| p.gaussian_us),
@@ -306,7 +343,7 @@ pub fn fits(points: &[Point]) -> Vec<(&'static str, &'static str, f64)> {
             let xy: Vec<(f64, f64)> = points
                 .iter()
                 .filter(|p| p.axis == axis)
-                .filter_map(|p| Some((p.size, get(p)?)))
+                .filter_map(|p| Some((p.size, get(p)?.median)))
                 .collect();
             if let Some((slope, _)) = fit(&xy) {
                 out.push((axis, name, slope));
@@ -316,51 +353,131 @@ pub fn fits(points: &[Point]) -> Vec<(&'static str, &'static str, f64)> {
     out
 }
 
-/// One panel per axis: each measure against the axis value, on linear axes.
+/// The axes whose values are a few small integers (D, the height) are drawn linear with a
+/// tick per integer; the others span decades and are drawn on log axes.
+fn is_small_integer_axis(values: &[usize]) -> bool {
+    values.iter().all(|&v| v <= 8)
+}
+
+/// One panel per axis: each measure's median against the axis value, its range over the
+/// repeats as a band, every time in microseconds (training too) on a log time axis.
 pub fn plot(points: &[Point], stem: &Path) -> Result<()> {
+    figure(points).save(stem).map(|_| ())
+}
+
+fn figure(points: &[Point]) -> Figure {
     let panels = axes(points)
         .into_iter()
         .map(|axis| {
+            let values: Vec<usize> = points
+                .iter()
+                .filter(|p| p.axis == axis)
+                .map(|p| p.value)
+                .collect();
+            let integers = is_small_integer_axis(&values);
             let lines = MEASURES
                 .iter()
                 .enumerate()
                 .filter_map(|(color, (name, get))| {
-                    let pts: Vec<[f64; 2]> = points
+                    // Training is measured in ms: drawn in µs like the rest, one unit.
+                    let to_us = if *name == "train" { 1e3 } else { 1.0 };
+                    let timed: Vec<(f64, Timed)> = points
                         .iter()
                         .filter(|p| p.axis == axis)
-                        .filter_map(|p| Some([p.value as f64, get(p)?]))
+                        .filter_map(|p| Some((p.value as f64, get(p)?)))
                         .collect();
-                    (!pts.is_empty()).then(|| Line {
-                        label: format!("{name} ({})", if *name == "train" { "ms" } else { "us" }),
-                        points: pts,
+                    (!timed.is_empty()).then(|| Line {
+                        label: (*name).to_owned(),
+                        points: timed.iter().map(|(x, t)| [*x, to_us * t.median]).collect(),
+                        band: timed
+                            .iter()
+                            .map(|(x, t)| [*x, to_us * t.lo, to_us * t.hi])
+                            .collect(),
                         color,
                         ..Line::default()
                     })
                 })
                 .collect();
+            let (lo, hi) = (
+                values.iter().copied().min().unwrap_or(0),
+                values.iter().copied().max().unwrap_or(1),
+            );
             Panel {
                 title: axis.to_string(),
                 x_label: axis.to_string(),
-                y_label: "time".into(),
+                y_label: "time (µs, log scale)".into(),
                 lines,
+                log_x: !integers,
+                log_y: true,
+                ticks: integers.then_some((hi - lo + 1, 8)),
+                x_range: integers.then_some((lo as f64 - 0.25, hi as f64 + 0.25)),
                 ..Panel::default()
             }
         })
         .collect();
     Figure {
-        title: "hsome bench scale: training and recall time".into(),
+        title: "hsome bench scale: time per SOM step, hierarchy training and recall step".into(),
         panels,
         columns: 3,
         panel_size: (520, 380),
     }
-    .save(stem)?;
-    Ok(())
 }
 
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_figure_draws_one_unit_log_time_the_repeats_range_and_integer_ticks_for_d() {
+        let timed = |v: f64| {
+            Some(Timed {
+                median: v,
+                lo: 0.8 * v,
+                hi: 1.3 * v,
+            })
+        };
+        let point = |axis, value: usize| Point {
+            axis,
+            value,
+            size: value as f64,
+            gaussian_us: None,
+            moore_us: None,
+            train_ms: timed(10.0 * value as f64),
+            recall_us: timed(1.5),
+        };
+        let points = vec![
+            point("map nodes (dim 13)", 144),
+            point("map nodes (dim 13)", 4096),
+            point("D (STM capacity)", 2),
+            point("D (STM capacity)", 6),
+        ];
+        let f = figure(&points);
+        let (nodes, d) = (&f.panels[0], &f.panels[1]);
+        assert!(nodes.log_x && nodes.log_y && nodes.ticks.is_none());
+        assert!(
+            !d.log_x && d.log_y && d.ticks == Some((5, 8)),
+            "a tick per D: {:?}",
+            d.ticks
+        );
+        assert!(nodes.y_label.contains("µs"));
+        // Training's milliseconds drawn as microseconds, with the repeats' range as a band.
+        let train = nodes.lines.iter().find(|l| l.label == "train").unwrap();
+        assert_eq!(train.points[0], [144.0, 1.44e6]);
+        assert_eq!(train.band[0], [144.0, 0.8 * 1.44e6, 1.3 * 1.44e6]);
+    }
+
+    #[test]
+    fn repeats_are_checked_and_reported_as_median_and_range() {
+        let bad = Scale {
+            steps: 1000,
+            recall_steps: 100,
+            repeats: 0,
+        };
+        assert!(bad.check().unwrap_err().to_string().contains("--repeats 0"));
+        let t = Timed::of(vec![3.0, 1.0, 2.0, 10.0, 2.5]).unwrap();
+        assert_eq!((t.median, t.lo, t.hi), (2.5, 1.0, 10.0));
+    }
 
     #[test]
     fn fit_finds_the_exponent() {
@@ -379,11 +496,13 @@ mod tests {
         let bad = Scale {
             steps: 50,
             recall_steps: 100,
+            repeats: 3,
         };
         assert!(bad.check().unwrap_err().to_string().contains("--steps 50"));
         let bad = Scale {
             steps: 1000,
             recall_steps: 0,
+            repeats: 3,
         };
         assert!(
             bad.check()
@@ -398,6 +517,7 @@ mod tests {
         let s = Scale {
             steps: 100,
             recall_steps: 10,
+            repeats: 1,
         };
         for (n, len, d, h) in [(8, 100, 4, None), (1, 400, 2, None), (1, 60, 4, Some(6))] {
             s.hierarchy(&training_set(n, len), 12, d, h).unwrap();

@@ -332,7 +332,19 @@ struct Palette {
 
 impl Palette {
     fn learn(rgb: &[u8]) -> Self {
+        // Each overlay ink as a swatch of 1 % of the frame's pixels: NeuQuant then keeps an
+        // entry for it, where the first frame alone would map a thin line to the floor's grey.
+        let swatch = (rgb.len() / 3 / 100).max(16);
+        let inks = super::overlay::ink::ALL
+            .iter()
+            .flat_map(|c| std::iter::repeat_n(c.as_slice(), swatch))
+            .flatten()
+            .copied();
         let rgba: Vec<u8> = rgb
+            .iter()
+            .copied()
+            .chain(inks)
+            .collect::<Vec<u8>>()
             .chunks_exact(3)
             .flat_map(|p| [p[0], p[1], p[2], 255])
             .collect();

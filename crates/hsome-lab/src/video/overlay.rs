@@ -1,9 +1,22 @@
 //! Captions and paths drawn onto rendered frames, with the report's own font (compiled into
 //! the binary, so a video looks the same on every machine).
 
-use crate::plots::{FONT, register_font};
+use ab_glyph::{Font, FontRef, PxScale, ScaleFont, point};
 use anyhow::{Result, anyhow};
-use plotters::prelude::*;
+
+/// The colours the videos draw over their frames. The GIF's palette is learnt with each of
+/// them, so a thin line keeps its colour even where the first frame has none of it.
+pub(crate) mod ink {
+    pub const WHITE: [u8; 3] = [255, 255, 255];
+    pub const GREY: [u8; 3] = [150, 150, 150];
+    /// The figures' bluish green: a demonstration.
+    pub const DEMONSTRATION: [u8; 3] = [0, 158, 115];
+    /// The figures' vermilion: a reproduction's path (LASA).
+    pub const REPRODUCTION: [u8; 3] = [213, 94, 0];
+    /// Reddish purple: the swim's path, apart from the eyes' yellow rays and the grey floor.
+    pub const SWIM_PATH: [u8; 3] = [204, 60, 160];
+    pub const ALL: [[u8; 3]; 5] = [WHITE, GREY, DEMONSTRATION, REPRODUCTION, SWIM_PATH];
+}
 
 /// A line of text at (x, y) pixels from the top left of the frame.
 struct Text<'a> {
@@ -20,24 +33,52 @@ fn caption(
     (y0, y1): (u32, u32),
     lines: &[Text<'_>],
 ) -> Result<()> {
-    register_font();
     for y in y0.min(height)..y1.min(height) {
         let row = (y * width * 3) as usize;
         for v in &mut rgb[row..row + (width * 3) as usize] {
             *v = (f32::from(*v) * 0.35) as u8;
         }
     }
-    let area = BitMapBackend::with_buffer(rgb, (width, height)).into_drawing_area();
+    let font = FontRef::try_from_slice(epaint_default_fonts::UBUNTU_LIGHT)
+        .map_err(|e| anyhow!("the captions' font: {e}"))?;
     for l in lines {
-        area.draw_text(
-            l.text,
-            &(FONT, l.size).into_font().color(&WHITE),
-            (l.x, l.y),
-        )
-        .map_err(|e| anyhow!("drawing a caption: {e:?}"))?;
+        write(rgb, (width, height), &font, l);
     }
-    area.present()
-        .map_err(|e| anyhow!("drawing a caption: {e:?}"))
+    Ok(())
+}
+
+/// Writes one line in white, its top at `l.y`: each glyph placed at its caret (with the
+/// font's kerning) and drawn at its own pixel bounds, so side bearings keep their spacing.
+fn write(rgb: &mut [u8], (width, height): (u32, u32), font: &FontRef<'_>, l: &Text<'_>) {
+    let scaled = font.as_scaled(PxScale::from(l.size as f32));
+    let mut caret = point(l.x as f32, l.y as f32 + scaled.ascent());
+    let mut previous = None;
+    for c in l.text.chars() {
+        let id = scaled.glyph_id(c);
+        if let Some(p) = previous {
+            caret.x += scaled.kern(p, id);
+        }
+        previous = Some(id);
+        let glyph = id.with_scale_and_position(scaled.scale(), caret);
+        caret.x += scaled.h_advance(id);
+        let Some(outline) = font.outline_glyph(glyph) else {
+            continue;
+        };
+        let bounds = outline.px_bounds();
+        outline.draw(|gx, gy, coverage| {
+            let (x, y) = (
+                bounds.min.x as i64 + i64::from(gx),
+                bounds.min.y as i64 + i64::from(gy),
+            );
+            if x < 0 || y < 0 || x >= i64::from(width) || y >= i64::from(height) {
+                return;
+            }
+            let i = ((y as usize) * width as usize + x as usize) * 3;
+            for v in &mut rgb[i..i + 3] {
+                *v = (f32::from(*v) * (1.0 - coverage) + 255.0 * coverage) as u8;
+            }
+        });
+    }
 }
 
 /// Darkens the top `band` rows of a frame of side-by-side panes `pane_width` wide and writes

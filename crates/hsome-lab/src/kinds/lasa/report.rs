@@ -511,31 +511,23 @@ fn spread(summary: &LasaSummary) -> Drawn {
     let n = folds.len();
     let panel = |title: &str, value: fn(&super::metrics::Scores) -> f64| {
         let mut lines = Vec::new();
+        let mut markers = Vec::new();
         for (i, method) in methods.iter().enumerate() {
-            let mut values: Vec<f64> = folds
+            let values: Vec<f64> = folds
                 .iter()
                 .filter_map(|f| f.scores.get(*method).map(value))
                 .collect();
-            let mut q = |p: f64| crate::plots::quantile(&mut values, p).unwrap_or(f64::NAN);
-            let (p5, q1, median, q3, p95) = (q(0.05), q(0.25), q(0.5), q(0.75), q(0.95));
-            let x = i as f64;
-            let (l, r) = (x - 0.3, x + 0.3);
-            let style = |points: Vec<[f64; 2]>| Line {
-                label: label(method).to_owned(),
-                points,
-                color: colour_of(method),
-                ..Line::default()
-            };
-            lines.push(style(vec![[l, q1], [r, q1], [r, q3], [l, q3], [l, q1]]));
-            lines.push(style(vec![[l, median], [r, median]]));
-            lines.push(style(vec![[x, q3], [x, p95]]));
-            lines.push(style(vec![[x, q1], [x, p5]]));
+            let (boxed, dots) =
+                crate::plots::box_plot(i as f64, &values, label(method), colour_of(method));
+            lines.extend(boxed);
+            markers.extend(dots);
         }
         Panel {
             title: title.to_owned(),
             x_label: "method".into(),
             y_label: format!("{title} (data units)"),
             lines,
+            markers,
             x_range: Some((-0.6, methods.len() as f64 - 0.4)),
             ticks: Some((methods.len(), 8)),
             x_names: methods.iter().map(|m| short(m).to_owned()).collect(),
@@ -553,7 +545,7 @@ fn spread(summary: &LasaSummary) -> Drawn {
         caption: format!(
             "Over the {} folds of the {which} shapes: the box spans the middle half of the \
              folds, the bar across it is the median, the whiskers reach the 5th and 95th \
-             percentiles.",
+             percentiles; below 30 folds each fold is also a dot.",
             n
         ),
     }

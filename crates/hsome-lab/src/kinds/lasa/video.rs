@@ -9,7 +9,7 @@ use super::summary::LasaSummary;
 use super::task;
 use super::world::{self, LasaWorld};
 use crate::plan::Plan;
-use crate::video::overlay::{pane_captions, path};
+use crate::video::overlay::{ink, pane_captions, path};
 use crate::video::{Encoded, VideoOptions, at, blit, check_same, encode, stem};
 use anyhow::{Context, Result, bail};
 use sim_mujoco::planar::PlanarWorld;
@@ -244,9 +244,9 @@ pub(crate) fn render(
             let x0 = p as u32 * pw;
             for (j, d) in demos.iter().enumerate() {
                 let colour = if j == fold.fold {
-                    [0, 158, 115]
+                    ink::DEMONSTRATION
                 } else {
-                    [150, 150, 150]
+                    ink::GREY
                 };
                 path(&mut frame, (w, h), (x0, pw), d, colour);
             }
@@ -255,7 +255,7 @@ pub(crate) fn render(
                 (w, h),
                 (x0, pw),
                 &project(&shown.path[..=i.min(shown.path.len() - 1)]),
-                [213, 94, 0],
+                ink::REPRODUCTION,
             );
             let done = i + 1 >= shown.states.len();
             let [first, second] = if done {

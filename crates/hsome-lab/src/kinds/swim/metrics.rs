@@ -32,7 +32,7 @@ const REACTION_LIMIT_S: f64 = 5.0;
 const CLEAR_BEFORE_S: f64 = 1.0;
 
 /// The measures of one swim.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct SwimMeasures {
     /// Fraction of the pool's cells the head visited.
     #[serde(deserialize_with = "crate::report::stored::nan_if_null")]
@@ -90,7 +90,7 @@ pub struct SwimMeasures {
 }
 
 /// One trial: HSOME and the CPG from the same start.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct SwimTrialResult {
     pub trial: usize,
     pub start: [f64; 3],

@@ -5,6 +5,7 @@
 //! ends and what counts as a success.
 
 mod cost;
+mod figures;
 pub(crate) mod metrics;
 pub(crate) mod plan;
 mod report;
@@ -80,7 +81,7 @@ impl Experiment for Swim {
     }
 
     fn figures(folder: &Path) -> Result<Vec<Drawn>> {
-        report::figures(folder)
+        figures::figures(folder)
     }
 
     #[cfg(feature = "video")]

@@ -6,21 +6,18 @@ use crate::trace;
 use anyhow::{Context, Result};
 use hsome_core::readable;
 use sim_mujoco::Channel;
-use sim_mujoco::salamander::{ACTION_CHANNELS, OBSERVATION, ROOT_JOINTS};
+use sim_mujoco::salamander::{ACTION_CHANNELS, ROOT_JOINTS};
 use std::fmt::Write as _;
 
-use super::metrics::Area;
+use super::figures::figures;
 use super::plan::SwimPlan;
 use super::runner::SwimRun;
 use super::summary::SwimSummary;
 use super::trace::SwimRow;
 use crate::plan::{Plan, ScaledFrom};
-use crate::plots::{Figure, Line, Panel, colour, start_and_end};
-use crate::report::stored::{self, Table};
-use crate::report::{Drawn, Written, save_report_figures, som_figure, write_inputs, write_som};
+use crate::report::{Written, save_report_figures, write_inputs, write_som};
 use crate::run_folder::RunFolder;
 use crate::stats::Share;
-use std::path::Path;
 
 pub fn write(
     folder: &RunFolder,
@@ -330,231 +327,6 @@ fn report(plan: &Plan<SwimPlan>, s: &SwimSummary, table: &str, sections: &[&str]
         let _ = writeln!(r, "{section}");
     }
     r
-}
-
-/// The controllers of a trial, their trace files' suffixes and their names in figures.
-const CONTROLLERS: [(&str, &str); 4] = [
-    ("hsome", "HSOME"),
-    ("cpg", "CPG"),
-    ("blind-clear", "blind, clear-water chunk"),
-    ("blind-random", "blind, random chunks"),
-];
-
-/// One swim's trace, as its file stores it.
-struct Swim {
-    table: Table,
-    time: Vec<f64>,
-    head: [Vec<f64>; 2],
-}
-
-impl Swim {
-    fn read(path: &Path) -> Result<Swim> {
-        let table = Table::read(path)?;
-        Ok(Swim {
-            time: table.column("time")?,
-            head: [table.column("head_x")?, table.column("head_y")?],
-            table,
-        })
-    }
-
-    fn head(&self, k: usize) -> [f64; 2] {
-        [self.head[0][k], self.head[1][k]]
-    }
-}
-
-/// A swim run's figures, from the folder's `summary.json` and `traces/trial-NN-*.csv`.
-pub(crate) fn figures(folder: &Path) -> Result<Vec<Drawn>> {
-    let summary: SwimSummary = stored::summary(folder)?;
-    let trials = summary.per_trial.len();
-    let [x, y] = summary.pool;
-    let area = Area {
-        x: (x[0], x[1]),
-        y: (y[0], y[1]),
-    };
-    let swims: Vec<Vec<Swim>> = (0..trials)
-        .map(|i| {
-            CONTROLLERS
-                .iter()
-                .map(|(suffix, _)| {
-                    Swim::read(&folder.join(format!("traces/trial-{i:02}-{suffix}.csv")))
-                })
-                .collect()
-        })
-        .collect::<Result<_>>()?;
-    Ok(vec![
-        paths(&swims, &area),
-        joints(&swims)?,
-        clearance(&swims, &area),
-        som_figure(folder, None)?,
-    ])
-}
-
-fn paths(swims: &[Vec<Swim>], area: &Area) -> Drawn {
-    // The whole path, its last 2000 steps in another colour, walls in grey.
-    let tail = 2000;
-    let pool = pool_rects(area);
-    let mut panels = Vec::new();
-    for (i, trial) in swims.iter().enumerate() {
-        for (swim, (_, name)) in trial.iter().zip(CONTROLLERS) {
-            let points: Vec<[f64; 2]> = (0..swim.time.len()).map(|k| swim.head(k)).collect();
-            let split = points.len().saturating_sub(tail);
-            let markers = start_and_end(&points);
-            panels.push(Panel {
-                title: format!("trial {i}: {name}"),
-                x_label: "x (m)".into(),
-                y_label: "y (m)".into(),
-                lines: vec![
-                    Line {
-                        label: "head's path".into(),
-                        points: points[..(split + 1).min(points.len())].to_vec(),
-                        color: colour::REPRODUCTION,
-                        ..Line::default()
-                    },
-                    Line {
-                        label: format!("its last {tail} control periods"),
-                        points: points[split..].to_vec(),
-                        color: colour::HIGHLIGHT,
-                        ..Line::default()
-                    },
-                ],
-                rects: pool.clone(),
-                markers,
-                equal_aspect: true,
-                ..Panel::default()
-            });
-        }
-    }
-    Drawn {
-        stem: "paths".into(),
-        figure: Figure {
-            title: "The salamander's head in the aquarium: HSOME, the CPG and two blind baselines"
-                .into(),
-            panels,
-            columns: 4,
-            panel_size: (420, 520),
-        },
-        caption: format!(
-            "Each controller swims from the same start in each trial; grey: the walls (the \
-             paper's Fig. 10, whose last {tail} steps are red)."
-        ),
-    }
-}
-
-fn clearance(swims: &[Vec<Swim>], area: &Area) -> Drawn {
-    let colours = [
-        colour::REPRODUCTION,
-        colour::DEMONSTRATION,
-        colour::GREY,
-        colour::ORANGE,
-    ];
-    Drawn {
-        stem: "clearance".into(),
-        figure: Figure {
-            title: "The head's distance to the nearest wall".into(),
-            panels: swims
-                .iter()
-                .enumerate()
-                .map(|(i, trial)| Panel {
-                    title: format!("trial {i}"),
-                    x_label: "time (s)".into(),
-                    y_label: "clearance (m)".into(),
-                    lines: trial
-                        .iter()
-                        .zip(CONTROLLERS)
-                        .zip(colours)
-                        .map(|((swim, (_, name)), color)| Line {
-                            label: name.into(),
-                            points: (0..swim.time.len())
-                                .step_by(5)
-                                .map(|k| [swim.time[k], area.clearance(swim.head(k))])
-                                .collect(),
-                            color,
-                            ..Line::default()
-                        })
-                        .collect(),
-                    ..Panel::default()
-                })
-                .collect(),
-            columns: 1,
-            panel_size: (1100, 260),
-        },
-        caption: "Every fifth control period; 0 is touching a wall.".into(),
-    }
-}
-
-fn joints(swims: &[Vec<Swim>]) -> Result<Drawn> {
-    // The observation and the six spine joints of trial 0's HSOME swim over 20 s, from 5 s
-    // before the eyes first see a wall (the patterns change with the observation).
-    let Some(swim) = swims.first().and_then(|t| t.first()) else {
-        return Ok(Drawn {
-            stem: "joints".into(),
-            figure: Figure {
-                title: "No swims".into(),
-                panels: Vec::new(),
-                columns: 1,
-                panel_size: (900, 170),
-            },
-            caption: String::new(),
-        });
-    };
-    let period = match swim.time.as_slice() {
-        [a, b, ..] if b > a => b - a,
-        _ => 0.02,
-    };
-    let observation = swim.table.column(&format!("obs.{}", OBSERVATION[0].name))?;
-    let window = (20.0 / period).round() as usize;
-    let lead = (5.0 / period).round() as usize;
-    let sighting = observation.iter().position(|o| o.abs() > 0.05).unwrap_or(0);
-    let from = sighting.saturating_sub(lead);
-    let to = (from + window).min(observation.len());
-    let series = |title: String, unit: &str, values: &[f64]| Panel {
-        title,
-        x_label: "time (s)".into(),
-        y_label: unit.to_owned(),
-        lines: vec![Line {
-            points: (from..to).map(|k| [swim.time[k], values[k]]).collect(),
-            color: colour::REPRODUCTION,
-            ..Line::default()
-        }],
-        ..Panel::default()
-    };
-    let mut panels = vec![series(
-        "observation: proximity right − left".into(),
-        "difference (m)",
-        &observation,
-    )];
-    for (j, name) in ACTION_CHANNELS.iter().take(6).enumerate() {
-        let angle = swim.table.column(&format!("q.{name}"))?;
-        panels.push(series(
-            format!("spine joint {} (head to tail)", j + 1),
-            "angle (rad)",
-            &angle,
-        ));
-    }
-    Ok(Drawn {
-        stem: "joints".into(),
-        figure: Figure {
-            title: "HSOME's observation and spine angles near the first wall (trial 0)".into(),
-            panels,
-            columns: 1,
-            panel_size: (900, 170),
-        },
-        caption: "From 5 s before an eye first sees a wall, 20 s of trial 0's HSOME swim: the \
-                  oscillation changes with the observation (the paper's Fig. 11)."
-            .into(),
-    })
-}
-
-/// The pool's walls as thin rectangles around its floor.
-fn pool_rects(area: &Area) -> Vec<[[f64; 2]; 2]> {
-    let ((x0, x1), (y0, y1)) = (area.x, area.y);
-    let w = 0.05;
-    vec![
-        [[x0 - w, y0 - w], [x1 + w, y0]],
-        [[x0 - w, y1], [x1 + w, y1 + w]],
-        [[x0 - w, y0], [x0, y1]],
-        [[x1, y0], [x1 + w, y1]],
-    ]
 }
 
 #[cfg(test)]
