@@ -15,7 +15,19 @@ pub(crate) mod ink {
     pub const REPRODUCTION: [u8; 3] = [213, 94, 0];
     /// Reddish purple: the swim's path, apart from the eyes' yellow rays and the grey floor.
     pub const SWIM_PATH: [u8; 3] = [204, 60, 160];
-    pub const ALL: [[u8; 3]; 5] = [WHITE, GREY, DEMONSTRATION, REPRODUCTION, SWIM_PATH];
+    /// The figures' sky blue: the receiver's skin taxels.
+    pub const SKIN: [u8; 3] = [86, 180, 233];
+    /// The Okabe-Ito yellow: a contact force, apart from the orange arm and the blue skin.
+    pub const FORCE: [u8; 3] = [240, 228, 66];
+    pub const ALL: [[u8; 3]; 7] = [
+        WHITE,
+        GREY,
+        DEMONSTRATION,
+        REPRODUCTION,
+        SWIM_PATH,
+        SKIN,
+        FORCE,
+    ];
 }
 
 /// A line of text at (x, y) pixels from the top left of the frame.

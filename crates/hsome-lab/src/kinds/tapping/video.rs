@@ -1,7 +1,9 @@
 //! A tapping trial's video: its demonstration (left) and HSOME's reproduction (right) side
-//! by side on one clock, seen by a camera aimed where the demonstration's fingertip first
-//! met the receiver's skin, with the contact forces drawn and a caption of time, taps and
-//! outcome.
+//! by side on one clock, both robots seen from the side of the producer's tapping arm, so a
+//! contact force (drawn by MuJoCo, along the skin's normal) is seen across the frame. The
+//! receiver's skin taxels are marked, and each pane's caption gives the time and the taps so
+//! far, the reproduction's also the winning node and its historical match; once a pane ends
+//! it gives the outcome, held on screen for a moment after the longer pane ends.
 
 use super::metrics::TrialResult;
 use super::plan::{TappingPlan, Training};
@@ -9,7 +11,7 @@ use super::summary::TappingSummary;
 use super::trace::TraceRow;
 use crate::plan::Plan;
 use crate::runner::seeds::{Stream, derive};
-use crate::video::overlay::pane_captions;
+use crate::video::overlay::{ink, pane_captions, path};
 use crate::video::{Encoded, VideoOptions, at, blit, check_same, encode, stem};
 use anyhow::{Context, Result};
 use hsome_core::Hierarchy;
@@ -19,13 +21,22 @@ use sim_mujoco::render::{Aim, Camera, Decorations, Renderer};
 use sim_mujoco::tapping::{TappingPose, TappingWorld};
 use std::path::Path;
 
-/// The camera: from behind the producer's left shoulder, well above, 0.7 m from the first
-/// contact, so the fingertip is seen meeting the skin.
-pub(crate) const DISTANCE: f64 = 0.7;
-pub(crate) const AZIMUTH: f64 = 40.0;
-pub(crate) const ELEVATION: f64 = -65.0;
+/// The camera: from the producer's right side (looking along +y, a little from above), 0.75 m
+/// from a point between the producer's torso (x = 0) and the first contact, so both robots
+/// are in view and a force along the skin's normal (x) is seen from the side.
+pub(crate) const DISTANCE: f64 = 0.75;
+pub(crate) const AZIMUTH: f64 = 90.0;
+pub(crate) const ELEVATION: f64 = -20.0;
 /// Height of the caption band, as a fraction of the frame height.
 const CAPTION: f64 = 0.14;
+/// The last frame is held this long, s, so the outcome can be read.
+const HOLD_S: f64 = 1.5;
+/// The taxels' marks: the figures' sky blue.
+const SKIN: [u8; 3] = ink::SKIN;
+/// The skin's push on the fingertip is drawn as an arrow this long per newton, m, from the
+/// fingertip away from the skin (along -x, the skin's normal): MuJoCo's own force arrow lies
+/// inside the forearm in any side view.
+const ARROW_M_PER_N: f64 = 0.004;
 
 /// One pane: a pose per control period, and when its taps began.
 pub(crate) struct Pane {
@@ -34,6 +45,8 @@ pub(crate) struct Pane {
     pub joints: Vec<[f64; 5]>,
     pub targets: Vec<[f64; 5]>,
     pub tap_starts: Vec<f64>,
+    /// Per control period: the fingertip's position, m, and the skin's reading, N.
+    pub touch: Vec<([f64; 3], f64)>,
     pub verdict: String,
 }
 
@@ -44,7 +57,6 @@ pub(crate) struct Footage {
     /// Where the demonstration's fingertip first touched the skin (or was at mid-trial).
     pub contact: [f64; 3],
     /// The reproduction's trace: a row per control period, with HSOME's quantities.
-    #[cfg_attr(not(feature = "viewer"), allow(dead_code))]
     pub trace: Vec<TraceRow>,
 }
 
@@ -116,6 +128,7 @@ pub(crate) fn simulate_with(
             joints: d.iter().map(|x| x.joints).collect(),
             targets: d.iter().map(|x| x.target).collect(),
             tap_starts: demo_taps,
+            touch: d.iter().map(|x| (x.fingertip_position, x.skin)).collect(),
             verdict: format!("{} taps demonstrated", demo.contacts.len()),
         },
         reproduction: Pane {
@@ -124,6 +137,11 @@ pub(crate) fn simulate_with(
             joints: r.trace.iter().map(|x| x.joints).collect(),
             targets: r.trace.iter().map(|x| x.command).collect(),
             tap_starts: repro_taps,
+            touch: r
+                .trace
+                .iter()
+                .map(|x| (x.fingertip_position, x.skin))
+                .collect(),
             verdict: format!(
                 "{}, {}",
                 result.outcome.name().replace('_', " "),
@@ -143,11 +161,31 @@ pub(crate) fn simulate_with(
 /// The camera of a tapping video.
 pub(crate) fn camera(contact: [f64; 3]) -> Camera {
     Camera {
-        aim: Aim::Point(contact),
+        aim: Aim::Point([0.6 * contact[0], contact[1], contact[2]]),
         distance: DISTANCE,
         azimuth: AZIMUTH,
         elevation: ELEVATION,
     }
+}
+
+/// The pixel polyline of an arrow from the fingertip at `tip` along -x, [`ARROW_M_PER_N`]
+/// metres a newton of `force`, with its head; empty where the camera does not see it.
+fn force_arrow(
+    camera: &Camera,
+    fovy: f64,
+    size: (u32, u32),
+    tip: [f64; 3],
+    force: f64,
+) -> Vec<(f64, f64)> {
+    let length = ARROW_M_PER_N * force;
+    let end = [tip[0] - length, tip[1], tip[2]];
+    let barb = 0.25 * length;
+    let head = |dz: f64| [end[0] + barb, end[1], end[2] + dz];
+    [tip, end, head(barb), end, head(-barb)]
+        .into_iter()
+        .map(|p| camera.project(fovy, size, p))
+        .collect::<Option<Vec<_>>>()
+        .unwrap_or_default()
 }
 
 /// Simulates, checks and renders trial `trial`; writes `<out>/trial-NN.{gif,mp4}`.
@@ -169,7 +207,15 @@ pub(crate) fn render(
         .iter()
         .filter_map(|p| p.times.last().copied())
         .fold(0.0, f64::max);
-    let frames = ((end * f64::from(options.fps)).round() as usize).max(1);
+    let frames = (((end + HOLD_S) * f64::from(options.fps)).round() as usize).max(1);
+    let camera = camera(footage.contact);
+    let fovy = renderer.fovy();
+    let taxels: Vec<(f64, f64)> = world
+        .taxel_positions()
+        .into_iter()
+        .filter_map(|p| camera.project(fovy, (pw, h), p))
+        .collect();
+    let decision_times: Vec<f64> = footage.trace.iter().map(|r| r.time).collect();
     let mut video = encode::VideoWriter::create(&stem(out, trial), w, h, options.fps)?;
     let mut arms = [
         world.trial(TappingPose::Start),
@@ -177,7 +223,7 @@ pub(crate) fn render(
     ];
     let mut frame = vec![0u8; (w * h * 3) as usize];
     let band = ((f64::from(h) * CAPTION) as u32).max(24);
-    let font = f64::from(band) / 3.8;
+    let font = (f64::from(band) / 3.8).round();
     for k in 0..frames {
         let time = k as f64 / f64::from(options.fps);
         for (p, (pane, arm)) in [&footage.demo, &footage.reproduction]
@@ -190,21 +236,44 @@ pub(crate) fn render(
             arm.set_joints(&pane.joints[i])?;
             let rgb = renderer.render(arm.data())?;
             blit(&mut frame, w as usize, rgb, pw as usize, p * pw as usize);
+            // A dot per taxel: the patch is marked without hiding the contact.
+            for &(x, y) in &taxels {
+                path(
+                    &mut frame,
+                    (w, h),
+                    (p as u32 * pw, pw),
+                    &[(x, y), (x, y)],
+                    SKIN,
+                );
+            }
+            let (tip, force) = pane.touch[i.min(pane.touch.len().saturating_sub(1))];
+            if force > 0.0 {
+                let arrow = force_arrow(&camera, fovy, (pw, h), tip, force);
+                path(&mut frame, (w, h), (p as u32 * pw, pw), &arrow, ink::FORCE);
+            }
         }
         let lines: Vec<[String; 3]> = [&footage.demo, &footage.reproduction]
             .iter()
-            .map(|pane| {
+            .enumerate()
+            .map(|(p, pane)| {
                 let taps = pane.tap_starts.iter().filter(|&&s| s <= time).count();
-                let ended = pane.times.last().is_some_and(|&e| time > e);
-                [
-                    pane.title.clone(),
-                    format!("t = {time:5.2} s    taps: {taps}"),
-                    if ended {
-                        format!("ended: {}", pane.verdict)
-                    } else {
-                        String::new()
-                    },
-                ]
+                let ended = pane.times.last().is_some_and(|&e| time >= e);
+                let shown = pane.times.last().map_or(time, |&e| time.min(e));
+                let i = at(&pane.times, time);
+                let force = pane.touch.get(i).map_or(0.0, |t| t.1);
+                let clock = format!("t = {shown:.2} s   taps: {taps}   skin {force:.1} N");
+                // The reproduction's winner and its historical match, as the viewer shows,
+                // until the outcome takes their line.
+                let winner = (p == 1)
+                    .then(|| footage.trace.get(at(&decision_times, time)))
+                    .flatten()
+                    .map(|row| format!("winner node {}   HM {:.2}", row.node, row.hm));
+                let third = if ended {
+                    format!("ended: {}", pane.verdict)
+                } else {
+                    winner.unwrap_or_default()
+                };
+                [pane.title.clone(), clock, third]
             })
             .collect();
         pane_captions(&mut frame, (w, h), band, pw, font, &lines)?;
@@ -235,7 +304,8 @@ mod tests {
         let mut arm = world.trial(TappingPose::Start);
         arm.command(&record.target)?;
         arm.set_joints(&record.joints)?;
-        let (w, h) = (160u32, 120u32);
+        // One pane of the default 640x480 video.
+        let (w, h) = (320u32, 480u32);
         let mut renderer = Renderer::new(world.model(), w, h, Decorations { contacts: true })?;
         let camera = camera(record.fingertip_position);
         renderer.set_camera(camera);
