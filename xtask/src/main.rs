@@ -1,6 +1,7 @@
 //! `cargo xtask`: sets MuJoCo up on a fresh machine, then drives the `hsome` binary and the
 //! test suite with the library on the link and load paths. Links no MuJoCo itself.
 
+mod browser;
 mod lasa;
 mod mujoco;
 mod python;
@@ -18,7 +19,9 @@ commands:
   setup                 fetch and check MuJoCo 3.17.0 and the LASA handwriting dataset
                         (once; later runs download nothing)
   test                  setup, then cargo fmt --check, clippy -D warnings, the libraries'
-                        docs without a broken link, and every test
+                        docs without a broken link, every test, the Python package's
+                        tests, and report.html in headless Chromium (Debian's `chromium`,
+                        installed with apt-get when missing)
   fuzz [--cases N]      setup, then the file readers' fuzz properties with N cases each
                         (default 100000; `cargo xtask test` runs 5000)
   experiment <args...>  setup, then the release `hsome experiment <args...>`
@@ -221,6 +224,28 @@ fn test(extra: &[OsString]) -> Result<ExitCode> {
     if !python::pytest(&python, &root, &hsome, |c| with_mujoco(&mujoco, c))? {
         eprintln!("xtask: pytest failed");
         return Ok(ExitCode::FAILURE);
+    }
+    // The HTML report in a real browser: its test is ignored by a plain `cargo test`, which
+    // may have no Chromium.
+    let what = "report.html in headless Chromium";
+    eprintln!("xtask: {what}");
+    let chromium = browser::chromium()?;
+    let mut command = cargo(&mujoco, &root);
+    command
+        .args([
+            "test",
+            "--package",
+            "hsome-lab",
+            "--test",
+            "report_html",
+            "--",
+        ])
+        .args(["--ignored", "--test-threads", "1"])
+        .env("HSOME_CHROMIUM", &chromium);
+    let status = run(command, what)?;
+    if !status.success() {
+        eprintln!("xtask: {what} failed");
+        return Ok(exit_code(status));
     }
     Ok(ExitCode::SUCCESS)
 }

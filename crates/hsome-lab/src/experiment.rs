@@ -65,6 +65,9 @@ pub fn run(options: &RunOptions) -> Result<Finished> {
     // Videos of the trials `[report] videos` names; where none can be made, report.md says
     // why and the run is complete without them.
     let result = result.and_then(|written| add_videos(&folder, &*plan).map(|()| written));
+    // The report as one page a browser opens offline, once report.md is complete.
+    let result =
+        result.and_then(|written| crate::report::html::write(&folder.path("")).map(|()| written));
     let (folder, written) = folder.conclude(result)?;
     Ok(Finished {
         folder,

@@ -27,7 +27,13 @@ pub fn plot(folder: &Path, out: Option<&Path>, force: bool) -> Result<Vec<PathBu
             folder.display()
         );
     }
-    Ok(report::save_report_figures(out, &kinds::figures(folder)?)?.1)
+    let mut files = report::save_report_figures(out, &kinds::figures(folder)?)?.1;
+    // In place, report.html inlines the figures: it is written again with the new ones.
+    if crate::output::same_file(out, folder) && folder.join("report.md").is_file() {
+        report::html::write(folder)?;
+        files.push(folder.join("report.html"));
+    }
+    Ok(files)
 }
 
 /// The plan of a run folder: its `scenario.toml` as run, which names the folder's own

@@ -1,6 +1,7 @@
 //! What a run folder holds besides its numbers: the inputs as run, the figures, and
 //! `report.md`. One file per experiment writes its summary, traces and report.
 
+pub(crate) mod html;
 pub(crate) mod stored;
 
 use anyhow::{Context, Result, bail};
@@ -336,8 +337,7 @@ fn som_drawn(
     Drawn {
         stem: "som".into(),
         figure: Figure {
-            title: "Bottom SOM: U-matrix, the nodes the demonstrations use, a reproduction's path"
-                .into(),
+            title: "Bottom SOM: U-matrix, nodes used, a reproduction's path".into(),
             panels: vec![panel],
             columns: 1,
             panel_size: (640, 600),

@@ -233,16 +233,16 @@ fn outcome_table(s: &TappingSummary, scaled: Option<&ScaledFrom>) -> String {
         ScaledFrom::note(scaled),
         if s.criteria_met { "met" } else { "NOT met" }
     );
-    let _ = writeln!(t, "tap counts: {:?}", s.tap_counts);
+    let _ = writeln!(t, "\ntap counts: {:?}", s.tap_counts);
     let _ = writeln!(
         t,
-        "single taps that reached rest, however long they took (the paper's count): {}",
+        "\nsingle taps that reached rest, however long they took (the paper's count): {}",
         s.single_taps_reaching_rest
     );
     if let (Some(r), Some(d)) = (s.mean_time_to_goal, s.mean_demonstration_time_to_goal) {
         let _ = writeln!(
             t,
-            "mean time to the rest pose: {r:.2} s (their demonstrations: {d:.2} s)"
+            "\nmean time to the rest pose: {r:.2} s (their demonstrations: {d:.2} s)"
         );
     }
     t
