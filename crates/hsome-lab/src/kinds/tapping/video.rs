@@ -286,6 +286,23 @@ pub(crate) fn render(
 mod tests {
     use super::*;
 
+    #[test]
+    fn the_force_arrow_points_away_from_the_skin_and_grows_with_the_force() {
+        let camera = camera([0.2, 0.1, 0.18]);
+        let tip = [0.225, 0.1, 0.18];
+        let (fovy, size) = (45.0, (320, 480));
+        let arrow = |f: f64| force_arrow(&camera, fovy, size, tip, f);
+        let (weak, strong) = (arrow(5.0), arrow(20.0));
+        // Tip, end, one barb, end, the other barb.
+        assert_eq!(weak.len(), 5);
+        let length = |a: &[(f64, f64)]| (a[1].0 - a[0].0).hypot(a[1].1 - a[0].1);
+        assert!((length(&strong) / length(&weak) - 4.0).abs() < 0.05);
+        // Seen from the producer's right side, -x (towards the producer) is leftwards.
+        assert!(strong[1].0 < strong[0].0, "{strong:?}");
+        let tip_px = camera.project(fovy, size, tip).expect("the tip is in view");
+        assert!((strong[0].0 - tip_px.0).abs() < 1e-9);
+    }
+
     /// The frame at a tapping demonstration's first contact: not blank, and the red fingertip
     /// is seen where the camera projects it (needs an EGL device; Mesa's software one does).
     #[test]
