@@ -196,12 +196,6 @@ impl Staged {
         })
     }
 
-    /// Where it is being written, for a library that writes only to a path of its own
-    /// choosing (the PNG encoder): write there, then [`Staged::commit`].
-    pub(crate) fn temporary_path(&self) -> &Path {
-        self.file.path()
-    }
-
     /// Syncs the file and renames it over its name; returns its size in bytes.
     pub(crate) fn commit(self) -> Result<u64> {
         let what = || format!("writing {}", self.path.display());

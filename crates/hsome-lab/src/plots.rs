@@ -1,5 +1,5 @@
-//! Figures described as data and drawn twice: SVG for papers and a PNG at twice the
-//! resolution for a quick look or a slide. One legend per figure, above the panels and off
+//! Figures described as data and drawn as SVG for papers, then that SVG drawn as a PNG at
+//! twice the resolution (resvg) for a quick look or a slide: one picture in two files. One legend per figure, above the panels and off
 //! the data; colours from the Okabe-Ito palette, which stays distinguishable with the
 //! common colour-vision deficiencies and in greyscale by its dashes and markers. Text uses
 //! a font compiled into the binary, so the PNG looks the same on every machine.
@@ -283,6 +283,54 @@ fn number(v: f64) -> String {
     if s == "-0" { "0".into() } else { s.into() }
 }
 
+/// The fonts an SVG's text is drawn with when it becomes a PNG: the report's own font,
+/// compiled into the binary, as `sans-serif` (plotters' SVGs name that family).
+static FONTS: std::sync::LazyLock<resvg::usvg::FontdbResolver> = std::sync::LazyLock::new(|| {
+    resvg::usvg::FontdbResolver::new(|| {
+        let mut db = resvg::usvg::fontdb::Database::new();
+        db.load_font_data(epaint_default_fonts::UBUNTU_LIGHT.to_vec());
+        let family = db
+            .faces()
+            .next()
+            .and_then(|f| f.families.first())
+            .map(|(name, _)| name.clone());
+        if let Some(family) = family {
+            db.set_sans_serif_family(family);
+        }
+        db
+    })
+});
+
+/// An SVG drawn as a PNG at `scale` times its size. The PNG is the SVG's own picture, its
+/// text laid out glyph by glyph (plotters' bitmap text drops the glyphs' side bearings and
+/// spaces words unevenly, plotters-rs/plotters#576).
+fn png_of(svg: &str, scale: u32) -> Result<Vec<u8>> {
+    use resvg::{tiny_skia, usvg};
+    let resolvers = usvg::Resolvers {
+        font: &*FONTS,
+        ..usvg::Resolvers::default()
+    };
+    let tree = usvg::Tree::from_str(svg, &usvg::Options::default(), &resolvers)
+        .map_err(|e| anyhow!("reading the SVG back: {e}"))?;
+    let s = scale as f32;
+    let size = tree.size();
+    let (w, h) = (
+        (size.width() * s).round() as u32,
+        (size.height() * s).round() as u32,
+    );
+    let mut pixmap =
+        tiny_skia::Pixmap::new(w, h).ok_or_else(|| anyhow!("a {w} x {h} image cannot be drawn"))?;
+    pixmap.fill(tiny_skia::Color::WHITE);
+    resvg::render(
+        &tree,
+        tiny_skia::Transform::from_scale(s, s),
+        &mut pixmap.as_mut(),
+    );
+    pixmap
+        .encode_png()
+        .map_err(|e| anyhow!("encoding the PNG: {e}"))
+}
+
 /// A log axis's tick, `10^v`, in two significant digits ("32", "0.0032", "1.4e6").
 fn power_of_ten(v: f64) -> String {
     let x = 10f64.powf(v);
@@ -331,16 +379,9 @@ impl Figure {
         )
         .with_context(|| format!("drawing {}", svg.display()))?;
         crate::output::write_atomically(&svg, text.as_bytes())?;
-        let staged = crate::output::Staged::create(&png)?;
-        let s = PNG_SCALE;
-        self.draw(
-            BitMapBackend::new(staged.temporary_path(), (size.0 * s, size.1 * s))
-                .into_drawing_area(),
-            &layout,
-            s,
-        )
-        .with_context(|| format!("drawing {}", png.display()))?;
-        staged.commit()?;
+        let image =
+            png_of(&text, PNG_SCALE).with_context(|| format!("drawing {}", png.display()))?;
+        crate::output::write_atomically(&png, &image)?;
         Ok([svg, png])
     }
 
