@@ -199,21 +199,21 @@ fn aggregate(trials: &[SwimTrialResult]) -> Drawn {
         }),
         ("speed", "mean speed (m/s)", |m| m.speed),
     ];
-    let of = |t: &SwimTrialResult, c: usize| -> SwimMeasures {
+    fn of(t: &SwimTrialResult, c: usize) -> &SwimMeasures {
         match c {
-            0 => t.hsome.clone(),
-            1 => t.baseline.clone(),
-            2 => t.blind_clear.clone(),
-            _ => t.blind_random.clone(),
+            0 => &t.hsome,
+            1 => &t.baseline,
+            2 => &t.blind_clear,
+            _ => &t.blind_random,
         }
-    };
+    }
     let panels = measures
         .iter()
         .map(|(title, unit, get)| {
             let mut lines = Vec::new();
             let mut markers = Vec::new();
             for (c, (_, name)) in CONTROLLERS.iter().enumerate() {
-                let values: Vec<f64> = trials.iter().map(|t| get(&of(t, c))).collect();
+                let values: Vec<f64> = trials.iter().map(|t| get(of(t, c))).collect();
                 let (boxed, dots) = box_plot(c as f64, &values, name, COLOURS[c]);
                 lines.extend(boxed);
                 markers.extend(dots);

@@ -50,10 +50,17 @@ pub(crate) fn figures(folder: &Path) -> Result<Vec<Drawn>> {
         .taxel_positions();
     let mut drawn = draw(&trials, &taxels);
     // The first map is trial 0's (or the pooled one, which trial 0 recalls from).
-    let winners = trials
-        .first()
-        .map(|t| ("trial 0", t.trace.winners.as_slice()));
-    drawn.push(som_figure(folder, winners)?);
+    let winners: Option<Vec<usize>> = trials.first().map(|t| {
+        t.trace
+            .per_decision(&t.trace.node)
+            .iter()
+            .map(|p| p[1] as usize)
+            .collect()
+    });
+    drawn.push(som_figure(
+        folder,
+        winners.as_deref().map(|w| ("trial 0", w)),
+    )?);
     Ok(drawn)
 }
 
@@ -90,8 +97,8 @@ struct Series {
     decision: Vec<f64>,
     hm: Vec<f64>,
     hm_runner_up: Vec<f64>,
-    /// The bottom node that won each decision, once per decision.
-    winners: Vec<usize>,
+    /// The bottom node that won the decision.
+    node: Vec<f64>,
 }
 
 impl Series {
@@ -106,14 +113,6 @@ impl Series {
                 Ok(Vec::new())
             }
         };
-        let decision = decisions("decision")?;
-        let node = decisions("node")?;
-        let mut winners = Vec::new();
-        for (k, (&d, &n)) in decision.iter().zip(&node).enumerate() {
-            if k == 0 || decision[k - 1] < d {
-                winners.push(n as usize);
-            }
-        }
         Ok(Series {
             time: time.iter().map(|t| t - start).collect(),
             shoulder: table.column(&format!("q.{}", ACTION_CHANNELS[0]))?,
@@ -125,8 +124,8 @@ impl Series {
                 table.column("tip_y")?,
                 table.column("tip_z")?,
             ],
-            decision,
-            winners,
+            decision: decisions("decision")?,
+            node: decisions("node")?,
             hm: decisions("hm")?,
             hm_runner_up: decisions("hm_runner_up")?,
         })
@@ -583,7 +582,7 @@ mod tests {
                 } else {
                     Vec::new()
                 },
-                winners: Vec::new(),
+                node: Vec::new(),
                 time,
             }
         };
