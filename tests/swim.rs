@@ -64,6 +64,13 @@ fn hsome_swims_the_pool_like_the_cpg_and_a_single_layer_cannot_oscillate() {
             "{name} redrawn differs from the run's"
         );
     }
+    // The sheets of every start are a supplement: linked, not shown on the page.
+    let report = single.text("report.md");
+    assert!(
+        report.contains("### Supplement") && report.contains("](paths-all.png)"),
+        "{report}"
+    );
+    assert!(!report.contains("![Every start: "), "{report}");
     let som: serde_json::Value = serde_json::from_str(&single.text("som.json")).unwrap();
     assert_eq!(som["maps"][0]["map"], "hierarchy");
     assert!(single.summary["pool"][0][1].as_f64().unwrap() > 0.0);

@@ -55,6 +55,13 @@ def objective(scenario, seeds, threads):
     return score
 
 
+SAMPLERS = {
+    "tpe": lambda seed: optuna.samplers.TPESampler(seed=seed),
+    "cmaes": lambda seed: optuna.samplers.CmaEsSampler(seed=seed),
+    "qmc": lambda seed: optuna.samplers.QMCSampler(qmc_type="sobol", scramble=True, seed=seed),
+}
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--storage", type=Path, required=True, help="the journal file")
@@ -64,7 +71,11 @@ def main():
     parser.add_argument("--trials", type=int, default=30, help="trials this worker runs")
     parser.add_argument("--sampler-seed", type=int, default=None)
     parser.add_argument(
-        "--sampler", choices=["tpe", "cmaes"], default="tpe", help="cmaes needs the cmaes package"
+        "--sampler",
+        choices=list(SAMPLERS),
+        default="tpe",
+        help="cmaes needs the cmaes package; qmc (scrambled Sobol) needs every worker to get "
+        "the same --sampler-seed",
     )
     parser.add_argument("--threads", type=int, default=1, help="threads of each run")
     parser.add_argument(
@@ -79,11 +90,7 @@ def main():
         storage=storage,
         direction="maximize",
         load_if_exists=True,
-        sampler=(
-            optuna.samplers.CmaEsSampler(seed=args.sampler_seed)
-            if args.sampler == "cmaes"
-            else optuna.samplers.TPESampler(seed=args.sampler_seed)
-        ),
+        sampler=SAMPLERS[args.sampler](args.sampler_seed),
     )
     def reached(study, trial):
         if args.target is not None and min(trial.user_attrs.get("successes", [-1])) >= args.target:

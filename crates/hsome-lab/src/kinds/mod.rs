@@ -94,7 +94,7 @@ pub(crate) fn summary(folder: &Path) -> Result<Box<dyn RunSummary>> {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::plan::{HIERARCHY_KEYS, SCENARIO_KEYS, project_scenarios};
+    use crate::plan::{HIERARCHY_KEYS, SCENARIO_KEYS, Videos, project_scenarios};
 
     fn error(scenario: &str, set: &str) -> String {
         let path = project_scenarios().join(scenario);
@@ -109,6 +109,18 @@ mod tests {
         list.split(", ")
             .map(|k| k.trim_matches('`').to_owned())
             .collect()
+    }
+
+    #[test]
+    fn the_tapping_and_swim_reports_show_their_first_trial_and_lasa_none() {
+        let videos = |scenario: &str| {
+            let path = project_scenarios().join(scenario);
+            load(&path, &[]).unwrap().videos()
+        };
+        for scenario in ["double-tap.toml", "single-tap.toml", "swim.toml"] {
+            assert_eq!(videos(scenario), Videos::First, "{scenario}");
+        }
+        assert_eq!(videos("lasa.toml"), Videos::None);
     }
 
     #[test]

@@ -146,7 +146,7 @@ pub(crate) enum Videos {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct ReportFile {
-    /// Default: each experiment's (`"first"` for tapping, `"none"` for the long swims).
+    /// Default: each experiment's (`"first"` for tapping and the swim, `"none"` for LASA).
     pub videos: Option<Videos>,
 }
 

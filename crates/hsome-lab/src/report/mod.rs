@@ -58,6 +58,9 @@ pub(crate) struct Drawn {
     pub stem: String,
     pub figure: Figure,
     pub caption: String,
+    /// Saved like the others, but listed after them as a link instead of shown: a sheet of
+    /// every trial is too large to read on the page (and would make report.html megabytes).
+    pub supplement: bool,
 }
 
 /// Saves a run folder's figures (its kind's, with the bottom SOM's, [`som_figure`], all
@@ -67,21 +70,34 @@ pub(crate) struct Drawn {
 pub(crate) fn save_report_figures(out: &Path, figures: &[Drawn]) -> Result<(String, Vec<PathBuf>)> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut md = String::from("## Figures\n\n");
+    let mut supplement = String::new();
     let mut files = Vec::new();
     for Drawn {
         stem,
         figure,
         caption,
+        supplement: linked,
     } in figures
     {
         files.extend(figure.save(&out.join(stem))?);
-        let _ = writeln!(
-            md,
-            "### {}\n\n![{}]({stem}.png)\n\n{caption}{}([SVG]({stem}.svg))\n",
-            figure.title,
-            figure.title,
-            if caption.is_empty() { "" } else { " " }
-        );
+        let space = if caption.is_empty() { "" } else { " " };
+        if *linked {
+            let _ = writeln!(
+                supplement,
+                "- [{}]({stem}.png) ([SVG]({stem}.svg)){}{caption}",
+                figure.title,
+                if caption.is_empty() { "" } else { ": " }
+            );
+        } else {
+            let _ = writeln!(
+                md,
+                "### {}\n\n![{}]({stem}.png)\n\n{caption}{space}([SVG]({stem}.svg))\n",
+                figure.title, figure.title,
+            );
+        }
+    }
+    if !supplement.is_empty() {
+        let _ = writeln!(md, "### Supplement\n\n{supplement}");
     }
     Ok((md, files))
 }
@@ -94,6 +110,7 @@ pub(crate) fn save_figures(folder: &RunFolder, figures: Vec<(String, Figure)>) -
             stem,
             figure,
             caption: String::new(),
+            supplement: false,
         })
         .collect();
     Ok(save_report_figures(&folder.path(""), &drawn)?.0)
@@ -336,6 +353,7 @@ fn som_drawn(
     };
     Drawn {
         stem: "som".into(),
+        supplement: false,
         figure: Figure {
             title: "Bottom SOM: U-matrix, nodes used, a reproduction's path".into(),
             panels: vec![panel],
@@ -364,6 +382,40 @@ pub(crate) struct Written {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_supplement_is_saved_and_linked_after_the_figures_shown() {
+        let drawn = |stem: &str, supplement| Drawn {
+            stem: stem.into(),
+            figure: Figure {
+                title: format!("{stem} title"),
+                panels: vec![Panel::default()],
+                columns: 1,
+                panel_size: (200, 150),
+            },
+            caption: format!("{stem} caption."),
+            supplement,
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let figures = [drawn("every", true), drawn("one", false)];
+        let (md, files) = save_report_figures(dir.path(), &figures).unwrap();
+        for stem in ["every", "one"] {
+            for ext in ["svg", "png"] {
+                let name = format!("{stem}.{ext}");
+                assert!(files.iter().any(|f| f.ends_with(&name)), "{files:?}");
+            }
+        }
+        assert!(md.contains("![one title](one.png)"), "{md}");
+        assert!(!md.contains("![every"), "a supplement is not shown: {md}");
+        let shown = md.find("### one title").unwrap();
+        let listed = md
+            .find("### Supplement\n\n- [every title](every.png) ([SVG](every.svg)): every caption.")
+            .unwrap();
+        assert!(shown < listed, "{md}");
+        // Without a supplement, no empty heading.
+        let (md, _) = save_report_figures(dir.path(), &figures[1..]).unwrap();
+        assert!(!md.contains("Supplement"), "{md}");
+    }
 
     #[test]
     fn the_som_shows_its_colours_through_rings_and_a_trials_path_across_the_lattice() {

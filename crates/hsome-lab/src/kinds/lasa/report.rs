@@ -474,6 +474,7 @@ fn sheet(
     let m = &summary.methods[method];
     Ok(Drawn {
         stem: format!("lasa-{method}"),
+        supplement: false,
         figure: Figure {
             title: format!("LASA handwriting: {}, leave-one-out", label(method)),
             panels,
@@ -536,6 +537,7 @@ fn spread(summary: &LasaSummary) -> Drawn {
     };
     Drawn {
         stem: "lasa-scores".into(),
+        supplement: false,
         figure: Figure {
             title: format!("LASA handwriting: the {which} folds' scores by method"),
             panels: vec![panel("DTW", |s| s.dtw), panel("SEA", |s| s.sea)],

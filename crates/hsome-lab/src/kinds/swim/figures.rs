@@ -4,7 +4,7 @@
 //! The report's figures are readable on a page: one representative start (the one whose
 //! HSOME coverage is the median over the starts, a rule fixed before looking) with each
 //! controller, and every start's measures as box plots per controller. The sheets of every
-//! start (`paths-all`, `clearance-all`) are a supplement.
+//! start (`paths-all`, `clearance-all`) are a supplement: saved, and linked after the others.
 
 use anyhow::Result;
 use sim_mujoco::salamander::{ACTION_CHANNELS, OBSERVATION};
@@ -93,9 +93,14 @@ pub(crate) fn figures(folder: &Path) -> Result<Vec<Drawn>> {
         drawn.push(joints(&swims[t], t)?);
     }
     let all: Vec<usize> = (0..trials).collect();
-    drawn.push(paths(&swims, &all, &area, "paths-all", None));
-    drawn.push(clearance(&swims, &all, &area, "clearance-all"));
     drawn.push(som_figure(folder, None)?);
+    for mut sheet in [
+        paths(&swims, &all, &area, "paths-all", None),
+        clearance(&swims, &all, &area, "clearance-all"),
+    ] {
+        sheet.supplement = true;
+        drawn.push(sheet);
+    }
     Ok(drawn)
 }
 
@@ -169,11 +174,12 @@ fn paths(
         ),
         None => (
             "Every start: the salamander's head in the aquarium".to_owned(),
-            format!("All {} starts, a row each (supplement).", swims.len()),
+            format!("All {} starts, a row each.", swims.len()),
         ),
     };
     Drawn {
         stem: stem.into(),
+        supplement: false,
         figure: Figure {
             title,
             panels,
@@ -238,6 +244,7 @@ fn aggregate(trials: &[SwimTrialResult]) -> Drawn {
         .collect();
     Drawn {
         stem: "controllers".into(),
+        supplement: false,
         figure: Figure {
             title: format!(
                 "Every start's swim by controller: coverage, wall contacts, speed ({} starts)",
@@ -266,6 +273,7 @@ fn clearance(swims: &[Vec<Swim>], which: &[usize], area: &Area, stem: &str) -> D
     };
     Drawn {
         stem: stem.into(),
+        supplement: false,
         figure: Figure {
             title,
             panels: which
@@ -304,6 +312,7 @@ fn joints(trial: &[Swim], t: usize) -> Result<Drawn> {
     let Some(swim) = trial.first() else {
         return Ok(Drawn {
             stem: "joints".into(),
+            supplement: false,
             figure: Figure {
                 title: "No swims".into(),
                 panels: Vec::new(),
@@ -329,6 +338,8 @@ fn joints(trial: &[Swim], t: usize) -> Result<Drawn> {
             color: colour::REPRODUCTION,
             ..Line::default()
         }],
+        // A 170-px panel reads five angle labels, not ten.
+        ticks: Some((12, 5)),
         ..Panel::default()
     };
     let mut panels = vec![series(
@@ -346,6 +357,7 @@ fn joints(trial: &[Swim], t: usize) -> Result<Drawn> {
     }
     Ok(Drawn {
         stem: "joints".into(),
+        supplement: false,
         figure: Figure {
             title: format!("HSOME's observation and spine angles near the first wall (trial {t})"),
             panels,

@@ -267,7 +267,7 @@ pub(crate) fn plan(file: ConfigFile, hierarchy: &[Override]) -> Result<Plan<Swim
         hierarchy: &f.hierarchy,
         model: &f.world.model,
         allow_large_run: f.allow_large_run,
-        videos: f.report.videos.unwrap_or(Videos::None),
+        videos: f.report.videos.unwrap_or(Videos::First),
     };
     let mut plan = assemble(file, common, experiment, hierarchy)?;
     plan.scaled_from = scaled_from;

@@ -338,6 +338,7 @@ fn profiles(trials: &[Trial], groups: &[(usize, Vec<&Trial>)]) -> Drawn {
     };
     Drawn {
         stem: "profiles".into(),
+        supplement: false,
         figure: Figure {
             title: "Joint angles and touch: demonstrations and reproductions by tap count".into(),
             panels,
@@ -437,6 +438,7 @@ fn historical_match(groups: &[(usize, Vec<&Trial>)]) -> Drawn {
     };
     Drawn {
         stem: "historical-match".into(),
+        supplement: false,
         figure: Figure {
             title,
             panels,
@@ -515,6 +517,7 @@ fn task_space(trials: &[Trial], groups: &[(usize, Vec<&Trial>)], taxels: &[[f64;
     };
     Drawn {
         stem: "task-space".into(),
+        supplement: false,
         figure: Figure {
             title: "Fingertip path in task space: every trial, and where it pressed the skin"
                 .into(),
