@@ -5,10 +5,15 @@
 #
 #   python3 -m venv .venv && .venv/bin/pip install optuna==5.1.0
 #   cargo xtask python .venv/bin/python
-#   sbatch docs/cluster/optuna.sbatch
+#   job=$(sbatch --parsable docs/cluster/optuna.sbatch)
 #
 # Each worker runs 8 trials; the study's best is printed by each worker at its end and can
 # be read at any time with optuna.load_study(...) on the same journal (docs/python.md).
+# When the whole array is done, judge the study's best on seeds that did not choose it:
+#
+#   sbatch --dependency=afterok:${job} --cpus-per-task=2 --time=00:15:00 --wrap \
+#     '.venv/bin/python crates/hsome-py/examples/optuna_tune.py --storage runs/optuna/single-tap.journal --study single-tap --scenario single-tap --trials 0 --judge-seeds 2026,5'
+
 #SBATCH --job-name=hsome-optuna
 #SBATCH --array=0-3
 #SBATCH --cpus-per-task=2

@@ -6,13 +6,15 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// What the package is built and tested with, pinned (Python's own `mujoco`, for the test
-/// that both share a process; Gymnasium, for the environments).
+/// that both share a process; Gymnasium, for the environments; Optuna, for the example
+/// that tunes with it).
 pub const PACKAGES: &[&str] = &[
     "maturin==1.16.0",
     "numpy==2.4.6",
     "pytest==9.2.0",
     "mujoco==3.17.0",
     "gymnasium==1.4.0",
+    "optuna==5.1.0",
 ];
 
 /// The test suite's virtual environment, under target/.

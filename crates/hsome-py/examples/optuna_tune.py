@@ -10,12 +10,13 @@ one file on shared disk, no database server (Optuna advises against SQLite for p
 workers). Each trial runs the scenario once per seed through `hsome.run_experiment` and
 scores the weights by the seeds' worst success count, ties broken by their total, as
 `hsome tune` ranks its points. The seeds that choose must not be the seeds that judge:
-judge the best weights afterwards on others (`cargo xtask experiment single-tap --seed 2026
---set 'reproduction.weights={lambda=..,psi=..,phi=..}'`).
+`--judge-seeds 2026,5` runs the best weights on others at the end, as `hsome tune
+--judge-seeds` does.
 """
 
 import argparse
 import tempfile
+import tomllib
 from pathlib import Path
 
 import optuna
@@ -33,26 +34,49 @@ def weights(trial):
     return {"lambda": lam, "psi": psi, "phi": max(0.0, 1.0 - lam - psi)}
 
 
-def objective(scenario, seeds, threads):
-    def score(trial):
+def run(scenario, overrides, w, seeds, trials, threads):
+    """The scenario once per seed with the weights `w`; each seed's success count."""
+    successes = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for seed in seeds:
+            summary = hsome.run_experiment(
+                scenario,
+                {**overrides, "reproduction.weights": w, "report.videos": "none"},
+                seed=seed,
+                trials=trials,
+                out=Path(tmp) / f"seed-{seed}",
+                threads=threads,
+            )
+            successes.append(summary["success"])
+    return successes, summary["trials"]
+
+
+def score(successes, trials):
+    """The worst seed's count, ties broken by the total: `hsome tune`'s order as one number
+    (the total's part is below 1, as the total is at most seeds x trials)."""
+    return min(successes) + sum(successes) / (1 + len(successes) * trials)
+
+
+def objective(scenario, overrides, seeds, trials, threads):
+    def evaluate(trial):
         w = weights(trial)
-        successes = []
-        with tempfile.TemporaryDirectory() as tmp:
-            for seed in seeds:
-                summary = hsome.run_experiment(
-                    scenario,
-                    {"reproduction.weights": w, "report.videos": "none"},
-                    seed=seed,
-                    out=Path(tmp) / f"seed-{seed}",
-                    threads=threads,
-                )
-                successes.append(summary["success"])
+        successes, n = run(scenario, overrides, w, seeds, trials, threads)
         trial.set_user_attr("weights", w)
         trial.set_user_attr("successes", successes)
-        # The worst seed first; the total breaks ties (it is below 1 per success).
-        return min(successes) + sum(successes) / (1 + 100 * len(seeds) * max(1, max(successes)))
+        return score(successes, n)
 
-    return score
+    return evaluate
+
+
+def parse_set(text):
+    """`key=value`, the value in TOML as `hsome experiment --set` takes it."""
+    key, sep, value = text.partition("=")
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"--set {text!r}: expected key=value")
+    try:
+        return key.strip(), tomllib.loads(f"v = {value}")["v"]
+    except tomllib.TOMLDecodeError as e:
+        raise argparse.ArgumentTypeError(f"--set {text!r}: the value is not TOML ({e})") from e
 
 
 SAMPLERS = {
@@ -74,10 +98,25 @@ def main():
         "--sampler",
         choices=list(SAMPLERS),
         default="tpe",
-        help="cmaes needs the cmaes package; qmc (scrambled Sobol) needs every worker to get "
-        "the same --sampler-seed",
+        help="cmaes needs the cmaes package; qmc (scrambled Sobol) needs scipy, and every worker "
+        "needs the same --sampler-seed",
     )
     parser.add_argument("--threads", type=int, default=1, help="threads of each run")
+    parser.add_argument("--trials-per-run", type=int, default=None, help="the scenario's trials")
+    parser.add_argument(
+        "--set",
+        type=parse_set,
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="another scenario key, as hsome experiment --set takes it",
+    )
+    parser.add_argument(
+        "--judge-seeds",
+        default=None,
+        help="run the best weights on these seeds too, after the study (seeds that did not "
+        "choose them)",
+    )
     parser.add_argument(
         "--target", type=int, default=None, help="stop once a trial's worst seed reaches this"
     )
@@ -96,7 +135,14 @@ def main():
         if args.target is not None and min(trial.user_attrs.get("successes", [-1])) >= args.target:
             study.stop()
 
-    study.optimize(objective(args.scenario, seeds, args.threads), n_trials=args.trials, callbacks=[reached])
+    overrides = dict(args.set)
+    study.optimize(
+        objective(args.scenario, overrides, seeds, args.trials_per_run, args.threads),
+        n_trials=args.trials,
+        callbacks=[reached],
+    )
+    if not any(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials):
+        raise SystemExit(f"study {args.study!r} in {args.storage} has no finished trial yet")
     best = study.best_trial
     worst = min(best.user_attrs["successes"])
     first = min(
@@ -109,6 +155,17 @@ def main():
         f"successes per seed {best.user_attrs['successes']}; its worst seed's {worst} first "
         f"reached by trial {first} ({first + 1} begun by then)"
     )
+    if args.judge_seeds:
+        judges = [int(s) for s in args.judge_seeds.split(",")]
+        judged, _ = run(
+            args.scenario,
+            overrides,
+            best.user_attrs["weights"],
+            judges,
+            args.trials_per_run,
+            args.threads,
+        )
+        print(f"judged on seeds {judges}: successes per seed {judged}")
 
 
 if __name__ == "__main__":
