@@ -397,13 +397,13 @@ impl Paths {
     }
 }
 
-/// Every method's reproductions.
-struct Trajectories {
+/// Every method's reproductions (`trajectories.csv`): the figures' and the video's one reader.
+pub(super) struct Trajectories {
     by_method: BTreeMap<String, Paths>,
 }
 
 impl Trajectories {
-    fn read(path: &Path) -> Result<Trajectories> {
+    pub(super) fn read(path: &Path) -> Result<Trajectories> {
         let table = Table::read(path)?;
         let methods = table.text_column("method")?;
         let names: std::collections::BTreeSet<&str> = methods.iter().copied().collect();
@@ -416,6 +416,12 @@ impl Trajectories {
             })
             .collect::<Result<_>>()?;
         Ok(Trajectories { by_method })
+    }
+
+    /// `method`'s reproduction of `shape`'s fold `fold`, if the file holds one.
+    pub(super) fn path(&self, method: &str, shape: &str, fold: usize) -> Option<&[[f64; 2]]> {
+        let paths = &self.by_method.get(method)?.paths;
+        paths.get(&(shape.to_owned(), fold)).map(Vec::as_slice)
     }
 }
 

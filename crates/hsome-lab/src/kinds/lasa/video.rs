@@ -4,6 +4,7 @@
 //! far orange, in real time.
 
 use super::plan::LasaPlan;
+use super::report::Trajectories;
 use super::runner;
 use super::summary::LasaSummary;
 use super::task;
@@ -150,16 +151,10 @@ fn other_method(
     shape: &str,
     fold: usize,
 ) -> Result<Option<(String, Vec<[f64; 2]>)>> {
-    let table = crate::report::stored::Table::read(&folder.join("trajectories.csv"))?;
-    let methods = table.text_column("method")?;
-    let shapes = table.text_column("shape")?;
-    let folds = table.column("fold")?;
-    let (x, y) = (table.column("x")?, table.column("y")?);
-    let path: Vec<[f64; 2]> = (0..methods.len())
-        .filter(|&r| methods[r] == "dmp" && shapes[r] == shape && folds[r] == fold as f64)
-        .map(|r| [x[r], y[r]])
-        .collect();
-    Ok((!path.is_empty()).then(|| ("dmp".to_owned(), path)))
+    let trajectories = Trajectories::read(&folder.join("trajectories.csv"))?;
+    Ok(trajectories
+        .path("dmp", shape, fold)
+        .map(|path| ("dmp".to_owned(), path.to_vec())))
 }
 
 /// Renders fold `index`; writes `<out>/trial-NN.{gif,mp4}`.
