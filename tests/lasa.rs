@@ -127,6 +127,24 @@ fn a_perturbed_start_moves_every_fold_by_the_offset_and_the_threads_change_nothi
     }
     let hsome = |r: &Run| r.summary["methods"]["hsome"]["dtw"].as_f64().unwrap();
     assert_ne!(hsome(&base), hsome(&moved));
+
+    // `hsome compare` puts the offset and the methods' means side by side, not each fold's
+    // or each shape's scores.
+    let table = hsome_lab::compare::compare(&base.folder, &moved.folder).unwrap();
+    assert!(
+        table.contains("| scenario.toml | reproduction.start_offset | 0.0 | 5.0 |"),
+        "{table}"
+    );
+    assert!(table.contains("| methods.hsome.dtw | "), "{table}");
+    assert!(table.contains("| methods.hsome.judging.dtw | "), "{table}");
+    assert!(
+        !table.contains("per_fold.") && !table.contains(".per_shape."),
+        "{table}"
+    );
+    assert!(
+        table.contains("Each fold's and each shape's scores are left out"),
+        "{table}"
+    );
 }
 
 /// A stand-in for the peers' script (Python's standard library only): a straight line from

@@ -119,13 +119,15 @@ pub fn compare(a: &Path, b: &Path) -> Result<String> {
          test (two-sided) that a and b share one rate, so a small p says the difference is \
          unlikely to be the seeds' luck alone."
     );
+    let ((ja, left_out), (jb, _)) = (sa.compared()?, sb.compared()?);
     let _ = writeln!(
         out,
         "\n## Measures\n\nNumbers of summary.json (per-trial ones as the mean over trials, \
-         `per_trial.*`) and the bottom maps' medians of som.json (`som.*`).\n"
+         `per_trial.*`) and the bottom maps' medians of som.json (`som.*`).{}{left_out}\n",
+        if left_out.is_empty() { "" } else { " " }
     );
     let _ = writeln!(out, "| measure | a | b | b − a |\n|---|---|---|---|");
-    let (ma, mb) = (measures(a, &sa.to_json()?)?, measures(b, &sb.to_json()?)?);
+    let (ma, mb) = (measures(a, &ja)?, measures(b, &jb)?);
     let keys: std::collections::BTreeSet<&String> = ma.keys().chain(mb.keys()).collect();
     for key in keys {
         let (va, vb) = (ma.get(key), mb.get(key));

@@ -101,8 +101,13 @@ pub(crate) trait RunSummary: Send + Sync {
     fn outcomes(&self) -> Vec<(String, usize)>;
     /// The counts `hsome compare` shows below trials and success, in their order.
     fn tallies(&self) -> Vec<Tally>;
-    /// The summary as its file holds it: `hsome compare`'s measures are its numbers.
+    /// The summary as its file holds it.
     fn to_json(&self) -> serde_json::Result<serde_json::Value>;
+    /// What `hsome compare` tabulates as measures (its numbers), and a sentence naming what a
+    /// kind leaves out as too fine to read side by side (empty: nothing).
+    fn compared(&self) -> serde_json::Result<(serde_json::Value, &'static str)> {
+        Ok((self.to_json()?, ""))
+    }
 }
 
 /// A count of trials, with where it sorts among its kind's counts.

@@ -211,4 +211,25 @@ impl RunSummary for LasaSummary {
     fn to_json(&self) -> serde_json::Result<serde_json::Value> {
         serde_json::to_value(self)
     }
+
+    /// The methods' means over all, judging and choosing folds; not each fold's scores
+    /// (182 folds of five methods: thousands of rows) nor each shape's.
+    fn compared(&self) -> serde_json::Result<(serde_json::Value, &'static str)> {
+        let mut json = self.to_json()?;
+        if let Some(fields) = json.as_object_mut() {
+            fields.remove("per_fold");
+        }
+        if let Some(methods) = json["methods"].as_object_mut() {
+            for method in methods.values_mut() {
+                if let Some(fields) = method.as_object_mut() {
+                    fields.remove("per_shape");
+                }
+            }
+        }
+        Ok((
+            json,
+            "Each fold's and each shape's scores are left out (summary.json's `per_fold` and \
+             `methods.<method>.per_shape`); the means over the folds are here.",
+        ))
+    }
 }
