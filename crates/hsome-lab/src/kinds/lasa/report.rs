@@ -419,6 +419,7 @@ impl Trajectories {
     }
 
     /// `method`'s reproduction of `shape`'s fold `fold`, if the file holds one.
+    #[cfg(feature = "video")]
     pub(super) fn path(&self, method: &str, shape: &str, fold: usize) -> Option<&[[f64; 2]]> {
         let paths = &self.by_method.get(method)?.paths;
         paths.get(&(shape.to_owned(), fold)).map(Vec::as_slice)
