@@ -231,15 +231,10 @@ fn test(extra: &[OsString]) -> Result<ExitCode> {
     eprintln!("xtask: {what}");
     let chromium = browser::chromium()?;
     let mut command = cargo(&mujoco, &root);
+    // `--workspace`, as the tests above: the same feature resolution reuses their build of
+    // the dependencies (`--package hsome-lab` alone rebuilt them, minutes on two cores).
     command
-        .args([
-            "test",
-            "--package",
-            "hsome-lab",
-            "--test",
-            "report_html",
-            "--",
-        ])
+        .args(["test", "--workspace", "--test", "report_html", "--"])
         .args(["--ignored", "--test-threads", "1"])
         .env("HSOME_CHROMIUM", &chromium);
     let status = run(command, what)?;
