@@ -68,6 +68,17 @@ def objective(scenario, overrides, seeds, trials, threads):
     return evaluate
 
 
+def parse_seeds(text):
+    """`7,11,99`: one or more seeds, comma-separated."""
+    try:
+        seeds = [int(s) for s in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected seeds as 7,11,99") from None
+    if any(s < 0 for s in seeds):
+        raise argparse.ArgumentTypeError(f"{text!r}: a seed is at least 0")
+    return seeds
+
+
 def parse_set(text):
     """`key=value`, the value in TOML as `hsome experiment --set` takes it."""
     key, sep, value = text.partition("=")
@@ -91,7 +102,7 @@ def main():
     parser.add_argument("--storage", type=Path, required=True, help="the journal file")
     parser.add_argument("--study", default="single-tap")
     parser.add_argument("--scenario", default="single-tap")
-    parser.add_argument("--seeds", default="7,11,99")
+    parser.add_argument("--seeds", type=parse_seeds, default=[7, 11, 99])
     parser.add_argument("--trials", type=int, default=30, help="trials this worker runs")
     parser.add_argument("--sampler-seed", type=int, default=None)
     parser.add_argument(
@@ -113,6 +124,7 @@ def main():
     )
     parser.add_argument(
         "--judge-seeds",
+        type=parse_seeds,
         default=None,
         help="run the best weights on these seeds too, after the study (seeds that did not "
         "choose them)",
@@ -121,7 +133,7 @@ def main():
         "--target", type=int, default=None, help="stop once a trial's worst seed reaches this"
     )
     args = parser.parse_args()
-    seeds = [int(s) for s in args.seeds.split(",")]
+    seeds = args.seeds
     args.storage.parent.mkdir(parents=True, exist_ok=True)
     storage = JournalStorage(JournalFileBackend(str(args.storage)))
     study = optuna.create_study(
@@ -156,7 +168,7 @@ def main():
         f"reached by trial {first} ({first + 1} begun by then)"
     )
     if args.judge_seeds:
-        judges = [int(s) for s in args.judge_seeds.split(",")]
+        judges = args.judge_seeds
         judged, _ = run(
             args.scenario,
             overrides,

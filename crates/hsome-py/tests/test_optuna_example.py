@@ -82,14 +82,22 @@ def test_two_workers_on_one_journal_are_one_study_and_the_best_is_judged(tmp_pat
     assert int(judged.group(1)) == again["success"]
 
 
-def test_a_set_without_a_value_is_refused_by_name(tmp_path):
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--set", "trials"], "--set 'trials': expected key=value"),
+        (["--seeds", "7,,11"], "'7,,11': expected seeds as 7,11,99"),
+        (["--judge-seeds", "-1"], "'-1': a seed is at least 0"),
+    ],
+)
+def test_bad_arguments_are_refused_by_name(tmp_path, args, message):
     refused = subprocess.run(
-        [sys.executable, str(EXAMPLE), "--storage", str(tmp_path / "j"), "--set", "trials"],
+        [sys.executable, str(EXAMPLE), "--storage", str(tmp_path / "j")] + args,
         capture_output=True,
         text=True,
     )
     assert refused.returncode == 2
-    assert "--set 'trials': expected key=value" in refused.stderr
+    assert message in refused.stderr
 
 
 def test_judging_a_study_without_a_finished_trial_says_so(tmp_path):
