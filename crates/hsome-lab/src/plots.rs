@@ -1,8 +1,9 @@
 //! Figures described as data and drawn as SVG for papers, then that SVG drawn as a PNG at
-//! twice the resolution (resvg) for a quick look or a slide: one picture in two files. One legend per figure, above the panels and off
-//! the data; colours from the Okabe-Ito palette, which stays distinguishable with the
-//! common colour-vision deficiencies and in greyscale by its dashes and markers. Text uses
-//! a font compiled into the binary, so the PNG looks the same on every machine.
+//! twice the resolution (resvg) for a quick look or a slide: one picture in two files. One
+//! legend per figure, above the panels and off the data; colours from the Okabe-Ito
+//! palette, which stays distinguishable with the common colour-vision deficiencies and in
+//! greyscale by its dashes and markers. Text uses a font compiled into the binary, so the
+//! PNG looks the same on every machine.
 
 use anyhow::{Context, Result, anyhow};
 use plotters::coord::Shift;

@@ -133,7 +133,6 @@ def main():
         "--target", type=int, default=None, help="stop once a trial's worst seed reaches this"
     )
     args = parser.parse_args()
-    seeds = args.seeds
     args.storage.parent.mkdir(parents=True, exist_ok=True)
     storage = JournalStorage(JournalFileBackend(str(args.storage)))
     study = optuna.create_study(
@@ -149,7 +148,7 @@ def main():
 
     overrides = dict(args.set)
     study.optimize(
-        objective(args.scenario, overrides, seeds, args.trials_per_run, args.threads),
+        objective(args.scenario, overrides, args.seeds, args.trials_per_run, args.threads),
         n_trials=args.trials,
         callbacks=[reached],
     )
@@ -168,16 +167,15 @@ def main():
         f"reached by trial {first} ({first + 1} begun by then)"
     )
     if args.judge_seeds:
-        judges = args.judge_seeds
         judged, _ = run(
             args.scenario,
             overrides,
             best.user_attrs["weights"],
-            judges,
+            args.judge_seeds,
             args.trials_per_run,
             args.threads,
         )
-        print(f"judged on seeds {judges}: successes per seed {judged}")
+        print(f"judged on seeds {args.judge_seeds}: successes per seed {judged}")
 
 
 if __name__ == "__main__":

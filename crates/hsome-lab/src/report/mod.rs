@@ -80,19 +80,18 @@ pub(crate) fn save_report_figures(out: &Path, figures: &[Drawn]) -> Result<(Stri
     } in figures
     {
         files.extend(figure.save(&out.join(stem))?);
-        let space = if caption.is_empty() { "" } else { " " };
+        let title = &figure.title;
         if *linked {
+            let colon = if caption.is_empty() { "" } else { ": " };
             let _ = writeln!(
                 supplement,
-                "- [{}]({stem}.png) ([SVG]({stem}.svg)){}{caption}",
-                figure.title,
-                if caption.is_empty() { "" } else { ": " }
+                "- [{title}]({stem}.png) ([SVG]({stem}.svg)){colon}{caption}"
             );
         } else {
+            let space = if caption.is_empty() { "" } else { " " };
             let _ = writeln!(
                 md,
-                "### {}\n\n![{}]({stem}.png)\n\n{caption}{space}([SVG]({stem}.svg))\n",
-                figure.title, figure.title,
+                "### {title}\n\n![{title}]({stem}.png)\n\n{caption}{space}([SVG]({stem}.svg))\n"
             );
         }
     }
